@@ -1,0 +1,259 @@
+//! Concrete bond law of Katsuki & Haraki (2009), as used by the paper (eqs 5-13): a Popovics
+//! normal spring in tension and compression and a Mohr-Coulomb shear spring with softening.
+//!
+//! Conventions: the normal displacement `q_n` is positive in compression (L0 - distance), the
+//! normal force `f_n` is positive in compression. The shear spring is an elastic displacement
+//! vector `q_e` (j relative to i); plastic slip accumulates in the scalar `q_sp` (eq 12), so that
+//! for monotonic loading the total shear displacement is q_s = q_sy + q_sp as in the paper.
+
+use crate::real::{add, norm, scale, Real, V3};
+
+/// Bond status bits (persistent: once set, never cleared).
+pub mod status {
+    /// Tension past the peak (|q_n| > q_t).
+    pub const FAILED_TENSION: u8 = 1;
+    /// Compression past the peak (q_n > q_c).
+    pub const FAILED_COMPRESSION: u8 = 2;
+    /// Shear reached the Mohr-Coulomb criterion and is softening (eq 11).
+    pub const FAILED_SHEAR: u8 = 4;
+    /// Removed: the pair now interacts through the unbonded contact law.
+    pub const BROKEN: u8 = 8;
+    /// Any failure bit.
+    pub const FAILED: u8 = FAILED_TENSION | FAILED_COMPRESSION | FAILED_SHEAR;
+}
+
+/// Eqs 5-7: Popovics normal spring, f_n = f_max (q/q_max) N / (N - 1 + |q/q_max|^N) with
+/// (f_max, q_max, N) = (f_c, q_c, N_c) for q_n >= 0 (compression) and (f_t, q_t, N_t) in tension.
+/// Returns the force (compression positive).
+#[inline(always)]
+pub fn popovics<T: Real>(q_n: T, f_c: T, q_c: T, n_c: T, f_t: T, q_t: T, n_t: T) -> T {
+    if q_n >= T::zero() {
+        let x = q_n / q_c;
+        f_c * x * n_c / (n_c - T::one() + x.powf(n_c))
+    } else {
+        let x = -q_n / q_t;
+        -(f_t * x * n_t / (n_t - T::one() + x.powf(n_t)))
+    }
+}
+
+/// The Popovics shape factor N = E / (E - E_sec) with E_sec = f_peak / eps_peak, chosen so the
+/// initial slope of eq 5, (f_max/q_max) N/(N-1), equals the elastic modulus E. Returns `None`
+/// when E_sec >= E (no N > 1 exists: the peak point is above the elastic line).
+pub fn popovics_n(e: f64, f_peak: f64, eps_peak: f64) -> Option<f64> {
+    let e_sec = f_peak / eps_peak;
+    if e_sec >= e || e_sec <= 0.0 {
+        None
+    } else {
+        Some(e / (e - e_sec))
+    }
+}
+
+/// The post-peak displacement ratio x = |q/q_max| > 1 at which eq 5 has fallen to `ratio` of its
+/// peak: solves x N / (N - 1 + x^N) = ratio by bisection (the descending branch is monotone).
+pub fn popovics_break_ratio(n: f64, ratio: f64) -> f64 {
+    let g = |x: f64| x * n / (n - 1.0 + x.powf(n)) - ratio;
+    let (mut lo, mut hi) = (1.0_f64, 2.0_f64);
+    while g(hi) > 0.0 {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Eqs 11-13: the softening coefficient alpha as a function of the plastic slip q_sp = q_s - q_sy
+/// (eq 12): 1 before yield, falling linearly to alpha_y at q_s = q_sf = r gamma_sf (eq 13), and
+/// alpha_y beyond. If q_sf <= q_sy (a yield displacement already beyond q_sf, possible under high
+/// compression) the bond softens at once to alpha_y.
+#[inline(always)]
+pub fn softening_alpha<T: Real>(q_sp: T, q_sy: T, q_sf: T, alpha_y: T) -> T {
+    if q_sp <= T::zero() {
+        T::one()
+    } else if q_sy + q_sp >= q_sf {
+        alpha_y
+    } else {
+        T::one() - (T::one() - alpha_y) * q_sp / (q_sf - q_sy)
+    }
+}
+
+/// Eqs 8-10: the Mohr-Coulomb shear capacity C + f_n tan(phi) with C = alpha C_0 and
+/// tan(phi) = alpha tan(phi)_0; never negative (a bond in strong tension carries no shear).
+#[inline(always)]
+pub fn mohr_coulomb_capacity<T: Real>(alpha: T, c0: T, tan_phi0: T, f_n: T) -> T {
+    (alpha * (c0 + f_n * tan_phi0)).max(T::zero())
+}
+
+/// Parameters of one class of bonds (a body's bonds share them: same lattice spacing and
+/// concrete). Forces in N, displacements in m.
+#[derive(Clone, Copy, Debug)]
+pub struct BondParams<T> {
+    /// Rest length L0.
+    pub l0: T,
+    /// Compressive peak force f_c (compressive strength times bond area).
+    pub f_c: T,
+    /// Displacement at the compressive peak, q_c = eps_c L0.
+    pub q_c: T,
+    /// Popovics N in compression.
+    pub n_c: T,
+    /// Tensile peak force f_t (tensile strength times bond area).
+    pub f_t: T,
+    /// Displacement at the tensile peak, q_t = eps_t L0.
+    pub q_t: T,
+    /// Popovics N in tension.
+    pub n_t: T,
+    /// Shear spring constant k_s.
+    pub k_s: T,
+    /// Initial cohesion C_0 as a force.
+    pub c0: T,
+    /// Initial friction coefficient (tan phi)_0.
+    pub tan_phi0: T,
+    /// Residual softening coefficient alpha_y.
+    pub alpha_y: T,
+    /// Shear displacement at the end of softening, q_sf = r gamma_sf (eq 13).
+    pub q_sf: T,
+    /// |q_n| / q_c beyond which a crushed bond is removed (its force below the break ratio).
+    pub x_break_c: T,
+    /// |q_n| / q_t beyond which a cracked bond is removed (its force below the break ratio).
+    pub x_break_t: T,
+    /// Normal dash-pot coefficient of the bond (0 = undamped).
+    pub c_n: T,
+    /// Shear dash-pot coefficient of the bond.
+    pub c_s: T,
+}
+
+impl<T: Real> BondParams<T> {
+    /// Initial normal stiffness, the tangent of eq 5 at q_n = 0: (f_max/q_max) N/(N-1).
+    pub fn k_n0(&self) -> T {
+        self.f_c / self.q_c * self.n_c / (self.n_c - T::one())
+    }
+
+    /// Converts to another precision.
+    pub fn cast<U: Real>(&self) -> BondParams<U> {
+        let c = |x: T| U::c(x.f64());
+        BondParams {
+            l0: c(self.l0),
+            f_c: c(self.f_c),
+            q_c: c(self.q_c),
+            n_c: c(self.n_c),
+            f_t: c(self.f_t),
+            q_t: c(self.q_t),
+            n_t: c(self.n_t),
+            k_s: c(self.k_s),
+            c0: c(self.c0),
+            tan_phi0: c(self.tan_phi0),
+            alpha_y: c(self.alpha_y),
+            q_sf: c(self.q_sf),
+            x_break_c: c(self.x_break_c),
+            x_break_t: c(self.x_break_t),
+            c_n: c(self.c_n),
+            c_s: c(self.c_s),
+        }
+    }
+}
+
+/// What one bond evaluation produced.
+#[derive(Clone, Copy, Debug)]
+pub struct BondForce<T> {
+    /// Normal force, compression positive (spring of eq 5 plus dash-pot), acting on i along -n.
+    pub f_n: T,
+    /// Shear force on i (spring of eq 8 plus dash-pot).
+    pub f_s: V3<T>,
+}
+
+/// Evaluates one bond: eq 5-7 normal spring, eq 8-13 shear spring, failure and breaking.
+///
+/// `q_e` must already be rotated onto the current tangent plane and incremented by this step's
+/// tangential displacement. `q_n_rate` is the compression rate (approach speed) and `v_t` the
+/// tangential relative velocity, used by the optional dash-pots. Updates the shear state and the
+/// status bits; a bond that breaks here returns zero force and gets `status::BROKEN`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn bond_force<T: Real>(
+    p: &BondParams<T>,
+    q_n: T,
+    q_n_rate: T,
+    v_t: V3<T>,
+    q_e: &mut V3<T>,
+    q_sp: &mut T,
+    q_sy: &mut T,
+    status: &mut u8,
+) -> BondForce<T> {
+    let spring_n = popovics(q_n, p.f_c, p.q_c, p.n_c, p.f_t, p.q_t, p.n_t);
+    // Failure: past the peak of eq 5.
+    if q_n > p.q_c {
+        *status |= status::FAILED_COMPRESSION;
+        if q_n > p.x_break_c * p.q_c {
+            return broken(status, q_e);
+        }
+    } else if -q_n > p.q_t {
+        *status |= status::FAILED_TENSION;
+        if -q_n > p.x_break_t * p.q_t {
+            return broken(status, q_e);
+        }
+    }
+    // Shear: elastic predictor, Mohr-Coulomb corrector with softening (eqs 8-13).
+    let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
+    let cap = mohr_coulomb_capacity(alpha, p.c0, p.tan_phi0, spring_n);
+    let trial = p.k_s * norm(*q_e);
+    if trial > cap {
+        if *status & status::FAILED_SHEAR == 0 {
+            // First yield: q_sy is the displacement at which k_s q_s met the criterion.
+            *status |= status::FAILED_SHEAR;
+            *q_sy = cap / p.k_s;
+        }
+        *q_sp += (trial - cap) / p.k_s;
+        let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
+        if *q_sy + *q_sp >= p.q_sf {
+            // Fully softened: the residual is left to the contact law's friction.
+            return broken(status, q_e);
+        }
+        let cap = mohr_coulomb_capacity(alpha, p.c0, p.tan_phi0, spring_n);
+        *q_e = scale(*q_e, cap / trial);
+    }
+    BondForce {
+        f_n: spring_n + p.c_n * q_n_rate,
+        f_s: add(scale(*q_e, p.k_s), scale(v_t, p.c_s)),
+    }
+}
+
+#[inline(always)]
+fn broken<T: Real>(status: &mut u8, q_e: &mut V3<T>) -> BondForce<T> {
+    *status |= status::BROKEN;
+    *q_e = [T::zero(); 3];
+    BondForce {
+        f_n: T::zero(),
+        f_s: [T::zero(); 3],
+    }
+}
+
+/// Elastic energy of the normal spring, the integral of eq 5 from 0 to q_n (8-point
+/// Gauss-Legendre; eq 5 has no elementary antiderivative for non-integer N), plus the shear
+/// spring's k_s |q_e|^2 / 2.
+pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>) -> f64 {
+    const X: [f64; 4] = [0.183434642495650, 0.525532409916329, 0.796666477413627, 0.960289856497536];
+    const W: [f64; 4] = [0.362683783378362, 0.313706645877887, 0.222381034453374, 0.101228536290376];
+    let q = q_n.f64();
+    let f = |s: f64| {
+        popovics(
+            s,
+            p.f_c.f64(),
+            p.q_c.f64(),
+            p.n_c.f64(),
+            p.f_t.f64(),
+            p.q_t.f64(),
+            p.n_t.f64(),
+        )
+    };
+    let mut u = 0.0;
+    for k in 0..4 {
+        u += W[k] * (f(0.5 * q * (1.0 + X[k])) + f(0.5 * q * (1.0 - X[k])));
+    }
+    let qe = norm(q_e).f64();
+    0.5 * q * u + 0.5 * p.k_s.f64() * qe * qe
+}

@@ -1,0 +1,174 @@
+//! Unbonded contact law: Kelvin-Voigt spring and dash-pot with Hertz stiffness (eqs 1-4),
+//! Coulomb friction capping a tangential spring that keeps its history.
+//!
+//! Conventions: for a pair (i, j), `n` is the unit vector from i to j, the overlap `delta` is
+//! positive in contact, the approach speed `v_n` is positive when the particles close, `v_t` is
+//! the tangential velocity of j relative to i at the contact point, and the tangential spring
+//! `xi` is the accumulated tangential displacement of j relative to i. Forces are returned as
+//! acting on particle i (j gets the opposite).
+
+use crate::real::{add, dot, norm, scale, Real, V3};
+
+/// Effective radius of two spheres of diameters `d_i`, `d_j`: the factor
+/// d_i d_j / (2 (d_i + d_j)) under the square root of eq 1.
+#[inline(always)]
+pub fn pair_radius<T: Real>(d_i: T, d_j: T) -> T {
+    d_i * d_j / (T::c(2.0) * (d_i + d_j))
+}
+
+/// Effective radius of a sphere of diameter `d_i` against a plane: eq 1 with d_j -> infinity.
+#[inline(always)]
+pub fn wall_radius<T: Real>(d_i: T) -> T {
+    d_i * T::c(0.5)
+}
+
+/// Eq 1: Hertz normal spring constant k_n = (2/3) E/(1 - nu^2) sqrt(delta R*), the secant
+/// stiffness F/delta of a Hertz contact with E* = E / (2 (1 - nu^2)) and effective radius R*.
+#[inline(always)]
+pub fn hertz_kn<T: Real>(e: T, nu: T, delta: T, r_eff: T) -> T {
+    T::c(2.0 / 3.0) * e / (T::one() - nu * nu) * (delta * r_eff).sqrt()
+}
+
+/// Eq 2: shear spring constant k_s = k_n / (2 (1 + nu)).
+#[inline(always)]
+pub fn shear_stiffness<T: Real>(k_n: T, nu: T) -> T {
+    k_n / (T::c(2.0) * (T::one() + nu))
+}
+
+/// Eq 3: normal viscous modulus c_n = 2 zeta sqrt(M k_n). The paper's eq 3 is zeta = 1
+/// (critical damping); `zeta` is the scene's damping ratio.
+#[inline(always)]
+pub fn normal_damping<T: Real>(zeta: T, m_eff: T, k_n: T) -> T {
+    T::c(2.0) * zeta * (m_eff * k_n).sqrt()
+}
+
+/// Eq 4: shear viscous modulus c_s = c_n / sqrt(2 (1 + nu)).
+#[inline(always)]
+pub fn shear_damping<T: Real>(c_n: T, nu: T) -> T {
+    c_n / (T::c(2.0) * (T::one() + nu)).sqrt()
+}
+
+/// Effective mass of a pair, m_i m_j / (m_i + m_j); a fixed particle (infinite mass) is given
+/// as `m = 0` by its inverse mass, so this takes inverse masses.
+#[inline(always)]
+pub fn effective_mass<T: Real>(inv_m_i: T, inv_m_j: T) -> T {
+    T::one() / (inv_m_i + inv_m_j)
+}
+
+/// Contact parameters of one material pair.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactLaw<T> {
+    /// Young's modulus E of eq 1 (a DEM tuning parameter; the paper calibrates 90 GPa).
+    pub e: T,
+    /// Poisson's ratio nu of eqs 1, 2, 4.
+    pub nu: T,
+    /// Coulomb friction coefficient mu.
+    pub mu: T,
+    /// Damping ratio zeta of eq 3 (1 = the paper's critical damping).
+    pub zeta: T,
+}
+
+/// Result of one contact evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactForce<T> {
+    /// Normal force magnitude (repulsive, >= 0), acting on i along -n.
+    pub f_n: T,
+    /// Tangential force on i.
+    pub f_t: V3<T>,
+    /// Tangent normal stiffness dF/d(delta) = 1.5 k_n, for the time step limit.
+    pub k_tangent: T,
+}
+
+/// Kelvin-Voigt contact force (eqs 1-4) with Coulomb friction.
+///
+/// `xi` is the tangential spring, already rotated onto the current tangent plane and
+/// incremented by this step's tangential displacement; it is capped here when the contact
+/// slides (the spring then holds exactly the Coulomb force).
+#[inline(always)]
+pub fn contact_force<T: Real>(
+    law: &ContactLaw<T>,
+    delta: T,
+    r_eff: T,
+    m_eff: T,
+    v_n: T,
+    v_t: V3<T>,
+    xi: &mut V3<T>,
+) -> ContactForce<T> {
+    let k_n = hertz_kn(law.e, law.nu, delta, r_eff);
+    let k_s = shear_stiffness(k_n, law.nu);
+    let c_n = normal_damping(law.zeta, m_eff, k_n);
+    let c_s = shear_damping(c_n, law.nu);
+    // No attraction: the dash-pot may not pull the particles together.
+    let f_n = (k_n * delta + c_n * v_n).max(T::zero());
+    let mut f_t = add(scale(*xi, k_s), scale(v_t, c_s));
+    let f_t_mag = norm(f_t);
+    let cap = law.mu * f_n;
+    if f_t_mag > cap {
+        // Sliding: Coulomb force along the trial direction; the spring keeps what it can hold.
+        f_t = if f_t_mag > T::zero() {
+            scale(f_t, cap / f_t_mag)
+        } else {
+            f_t
+        };
+        *xi = scale(add(f_t, scale(v_t, -c_s)), T::one() / k_s);
+    }
+    ContactForce {
+        f_n,
+        f_t,
+        k_tangent: T::c(1.5) * k_n,
+    }
+}
+
+/// Elastic energy stored in a Hertz contact: U = (2/5) k_n delta^2 (normal) + xi^2 k_s / 2.
+pub fn contact_energy<T: Real>(law: &ContactLaw<T>, delta: T, r_eff: T, xi: V3<T>) -> T {
+    let k_n = hertz_kn(law.e, law.nu, delta, r_eff);
+    T::c(0.4) * k_n * delta * delta + T::c(0.5) * shear_stiffness(k_n, law.nu) * dot(xi, xi)
+}
+
+/// Rotates a tangential spring onto the tangent plane of the current normal `n`, keeping its
+/// length (the usual incremental-spring correction for a rotating contact).
+#[inline(always)]
+pub fn rotate_spring<T: Real>(xi: V3<T>, n: V3<T>) -> V3<T> {
+    let len2 = dot(xi, xi);
+    if len2 == T::zero() {
+        return xi;
+    }
+    let p = add(xi, scale(n, -dot(xi, n)));
+    let p2 = dot(p, p);
+    if p2 == T::zero() {
+        return p;
+    }
+    scale(p, (len2 / p2).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq1_is_the_hertz_secant_stiffness() {
+        // Hertz: F = 4/3 E* sqrt(R) delta^1.5 with 1/E* = 2 (1 - nu^2) / E.
+        let (e, nu, r, d): (f64, f64, f64, f64) = (90e9, 0.2, 0.1, 1e-4);
+        let e_star = e / (2.0 * (1.0 - nu * nu));
+        let f = 4.0 / 3.0 * e_star * r.sqrt() * d.powf(1.5);
+        let rel = (hertz_kn(e, nu, d, r) * d - f).abs() / f;
+        assert!(rel < 1e-14, "{rel}");
+        assert!((pair_radius(0.2_f64, 0.2) - 0.05).abs() < 1e-16);
+        assert_eq!(wall_radius(0.2), 0.1);
+    }
+
+    #[test]
+    fn coulomb_caps_the_tangential_force() {
+        let law: ContactLaw<f64> = ContactLaw {
+            e: 1e9,
+            nu: 0.25,
+            mu: 0.5,
+            zeta: 0.0,
+        };
+        let mut xi: [f64; 3] = [1e-3, 0.0, 0.0];
+        let cf = contact_force(&law, 1e-4, 0.1, 1.0, 0.0, [0.0; 3], &mut xi);
+        assert!((norm(cf.f_t) - 0.5 * cf.f_n).abs() < 1e-9 * cf.f_n);
+        let k_s = shear_stiffness(hertz_kn(1e9, 0.25, 1e-4, 0.1), 0.25);
+        assert!((xi[0] * k_s - 0.5 * cf.f_n).abs() < 1e-9 * cf.f_n);
+    }
+}
