@@ -12,4 +12,5 @@ pub mod geometry;
 pub mod output;
 pub mod physics;
 pub mod real;
+pub mod run;
 pub mod scene;

@@ -1,1 +1,182 @@
-fn main(){}
+//! The `breakwater` command line.
+
+use anyhow::{bail, Context, Result};
+use breakwater::bench::freefall::run_freefall;
+use breakwater::run::{run, Precision, RunOptions};
+use breakwater::scene;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "breakwater", version, about = "DEM of concrete wave-dissipating blocks and caisson walls")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Runs a scene file (or the built-in default scene with `--default`).
+    Run {
+        /// Scene file (TOML).
+        scene: Option<PathBuf>,
+        /// Run the built-in default scene (one 80t block dropped 0.5 m).
+        #[arg(long)]
+        default: bool,
+        /// Floating-point precision.
+        #[arg(long, value_enum, default_value = "f64")]
+        precision: Precision,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder for timeseries.csv and summary.json.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Checks a scene file and reports its bodies without running it.
+    Check {
+        /// Scene file (TOML).
+        scene: PathBuf,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        which: Bench,
+    },
+}
+
+#[derive(Subcommand)]
+enum Bench {
+    /// Free fall of N 80t blocks onto a floor (the paper's Fig. 4 case).
+    Freefall {
+        /// Block counts, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,8")]
+        blocks: Vec<usize>,
+        /// Timed steps per measurement.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Thread counts, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "1")]
+        threads: Vec<usize>,
+        /// Precisions, comma separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "f64")]
+        precision: Vec<Precision>,
+        /// Particles per block.
+        #[arg(long, default_value_t = 700)]
+        particles: usize,
+        /// Print JSON lines instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() {
+    if let Err(e) = real_main() {
+        eprintln!("error: {e:#}");
+        std::process::exit(2);
+    }
+}
+
+fn load(path: &std::path::Path) -> Result<(scene::Scene, scene::Built)> {
+    let s = scene::load(path)?;
+    let b = scene::build(&s, &path.display().to_string())?;
+    Ok((s, b))
+}
+
+fn print_bodies(b: &scene::Built) {
+    for r in &b.bodies {
+        let nominal = r.nominal_mass.map(|m| format!(" (nominal {:.1} t, {:+.1} %)", m / 1e3, 100.0 * (r.mass / m - 1.0))).unwrap_or_default();
+        println!(
+            "  {:<12} {:<16} particles {:>6}  bonds {:>7}  d {:.4} m  volume {:.3} m^3  mass {:.2} t{}",
+            r.name, r.kind, r.particles, r.bonds, r.diameter, r.volume, r.mass / 1e3, nominal
+        );
+    }
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scene,
+            default,
+            precision,
+            threads,
+            out,
+        } => {
+            let (s, b) = match (scene, default) {
+                (Some(p), false) => load(&p)?,
+                (None, true) => {
+                    let s = scene::parse(scene::DEFAULT_SCENE, "<built-in default>")?;
+                    let b = scene::build(&s, "<built-in default>")?;
+                    (s, b)
+                }
+                _ => bail!("give a scene file or --default"),
+            };
+            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+            if threads == 0 {
+                bail!("--threads must be at least 1");
+            }
+            println!("{}", s.title);
+            print_bodies(&b);
+            let opts = RunOptions {
+                precision,
+                threads,
+                out: Some(out.clone()),
+                progress: std::io::stderr().is_terminal(),
+            };
+            let summary = run(&s, &b, &opts).context("run failed")?;
+            print!("{}", summary.text());
+            println!("time series: {}", out.join("timeseries.csv").display());
+        }
+        Command::Check { scene } => {
+            let (s, b) = load(&scene)?;
+            println!("{}: ok ({})", scene.display(), s.title);
+            print_bodies(&b);
+        }
+        Command::Bench { which } => match which {
+            Bench::Freefall {
+                blocks,
+                steps,
+                threads,
+                precision,
+                particles,
+                json,
+            } => {
+                if !json {
+                    println!(
+                        "{:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>12}",
+                        "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "p-steps/s", "b-steps/s", "b-st/s/thr"
+                    );
+                }
+                for &p in &precision {
+                    for &n in &blocks {
+                        for &t in &threads {
+                            let r = run_freefall(n, particles, steps, t, p);
+                            if json {
+                                println!("{}", serde_json::to_string(&r)?);
+                            } else {
+                                println!(
+                                    "{:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>12.4e} {:>12.4e} {:>12.4e}",
+                                    r.blocks,
+                                    r.particles,
+                                    r.bonds,
+                                    r.threads,
+                                    r.precision,
+                                    r.stage_seconds[0].1,
+                                    r.stage_seconds[1].1,
+                                    r.stage_seconds[2].1,
+                                    r.stage_seconds[3].1,
+                                    r.particle_steps_per_s,
+                                    r.bond_steps_per_s,
+                                    r.bond_steps_per_s_per_thread
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        },
+    }
+    Ok(())
+}

@@ -1,1 +1,3 @@
-//! bench
+//! Benchmarks (performance is measured here, never asserted in tests).
+
+pub mod freefall;

@@ -125,6 +125,8 @@ pub struct BondParams<T> {
     pub c_n: T,
     /// Shear dash-pot coefficient of the bond.
     pub c_s: T,
+    /// Damping ratio the dash-pots were made from (DetermineDt lowers its limit by it).
+    pub zeta: T,
 }
 
 impl<T: Real> BondParams<T> {
@@ -153,6 +155,7 @@ impl<T: Real> BondParams<T> {
             x_break_t: c(self.x_break_t),
             c_n: c(self.c_n),
             c_s: c(self.c_s),
+            zeta: c(self.zeta),
         }
     }
 }
@@ -209,10 +212,6 @@ pub fn bond_force<T: Real>(
         }
         *q_sp += (trial - cap) / p.k_s;
         let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
-        if *q_sy + *q_sp >= p.q_sf {
-            // Fully softened: the residual is left to the contact law's friction.
-            return broken(status, q_e);
-        }
         let cap = mohr_coulomb_capacity(alpha, p.c0, p.tan_phi0, spring_n);
         *q_e = scale(*q_e, cap / trial);
     }

@@ -47,8 +47,10 @@ pub struct Material {
     pub tan_phi: f64,
     /// Residual softening coefficient alpha_y of eq 11. Default 0.1.
     pub alpha_y: f64,
-    /// Deformation angle gamma_sf of eq 13 (q_sf = r gamma_sf). Default 0.004: about ten times
-    /// the elastic shear angle at yield of the default concrete, so softening is gradual.
+    /// Deformation angle gamma_sf of eq 13 (q_sf = r gamma_sf). Default 0.01 (1 % shear strain
+    /// at the end of softening): about 25 times the elastic shear angle at yield of the default
+    /// concrete without compression, and still above it at half the compressive peak, so
+    /// softening is gradual. Not from the paper, which gives no value.
     pub gamma_sf: f64,
     /// Bond area as a multiple of the squared lattice spacing. Default 1.0: with a 12-neighbour
     /// FCC lattice of normal springs the lattice Young's modulus is then 0.94 E (4/(3 sqrt 2));
@@ -58,7 +60,8 @@ pub struct Material {
     /// Default 0.05.
     pub bond_damping_ratio: f64,
     /// A bond past its peak is removed when its normal force has fallen below this fraction of
-    /// the peak (eq 5's descending branch). Shear removes a bond when softening is complete.
+    /// the peak (eq 5's descending branch). Shear alone never removes a bond: after softening it
+    /// keeps the residual alpha_y of eq 11.
     /// Default 0.1.
     pub break_ratio: f64,
 }
@@ -80,7 +83,7 @@ impl Default for Material {
             cohesion: None,
             tan_phi: 1.0,
             alpha_y: 0.1,
-            gamma_sf: 0.004,
+            gamma_sf: 0.01,
             bond_area_factor: 1.0,
             bond_damping_ratio: 0.05,
             break_ratio: 0.1,
@@ -144,6 +147,7 @@ impl Material {
             x_break_t: popovics_break_ratio(n_t, self.break_ratio),
             c_n: 2.0 * self.bond_damping_ratio * (m_eff * k_n).sqrt(),
             c_s: 2.0 * self.bond_damping_ratio * (m_eff * k_s).sqrt(),
+            zeta: self.bond_damping_ratio,
         }
     }
 }

@@ -1,1 +1,64 @@
-//! scene
+//! The scene file (TOML): what is simulated, with which materials, effects and time control.
+//!
+//! Every table rejects unknown keys. [`load`] parses and validates a file, [`build`] turns a
+//! scene into the engine's [`Model`](crate::engine::Model). Errors name the file, the key and
+//! what is allowed.
+
+mod build;
+mod types;
+mod validate;
+
+pub use build::{build, BodyReport, Built};
+pub use types::*;
+
+use std::path::Path;
+
+/// A scene error: which file, which key, what is wrong and what is allowed.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {key}: {message}")]
+pub struct SceneError {
+    /// The scene file (or "<built-in>").
+    pub file: String,
+    /// The key, as a dotted path (e.g. `materials.concrete.contact_nu`, `bodies[1].type`).
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl SceneError {
+    pub(crate) fn new(file: &str, key: impl Into<String>, message: impl Into<String>) -> Self {
+        SceneError {
+            file: file.to_string(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Parses and validates scene text; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
+    let scene: Scene = toml::from_str(text).map_err(|e| {
+        let msg = e.message().to_string();
+        let key = match e.span() {
+            Some(span) => {
+                let line = text[..span.start].matches('\n').count() + 1;
+                format!("line {line}")
+            }
+            None => "(document)".to_string(),
+        };
+        SceneError::new(file, key, msg)
+    })?;
+    validate::validate(&scene, file)?;
+    Ok(scene)
+}
+
+/// Reads, parses and validates a scene file.
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, "(file)", format!("cannot read: {e}")))?;
+    parse(&text, &file)
+}
+
+/// The built-in default scene: one 80t tetrapod dropped 0.5 m onto a floor (the README's
+/// first command runs it).
+pub const DEFAULT_SCENE: &str = include_str!("default.toml");

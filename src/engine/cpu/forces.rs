@@ -1,0 +1,340 @@
+//! ForceParticles: bond forces (eqs 5-13) per bond, contact forces (eqs 1-4) per candidate
+//! pair, then a gather per particle that adds its bonds', pairs' and walls' forces in a fixed
+//! order (no atomics, so the sum order never depends on scheduling).
+
+use super::super::model::BondMode;
+use super::super::state::BondState;
+use super::super::{Energy, Engine};
+use super::SUM_CHUNK;
+use crate::physics::bond::{bond_energy, bond_force, status, BondParams};
+use crate::physics::contact::{contact_energy, contact_force, effective_mass, pair_radius, rotate_spring, wall_radius};
+use crate::real::{add, cross, dot, norm, scale, sub, Real, V3};
+use rayon::prelude::*;
+
+/// Bond events of one ForceParticles pass.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BondEvents {
+    /// Bonds that failed (got their first failure bit) this step.
+    pub new_failed: usize,
+    /// Bonds that broke this step.
+    pub new_broken: usize,
+}
+
+/// Kinematics of a pair at its contact point: unit normal i->j, distance, lever arms, relative
+/// velocity of j w.r.t. i split into its normal component (along n) and tangential part.
+struct PairKinematics<T> {
+    n: V3<T>,
+    dist: T,
+    v_n: T,
+    v_t: V3<T>,
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_kinematics<T: Real>(
+    xi: V3<T>,
+    xj: V3<T>,
+    vi: V3<T>,
+    vj: V3<T>,
+    wi: V3<T>,
+    wj: V3<T>,
+    arm_i: impl Fn(T) -> T,
+    arm_j: impl Fn(T) -> T,
+) -> PairKinematics<T> {
+    let d = sub(xj, xi);
+    let dist = norm(d);
+    let n = scale(d, T::one() / dist);
+    let (ai, aj) = (arm_i(dist), arm_j(dist));
+    // Velocity of each body's material point at the contact point.
+    let ci = add(vi, cross(wi, scale(n, ai)));
+    let cj = add(vj, cross(wj, scale(n, -aj)));
+    let v = sub(cj, ci);
+    let v_n = dot(v, n);
+    let v_t = sub(v, scale(n, v_n));
+    PairKinematics { n, dist, v_n, v_t }
+}
+
+/// Evaluates every bond into `bonds.out`. `FRACTURE` selects the full law of eqs 5-13 (with
+/// failure and breaking); otherwise linear elastic springs with the law's initial stiffness.
+fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondEvents {
+    let p = &e.p;
+    let classes = &e.classes;
+    let dt = e.dt_drift;
+    let b = &mut e.bonds;
+    let (bi, bj, bc) = (&b.i, &b.j, &b.class);
+    b.state
+        .par_iter_mut()
+        .zip(b.out.par_iter_mut())
+        .enumerate()
+        .with_min_len(256)
+        .map(|(k, (st, out))| {
+            if st.status & status::BROKEN != 0 {
+                return (0usize, 0usize);
+            }
+            let (i, j) = (bi[k] as usize, bj[k] as usize);
+            let prm: &BondParams<T> = &classes[bc[k] as usize];
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let share = ri / (ri + rj);
+            let kin = pair_kinematics(
+                p.x[i],
+                p.x[j],
+                p.v[i],
+                p.v[j],
+                p.w[i],
+                p.w[j],
+                |d| d * share,
+                |d| d * (T::one() - share),
+            );
+            st.q_e = add(rotate_spring(st.q_e, kin.n), scale(kin.v_t, dt));
+            let q_n = prm.l0 - kin.dist;
+            let (f_n, f_s, events) = if FRACTURE {
+                let before = st.status;
+                let bf = bond_force(prm, q_n, -kin.v_n, kin.v_t, &mut st.q_e, &mut st.q_sp, &mut st.q_sy, &mut st.status);
+                let newly_failed = (before & status::FAILED == 0 && st.status & status::FAILED != 0) as usize;
+                let newly_broken = (st.status & status::BROKEN != 0) as usize;
+                (bf.f_n, bf.f_s, (newly_failed, newly_broken))
+            } else {
+                let f_n = prm.k_n0() * q_n - prm.c_n * kin.v_n;
+                let f_s = add(scale(st.q_e, prm.k_s), scale(kin.v_t, prm.c_s));
+                (f_n, f_s, (0, 0))
+            };
+            let f_i = add(scale(kin.n, -f_n), f_s);
+            let m = scale(cross(kin.n, f_i), kin.dist / (ri + rj));
+            *out = [f_i, m];
+            events
+        })
+        .reduce(|| (0, 0), |a, c| (a.0 + c.0, a.1 + c.1))
+        .into()
+}
+
+impl From<(usize, usize)> for BondEvents {
+    fn from(t: (usize, usize)) -> Self {
+        BondEvents {
+            new_failed: t.0,
+            new_broken: t.1,
+        }
+    }
+}
+
+/// Evaluates every candidate contact pair into the neighbour list's outputs.
+fn pair_pass<T: Real>(e: &mut Engine<T>) {
+    let p = &e.p;
+    let laws = &e.laws;
+    let nm = e.n_materials;
+    let dt = e.dt_drift;
+    let g = &mut e.grid;
+    let pairs = &g.pairs;
+    g.xi.par_iter_mut()
+        .zip(g.out.par_iter_mut())
+        .zip(g.k.par_iter_mut())
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(c, ((xi, out), k))| {
+            let (i, j) = (pairs[c].0 as usize, pairs[c].1 as usize);
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let d = sub(p.x[j], p.x[i]);
+            let sum_r = ri + rj;
+            if dot(d, d) >= sum_r * sum_r {
+                *xi = [T::zero(); 3];
+                *out = [[T::zero(); 3]; 2];
+                *k = T::zero();
+                return;
+            }
+            let half_overlap = |dist: T| T::c(0.5) * (sum_r - dist);
+            let kin = pair_kinematics(
+                p.x[i],
+                p.x[j],
+                p.v[i],
+                p.v[j],
+                p.w[i],
+                p.w[j],
+                |dist| ri - half_overlap(dist),
+                |dist| rj - half_overlap(dist),
+            );
+            let delta = sum_r - kin.dist;
+            *xi = add(rotate_spring(*xi, kin.n), scale(kin.v_t, dt));
+            let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
+            let m_eff = effective_mass(p.inv_mass[i], p.inv_mass[j]);
+            let cf = contact_force(law, delta, pair_radius(T::c(2.0) * ri, T::c(2.0) * rj), m_eff, -kin.v_n, kin.v_t, xi);
+            let f_i = add(scale(kin.n, -cf.f_n), cf.f_t);
+            *out = [f_i, scale(cross(kin.n, f_i), kin.dist / sum_r)];
+            *k = cf.k_tangent;
+        });
+}
+
+/// Gathers bonds, pairs, walls, gravity and external forces per particle.
+fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
+    let bonds = &e.bonds;
+    let grid = &e.grid;
+    let walls = &e.walls;
+    let nw = walls.len();
+    let nm = e.n_materials;
+    let laws = &e.laws;
+    let gravity = e.gravity;
+    let dt = e.dt_drift;
+    let p = &mut e.p;
+    let (x, v, w, radius, inv_mass, material, f_ext) = (&p.x, &p.v, &p.w, &p.radius, &p.inv_mass, &p.material, &p.f_ext);
+    let mass = &p.mass;
+    let wall_xi = &mut e.wall_xi;
+    let have_pairs = contacts && !grid.adj_start.is_empty();
+    p.force
+        .par_iter_mut()
+        .zip(p.torque.par_iter_mut())
+        .zip(p.k_contact.par_iter_mut())
+        .zip(wall_xi.par_chunks_mut(nw.max(1)))
+        .enumerate()
+        .with_min_len(128)
+        .for_each(|(i, (((f, t), kc), wxi))| {
+            let mut fs = f_ext[i];
+            if inv_mass[i] != T::zero() {
+                fs = add(fs, scale(gravity, mass[i]));
+            }
+            let mut ts = [T::zero(); 3];
+            let r = radius[i];
+            for &a in &bonds.adj[bonds.adj_start[i] as usize..bonds.adj_start[i + 1] as usize] {
+                let o = &bonds.out[(a >> 1) as usize];
+                fs = if a & 1 == 0 { add(fs, o[0]) } else { sub(fs, o[0]) };
+                ts = add(ts, scale(o[1], r));
+            }
+            let mut k_sum = T::zero();
+            if have_pairs {
+                for &a in &grid.adj[grid.adj_start[i] as usize..grid.adj_start[i + 1] as usize] {
+                    let c = (a >> 1) as usize;
+                    let o = &grid.out[c];
+                    fs = if a & 1 == 0 { add(fs, o[0]) } else { sub(fs, o[0]) };
+                    ts = add(ts, scale(o[1], r));
+                    k_sum += grid.k[c];
+                }
+            }
+            if contacts && inv_mass[i] != T::zero() {
+                let law = &laws[material[i] as usize * nm + material[i] as usize];
+                for (wk, wall) in walls.iter().enumerate() {
+                    let gap = dot(sub(x[i], wall.point), wall.normal);
+                    let xi = &mut wxi[wk];
+                    if gap >= r {
+                        *xi = [T::zero(); 3];
+                        continue;
+                    }
+                    let delta = r - gap;
+                    // The wall plays particle j, at the far side of the normal -wall.normal.
+                    let n = scale(wall.normal, -T::one());
+                    let arm = r - delta;
+                    let vc = add(v[i], cross(w[i], scale(n, arm)));
+                    let v_rel = scale(vc, -T::one());
+                    let v_n = dot(v_rel, n);
+                    let v_t = sub(v_rel, scale(n, v_n));
+                    *xi = add(rotate_spring(*xi, n), scale(v_t, dt));
+                    let cf = contact_force(law, delta, wall_radius(T::c(2.0) * r), mass[i], -v_n, v_t, xi);
+                    let f_i = add(scale(n, -cf.f_n), cf.f_t);
+                    fs = add(fs, f_i);
+                    ts = add(ts, scale(cross(n, f_i), arm));
+                    k_sum += cf.k_tangent;
+                }
+            }
+            *f = fs;
+            *t = ts;
+            *kc = k_sum;
+        });
+}
+
+/// The ForceParticles stage.
+pub fn force_particles<T: Real>(e: &mut Engine<T>) -> BondEvents {
+    let events = match e.effects.bonds {
+        BondMode::None => BondEvents::default(),
+        BondMode::Elastic => bond_pass::<T, false>(e),
+        BondMode::Fracture => bond_pass::<T, true>(e),
+    };
+    let contacts = e.effects.contacts;
+    if contacts && !e.grid.pairs.is_empty() {
+        pair_pass(e);
+    }
+    gather(e, contacts);
+    events
+}
+
+/// Potential and elastic energy terms at the current positions (kinetic left zero).
+pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
+    let p = &e.p;
+    let g = e.gravity;
+    let gravity: f64 = p
+        .x
+        .par_chunks(SUM_CHUNK)
+        .enumerate()
+        .map(|(c, xs)| {
+            let mut s = 0.0;
+            for (k, x) in xs.iter().enumerate() {
+                let i = c * SUM_CHUNK + k;
+                if p.inv_mass[i] != T::zero() {
+                    s -= p.mass[i].f64() * dot(g, *x).f64();
+                }
+            }
+            s
+        })
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum();
+    let fracture = e.effects.bonds == BondMode::Fracture;
+    let bond_elastic: f64 = if e.effects.bonds == BondMode::None {
+        0.0
+    } else {
+        e.bonds
+            .state
+            .par_chunks(SUM_CHUNK)
+            .enumerate()
+            .map(|(c, sts)| {
+                let mut s = 0.0;
+                for (k, st) in sts.iter().enumerate() {
+                    let b = c * SUM_CHUNK + k;
+                    s += one_bond_energy(e, b, st, fracture);
+                }
+                s
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    };
+    let mut contact_elastic = 0.0;
+    if e.effects.contacts {
+        for (c, &(i, j)) in e.grid.pairs.iter().enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            let dist = norm(sub(p.x[j], p.x[i]));
+            let delta = p.radius[i] + p.radius[j] - dist;
+            if delta > T::zero() {
+                let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[j] as usize];
+                let r_eff = pair_radius(T::c(2.0) * p.radius[i], T::c(2.0) * p.radius[j]);
+                contact_elastic += contact_energy(law, delta, r_eff, e.grid.xi[c]).f64();
+            }
+        }
+        let nw = e.walls.len();
+        for i in 0..p.len() {
+            for (wk, wall) in e.walls.iter().enumerate() {
+                let delta = p.radius[i] - dot(sub(p.x[i], wall.point), wall.normal);
+                if delta > T::zero() {
+                    let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
+                    contact_elastic += contact_energy(law, delta, wall_radius(T::c(2.0) * p.radius[i]), e.wall_xi[i * nw.max(1) + wk]).f64();
+                }
+            }
+        }
+    }
+    Energy {
+        gravity,
+        bond_elastic,
+        contact_elastic,
+        ..Default::default()
+    }
+}
+
+fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture: bool) -> f64 {
+    if st.status & status::BROKEN != 0 {
+        return 0.0;
+    }
+    let (i, j) = (e.bonds.i[b] as usize, e.bonds.j[b] as usize);
+    let prm = &e.classes[e.bonds.class[b] as usize];
+    let q_n = prm.l0 - norm(sub(e.p.x[j], e.p.x[i]));
+    if fracture {
+        bond_energy(prm, q_n, st.q_e)
+    } else {
+        let (q, qe) = (q_n.f64(), norm(st.q_e).f64());
+        0.5 * prm.k_n0().f64() * q * q + 0.5 * prm.k_s.f64() * qe * qe
+    }
+}

@@ -1,0 +1,146 @@
+//! MoveParticles: leapfrog kick-drift. v_{n+1/2} = v_{n-1/2} + a_n (dt_{n-1} + dt_n)/2,
+//! x_{n+1} = x_n + v_{n+1/2} dt_n; the same for angular velocity (spheres need no orientation).
+//! Fixed particles are kinematic: they move with their prescribed velocity, whatever the forces.
+
+use super::super::state::Particles;
+use super::SUM_CHUNK;
+use crate::real::{add, cross, dot, scale, sub, Real, V3};
+use rayon::prelude::*;
+
+/// What MoveParticles reports.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Moved<T> {
+    /// Largest squared displacement since the neighbour list was built.
+    pub max_disp2: T,
+    /// First particle with a non-finite position or velocity.
+    pub non_finite: Option<usize>,
+    /// Kinetic energy at t_n as (1/2) m v_{n-1/2} . v_{n+1/2} (when asked for).
+    pub kinetic_sync: f64,
+    /// Work of external forces over this step, f_ext . v_{n+1/2} dt.
+    pub external_work: f64,
+}
+
+#[derive(Clone, Copy)]
+struct Partial {
+    disp2: f64,
+    bad: usize,
+    ke: f64,
+    work: f64,
+}
+
+/// The MoveParticles stage. `x_ref` are the positions at the last neighbour build (empty when
+/// the model has no contacts).
+pub fn move_particles<T: Real>(
+    p: &mut Particles<T>,
+    x_ref: &[V3<T>],
+    kick: T,
+    dt: T,
+    want_energy: bool,
+    external: bool,
+) -> Moved<T> {
+    let (force, torque, inv_mass, inv_inertia, mass, radius, f_ext) =
+        (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia, &p.mass, &p.radius, &p.f_ext);
+    let parts: Vec<Partial> = p
+        .x
+        .par_chunks_mut(SUM_CHUNK)
+        .zip(p.v.par_chunks_mut(SUM_CHUNK))
+        .zip(p.w.par_chunks_mut(SUM_CHUNK))
+        .enumerate()
+        .map(|(c, ((xs, vs), ws))| {
+            let mut acc = Partial {
+                disp2: 0.0,
+                bad: usize::MAX,
+                ke: 0.0,
+                work: 0.0,
+            };
+            for k in 0..xs.len() {
+                let i = c * SUM_CHUNK + k;
+                let im = inv_mass[i];
+                if im == T::zero() {
+                    // Fixed (kinematic) particle: moves with its prescribed velocity.
+                    xs[k] = add(xs[k], scale(vs[k], dt));
+                    if !x_ref.is_empty() {
+                        let d = sub(xs[k], x_ref[i]);
+                        acc.disp2 = acc.disp2.max(dot(d, d).f64());
+                    }
+                    continue;
+                }
+                let v_old = vs[k];
+                let w_old = ws[k];
+                let v_new = add(v_old, scale(force[i], im * kick));
+                let w_new = add(w_old, scale(torque[i], inv_inertia[i] * kick));
+                let x_new = add(xs[k], scale(v_new, dt));
+                if !(x_new.iter().chain(&v_new).chain(&w_new).all(|c| c.is_finite())) && acc.bad == usize::MAX {
+                    acc.bad = i;
+                }
+                if want_energy {
+                    let inertia = T::c(0.4) * mass[i] * radius[i] * radius[i];
+                    acc.ke += 0.5 * (mass[i] * dot(v_old, v_new) + inertia * dot(w_old, w_new)).f64();
+                }
+                if external {
+                    acc.work += (dot(f_ext[i], v_new) * dt).f64();
+                }
+                if !x_ref.is_empty() {
+                    let d = sub(x_new, x_ref[i]);
+                    acc.disp2 = acc.disp2.max(dot(d, d).f64());
+                }
+                xs[k] = x_new;
+                vs[k] = v_new;
+                ws[k] = w_new;
+            }
+            acc
+        })
+        .collect();
+    let mut m = Moved {
+        max_disp2: T::zero(),
+        non_finite: None,
+        kinetic_sync: 0.0,
+        external_work: 0.0,
+    };
+    let mut disp2 = 0.0f64;
+    for q in &parts {
+        disp2 = disp2.max(q.disp2);
+        if q.bad != usize::MAX && m.non_finite.is_none() {
+            m.non_finite = Some(q.bad);
+        }
+        m.kinetic_sync += q.ke;
+        m.external_work += q.work;
+    }
+    m.max_disp2 = T::c(disp2);
+    m
+}
+
+/// Kinetic energy from the current half-step velocities (for progress reports).
+pub fn kinetic_energy<T: Real>(p: &Particles<T>) -> f64 {
+    let mut ke = 0.0;
+    for i in 0..p.len() {
+        if p.inv_mass[i] == T::zero() {
+            continue;
+        }
+        let inertia = 0.4 * (p.mass[i] * p.radius[i] * p.radius[i]).f64();
+        ke += 0.5 * p.mass[i].f64() * dot(p.v[i], p.v[i]).f64() + 0.5 * inertia * dot(p.w[i], p.w[i]).f64();
+    }
+    ke
+}
+
+/// Linear and angular momentum (about the origin, spin included), summed in f64 in index order.
+pub fn momentum<T: Real>(p: &Particles<T>) -> ([f64; 3], [f64; 3]) {
+    let mut lin = [0.0; 3];
+    let mut ang = [0.0; 3];
+    for i in 0..p.len() {
+        if p.inv_mass[i] == T::zero() {
+            continue;
+        }
+        let m = p.mass[i].f64();
+        let x = [p.x[i][0].f64(), p.x[i][1].f64(), p.x[i][2].f64()];
+        let v = [p.v[i][0].f64(), p.v[i][1].f64(), p.v[i][2].f64()];
+        let w = [p.w[i][0].f64(), p.w[i][1].f64(), p.w[i][2].f64()];
+        let inertia = 0.4 * m * p.radius[i].f64() * p.radius[i].f64();
+        let l = cross(x, scale(v, m));
+        for k in 0..3 {
+            lin[k] += m * v[k];
+            ang[k] += l[k] + inertia * w[k];
+        }
+    }
+    (lin, ang)
+}

@@ -1,0 +1,153 @@
+//! What an engine is built from: particles, bonds, walls, laws and the declared effects.
+//! A scene file is turned into a [`Model`] by `scene::build`; tests build models directly.
+
+use crate::physics::bond::BondParams;
+use crate::physics::contact::ContactLaw;
+use crate::real::{conv, Real, V3};
+
+/// How bonds behave.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BondMode {
+    /// No bonds: every body is loose particles.
+    None,
+    /// Linear elastic bonds with the initial stiffness of eq 5 and the shear spring, never failing.
+    Elastic,
+    /// The full concrete law of eqs 5-13 with failure and breaking.
+    Fracture,
+}
+
+/// The physical effects a model uses; the step is built from them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Effects {
+    /// Gravity acts.
+    pub gravity: bool,
+    /// Unbonded contacts (particle-particle and particle-wall) are computed.
+    pub contacts: bool,
+    /// Bond behaviour.
+    pub bonds: BondMode,
+}
+
+/// Time step control.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DtControl {
+    /// A fixed step [s] (checked against the elastic limit at start).
+    Fixed(f64),
+    /// Adaptive: dt = min(elastic_safety sqrt(m/k), tensile_fraction q_t / v_rel, dt_max).
+    Adaptive {
+        /// Safety factor on sqrt(m / k) (leapfrog is stable below about sqrt(2) of it).
+        elastic_safety: f64,
+        /// Largest fraction of the tensile peak displacement q_t a bond may move in one step.
+        tensile_fraction: f64,
+        /// Upper bound [s].
+        dt_max: f64,
+    },
+}
+
+/// One particle's initial state.
+#[derive(Clone, Copy, Debug)]
+pub struct ParticleInit {
+    /// Position [m].
+    pub x: [f64; 3],
+    /// Velocity [m/s].
+    pub v: [f64; 3],
+    /// Angular velocity [rad/s].
+    pub w: [f64; 3],
+    /// Radius [m].
+    pub radius: f64,
+    /// Mass [kg].
+    pub mass: f64,
+    /// Body index.
+    pub body: u32,
+    /// Material index (into the model's contact laws).
+    pub material: u32,
+    /// Kinematic (infinite mass; a support, rigid rebar or driven impactor): moves with `v`.
+    pub fixed: bool,
+}
+
+/// An infinite plane: particles stay on the side its normal points to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall<T> {
+    /// A point on the plane [m].
+    pub point: V3<T>,
+    /// Unit normal pointing into the domain.
+    pub normal: V3<T>,
+}
+
+impl Wall<f64> {
+    /// Converts to the engine's precision.
+    pub fn cast<T: Real>(&self) -> Wall<T> {
+        Wall {
+            point: conv(self.point),
+            normal: conv(self.normal),
+        }
+    }
+}
+
+/// Everything an engine is built from.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Particles.
+    pub particles: Vec<ParticleInit>,
+    /// Bonds (i, j, class).
+    pub bonds: Vec<(u32, u32, u32)>,
+    /// Bond parameter classes.
+    pub bond_classes: Vec<BondParams<f64>>,
+    /// Contact law per material.
+    pub contact_laws: Vec<ContactLaw<f64>>,
+    /// Planes.
+    pub walls: Vec<Wall<f64>>,
+    /// Gravity vector [m/s^2] (used when `effects.gravity`).
+    pub gravity: [f64; 3],
+    /// Effects.
+    pub effects: Effects,
+    /// Time step control.
+    pub dt: DtControl,
+    /// Neighbour-list skin as a fraction of the largest particle diameter.
+    pub skin_factor: f64,
+}
+
+impl Model {
+    /// Consistency checks that the scene layer cannot express (indices, finite numbers).
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.particles.len() as u32;
+        for (k, p) in self.particles.iter().enumerate() {
+            let finite = p.x.iter().chain(&p.v).chain(&p.w).all(|c| c.is_finite());
+            if !finite || !(p.radius > 0.0) || !(p.mass > 0.0) || !p.mass.is_finite() {
+                return Err(format!("particle {k}: non-finite state or non-positive radius/mass"));
+            }
+            if p.material as usize >= self.contact_laws.len() {
+                return Err(format!("particle {k}: material index {} out of range", p.material));
+            }
+        }
+        for (k, &(i, j, c)) in self.bonds.iter().enumerate() {
+            if i >= n || j >= n || i == j || c as usize >= self.bond_classes.len() {
+                return Err(format!("bond {k}: bad particle or class index"));
+            }
+        }
+        for (k, w) in self.walls.iter().enumerate() {
+            let nn = w.normal.iter().map(|c| c * c).sum::<f64>();
+            if (nn - 1.0).abs() > 1e-9 {
+                return Err(format!("wall {k}: normal is not a unit vector"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Contact laws for each (material i, material j) pair, row-major: the mean of the two
+/// materials' parameters (identical materials give their own law).
+pub fn pair_laws(laws: &[ContactLaw<f64>]) -> Vec<ContactLaw<f64>> {
+    let mut out = Vec::with_capacity(laws.len() * laws.len());
+    for a in laws {
+        for b in laws {
+            out.push(ContactLaw {
+                e: 0.5 * (a.e + b.e),
+                nu: 0.5 * (a.nu + b.nu),
+                mu: 0.5 * (a.mu + b.mu),
+                zeta: 0.5 * (a.zeta + b.zeta),
+            });
+        }
+    }
+    out
+}

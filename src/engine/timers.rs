@@ -1,0 +1,44 @@
+//! Wall-clock timers of the four step stages (the paper's Fig. 4).
+
+use std::time::Duration;
+
+/// Accumulated time per stage.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageTimers {
+    /// UpdateGrid: neighbour search (cell list and candidate pairs).
+    pub update_grid: Duration,
+    /// ForceParticles: bond, contact and wall forces gathered per particle.
+    pub force_particles: Duration,
+    /// MoveParticles: leapfrog integration.
+    pub move_particles: Duration,
+    /// DetermineDt: the next time step.
+    pub determine_dt: Duration,
+    /// Steps timed.
+    pub steps: u64,
+}
+
+impl StageTimers {
+    /// Adds one step's stage times.
+    pub fn add(&mut self, g: Duration, f: Duration, m: Duration, d: Duration) {
+        self.update_grid += g;
+        self.force_particles += f;
+        self.move_particles += m;
+        self.determine_dt += d;
+        self.steps += 1;
+    }
+
+    /// Sum of the four stages.
+    pub fn total(&self) -> Duration {
+        self.update_grid + self.force_particles + self.move_particles + self.determine_dt
+    }
+
+    /// The stages as (name, seconds).
+    pub fn stages(&self) -> [(&'static str, f64); 4] {
+        [
+            ("UpdateGrid", self.update_grid.as_secs_f64()),
+            ("ForceParticles", self.force_particles.as_secs_f64()),
+            ("MoveParticles", self.move_particles.as_secs_f64()),
+            ("DetermineDt", self.determine_dt.as_secs_f64()),
+        ]
+    }
+}

@@ -1,0 +1,116 @@
+//! The final run summary.
+
+use crate::engine::{Energy, RunStats, StageTimers};
+use serde::Serialize;
+
+/// Everything a run reports at the end.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Scene title.
+    pub title: String,
+    /// Precision.
+    pub precision: String,
+    /// Threads.
+    pub threads: usize,
+    /// Particles.
+    pub particles: usize,
+    /// Bonds.
+    pub bonds: usize,
+    /// Run statistics.
+    pub stats: RunStats,
+    /// Simulated time [s].
+    pub simulated_time: f64,
+    /// Energy at the start.
+    pub energy_start: Energy,
+    /// Energy at the end.
+    pub energy_end: Energy,
+    /// Failed bonds at the end.
+    pub failed_bonds: usize,
+    /// Broken bonds at the end.
+    pub broken_bonds: usize,
+    /// Bonds failed in tension, compression, shear, and broken.
+    pub failure_modes: [usize; 4],
+    /// Wall-clock seconds per stage.
+    pub stage_seconds: Vec<(String, f64)>,
+    /// Bond-steps per second of wall-clock time.
+    pub bond_steps_per_s: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_s: f64,
+}
+
+impl Summary {
+    /// Collects the summary from the pieces.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        title: &str,
+        precision: &str,
+        threads: usize,
+        particles: usize,
+        bonds: usize,
+        stats: &RunStats,
+        simulated_time: f64,
+        energy_start: Energy,
+        energy_end: Energy,
+        counts: (usize, usize),
+        failure_modes: [usize; 4],
+        timers: &StageTimers,
+    ) -> Self {
+        let wall = timers.total().as_secs_f64().max(1e-12);
+        Summary {
+            title: title.to_string(),
+            precision: precision.to_string(),
+            threads,
+            particles,
+            bonds,
+            stats: stats.clone(),
+            simulated_time,
+            energy_start,
+            energy_end,
+            failed_bonds: counts.0,
+            broken_bonds: counts.1,
+            failure_modes,
+            stage_seconds: timers.stages().iter().map(|(n, s)| (n.to_string(), *s)).collect(),
+            bond_steps_per_s: bonds as f64 * stats.steps as f64 / wall,
+            particle_steps_per_s: particles as f64 * stats.steps as f64 / wall,
+        }
+    }
+
+    /// Human-readable text.
+    pub fn text(&self) -> String {
+        let s = &self.stats;
+        let e0 = &self.energy_start;
+        let e1 = &self.energy_end;
+        let balance = e0.total() + e1.external_work - e1.total();
+        let mut out = String::new();
+        out += &format!("== {} ==\n", self.title);
+        out += &format!(
+            "particles {}  bonds {}  precision {}  threads {}\n",
+            self.particles, self.bonds, self.precision, self.threads
+        );
+        out += &format!(
+            "steps {}  simulated {:.6} s  dt {:.3e} .. {:.3e} s  neighbour rebuilds {}\n",
+            s.steps, self.simulated_time, s.dt_min, s.dt_max, s.grid_rebuilds
+        );
+        let lim: Vec<String> = s.limited_by.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        out += &format!("dt limited by: {}\n", lim.join(", "));
+        if s.fixed_dt_violations > 0 {
+            out += &format!("WARNING: the fixed dt exceeded the elastic limit in {} steps\n", s.fixed_dt_violations);
+        }
+        out += &format!(
+            "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  bond elastic{:>12.5e} {:>12.5e}\n  contact el. {:>12.5e} {:>12.5e}\n  total       {:>12.5e} {:>12.5e}\n  external work since start {:.5e}\n  dissipated (damping, friction, plastic slip, breaking; the balance) {:.5e}\n",
+            e0.kinetic, e1.kinetic, e0.gravity, e1.gravity, e0.bond_elastic, e1.bond_elastic, e0.contact_elastic, e1.contact_elastic, e0.total(), e1.total(), e1.external_work, balance
+        );
+        let fm = self.failure_modes;
+        out += &format!(
+            "bonds: failed {} (in tension {}, compression {}, shear {})  broken {}\n",
+            self.failed_bonds, fm[0], fm[1], fm[2], self.broken_bonds
+        );
+        let stages: Vec<String> = self.stage_seconds.iter().map(|(n, t)| format!("{n} {t:.3} s")).collect();
+        out += &format!("stages: {}\n", stages.join(", "));
+        out += &format!(
+            "throughput: {:.3e} bond-steps/s, {:.3e} particle-steps/s\n",
+            self.bond_steps_per_s, self.particle_steps_per_s
+        );
+        out
+    }
+}

@@ -1,0 +1,231 @@
+//! Scene -> engine model: lattice fill of each body, placement, bonds, laws, overlap checks.
+
+use super::types::*;
+use super::SceneError;
+use crate::engine::{DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall};
+use crate::geometry::lattice::pairs_within;
+use crate::geometry::plate::plate;
+use crate::geometry::tetrapod::TetrapodDims;
+use crate::geometry::BodyGeometry;
+use crate::physics::concrete::Material;
+use crate::real::{mat_vec, rotation_matrix};
+
+/// What `build` reports per body.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BodyReport {
+    /// Name.
+    pub name: String,
+    /// Shape and type.
+    pub kind: String,
+    /// Particles.
+    pub particles: usize,
+    /// Bonds.
+    pub bonds: usize,
+    /// Particle diameter [m].
+    pub diameter: f64,
+    /// Geometric volume [m^3].
+    pub volume: f64,
+    /// Mass of the particles [kg] (density times geometric volume).
+    pub mass: f64,
+    /// Nominal mass of the type [kg], if any.
+    pub nominal_mass: Option<f64>,
+    /// Index range of its particles.
+    pub first_particle: usize,
+}
+
+/// A built scene: the model and the per-body report.
+pub struct Built {
+    /// The engine model.
+    pub model: Model,
+    /// Per-body report.
+    pub bodies: Vec<BodyReport>,
+}
+
+/// Builds the engine model of a validated scene.
+pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
+    // Materials: index 0 is "concrete" (defaults unless redefined), then the others by name.
+    let mut names = vec!["concrete".to_string()];
+    let mut mats = vec![s.materials.get("concrete").cloned().unwrap_or_default()];
+    for (n, m) in &s.materials {
+        if n != "concrete" {
+            names.push(n.clone());
+            mats.push(m.clone());
+        }
+    }
+    let mut particles = Vec::new();
+    let mut bonds = Vec::new();
+    let mut classes = Vec::new();
+    let mut reports = Vec::new();
+    for (k, b) in s.bodies.iter().enumerate() {
+        let mat_idx = names.iter().position(|n| *n == b.material).expect("validated");
+        let mat: &Material = &mats[mat_idx];
+        let target = b.particles.unwrap_or(s.resolution.particles_per_block);
+        let d = b.diameter.or(s.resolution.diameter);
+        let (geom, kind, nominal): (BodyGeometry, String, Option<f64>) = match b.shape {
+            Shape::Tetrapod => {
+                let t = match (&b.block_type, &b.dimensions_mm) {
+                    (Some(ty), _) => TetrapodDims::of_type(ty).expect("validated"),
+                    (None, Some(dims)) => TetrapodDims::from_mm(*dims),
+                    _ => unreachable!("validated"),
+                };
+                let kind = format!("tetrapod {}", b.block_type.clone().unwrap_or_else(|| "custom".into()));
+                (t.geometry(d, target), kind, t.nominal_mass)
+            }
+            Shape::Plate => {
+                let size = b.size.expect("validated");
+                (plate(size, d, target), format!("plate {}x{}x{} m", size[0], size[1], size[2]), None)
+            }
+        };
+        let n = geom.positions.len();
+        if n == 0 {
+            return Err(SceneError::new(
+                file,
+                format!("bodies[{k}].diameter"),
+                format!("the particle diameter {:.4} m is too large for the body: no lattice point falls inside", geom.diameter),
+            ));
+        }
+        let mass_total = mat.density * geom.shape_volume;
+        let m = mass_total / n as f64;
+        let rot = rotation_matrix(b.axis, b.angle_deg.to_radians());
+        let first = particles.len();
+        for q in &geom.positions {
+            let r = mat_vec(&rot, *q);
+            let x = [b.position[0] + r[0], b.position[1] + r[1], b.position[2] + r[2]];
+            let w = b.angular_velocity;
+            // Rigid-body velocity field v + w x r.
+            let v = [
+                b.velocity[0] + w[1] * r[2] - w[2] * r[1],
+                b.velocity[1] + w[2] * r[0] - w[0] * r[2],
+                b.velocity[2] + w[0] * r[1] - w[1] * r[0],
+            ];
+            particles.push(ParticleInit {
+                x,
+                v,
+                w,
+                radius: 0.5 * geom.diameter,
+                mass: m,
+                body: k as u32,
+                material: mat_idx as u32,
+                fixed: b.fixed,
+            });
+        }
+        let class = classes.len() as u32;
+        classes.push(mat.bond_params(geom.diameter, geom.diameter, m));
+        if s.effects.bonds != crate::engine::BondMode::None {
+            for &(i, j) in &geom.bonds {
+                bonds.push((first as u32 + i, first as u32 + j, class));
+            }
+        }
+        reports.push(BodyReport {
+            name: b.name.clone().unwrap_or_else(|| format!("body{k}")),
+            kind,
+            particles: n,
+            bonds: geom.bonds.len(),
+            diameter: geom.diameter,
+            volume: geom.shape_volume,
+            mass: mass_total,
+            nominal_mass: nominal,
+            first_particle: first,
+        });
+    }
+    let walls: Vec<Wall<f64>> = s
+        .planes
+        .iter()
+        .map(|p| {
+            let l = p.normal.iter().map(|c| c * c).sum::<f64>().sqrt();
+            Wall {
+                point: p.point,
+                normal: [p.normal[0] / l, p.normal[1] / l, p.normal[2] / l],
+            }
+        })
+        .collect();
+    check_overlaps(s, file, &particles, &walls, &reports)?;
+    let model = Model {
+        particles,
+        bonds,
+        bond_classes: classes,
+        contact_laws: mats.iter().map(|m| m.contact_law()).collect(),
+        walls,
+        gravity: [0.0, 0.0, -s.effects.g],
+        effects: Effects {
+            gravity: s.effects.gravity,
+            contacts: s.effects.contacts,
+            bonds: s.effects.bonds,
+        },
+        dt: match s.time.fixed_dt {
+            Some(dt) => DtControl::Fixed(dt),
+            None => DtControl::Adaptive {
+                elastic_safety: s.time.elastic_safety,
+                tensile_fraction: s.time.tensile_fraction,
+                dt_max: s.time.dt_max,
+            },
+        },
+        skin_factor: s.resolution.skin,
+    };
+    // A fixed time step must be stable: the engine checks it against the elastic limit.
+    if s.time.fixed_dt.is_some() {
+        if let Err(EngineError::FixedDtUnstable { dt, limit }) = Engine::<f64>::new(&model) {
+            return Err(SceneError::new(
+                file,
+                "time.fixed_dt",
+                format!("{dt:.3e} s is above the elastic stability limit sqrt(m/k) = {limit:.3e} s of this scene; use a smaller step or leave it out for the adaptive step"),
+            ));
+        }
+    }
+    Ok(Built { model, bodies: reports })
+}
+
+fn body_name(reports: &[BodyReport], k: usize) -> String {
+    format!("bodies[{k}] (\"{}\")", reports[k].name)
+}
+
+fn check_overlaps(
+    s: &Scene,
+    file: &str,
+    particles: &[ParticleInit],
+    walls: &[Wall<f64>],
+    reports: &[BodyReport],
+) -> Result<(), SceneError> {
+    let pos: Vec<[f64; 3]> = particles.iter().map(|p| p.x).collect();
+    let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
+    for (i, j) in pairs_within(&pos, 2.0 * r_max) {
+        let (a, b) = (&particles[i as usize], &particles[j as usize]);
+        if a.body == b.body {
+            continue;
+        }
+        let d2: f64 = (0..3).map(|k| (a.x[k] - b.x[k]).powi(2)).sum();
+        if d2.sqrt() < a.radius + b.radius {
+            let (ka, kb) = (a.body as usize, b.body as usize);
+            return Err(SceneError::new(
+                file,
+                format!("bodies[{kb}].position"),
+                format!(
+                    "{} overlaps {} at start (particles {:.3?} and {:.3?} are closer than their radii); bodies must start apart",
+                    body_name(reports, kb),
+                    body_name(reports, ka),
+                    b.x,
+                    a.x
+                ),
+            ));
+        }
+    }
+    for (wk, w) in walls.iter().enumerate() {
+        for p in particles {
+            let gap: f64 = (0..3).map(|k| (p.x[k] - w.point[k]) * w.normal[k]).sum();
+            if gap < p.radius {
+                let kb = p.body as usize;
+                let name = s.planes[wk].name.clone().unwrap_or_else(|| format!("planes[{wk}]"));
+                return Err(SceneError::new(
+                    file,
+                    format!("bodies[{kb}].position"),
+                    format!(
+                        "{} penetrates plane \"{name}\" at start (a particle centre {gap:.4} m from it, radius {:.4} m); move the body to the normal's side",
+                        body_name(reports, kb),
+                        p.radius
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

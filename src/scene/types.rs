@@ -1,0 +1,198 @@
+//! Scene file types with their defaults.
+
+use crate::engine::BondMode;
+use crate::physics::concrete::Material;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A title for reports.
+    #[serde(default)]
+    pub title: String,
+    /// Seed for anything random (initial perturbations). Default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// Time control.
+    #[serde(default)]
+    pub time: TimeControl,
+    /// Effects the scene uses.
+    #[serde(default)]
+    pub effects: EffectsSpec,
+    /// Particle resolution.
+    #[serde(default)]
+    pub resolution: Resolution,
+    /// Materials by name; "concrete" (all defaults) exists unless redefined.
+    #[serde(default)]
+    pub materials: BTreeMap<String, Material>,
+    /// Bodies.
+    #[serde(default)]
+    pub bodies: Vec<BodySpec>,
+    /// Infinite planes (floor, rigid walls).
+    #[serde(default)]
+    pub planes: Vec<PlaneSpec>,
+}
+
+/// Time control.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimeControl {
+    /// End time [s]. Default 0.1.
+    pub end: f64,
+    /// A fixed time step [s]; absent: adaptive. Must be below the elastic stability limit.
+    pub fixed_dt: Option<f64>,
+    /// Safety factor on sqrt(m/k) for the adaptive step. Default 0.5 (leapfrog is stable below
+    /// about 1.4, see `engine::cpu::timestep`).
+    pub elastic_safety: f64,
+    /// Largest fraction of the tensile peak displacement q_t that a bond may move in one step
+    /// (the seed's accuracy condition; it gives no value). Default 0.05.
+    pub tensile_fraction: f64,
+    /// Largest time step [s]. Default 1e-3.
+    pub dt_max: f64,
+    /// Interval of the time-series output [s]. Default 1e-3.
+    pub output_interval: f64,
+}
+
+impl Default for TimeControl {
+    fn default() -> Self {
+        TimeControl {
+            end: 0.1,
+            fixed_dt: None,
+            elastic_safety: 0.5,
+            tensile_fraction: 0.05,
+            dt_max: 1e-3,
+            output_interval: 1e-3,
+        }
+    }
+}
+
+/// The effects a scene declares; the step is assembled from them.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EffectsSpec {
+    /// Gravity acts. Default true.
+    pub gravity: bool,
+    /// Gravitational acceleration [m/s^2], acting along -z. Default 9.81.
+    pub g: f64,
+    /// Unbonded contacts between particles and with planes. Default true.
+    pub contacts: bool,
+    /// Bonds: "none", "elastic" (linear, unbreakable) or "fracture" (eqs 5-13). Default
+    /// "fracture".
+    pub bonds: BondMode,
+}
+
+impl Default for EffectsSpec {
+    fn default() -> Self {
+        EffectsSpec {
+            gravity: true,
+            g: 9.81,
+            contacts: true,
+            bonds: BondMode::Fracture,
+        }
+    }
+}
+
+/// Particle resolution of the bodies (a body may override it).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Resolution {
+    /// Target particle count per block; the lattice spacing is chosen to come closest.
+    /// Default 700, the paper's 80t block.
+    pub particles_per_block: usize,
+    /// Particle diameter [m]; when given it overrides `particles_per_block`.
+    pub diameter: Option<f64>,
+    /// Neighbour-list skin as a fraction of the largest diameter. Default 0.25 (below the
+    /// FCC next-nearest gap of 0.41 d, so intact lattices have no candidate pairs).
+    pub skin: f64,
+}
+
+impl Default for Resolution {
+    fn default() -> Self {
+        Resolution {
+            particles_per_block: 700,
+            diameter: None,
+            skin: 0.25,
+        }
+    }
+}
+
+/// Body shapes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    /// A tetrapod of a catalogue `type` or custom `dimensions_mm`.
+    Tetrapod,
+    /// A rectangular plate (box) of `size`.
+    Plate,
+}
+
+/// A body.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Name for reports. Default "body<k>".
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Shape.
+    pub shape: Shape,
+    /// Tetrapod type: "0.5t", "5t" or "80t".
+    #[serde(default, rename = "type")]
+    pub block_type: Option<String>,
+    /// Custom tetrapod dimensions [d, S, h, 2r1, 2r2] in mm (the paper's table columns).
+    #[serde(default)]
+    pub dimensions_mm: Option<[f64; 5]>,
+    /// Plate size [m] (x, y, z).
+    #[serde(default)]
+    pub size: Option<[f64; 3]>,
+    /// Position of the body's reference point (tetrapod: the centre of the legs; plate: its
+    /// centre) [m].
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Rotation axis (body frame to world). Default +z.
+    #[serde(default = "default_axis")]
+    pub axis: [f64; 3],
+    /// Rotation angle about `axis` [degrees]. Default 0 (tetrapod standing, one leg up).
+    #[serde(default)]
+    pub angle_deg: f64,
+    /// Initial velocity [m/s].
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Initial angular velocity about the reference point [rad/s].
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Material name. Default "concrete".
+    #[serde(default = "default_material")]
+    pub material: String,
+    /// Kinematic: unaffected by forces, moving with its given `velocity` (default zero: held in
+    /// place, a support). Default false.
+    #[serde(default)]
+    pub fixed: bool,
+    /// Particle diameter override [m].
+    #[serde(default)]
+    pub diameter: Option<f64>,
+    /// Particle count override.
+    #[serde(default)]
+    pub particles: Option<usize>,
+}
+
+fn default_axis() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+fn default_material() -> String {
+    "concrete".to_string()
+}
+
+/// An infinite plane.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// Name for reports.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// A point on the plane [m].
+    pub point: [f64; 3],
+    /// Normal pointing into the domain (normalised on load).
+    pub normal: [f64; 3],
+}

@@ -1,0 +1,213 @@
+//! Value checks with errors that name the file, the key and what is allowed.
+
+use super::types::*;
+use super::SceneError;
+use crate::geometry::tetrapod::{TetrapodDims, TYPES};
+use crate::physics::concrete::Material;
+
+fn positive(file: &str, key: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::new(file, key, format!("must be a positive finite number, got {v}")))
+    }
+}
+
+fn non_negative(file: &str, key: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::new(file, key, format!("must be zero or positive, got {v}")))
+    }
+}
+
+fn finite3(file: &str, key: &str, v: [f64; 3]) -> Result<(), SceneError> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(SceneError::new(file, key, format!("must be three finite numbers, got {v:?}")))
+    }
+}
+
+fn poisson(file: &str, key: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v > -1.0 && v < 0.5 {
+        Ok(())
+    } else {
+        Err(SceneError::new(file, key, format!("Poisson's ratio must lie in (-1, 0.5), got {v}")))
+    }
+}
+
+/// Checks a material's values.
+pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), SceneError> {
+    let k = |f: &str| format!("materials.{name}.{f}");
+    positive(file, &k("density"), m.density)?;
+    positive(file, &k("contact_e"), m.contact_e)?;
+    poisson(file, &k("contact_nu"), m.contact_nu)?;
+    non_negative(file, &k("friction"), m.friction)?;
+    non_negative(file, &k("damping_ratio"), m.damping_ratio)?;
+    positive(file, &k("young"), m.young)?;
+    poisson(file, &k("bond_nu"), m.bond_nu)?;
+    positive(file, &k("compressive_strength"), m.compressive_strength)?;
+    if let Some(ft) = m.tensile_strength {
+        positive(file, &k("tensile_strength"), ft)?;
+    }
+    positive(file, &k("compressive_peak_strain"), m.compressive_peak_strain)?;
+    positive(file, &k("tensile_peak_strain"), m.tensile_peak_strain)?;
+    if let Some(c) = m.cohesion {
+        non_negative(file, &k("cohesion"), c)?;
+    }
+    non_negative(file, &k("tan_phi"), m.tan_phi)?;
+    if !(0.0..=1.0).contains(&m.alpha_y) {
+        return Err(SceneError::new(file, k("alpha_y"), format!("must lie in [0, 1], got {}", m.alpha_y)));
+    }
+    positive(file, &k("gamma_sf"), m.gamma_sf)?;
+    positive(file, &k("bond_area_factor"), m.bond_area_factor)?;
+    non_negative(file, &k("bond_damping_ratio"), m.bond_damping_ratio)?;
+    if !(m.break_ratio > 0.0 && m.break_ratio < 1.0) {
+        return Err(SceneError::new(file, k("break_ratio"), format!("must lie in (0, 1), got {}", m.break_ratio)));
+    }
+    let (n_c, n_t) = m.popovics_n();
+    if n_c.is_none() {
+        return Err(SceneError::new(
+            file,
+            k("compressive_peak_strain"),
+            format!(
+                "the secant modulus at the compressive peak, compressive_strength / compressive_peak_strain = {:.3e} Pa, must be below young = {:.3e} Pa (Popovics N = E / (E - E_sec) > 1)",
+                m.compressive_strength / m.compressive_peak_strain,
+                m.young
+            ),
+        ));
+    }
+    if n_t.is_none() {
+        return Err(SceneError::new(
+            file,
+            k("tensile_peak_strain"),
+            format!(
+                "the secant modulus at the tensile peak, tensile_strength / tensile_peak_strain = {:.3e} Pa, must be below young = {:.3e} Pa (Popovics N = E / (E - E_sec) > 1)",
+                m.tensile_strength() / m.tensile_peak_strain,
+                m.young
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a scene's values (geometry-level checks such as overlaps happen in `build`).
+pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
+    let t = &s.time;
+    positive(file, "time.end", t.end)?;
+    if let Some(dt) = t.fixed_dt {
+        positive(file, "time.fixed_dt", dt)?;
+    }
+    positive(file, "time.elastic_safety", t.elastic_safety)?;
+    if t.elastic_safety > 1.4 {
+        return Err(SceneError::new(
+            file,
+            "time.elastic_safety",
+            format!("must be at most 1.4 (leapfrog stability with the Gershgorin bound), got {}", t.elastic_safety),
+        ));
+    }
+    positive(file, "time.tensile_fraction", t.tensile_fraction)?;
+    positive(file, "time.dt_max", t.dt_max)?;
+    positive(file, "time.output_interval", t.output_interval)?;
+    positive(file, "effects.g", s.effects.g)?;
+    if s.resolution.particles_per_block == 0 {
+        return Err(SceneError::new(file, "resolution.particles_per_block", "must be at least 1"));
+    }
+    if let Some(d) = s.resolution.diameter {
+        positive(file, "resolution.diameter", d)?;
+    }
+    if !(s.resolution.skin > 0.0 && s.resolution.skin < 1.0) {
+        return Err(SceneError::new(file, "resolution.skin", format!("must lie in (0, 1), got {}", s.resolution.skin)));
+    }
+    for (name, m) in &s.materials {
+        validate_material(m, file, name)?;
+    }
+    if s.bodies.is_empty() {
+        return Err(SceneError::new(file, "bodies", "the scene has no bodies; add at least one [[bodies]] table"));
+    }
+    for (k, b) in s.bodies.iter().enumerate() {
+        let key = |f: &str| format!("bodies[{k}].{f}");
+        match b.shape {
+            Shape::Tetrapod => {
+                match (&b.block_type, &b.dimensions_mm) {
+                    (Some(ty), None) => {
+                        if TetrapodDims::of_type(ty).is_none() {
+                            return Err(SceneError::new(
+                                file,
+                                key("type"),
+                                format!("unknown block type \"{ty}\"; allowed: {}", TYPES.map(|t| format!("\"{t}\"")).join(", ")),
+                            ));
+                        }
+                    }
+                    (None, Some(dims)) => {
+                        for (c, v) in ["d", "S", "h", "2r1", "2r2"].iter().zip(dims) {
+                            positive(file, &format!("{} ({c})", key("dimensions_mm")), *v)?;
+                        }
+                        let t = TetrapodDims::from_mm(*dims);
+                        if t.leg_length() <= 0.0 || t.r1 > t.r2 {
+                            return Err(SceneError::new(
+                                file,
+                                key("dimensions_mm"),
+                                "need h > 0.943 r1 (a positive leg length) and a tip no wider than the leg centre (2r1 <= 2r2)",
+                            ));
+                        }
+                    }
+                    _ => {
+                        return Err(SceneError::new(
+                            file,
+                            key("type"),
+                            "a tetrapod needs exactly one of `type` (\"0.5t\", \"5t\", \"80t\") or `dimensions_mm`",
+                        ))
+                    }
+                }
+                if b.size.is_some() {
+                    return Err(SceneError::new(file, key("size"), "only a plate has a size"));
+                }
+            }
+            Shape::Plate => {
+                let Some(size) = b.size else {
+                    return Err(SceneError::new(file, key("size"), "a plate needs size = [x, y, z] in m"));
+                };
+                for (c, v) in ["x", "y", "z"].iter().zip(size) {
+                    positive(file, &format!("{} ({c})", key("size")), v)?;
+                }
+                if b.block_type.is_some() || b.dimensions_mm.is_some() {
+                    return Err(SceneError::new(file, key("type"), "a plate has no block type or dimensions_mm"));
+                }
+            }
+        }
+        finite3(file, &key("position"), b.position)?;
+        finite3(file, &key("velocity"), b.velocity)?;
+        finite3(file, &key("angular_velocity"), b.angular_velocity)?;
+        finite3(file, &key("axis"), b.axis)?;
+        if !b.angle_deg.is_finite() {
+            return Err(SceneError::new(file, key("angle_deg"), "must be finite"));
+        }
+        if b.angle_deg != 0.0 && b.axis.iter().all(|c| *c == 0.0) {
+            return Err(SceneError::new(file, key("axis"), "a rotation needs a non-zero axis"));
+        }
+        if b.material != "concrete" && !s.materials.contains_key(&b.material) {
+            let known: Vec<String> = std::iter::once("concrete".to_string()).chain(s.materials.keys().cloned()).collect();
+            return Err(SceneError::new(
+                file,
+                key("material"),
+                format!("unknown material \"{}\"; defined: {}", b.material, known.join(", ")),
+            ));
+        }
+        if let Some(d) = b.diameter {
+            positive(file, &key("diameter"), d)?;
+        }
+        if b.particles == Some(0) {
+            return Err(SceneError::new(file, key("particles"), "must be at least 1"));
+        }
+    }
+    for (k, p) in s.planes.iter().enumerate() {
+        finite3(file, &format!("planes[{k}].point"), p.point)?;
+        finite3(file, &format!("planes[{k}].normal"), p.normal)?;
+        if p.normal.iter().all(|c| *c == 0.0) {
+            return Err(SceneError::new(file, format!("planes[{k}].normal"), "must be a non-zero vector"));
+        }
+    }
+    Ok(())
+}

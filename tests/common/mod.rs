@@ -1,0 +1,78 @@
+//! Helpers shared by the integration tests: models built directly, without a scene file.
+#![allow(dead_code)]
+
+use breakwater::engine::{BondMode, DtControl, Effects, Model, ParticleInit, Wall};
+use breakwater::physics::concrete::Material;
+use breakwater::physics::contact::ContactLaw;
+
+/// A model with the given particles and no bonds or walls.
+pub fn model(particles: Vec<ParticleInit>, law: ContactLaw<f64>, effects: Effects, dt: DtControl) -> Model {
+    Model {
+        particles,
+        bonds: vec![],
+        bond_classes: vec![],
+        contact_laws: vec![law],
+        walls: vec![],
+        gravity: [0.0, 0.0, -9.81],
+        effects,
+        dt,
+        skin_factor: 0.25,
+    }
+}
+
+/// A free particle.
+pub fn particle(x: [f64; 3], v: [f64; 3], radius: f64, mass: f64) -> ParticleInit {
+    ParticleInit {
+        x,
+        v,
+        w: [0.0; 3],
+        radius,
+        mass,
+        body: 0,
+        material: 0,
+        fixed: false,
+    }
+}
+
+/// Two particles joined by one bond of the default concrete, particle 0 held fixed and particle 1
+/// kinematic with velocity `v1` (displacement-controlled loading), bond dash-pots off.
+pub fn bond_pair(v1: [f64; 3], tan_phi: f64) -> (Model, Material) {
+    let mut mat = Material::default();
+    mat.bond_damping_ratio = 0.0;
+    mat.tan_phi = tan_phi;
+    let d = 0.4;
+    let m = 100.0;
+    let mut p0 = particle([0.0; 3], [0.0; 3], 0.5 * d, m);
+    p0.fixed = true;
+    let mut p1 = particle([d, 0.0, 0.0], v1, 0.5 * d, m);
+    p1.fixed = true;
+    p1.body = 0;
+    let mut mdl = model(
+        vec![p0, p1],
+        mat.contact_law(),
+        Effects {
+            gravity: false,
+            contacts: false,
+            bonds: BondMode::Fracture,
+        },
+        DtControl::Fixed(1e-6),
+    );
+    mdl.bonds = vec![(0, 1, 0)];
+    mdl.bond_classes = vec![mat.bond_params(d, d, m)];
+    (mdl, mat)
+}
+
+/// A floor plane at z = 0.
+pub fn floor() -> Wall<f64> {
+    Wall {
+        point: [0.0; 3],
+        normal: [0.0, 0.0, 1.0],
+    }
+}
+
+/// Builds a scene from TOML text (panics on error).
+pub fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::scene::Built) {
+    let s = breakwater::scene::parse(text, "test.toml").unwrap_or_else(|e| panic!("{e}"));
+    let b = breakwater::scene::build(&s, "test.toml").unwrap_or_else(|e| panic!("{e}"));
+    (s, b)
+}
