@@ -76,3 +76,17 @@ pub fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::scene::Built)
     let b = breakwater::scene::build(&s, "test.toml").unwrap_or_else(|e| panic!("{e}"));
     (s, b)
 }
+
+/// Height of the lowest particle surface above z = 0 in a built scene.
+pub fn lowest_surface(b: &breakwater::scene::Built) -> f64 {
+    b.model.particles.iter().map(|p| p.x[2] - p.radius).fold(f64::INFINITY, f64::min)
+}
+
+/// Builds `template` (with `{z}` for the body's centre height) so that its lowest particle
+/// surface is `gap` above the floor z = 0.
+pub fn scene_above_floor(template: &str, gap: f64) -> (breakwater::scene::Scene, breakwater::scene::Built) {
+    let probe = 10.0;
+    let (_, b) = scene(&template.replace("{z}", &probe.to_string()));
+    let z = probe - (lowest_surface(&b) - gap);
+    scene(&template.replace("{z}", &format!("{z:.9}")))
+}
