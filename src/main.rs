@@ -9,7 +9,11 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "breakwater", version, about = "DEM of concrete wave-dissipating blocks and caisson walls")]
+#[command(
+    name = "breakwater",
+    version,
+    about = "DEM of concrete wave-dissipating blocks and caisson walls"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -65,6 +69,9 @@ enum Bench {
         /// Particles per block.
         #[arg(long, default_value_t = 700)]
         particles: usize,
+        /// Repetitions per measurement; the median is reported.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
         /// Print JSON lines instead of a table.
         #[arg(long)]
         json: bool,
@@ -86,7 +93,16 @@ fn load(path: &std::path::Path) -> Result<(scene::Scene, scene::Built)> {
 
 fn print_bodies(b: &scene::Built) {
     for r in &b.bodies {
-        let nominal = r.nominal_mass.map(|m| format!(" (nominal {:.1} t, {:+.1} %)", m / 1e3, 100.0 * (r.mass / m - 1.0))).unwrap_or_default();
+        let nominal = r
+            .nominal_mass
+            .map(|m| {
+                format!(
+                    " (nominal {:.1} t, {:+.1} %)",
+                    m / 1e3,
+                    100.0 * (r.mass / m - 1.0)
+                )
+            })
+            .unwrap_or_default();
         println!(
             "  {:<12} {:<16} particles {:>6}  bonds {:>7}  d {:.4} m  volume {:.3} m^3  mass {:.2} t{}",
             r.name, r.kind, r.particles, r.bonds, r.diameter, r.volume, r.mass / 1e3, nominal
@@ -113,7 +129,11 @@ fn real_main() -> Result<()> {
                 }
                 _ => bail!("give a scene file or --default"),
             };
-            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+            let threads = threads.unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            });
             if threads == 0 {
                 bail!("--threads must be at least 1");
             }
@@ -141,6 +161,7 @@ fn real_main() -> Result<()> {
                 threads,
                 precision,
                 particles,
+                repeat,
                 json,
             } => {
                 if !json {
@@ -152,7 +173,7 @@ fn real_main() -> Result<()> {
                 for &p in &precision {
                     for &n in &blocks {
                         for &t in &threads {
-                            let r = run_freefall(n, particles, steps, t, p);
+                            let r = run_freefall(n, particles, steps, t, p, repeat);
                             if json {
                                 println!("{}", serde_json::to_string(&r)?);
                             } else {

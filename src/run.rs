@@ -70,7 +70,7 @@ pub fn row_of<T: Real>(e: &Engine<T>, en: &Energy) -> Row {
     let (failed, broken) = e.bond_counts();
     Row {
         time: en.time,
-        dt: e.next_dt().0,
+        dt: e.last_dt().0,
         kinetic: en.kinetic,
         gravity: en.gravity,
         bond_elastic: en.bond_elastic,
@@ -83,7 +83,11 @@ pub fn row_of<T: Real>(e: &Engine<T>, en: &Energy) -> Row {
     }
 }
 
-fn run_typed<T: Real>(scene: &Scene, built: &Built, opts: &RunOptions) -> Result<Summary, RunError> {
+fn run_typed<T: Real>(
+    scene: &Scene,
+    built: &Built,
+    opts: &RunOptions,
+) -> Result<Summary, RunError> {
     let mut engine = Engine::<T>::new(&built.model)?;
     let mut csv = match &opts.out {
         Some(dir) => {
@@ -101,8 +105,10 @@ fn run_typed<T: Real>(scene: &Scene, built: &Built, opts: &RunOptions) -> Result
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::new(n_out);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames  t = {msg}  ({elapsed} elapsed, eta {eta})")
-                .expect("template"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames  t = {msg}  ({elapsed} elapsed, eta {eta})",
+            )
+            .expect("template"),
         );
         b
     } else {
@@ -119,7 +125,13 @@ fn run_typed<T: Real>(scene: &Scene, built: &Built, opts: &RunOptions) -> Result
         if let Some(c) = csv.as_mut() {
             c.push(&row_of(&engine, &en));
             c.flush().map_err(|source| RunError::Output {
-                path: opts.out.as_ref().expect("csv").join("timeseries.csv").display().to_string(),
+                path: opts
+                    .out
+                    .as_ref()
+                    .expect("csv")
+                    .join("timeseries.csv")
+                    .display()
+                    .to_string(),
                 source,
             })?;
         }
@@ -147,9 +159,11 @@ fn run_typed<T: Real>(scene: &Scene, built: &Built, opts: &RunOptions) -> Result
     if let Some(dir) = &opts.out {
         let path = dir.join("summary.json");
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-        crate::output::csv::write_atomic(&path, json.as_bytes()).map_err(|source| RunError::Output {
-            path: path.display().to_string(),
-            source,
+        crate::output::csv::write_atomic(&path, json.as_bytes()).map_err(|source| {
+            RunError::Output {
+                path: path.display().to_string(),
+                source,
+            }
         })?;
     }
     Ok(summary)

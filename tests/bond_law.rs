@@ -8,14 +8,20 @@ use breakwater::physics::concrete::Material;
 use common::*;
 
 fn params() -> (BondParams<f64>, Material) {
-    let mut m = Material::default();
-    m.bond_damping_ratio = 0.0;
+    let m = Material {
+        bond_damping_ratio: 0.0,
+        ..Material::default()
+    };
     (m.bond_params(0.4, 0.4, 100.0), m)
 }
 
 /// Eq 5 written out independently.
 fn eq5(q: f64, p: &BondParams<f64>) -> f64 {
-    let (fm, qm, n) = if q >= 0.0 { (p.f_c, p.q_c, p.n_c) } else { (p.f_t, p.q_t, p.n_t) };
+    let (fm, qm, n) = if q >= 0.0 {
+        (p.f_c, p.q_c, p.n_c)
+    } else {
+        (p.f_t, p.q_t, p.n_t)
+    };
     let x = q / qm;
     fm * x * n / (n - 1.0 + x.abs().powf(n))
 }
@@ -27,9 +33,18 @@ fn rel(a: f64, b: f64) -> f64 {
 /// Drives the normal displacement from 0 to `q_end` and checks eq 5, the failure and the break.
 fn normal_path(q_end: f64) {
     let (p, mat) = params();
-    let (q_peak, f_peak, x_break) = if q_end > 0.0 { (p.q_c, p.f_c, p.x_break_c) } else { (p.q_t, p.f_t, p.x_break_t) };
+    let (q_peak, f_peak, x_break) = if q_end > 0.0 {
+        (p.q_c, p.f_c, p.x_break_c)
+    } else {
+        (p.q_t, p.f_t, p.x_break_t)
+    };
     // The break point is where eq 5 has fallen to break_ratio of the peak.
-    assert!(rel(eq5(q_end.signum() * x_break * q_peak, &p).abs(), mat.break_ratio * f_peak) < 1e-9);
+    assert!(
+        rel(
+            eq5(q_end.signum() * x_break * q_peak, &p).abs(),
+            mat.break_ratio * f_peak
+        ) < 1e-9
+    );
     let (mut qe, mut qsp, mut qsy, mut st) = ([0.0; 3], 0.0, 0.0, 0u8);
     let n = 20_000;
     let mut broke_at = None;
@@ -42,15 +57,27 @@ fn normal_path(q_end: f64) {
             assert_eq!(f.f_n, 0.0);
             continue;
         }
-        assert!(rel(f.f_n, eq5(q, &p)) < 1e-9, "q = {q}: {} vs eq 5 {}", f.f_n, eq5(q, &p));
+        assert!(
+            rel(f.f_n, eq5(q, &p)) < 1e-9,
+            "q = {q}: {} vs eq 5 {}",
+            f.f_n,
+            eq5(q, &p)
+        );
         let failed = st & (status::FAILED_TENSION | status::FAILED_COMPRESSION) != 0;
-        assert_eq!(failed, x > 1.0, "failure must start exactly past the peak (x = {x})");
+        assert_eq!(
+            failed,
+            x > 1.0,
+            "failure must start exactly past the peak (x = {x})"
+        );
         // The force peaks at f_max at the peak displacement.
         assert!(f.f_n.abs() <= f_peak * (1.0 + 1e-12));
     }
     let x = broke_at.expect("the bond must break");
     let step = q_end.abs() / n as f64 / q_peak;
-    assert!(x >= x_break && x <= x_break + step, "broke at {x}, threshold {x_break}");
+    assert!(
+        x >= x_break && x <= x_break + step,
+        "broke at {x}, threshold {x_break}"
+    );
     eprintln!("{}: peak {f_peak:.4e} N at {q_peak:.4e} m, broken at |q|/q_max = {x:.4} (threshold {x_break:.4})", if q_end > 0.0 { "compression" } else { "tension" });
 }
 
@@ -83,7 +110,11 @@ fn eq8_13(q_s: f64, f_n: f64, p: &BondParams<f64>) -> f64 {
     if q_s <= q_sy {
         return p.k_s * q_s;
     }
-    let alpha = if q_s >= p.q_sf { p.alpha_y } else { 1.0 - (1.0 - p.alpha_y) * (q_s - q_sy) / (p.q_sf - q_sy) };
+    let alpha = if q_s >= p.q_sf {
+        p.alpha_y
+    } else {
+        1.0 - (1.0 - p.alpha_y) * (q_s - q_sy) / (p.q_sf - q_sy)
+    };
     alpha * (p.c0 + f_n * p.tan_phi0)
 }
 
@@ -100,10 +131,21 @@ fn sheared_bond_follows_eqs_8_to_13_down_to_alpha_y() {
             let q_s = q_end * k as f64 / n as f64;
             qe[1] += q_end / n as f64; // this step's tangential displacement along y
             let f = bond_force(&p, q_n, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut st);
-            assert_eq!(st & status::BROKEN, 0, "shear softening leaves the residual, it does not break");
+            assert_eq!(
+                st & status::BROKEN,
+                0,
+                "shear softening leaves the residual, it does not break"
+            );
             let expect = eq8_13(q_s, f_n, &p);
-            assert!(rel(f.f_s[1], expect) < 1e-9, "q_s = {q_s}: {} vs eqs 8-13 {expect}", f.f_s[1]);
-            assert_eq!(st & status::FAILED_SHEAR != 0, q_s > (p.c0 + f_n * p.tan_phi0) / p.k_s);
+            assert!(
+                rel(f.f_s[1], expect) < 1e-9,
+                "q_s = {q_s}: {} vs eqs 8-13 {expect}",
+                f.f_s[1]
+            );
+            assert_eq!(
+                st & status::FAILED_SHEAR != 0,
+                q_s > (p.c0 + f_n * p.tan_phi0) / p.k_s
+            );
             if q_s >= p.q_sf.max((p.c0 + f_n * p.tan_phi0) / p.k_s) {
                 reached_residual = true;
                 assert!(rel(f.f_s[1], p.alpha_y * (p.c0 + f_n * p.tan_phi0)) < 1e-9);
@@ -130,7 +172,12 @@ fn engine_bond_force_follows_eq5_under_displacement_control() {
             break;
         }
         // Force on the fixed particle 0 is the bond's pull towards 1: -eq5 along +x.
-        assert!(rel(s.force[0][0], -eq5(q, &p)) < 1e-9, "q {q}: {} vs {}", s.force[0][0], -eq5(q, &p));
+        assert!(
+            rel(s.force[0][0], -eq5(q, &p)) < 1e-9,
+            "q {q}: {} vs {}",
+            s.force[0][0],
+            -eq5(q, &p)
+        );
         checked += 1;
     }
     assert!(checked > 100);
@@ -166,10 +213,16 @@ fn engine_bond_shear_follows_eqs_8_to_13() {
         let got = (f_y + f_n * y / dist) * dist / 0.4;
         // The engine's effective shear displacement lies within q_s (1 +- theta^2).
         let theta2 = (q_s / 0.4).powi(2);
-        let (a, b) = (eq8_13(q_s * (1.0 - theta2), f_n, &p), eq8_13(q_s * (1.0 + theta2), f_n, &p));
+        let (a, b) = (
+            eq8_13(q_s * (1.0 - theta2), f_n, &p),
+            eq8_13(q_s * (1.0 + theta2), f_n, &p),
+        );
         let (lo, hi) = (a.min(b).min(expect), a.max(b).max(expect));
         let slack = 1e-9 * expect.abs();
-        assert!(got >= lo - slack && got <= hi + slack, "q_s {q_s}: {got} vs {expect} ({lo}..{hi})");
+        assert!(
+            got >= lo - slack && got <= hi + slack,
+            "q_s {q_s}: {got} vs {expect} ({lo}..{hi})"
+        );
         residual |= q_s > p.q_sf;
     }
     assert!(residual);

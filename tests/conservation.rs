@@ -24,14 +24,25 @@ particles = 150
 {extra}
 {}
 "#,
-        if planes { "[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]" } else { "" }
+        if planes {
+            "[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]"
+        } else {
+            ""
+        }
     )
 }
 
 #[test]
 fn undamped_elastic_block_bouncing_keeps_energy_within_0_1_percent_over_10k_steps() {
     // Start 1 mm above the floor at 1 m/s, sliding sideways a little.
-    let (_, b) = scene_above_floor(&undamped_block("position = [0.0, 0.0, {z}]\nvelocity = [0.3, 0.0, -1.0]", true, true), 1e-3);
+    let (_, b) = scene_above_floor(
+        &undamped_block(
+            "position = [0.0, 0.0, {z}]\nvelocity = [0.3, 0.0, -1.0]",
+            true,
+            true,
+        ),
+        1e-3,
+    );
     let mut e = Engine::<f64>::new(&b.model).unwrap();
     let e0 = e.step_with_energy().unwrap();
     let mut worst = 0.0f64;
@@ -45,11 +56,15 @@ fn undamped_elastic_block_bouncing_keeps_energy_within_0_1_percent_over_10k_step
         worst = worst.max((en.total() - e0.total()).abs());
         max_contact = max_contact.max(en.contact_elastic);
         let s = e.state();
-        let vz: f64 = s.v.iter().zip(s.mass).map(|(v, m)| v[2] * m).sum::<f64>() / s.mass.iter().sum::<f64>();
+        let vz: f64 =
+            s.v.iter().zip(s.mass).map(|(v, m)| v[2] * m).sum::<f64>() / s.mass.iter().sum::<f64>();
         min_vz = min_vz.max(vz);
     }
     assert_eq!(e.stats().steps, 10_001);
-    assert!(max_contact > 0.0 && min_vz > 0.0, "the block must hit the floor and bounce");
+    assert!(
+        max_contact > 0.0 && min_vz > 0.0,
+        "the block must hit the floor and bounce"
+    );
     let rel = worst / e0.kinetic;
     eprintln!("energy drift over 10^4 steps: {worst:.4e} J = {rel:.3e} of the initial kinetic energy (total {:.4e} J)", e0.total());
     assert!(rel < 1e-3, "energy drift {rel}");

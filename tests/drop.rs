@@ -32,7 +32,12 @@ fn speed_of_drop(h: f64) -> f64 {
 
 fn assert_finite(e: &Engine<f64>) {
     let s = e.state();
-    assert!(s.x.iter().chain(s.v).chain(s.w).all(|v| v.iter().all(|c| c.is_finite())));
+    assert!(s
+        .x
+        .iter()
+        .chain(s.v)
+        .chain(s.w)
+        .all(|v| v.iter().all(|c| c.is_finite())));
 }
 
 /// With elastic bonds the block bounces a few times (the contact dash-pot of eq 3 acts on a
@@ -47,7 +52,12 @@ fn block_dropped_half_a_metre_comes_to_rest() {
     e.advance_to(1.6).unwrap();
     assert_finite(&e);
     let ke = e.step_with_energy().unwrap().kinetic;
-    let vmax = e.state().v.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+    let vmax = e
+        .state()
+        .v
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max);
     eprintln!("after 1.6 s: kinetic energy {ke:.3e} J (impact {ke0:.3e} J), fastest particle {vmax:.3e} m/s");
     assert!(ke < 1e-6 * ke0, "still moving: {ke} J");
     assert!(vmax < 1e-3);
@@ -79,14 +89,22 @@ fn block_dropped_half_a_metre_fails_first_under_the_contact() {
     while first.is_empty() && e.time() < 0.05 {
         e.step().unwrap();
         let st = e.state();
-        first = (0..st.bond_i.len()).filter(|&k| st.bond_state[k].status & status::FAILED != 0).collect();
+        first = (0..st.bond_i.len())
+            .filter(|&k| st.bond_state[k].status & status::FAILED != 0)
+            .collect();
     }
-    assert!(!first.is_empty(), "a 0.5 m drop onto a rigid floor fails bonds under the contact");
+    assert!(
+        !first.is_empty(),
+        "a 0.5 m drop onto a rigid floor fails bonds under the contact"
+    );
     let s = e.state();
     for &k in &first {
         let (i, j) = (s.bond_i[k] as usize, s.bond_j[k] as usize);
         let z = 0.5 * (s.x[i][2] + s.x[j][2]);
-        eprintln!("first failure at t = {:.4e} s, {z:.3} m above the floor (particle diameter {d:.3} m)", e.time());
+        eprintln!(
+            "first failure at t = {:.4e} s, {z:.3} m above the floor (particle diameter {d:.3} m)",
+            e.time()
+        );
         assert!(z < 1.5 * d, "first failure away from the contact");
     }
     e.advance_to(0.05).unwrap();
@@ -97,7 +115,11 @@ fn block_dropped_half_a_metre_fails_first_under_the_contact() {
     for k in 0..s.bond_i.len() {
         if s.bond_state[k].status & status::FAILED != 0 {
             let (i, j) = (s.bond_i[k] as usize, s.bond_j[k] as usize);
-            let m = [0.5 * (s.x[i][0] + s.x[j][0]), 0.5 * (s.x[i][1] + s.x[j][1]), 0.5 * (s.x[i][2] + s.x[j][2])];
+            let m = [
+                0.5 * (s.x[i][0] + s.x[j][0]),
+                0.5 * (s.x[i][1] + s.x[j][1]),
+                0.5 * (s.x[i][2] + s.x[j][2]),
+            ];
             if m[2] < 1.5 * d {
                 tips += 1;
             } else if m[2] < zc && (m[0] * m[0] + m[1] * m[1]).sqrt() < 1.5 {
@@ -114,7 +136,14 @@ fn block_dropped_half_a_metre_fails_first_under_the_contact() {
 /// impact leg.
 #[test]
 fn block_dropped_twenty_metres_breaks_bonds_near_the_impact_leg() {
-    let (_, b) = scene_above_floor(&block("fracture", speed_of_drop(20.0), "axis = [1.0, 0.0, 0.0]\nangle_deg = 180.0"), 1e-3);
+    let (_, b) = scene_above_floor(
+        &block(
+            "fracture",
+            speed_of_drop(20.0),
+            "axis = [1.0, 0.0, 0.0]\nangle_deg = 180.0",
+        ),
+        1e-3,
+    );
     let mut e = Engine::<f64>::new(&b.model).unwrap();
     let report = |e: &Engine<f64>| {
         let s = e.state();
@@ -129,7 +158,10 @@ fn block_dropped_twenty_metres_breaks_bonds_near_the_impact_leg() {
             }
         }
         let (failed, broken) = e.bond_counts();
-        eprintln!("t = {:.1} ms: {failed} failed, {broken} broken, {in_leg} of them in the impact leg", 1e3 * e.time());
+        eprintln!(
+            "t = {:.1} ms: {failed} failed, {broken} broken, {in_leg} of them in the impact leg",
+            1e3 * e.time()
+        );
         (broken, in_leg)
     };
     e.advance_to(0.001).unwrap();

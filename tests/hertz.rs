@@ -70,8 +70,13 @@ fn collide(zeta: f64, dt: f64) -> (f64, f64, f64) {
 fn undamped_head_on_matches_hertz_peak_force_and_duration_within_0_1_percent() {
     let (_, f_max, t_c) = hertz();
     let (f, t, e) = collide(0.0, t_c / 4000.0);
-    eprintln!("peak force {f:.6e} N (Hertz {f_max:.6e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}");
-    assert!((f / f_max - 1.0).abs() < 1e-3, "peak force {f} vs Hertz {f_max}");
+    eprintln!(
+        "peak force {f:.6e} N (Hertz {f_max:.6e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}"
+    );
+    assert!(
+        (f / f_max - 1.0).abs() < 1e-3,
+        "peak force {f} vs Hertz {f_max}"
+    );
     assert!((t / t_c - 1.0).abs() < 1e-3, "duration {t} vs Hertz {t_c}");
     // Elastic: they leave as fast as they came.
     assert!((e - 1.0).abs() < 1e-3, "restitution {e}");
@@ -116,7 +121,9 @@ fn damped_rebound_matches_the_damping_ratio() {
         eprintln!("zeta {zeta}: restitution engine {e:.5}, RK4 {e_ref:.5}");
         assert!(e < last, "restitution must fall as damping rises");
         last = e;
-        assert!((e - e_ref).abs() < 0.01 * e_ref.max(0.05), "zeta {zeta}: engine {e}, RK4 {e_ref}");
+        assert!(
+            (e - e_ref).abs() < 0.01 * e_ref.max(0.05),
+            "zeta {zeta}: engine {e}, RK4 {e_ref}"
+        );
     }
 }
-

@@ -19,8 +19,8 @@ fn centroid<T: Real>(e: &Engine<T>) -> [f64; 3] {
     let mut c = [0.0; 3];
     let mut m = 0.0;
     for i in 0..s.x.len() {
-        for k in 0..3 {
-            c[k] += s.mass[i].f64() * s.x[i][k].f64();
+        for (ck, xk) in c.iter_mut().zip(s.x[i]) {
+            *ck += s.mass[i].f64() * xk.f64();
         }
         m += s.mass[i].f64();
     }
@@ -131,7 +131,9 @@ fn drop_trajectory_f32_within_1_mm_of_f64() {
         let d = ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt();
         worst = worst.max(d);
     }
-    eprintln!("elastic drop over 0.2 s (impact and bounce): centroid f32 vs f64 worst {worst:.3e} m");
+    eprintln!(
+        "elastic drop over 0.2 s (impact and bounce): centroid f32 vs f64 worst {worst:.3e} m"
+    );
     assert!(worst < 1e-3);
 }
 

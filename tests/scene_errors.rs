@@ -16,7 +16,10 @@ fn error_of(text: &str) -> String {
         Ok(()) => panic!("expected an error for:\n{text}"),
         Err(e) => {
             let msg = e.to_string();
-            assert!(msg.starts_with("bad.toml: "), "error must name the file: {msg}");
+            assert!(
+                msg.starts_with("bad.toml: "),
+                "error must name the file: {msg}"
+            );
             msg
         }
     }
@@ -42,14 +45,19 @@ fn unknown_keys_are_rejected() {
     assert_has(&m, &["unknown field `colour`", "line 7", "expected one of"]);
     let m = error_of(&format!("[time]\nend = 1.0\nstep = 1e-6\n{BLOCK}"));
     assert_has(&m, &["unknown field `step`", "line 3", "fixed_dt"]);
-    let m = error_of(&format!("[materials.concrete]\nyoungs_modulus = 3e10\n{BLOCK}"));
+    let m = error_of(&format!(
+        "[materials.concrete]\nyoungs_modulus = 3e10\n{BLOCK}"
+    ));
     assert_has(&m, &["unknown field `youngs_modulus`", "contact_e"]);
 }
 
 #[test]
 fn negative_or_zero_young_modulus() {
     let m = error_of(&format!("[materials.concrete]\ncontact_e = -90e9\n{BLOCK}"));
-    assert_has(&m, &["materials.concrete.contact_e", "positive", "-90000000000"]);
+    assert_has(
+        &m,
+        &["materials.concrete.contact_e", "positive", "-90000000000"],
+    );
     let m = error_of(&format!("[materials.concrete]\nyoung = 0.0\n{BLOCK}"));
     assert_has(&m, &["materials.concrete.young", "positive"]);
 }
@@ -83,7 +91,14 @@ fn poisson_ratio_outside_minus_one_to_half() {
 #[test]
 fn unknown_block_type() {
     let m = error_of(&BLOCK.replace("\"0.5t\"", "\"7t\""));
-    assert_has(&m, &["bodies[0].type", "unknown block type \"7t\"", "\"0.5t\", \"5t\", \"80t\""]);
+    assert_has(
+        &m,
+        &[
+            "bodies[0].type",
+            "unknown block type \"7t\"",
+            "\"0.5t\", \"5t\", \"80t\"",
+        ],
+    );
     let m = error_of(&BLOCK.replace("shape = \"tetrapod\"", "shape = \"dolos\""));
     assert_has(&m, &["unknown variant `dolos`", "tetrapod", "plate"]);
 }
@@ -91,7 +106,14 @@ fn unknown_block_type() {
 #[test]
 fn fixed_dt_above_the_stability_limit() {
     let m = error_of(&format!("[time]\nfixed_dt = 1e-3\n{BLOCK}"));
-    assert_has(&m, &["time.fixed_dt", "above the elastic stability limit", "adaptive"]);
+    assert_has(
+        &m,
+        &[
+            "time.fixed_dt",
+            "above the elastic stability limit",
+            "adaptive",
+        ],
+    );
     // A stable one is accepted.
     let s = scene::parse(&format!("[time]\nfixed_dt = 1e-7\n{BLOCK}"), "ok.toml").unwrap();
     scene::build(&s, "ok.toml").unwrap();
@@ -99,13 +121,22 @@ fn fixed_dt_above_the_stability_limit() {
 
 #[test]
 fn overlapping_bodies_at_start() {
-    let m = error_of(&format!("{BLOCK}{}", BLOCK.replace("[0.0, 0.0, 2.0]", "[0.3, 0.0, 2.0]")));
-    assert_has(&m, &["bodies[1].position", "overlaps bodies[0]", "at start"]);
+    let m = error_of(&format!(
+        "{BLOCK}{}",
+        BLOCK.replace("[0.0, 0.0, 2.0]", "[0.3, 0.0, 2.0]")
+    ));
+    assert_has(
+        &m,
+        &["bodies[1].position", "overlaps bodies[0]", "at start"],
+    );
 }
 
 #[test]
 fn body_through_a_plane_at_start() {
-    let m = error_of(&format!("{}[[planes]]\nname = \"floor\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n", BLOCK.replace("2.0]", "0.1]")));
+    let m = error_of(&format!(
+        "{}[[planes]]\nname = \"floor\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n",
+        BLOCK.replace("2.0]", "0.1]")
+    ));
     assert_has(&m, &["bodies[0].position", "penetrates plane \"floor\""]);
 }
 
@@ -113,7 +144,9 @@ fn body_through_a_plane_at_start() {
 fn non_finite_and_degenerate_values() {
     let m = error_of(&BLOCK.replace("[0.0, 0.0, 2.0]", "[nan, 0.0, 2.0]"));
     assert_has(&m, &["bodies[0].position", "finite"]);
-    let m = error_of(&format!("{BLOCK}[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n"));
+    let m = error_of(&format!(
+        "{BLOCK}[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n"
+    ));
     assert_has(&m, &["planes[0].normal", "non-zero"]);
     let m = error_of("title = \"empty\"\n");
     assert_has(&m, &["bodies", "no bodies"]);
@@ -124,19 +157,36 @@ fn non_finite_and_degenerate_values() {
 #[test]
 fn impossible_popovics_curve() {
     // A peak strain so small that the secant modulus exceeds E: no N > 1 exists.
-    let m = error_of(&format!("[materials.concrete]\ntensile_peak_strain = 1e-5\n{BLOCK}"));
-    assert_has(&m, &["materials.concrete.tensile_peak_strain", "must be below young"]);
+    let m = error_of(&format!(
+        "[materials.concrete]\ntensile_peak_strain = 1e-5\n{BLOCK}"
+    ));
+    assert_has(
+        &m,
+        &[
+            "materials.concrete.tensile_peak_strain",
+            "must be below young",
+        ],
+    );
 }
 
 #[test]
 fn unknown_material() {
     let m = error_of(&format!("{BLOCK}material = \"steel\"\n"));
-    assert_has(&m, &["bodies[0].material", "unknown material \"steel\"", "concrete"]);
+    assert_has(
+        &m,
+        &[
+            "bodies[0].material",
+            "unknown material \"steel\"",
+            "concrete",
+        ],
+    );
 }
 
 #[test]
 fn missing_file() {
-    let e = scene::load(std::path::Path::new("/nonexistent/scene.toml")).unwrap_err().to_string();
+    let e = scene::load(std::path::Path::new("/nonexistent/scene.toml"))
+        .unwrap_err()
+        .to_string();
     assert_has(&e, &["/nonexistent/scene.toml", "cannot read"]);
 }
 
@@ -147,7 +197,12 @@ fn the_cli_reports_the_error_and_exits_non_zero() {
     let path = dir.join("bad.toml");
     std::fs::write(&path, BLOCK.replace("\"0.5t\"", "\"7t\"")).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
-        .args(["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .args([
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);

@@ -69,19 +69,42 @@ pub struct FreefallResult {
     pub bond_steps_per_s_per_thread: f64,
 }
 
-/// Runs the free-fall benchmark: `warmup` untimed steps, then `steps` timed ones.
-pub fn run_freefall(blocks: usize, particles: usize, steps: u64, threads: usize, precision: Precision) -> FreefallResult {
+/// Runs the free-fall benchmark `repeat` times (each from the start: 10 untimed steps, then
+/// `steps` timed ones) and returns the run with the median total time.
+pub fn run_freefall(
+    blocks: usize,
+    particles: usize,
+    steps: u64,
+    threads: usize,
+    precision: Precision,
+    repeat: usize,
+) -> FreefallResult {
     // Lowest points 2 mm above the floor at 3 m/s: the timed window contains the impact.
     let scene = freefall_scene(blocks, particles, 0.002, 3.0);
     let built = scene::build(&scene, "<freefall>").expect("benchmark scene builds");
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
-    pool.install(|| match precision {
-        Precision::F64 => timed::<f64>(&built.model, blocks, steps, threads),
-        Precision::F32 => timed::<f32>(&built.model, blocks, steps, threads),
-    })
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    let mut runs: Vec<FreefallResult> = (0..repeat.max(1))
+        .map(|_| {
+            pool.install(|| match precision {
+                Precision::F64 => timed::<f64>(&built.model, blocks, steps, threads),
+                Precision::F32 => timed::<f32>(&built.model, blocks, steps, threads),
+            })
+        })
+        .collect();
+    runs.sort_by(|a, b| a.total_seconds.total_cmp(&b.total_seconds));
+    let mid = runs.len() / 2;
+    runs.swap_remove(mid)
 }
 
-fn timed<T: Real>(model: &crate::engine::Model, blocks: usize, steps: u64, threads: usize) -> FreefallResult {
+fn timed<T: Real>(
+    model: &crate::engine::Model,
+    blocks: usize,
+    steps: u64,
+    threads: usize,
+) -> FreefallResult {
     let mut e = Engine::<T>::new(model).expect("benchmark model is valid");
     for _ in 0..10 {
         e.step().expect("stable");
@@ -93,10 +116,22 @@ fn timed<T: Real>(model: &crate::engine::Model, blocks: usize, steps: u64, threa
     let after = *e.timers();
     let st = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64();
     let stage_seconds = vec![
-        ("UpdateGrid".to_string(), st(after.update_grid, before.update_grid)),
-        ("ForceParticles".to_string(), st(after.force_particles, before.force_particles)),
-        ("MoveParticles".to_string(), st(after.move_particles, before.move_particles)),
-        ("DetermineDt".to_string(), st(after.determine_dt, before.determine_dt)),
+        (
+            "UpdateGrid".to_string(),
+            st(after.update_grid, before.update_grid),
+        ),
+        (
+            "ForceParticles".to_string(),
+            st(after.force_particles, before.force_particles),
+        ),
+        (
+            "MoveParticles".to_string(),
+            st(after.move_particles, before.move_particles),
+        ),
+        (
+            "DetermineDt".to_string(),
+            st(after.determine_dt, before.determine_dt),
+        ),
     ];
     let total: f64 = stage_seconds.iter().map(|s| s.1).sum();
     let (np, nb) = (e.n_particles(), e.n_bonds());

@@ -9,7 +9,8 @@
 //! Integration is leapfrog (kick-drift, velocities at half steps), which is symplectic: with an
 //! undamped model the energy does not drift and linear and angular momentum are conserved to
 //! rounding. The four stages and their timers follow the paper's Fig. 4: UpdateGrid,
-//! ForceParticles, MoveParticles, DetermineDt.
+//! ForceParticles, DetermineDt, MoveParticles (DetermineDt runs before the move it sizes; its
+//! per-bond and per-particle minima are reduced inside ForceParticles, see `cpu::timestep`).
 
 pub mod cpu;
 pub mod model;
@@ -43,7 +44,9 @@ pub enum EngineError {
     #[error("invalid model: {0}")]
     Invalid(String),
     /// A fixed time step above the elastic stability limit.
-    #[error("fixed time step {dt:.3e} s is above the elastic stability limit sqrt(m/k) = {limit:.3e} s")]
+    #[error(
+        "fixed time step {dt:.3e} s is above the elastic stability limit sqrt(m/k) = {limit:.3e} s"
+    )]
     FixedDtUnstable {
         /// The requested step [s].
         dt: f64,
@@ -124,8 +127,11 @@ pub struct Engine<T: Real> {
     time: f64,
     /// Length of the last drift (x_n - x_{n-1} = v dt_drift); zero before the first step.
     dt_drift: T,
-    dt_next: T,
+    /// The last step taken and what limited it.
+    dt_last: f64,
     dt_limit: DtLimit,
+    /// Stability factors sqrt(1 + zeta^2) - zeta of the bond and contact dash-pots.
+    pub(crate) damping_factors: (f64, f64),
     external_work: f64,
     external_forces_set: bool,
     stats: RunStats,
@@ -175,8 +181,24 @@ impl<T: Real> Engine<T> {
             gravity,
             time: 0.0,
             dt_drift: T::zero(),
-            dt_next: T::zero(),
+            dt_last: 0.0,
             dt_limit: DtLimit::Elastic,
+            damping_factors: (
+                timestep::damping_factor(
+                    model
+                        .bond_classes
+                        .iter()
+                        .map(|c| c.zeta)
+                        .fold(0.0, f64::max),
+                ),
+                timestep::damping_factor(
+                    model
+                        .contact_laws
+                        .iter()
+                        .map(|l| l.zeta)
+                        .fold(0.0, f64::max),
+                ),
+            ),
             external_work: 0.0,
             external_forces_set: false,
             stats: RunStats {
@@ -189,11 +211,8 @@ impl<T: Real> Engine<T> {
             n_broken: 0,
         };
         e.p.k_bond = timestep::bond_stiffness(&e.p, &e.bonds, &e.classes);
-        let (dt, lim) = timestep::determine_dt(&e);
-        e.dt_next = dt;
-        e.dt_limit = lim;
         if let DtControl::Fixed(dt) = e.dt_control {
-            let limit = timestep::elastic_limit(&e, 1.0);
+            let limit = timestep::elastic_limit_from_bonds(&e, 1.0);
             if dt > limit {
                 return Err(EngineError::FixedDtUnstable { dt, limit });
             }
@@ -206,10 +225,9 @@ impl<T: Real> Engine<T> {
         self.time
     }
 
-    /// The time step the next step will take (before landing on a requested time) and what
-    /// limits it.
-    pub fn next_dt(&self) -> (f64, DtLimit) {
-        (self.dt_next.f64(), self.dt_limit)
+    /// The last time step taken [s] (0 before the first step) and what limited it.
+    pub fn last_dt(&self) -> (f64, DtLimit) {
+        (self.dt_last, self.dt_limit)
     }
 
     /// Read-only view of the state.
@@ -285,44 +303,53 @@ impl<T: Real> Engine<T> {
         integrate::momentum(&self.p)
     }
 
-    fn step_inner(&mut self, land: Option<f64>, want_energy: bool) -> Result<Option<Energy>, EngineError> {
-        let mut dt = self.dt_next;
-        let mut limit = self.dt_limit;
-        if let Some(t_end) = land {
-            let rest = T::c(t_end - self.time);
-            if rest <= dt {
-                dt = rest;
-                limit = DtLimit::Landing;
-            }
-        }
+    fn step_inner(
+        &mut self,
+        land: Option<f64>,
+        want_energy: bool,
+    ) -> Result<Option<Energy>, EngineError> {
         // UpdateGrid
         let t0 = std::time::Instant::now();
-        if self.effects.contacts && grid::needs_rebuild(&self.grid, &self.p, self.topology_changed) {
+        if self.effects.contacts && grid::needs_rebuild(&self.grid, self.topology_changed) {
             self.grid.rebuild(&self.p, &self.bonds);
             self.topology_changed = false;
             self.stats.grid_rebuilds += 1;
         }
         let t1 = std::time::Instant::now();
         // ForceParticles
-        let events = forces::force_particles(self);
-        if events.new_broken > 0 {
+        let report = forces::force_particles(self);
+        if report.new_broken > 0 {
             self.topology_changed = true;
             self.p.k_bond = timestep::bond_stiffness(&self.p, &self.bonds, &self.classes);
         }
-        self.n_failed += events.new_failed;
-        self.n_broken += events.new_broken;
+        self.n_failed += report.new_failed;
+        self.n_broken += report.new_broken;
         let mut energy = None;
         if want_energy {
             energy = Some(forces::potential_energy(self));
         }
         let t2 = std::time::Instant::now();
+        // DetermineDt
+        let (mut dt, mut limit, violates) = timestep::determine_dt(self, &report);
+        if violates {
+            self.stats.fixed_dt_violations += 1;
+        }
+        if let Some(t_end) = land {
+            let rest = t_end - self.time;
+            if rest <= dt {
+                dt = rest;
+                limit = DtLimit::Landing;
+            }
+        }
+        let dt_t = T::c(dt);
+        let t3 = std::time::Instant::now();
         // MoveParticles
-        let kick = T::c(0.5) * (self.dt_drift + dt);
+        let kick = T::c(0.5) * (self.dt_drift + dt_t);
         let moved = integrate::move_particles(
             &mut self.p,
             &self.grid.x_ref,
             kick,
-            dt,
+            dt_t,
             want_energy,
             self.external_forces_set,
         );
@@ -340,24 +367,16 @@ impl<T: Real> Engine<T> {
             e.time = self.time;
             e.external_work = self.external_work;
         }
-        self.dt_drift = dt;
-        self.time += dt.f64();
-        let t3 = std::time::Instant::now();
-        // DetermineDt
-        let (dt_new, lim) = timestep::determine_dt(self);
-        if let DtControl::Fixed(_) = self.dt_control {
-            if dt_new.f64() > timestep::elastic_limit(self, 1.0) {
-                self.stats.fixed_dt_violations += 1;
-            }
-        }
-        self.dt_next = dt_new;
-        self.dt_limit = lim;
+        self.dt_drift = dt_t;
+        self.time += dt;
+        self.dt_last = dt;
+        self.dt_limit = limit;
         let t4 = std::time::Instant::now();
-        self.timers.add(t1 - t0, t2 - t1, t3 - t2, t4 - t3);
+        self.timers.add(t1 - t0, t2 - t1, t4 - t3, t3 - t2);
         let s = &mut self.stats;
         s.steps += 1;
-        s.dt_min = s.dt_min.min(dt.f64());
-        s.dt_max = s.dt_max.max(dt.f64());
+        s.dt_min = s.dt_min.min(dt);
+        s.dt_max = s.dt_max.max(dt);
         *s.limited_by.entry(format!("{limit:?}")).or_default() += 1;
         Ok(energy)
     }
@@ -371,7 +390,15 @@ impl<T: Real> Engine<T> {
     pub fn failure_modes(&self) -> [usize; 4] {
         let mut c = [0; 4];
         for st in &self.bonds.state {
-            for (k, bit) in [status::FAILED_TENSION, status::FAILED_COMPRESSION, status::FAILED_SHEAR, status::BROKEN].iter().enumerate() {
+            for (k, bit) in [
+                status::FAILED_TENSION,
+                status::FAILED_COMPRESSION,
+                status::FAILED_SHEAR,
+                status::BROKEN,
+            ]
+            .iter()
+            .enumerate()
+            {
                 if st.status & bit != 0 {
                     c[k] += 1;
                 }

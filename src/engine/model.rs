@@ -113,11 +113,17 @@ impl Model {
         let n = self.particles.len() as u32;
         for (k, p) in self.particles.iter().enumerate() {
             let finite = p.x.iter().chain(&p.v).chain(&p.w).all(|c| c.is_finite());
-            if !finite || !(p.radius > 0.0) || !(p.mass > 0.0) || !p.mass.is_finite() {
-                return Err(format!("particle {k}: non-finite state or non-positive radius/mass"));
+            let positive = |v: f64| v.is_finite() && v > 0.0;
+            if !finite || !positive(p.radius) || !positive(p.mass) {
+                return Err(format!(
+                    "particle {k}: non-finite state or non-positive radius/mass"
+                ));
             }
             if p.material as usize >= self.contact_laws.len() {
-                return Err(format!("particle {k}: material index {} out of range", p.material));
+                return Err(format!(
+                    "particle {k}: material index {} out of range",
+                    p.material
+                ));
             }
         }
         for (k, &(i, j, c)) in self.bonds.iter().enumerate() {

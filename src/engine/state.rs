@@ -51,7 +51,13 @@ impl<T: Real> Particles<T> {
             mass: ps.iter().map(|p| T::c(p.mass)).collect(),
             inv_mass: ps
                 .iter()
-                .map(|p| if p.fixed { T::zero() } else { T::c(1.0 / p.mass) })
+                .map(|p| {
+                    if p.fixed {
+                        T::zero()
+                    } else {
+                        T::c(1.0 / p.mass)
+                    }
+                })
                 .collect(),
             inv_inertia: ps
                 .iter()

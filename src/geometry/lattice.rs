@@ -18,10 +18,25 @@ pub struct BodyGeometry {
 /// Fills the shape `inside` (within the box `lo`..`hi`) with an FCC lattice of nearest-neighbour
 /// distance `d`, one lattice point at the origin. Points are ordered by (z, y, x) so that
 /// neighbours are near each other in memory.
-pub fn fcc_fill(inside: &dyn Fn([f64; 3]) -> bool, lo: [f64; 3], hi: [f64; 3], d: f64) -> Vec<[f64; 3]> {
+pub fn fcc_fill(
+    inside: &dyn Fn([f64; 3]) -> bool,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    d: f64,
+) -> Vec<[f64; 3]> {
     let a = d * std::f64::consts::SQRT_2; // cube side
-    let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
-    let range = |k: usize| ((lo[k] / a).floor() as i64 - 1, (hi[k] / a).ceil() as i64 + 1);
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let range = |k: usize| {
+        (
+            (lo[k] / a).floor() as i64 - 1,
+            (hi[k] / a).ceil() as i64 + 1,
+        )
+    };
     let (rx, ry, rz) = (range(0), range(1), range(2));
     let mut pts = Vec::new();
     for iz in rz.0..=rz.1 {
@@ -80,7 +95,9 @@ pub fn pairs_within(points: &[[f64; 3]], cutoff: f64) -> Vec<(u32, u32)> {
                                 continue;
                             }
                             let q = points[j as usize];
-                            let r2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                            let r2 = (p[0] - q[0]).powi(2)
+                                + (p[1] - q[1]).powi(2)
+                                + (p[2] - q[2]).powi(2);
                             if r2 < c2 {
                                 pairs.push((i as u32, j));
                             }
@@ -101,7 +118,11 @@ pub fn lattice_bonds(points: &[[f64; 3]], d: f64) -> Vec<(u32, u32)> {
 
 /// Volume of `inside` within `lo`..`hi` by the midpoint rule on an n^3 grid.
 pub fn grid_volume(inside: &dyn Fn([f64; 3]) -> bool, lo: [f64; 3], hi: [f64; 3], n: usize) -> f64 {
-    let h = [(hi[0] - lo[0]) / n as f64, (hi[1] - lo[1]) / n as f64, (hi[2] - lo[2]) / n as f64];
+    let h = [
+        (hi[0] - lo[0]) / n as f64,
+        (hi[1] - lo[1]) / n as f64,
+        (hi[2] - lo[2]) / n as f64,
+    ];
     let mut count = 0usize;
     for k in 0..n {
         for j in 0..n {
@@ -147,7 +168,13 @@ pub fn spacing_for_count(
 
 impl BodyGeometry {
     /// Builds the lattice fill and bonds of a shape at spacing `d`.
-    pub fn fill(inside: &dyn Fn([f64; 3]) -> bool, lo: [f64; 3], hi: [f64; 3], d: f64, shape_volume: f64) -> Self {
+    pub fn fill(
+        inside: &dyn Fn([f64; 3]) -> bool,
+        lo: [f64; 3],
+        hi: [f64; 3],
+        d: f64,
+        shape_volume: f64,
+    ) -> Self {
         let positions = fcc_fill(inside, lo, hi, d);
         let bonds = lattice_bonds(&positions, d);
         BodyGeometry {
@@ -172,7 +199,11 @@ mod tests {
             deg[i as usize] += 1;
             deg[j as usize] += 1;
         }
-        let centre = g.positions.iter().position(|p| p.iter().all(|c| c.abs() < 1e-12)).unwrap();
+        let centre = g
+            .positions
+            .iter()
+            .position(|p| p.iter().all(|c| c.abs() < 1e-12))
+            .unwrap();
         assert_eq!(deg[centre], 12);
         assert!(deg.iter().all(|&k| k <= 12));
         // Density of FCC: sqrt(2) / d^3 points per unit volume.

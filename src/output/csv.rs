@@ -54,7 +54,18 @@ impl CsvSeries {
         let total = r.kinetic + r.gravity + r.bond_elastic + r.contact_elastic;
         self.text.push_str(&format!(
             "{:.9e},{:.6e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.6e},{:.9e}\n",
-            r.time, r.dt, r.kinetic, r.gravity, r.bond_elastic, r.contact_elastic, r.external_work, total, r.failed, r.broken, r.max_speed, r.mean_z
+            r.time,
+            r.dt,
+            r.kinetic,
+            r.gravity,
+            r.bond_elastic,
+            r.contact_elastic,
+            r.external_work,
+            total,
+            r.failed,
+            r.broken,
+            r.max_speed,
+            r.mean_z
         ));
     }
 

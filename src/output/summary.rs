@@ -69,7 +69,11 @@ impl Summary {
             failed_bonds: counts.0,
             broken_bonds: counts.1,
             failure_modes,
-            stage_seconds: timers.stages().iter().map(|(n, s)| (n.to_string(), *s)).collect(),
+            stage_seconds: timers
+                .stages()
+                .iter()
+                .map(|(n, s)| (n.to_string(), *s))
+                .collect(),
             bond_steps_per_s: bonds as f64 * stats.steps as f64 / wall,
             particle_steps_per_s: particles as f64 * stats.steps as f64 / wall,
         }
@@ -91,10 +95,17 @@ impl Summary {
             "steps {}  simulated {:.6} s  dt {:.3e} .. {:.3e} s  neighbour rebuilds {}\n",
             s.steps, self.simulated_time, s.dt_min, s.dt_max, s.grid_rebuilds
         );
-        let lim: Vec<String> = s.limited_by.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        let lim: Vec<String> = s
+            .limited_by
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect();
         out += &format!("dt limited by: {}\n", lim.join(", "));
         if s.fixed_dt_violations > 0 {
-            out += &format!("WARNING: the fixed dt exceeded the elastic limit in {} steps\n", s.fixed_dt_violations);
+            out += &format!(
+                "WARNING: the fixed dt exceeded the elastic limit in {} steps\n",
+                s.fixed_dt_violations
+            );
         }
         out += &format!(
             "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  bond elastic{:>12.5e} {:>12.5e}\n  contact el. {:>12.5e} {:>12.5e}\n  total       {:>12.5e} {:>12.5e}\n  external work since start {:.5e}\n  dissipated (damping, friction, plastic slip, breaking; the balance) {:.5e}\n",
@@ -105,7 +116,11 @@ impl Summary {
             "bonds: failed {} (in tension {}, compression {}, shear {})  broken {}\n",
             self.failed_bonds, fm[0], fm[1], fm[2], self.broken_bonds
         );
-        let stages: Vec<String> = self.stage_seconds.iter().map(|(n, t)| format!("{n} {t:.3} s")).collect();
+        let stages: Vec<String> = self
+            .stage_seconds
+            .iter()
+            .map(|(n, t)| format!("{n} {t:.3} s"))
+            .collect();
         out += &format!("stages: {}\n", stages.join(", "));
         out += &format!(
             "throughput: {:.3e} bond-steps/s, {:.3e} particle-steps/s\n",

@@ -235,8 +235,18 @@ fn broken<T: Real>(status: &mut u8, q_e: &mut V3<T>) -> BondForce<T> {
 /// Gauss-Legendre; eq 5 has no elementary antiderivative for non-integer N), plus the shear
 /// spring's k_s |q_e|^2 / 2.
 pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>) -> f64 {
-    const X: [f64; 4] = [0.183434642495650, 0.525532409916329, 0.796666477413627, 0.960289856497536];
-    const W: [f64; 4] = [0.362683783378362, 0.313706645877887, 0.222381034453374, 0.101228536290376];
+    const X: [f64; 4] = [
+        0.183434642495650,
+        0.525532409916329,
+        0.796666477413627,
+        0.960289856497536,
+    ];
+    const W: [f64; 4] = [
+        0.362683783378362,
+        0.313706645877887,
+        0.222381034453374,
+        0.101228536290376,
+    ];
     let q = q_n.f64();
     let f = |s: f64| {
         popovics(

@@ -106,8 +106,16 @@ impl Material {
     /// Popovics N in compression and in tension (see [`popovics_n`]).
     pub fn popovics_n(&self) -> (Option<f64>, Option<f64>) {
         (
-            popovics_n(self.young, self.compressive_strength, self.compressive_peak_strain),
-            popovics_n(self.young, self.tensile_strength(), self.tensile_peak_strain),
+            popovics_n(
+                self.young,
+                self.compressive_strength,
+                self.compressive_peak_strain,
+            ),
+            popovics_n(
+                self.young,
+                self.tensile_strength(),
+                self.tensile_peak_strain,
+            ),
         )
     }
 

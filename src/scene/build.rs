@@ -56,11 +56,25 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
     let mut bonds = Vec::new();
     let mut classes = Vec::new();
     let mut reports = Vec::new();
+    // Bodies of the same shape and resolution share one lattice fill (a breakwater has many
+    // identical blocks).
+    let mut fills: Vec<(String, BodyGeometry)> = Vec::new();
     for (k, b) in s.bodies.iter().enumerate() {
-        let mat_idx = names.iter().position(|n| *n == b.material).expect("validated");
+        let mat_idx = names
+            .iter()
+            .position(|n| *n == b.material)
+            .expect("validated");
         let mat: &Material = &mats[mat_idx];
         let target = b.particles.unwrap_or(s.resolution.particles_per_block);
         let d = b.diameter.or(s.resolution.diameter);
+        let key = format!(
+            "{:?} {:?} {:?} {:?} {d:?} {target}",
+            b.shape, b.block_type, b.dimensions_mm, b.size
+        );
+        let cached = fills
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, g)| g.clone());
         let (geom, kind, nominal): (BodyGeometry, String, Option<f64>) = match b.shape {
             Shape::Tetrapod => {
                 let t = match (&b.block_type, &b.dimensions_mm) {
@@ -68,14 +82,29 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
                     (None, Some(dims)) => TetrapodDims::from_mm(*dims),
                     _ => unreachable!("validated"),
                 };
-                let kind = format!("tetrapod {}", b.block_type.clone().unwrap_or_else(|| "custom".into()));
-                (t.geometry(d, target), kind, t.nominal_mass)
+                let kind = format!(
+                    "tetrapod {}",
+                    b.block_type.clone().unwrap_or_else(|| "custom".into())
+                );
+                (
+                    cached.unwrap_or_else(|| t.geometry(d, target)),
+                    kind,
+                    t.nominal_mass,
+                )
             }
             Shape::Plate => {
                 let size = b.size.expect("validated");
-                (plate(size, d, target), format!("plate {}x{}x{} m", size[0], size[1], size[2]), None)
+                let g = cached.unwrap_or_else(|| plate(size, d, target));
+                (
+                    g,
+                    format!("plate {}x{}x{} m", size[0], size[1], size[2]),
+                    None,
+                )
             }
         };
+        if !fills.iter().any(|(k, _)| *k == key) {
+            fills.push((key, geom.clone()));
+        }
         let n = geom.positions.len();
         if n == 0 {
             return Err(SceneError::new(
@@ -90,7 +119,11 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         let first = particles.len();
         for q in &geom.positions {
             let r = mat_vec(&rot, *q);
-            let x = [b.position[0] + r[0], b.position[1] + r[1], b.position[2] + r[2]];
+            let x = [
+                b.position[0] + r[0],
+                b.position[1] + r[1],
+                b.position[2] + r[2],
+            ];
             let w = b.angular_velocity;
             // Rigid-body velocity field v + w x r.
             let v = [
@@ -172,7 +205,10 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             ));
         }
     }
-    Ok(Built { model, bodies: reports })
+    Ok(Built {
+        model,
+        bodies: reports,
+    })
 }
 
 fn body_name(reports: &[BodyReport], k: usize) -> String {
@@ -214,7 +250,10 @@ fn check_overlaps(
             let gap: f64 = (0..3).map(|k| (p.x[k] - w.point[k]) * w.normal[k]).sum();
             if gap < p.radius {
                 let kb = p.body as usize;
-                let name = s.planes[wk].name.clone().unwrap_or_else(|| format!("planes[{wk}]"));
+                let name = s.planes[wk]
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("planes[{wk}]"));
                 return Err(SceneError::new(
                     file,
                     format!("bodies[{kb}].position"),

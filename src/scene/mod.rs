@@ -55,7 +55,8 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
 /// Reads, parses and validates a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, "(file)", format!("cannot read: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::new(&file, "(file)", format!("cannot read: {e}")))?;
     parse(&text, &file)
 }
 

@@ -9,7 +9,11 @@ fn positive(file: &str, key: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(SceneError::new(file, key, format!("must be a positive finite number, got {v}")))
+        Err(SceneError::new(
+            file,
+            key,
+            format!("must be a positive finite number, got {v}"),
+        ))
     }
 }
 
@@ -17,7 +21,11 @@ fn non_negative(file: &str, key: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(SceneError::new(file, key, format!("must be zero or positive, got {v}")))
+        Err(SceneError::new(
+            file,
+            key,
+            format!("must be zero or positive, got {v}"),
+        ))
     }
 }
 
@@ -25,7 +33,11 @@ fn finite3(file: &str, key: &str, v: [f64; 3]) -> Result<(), SceneError> {
     if v.iter().all(|c| c.is_finite()) {
         Ok(())
     } else {
-        Err(SceneError::new(file, key, format!("must be three finite numbers, got {v:?}")))
+        Err(SceneError::new(
+            file,
+            key,
+            format!("must be three finite numbers, got {v:?}"),
+        ))
     }
 }
 
@@ -33,7 +45,11 @@ fn poisson(file: &str, key: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() && v > -1.0 && v < 0.5 {
         Ok(())
     } else {
-        Err(SceneError::new(file, key, format!("Poisson's ratio must lie in (-1, 0.5), got {v}")))
+        Err(SceneError::new(
+            file,
+            key,
+            format!("Poisson's ratio must lie in (-1, 0.5), got {v}"),
+        ))
     }
 }
 
@@ -51,20 +67,32 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
     if let Some(ft) = m.tensile_strength {
         positive(file, &k("tensile_strength"), ft)?;
     }
-    positive(file, &k("compressive_peak_strain"), m.compressive_peak_strain)?;
+    positive(
+        file,
+        &k("compressive_peak_strain"),
+        m.compressive_peak_strain,
+    )?;
     positive(file, &k("tensile_peak_strain"), m.tensile_peak_strain)?;
     if let Some(c) = m.cohesion {
         non_negative(file, &k("cohesion"), c)?;
     }
     non_negative(file, &k("tan_phi"), m.tan_phi)?;
     if !(0.0..=1.0).contains(&m.alpha_y) {
-        return Err(SceneError::new(file, k("alpha_y"), format!("must lie in [0, 1], got {}", m.alpha_y)));
+        return Err(SceneError::new(
+            file,
+            k("alpha_y"),
+            format!("must lie in [0, 1], got {}", m.alpha_y),
+        ));
     }
     positive(file, &k("gamma_sf"), m.gamma_sf)?;
     positive(file, &k("bond_area_factor"), m.bond_area_factor)?;
     non_negative(file, &k("bond_damping_ratio"), m.bond_damping_ratio)?;
     if !(m.break_ratio > 0.0 && m.break_ratio < 1.0) {
-        return Err(SceneError::new(file, k("break_ratio"), format!("must lie in (0, 1), got {}", m.break_ratio)));
+        return Err(SceneError::new(
+            file,
+            k("break_ratio"),
+            format!("must lie in (0, 1), got {}", m.break_ratio),
+        ));
     }
     let (n_c, n_t) = m.popovics_n();
     if n_c.is_none() {
@@ -104,7 +132,10 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
         return Err(SceneError::new(
             file,
             "time.elastic_safety",
-            format!("must be at most 1.4 (leapfrog stability with the Gershgorin bound), got {}", t.elastic_safety),
+            format!(
+                "must be at most 1.4 (leapfrog stability with the Gershgorin bound), got {}",
+                t.elastic_safety
+            ),
         ));
     }
     positive(file, "time.tensile_fraction", t.tensile_fraction)?;
@@ -112,19 +143,31 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
     positive(file, "time.output_interval", t.output_interval)?;
     positive(file, "effects.g", s.effects.g)?;
     if s.resolution.particles_per_block == 0 {
-        return Err(SceneError::new(file, "resolution.particles_per_block", "must be at least 1"));
+        return Err(SceneError::new(
+            file,
+            "resolution.particles_per_block",
+            "must be at least 1",
+        ));
     }
     if let Some(d) = s.resolution.diameter {
         positive(file, "resolution.diameter", d)?;
     }
     if !(s.resolution.skin > 0.0 && s.resolution.skin < 1.0) {
-        return Err(SceneError::new(file, "resolution.skin", format!("must lie in (0, 1), got {}", s.resolution.skin)));
+        return Err(SceneError::new(
+            file,
+            "resolution.skin",
+            format!("must lie in (0, 1), got {}", s.resolution.skin),
+        ));
     }
     for (name, m) in &s.materials {
         validate_material(m, file, name)?;
     }
     if s.bodies.is_empty() {
-        return Err(SceneError::new(file, "bodies", "the scene has no bodies; add at least one [[bodies]] table"));
+        return Err(SceneError::new(
+            file,
+            "bodies",
+            "the scene has no bodies; add at least one [[bodies]] table",
+        ));
     }
     for (k, b) in s.bodies.iter().enumerate() {
         let key = |f: &str| format!("bodies[{k}].{f}");
@@ -162,18 +205,30 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                     }
                 }
                 if b.size.is_some() {
-                    return Err(SceneError::new(file, key("size"), "only a plate has a size"));
+                    return Err(SceneError::new(
+                        file,
+                        key("size"),
+                        "only a plate has a size",
+                    ));
                 }
             }
             Shape::Plate => {
                 let Some(size) = b.size else {
-                    return Err(SceneError::new(file, key("size"), "a plate needs size = [x, y, z] in m"));
+                    return Err(SceneError::new(
+                        file,
+                        key("size"),
+                        "a plate needs size = [x, y, z] in m",
+                    ));
                 };
                 for (c, v) in ["x", "y", "z"].iter().zip(size) {
                     positive(file, &format!("{} ({c})", key("size")), v)?;
                 }
                 if b.block_type.is_some() || b.dimensions_mm.is_some() {
-                    return Err(SceneError::new(file, key("type"), "a plate has no block type or dimensions_mm"));
+                    return Err(SceneError::new(
+                        file,
+                        key("type"),
+                        "a plate has no block type or dimensions_mm",
+                    ));
                 }
             }
         }
@@ -185,28 +240,46 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
             return Err(SceneError::new(file, key("angle_deg"), "must be finite"));
         }
         if b.angle_deg != 0.0 && b.axis.iter().all(|c| *c == 0.0) {
-            return Err(SceneError::new(file, key("axis"), "a rotation needs a non-zero axis"));
+            return Err(SceneError::new(
+                file,
+                key("axis"),
+                "a rotation needs a non-zero axis",
+            ));
         }
         if b.material != "concrete" && !s.materials.contains_key(&b.material) {
-            let known: Vec<String> = std::iter::once("concrete".to_string()).chain(s.materials.keys().cloned()).collect();
+            let known: Vec<String> = std::iter::once("concrete".to_string())
+                .chain(s.materials.keys().cloned())
+                .collect();
             return Err(SceneError::new(
                 file,
                 key("material"),
-                format!("unknown material \"{}\"; defined: {}", b.material, known.join(", ")),
+                format!(
+                    "unknown material \"{}\"; defined: {}",
+                    b.material,
+                    known.join(", ")
+                ),
             ));
         }
         if let Some(d) = b.diameter {
             positive(file, &key("diameter"), d)?;
         }
         if b.particles == Some(0) {
-            return Err(SceneError::new(file, key("particles"), "must be at least 1"));
+            return Err(SceneError::new(
+                file,
+                key("particles"),
+                "must be at least 1",
+            ));
         }
     }
     for (k, p) in s.planes.iter().enumerate() {
         finite3(file, &format!("planes[{k}].point"), p.point)?;
         finite3(file, &format!("planes[{k}].normal"), p.normal)?;
         if p.normal.iter().all(|c| *c == 0.0) {
-            return Err(SceneError::new(file, format!("planes[{k}].normal"), "must be a non-zero vector"));
+            return Err(SceneError::new(
+                file,
+                format!("planes[{k}].normal"),
+                "must be a non-zero vector",
+            ));
         }
     }
     Ok(())

@@ -6,7 +6,12 @@ use breakwater::physics::concrete::Material;
 use breakwater::physics::contact::ContactLaw;
 
 /// A model with the given particles and no bonds or walls.
-pub fn model(particles: Vec<ParticleInit>, law: ContactLaw<f64>, effects: Effects, dt: DtControl) -> Model {
+pub fn model(
+    particles: Vec<ParticleInit>,
+    law: ContactLaw<f64>,
+    effects: Effects,
+    dt: DtControl,
+) -> Model {
     Model {
         particles,
         bonds: vec![],
@@ -37,9 +42,11 @@ pub fn particle(x: [f64; 3], v: [f64; 3], radius: f64, mass: f64) -> ParticleIni
 /// Two particles joined by one bond of the default concrete, particle 0 held fixed and particle 1
 /// kinematic with velocity `v1` (displacement-controlled loading), bond dash-pots off.
 pub fn bond_pair(v1: [f64; 3], tan_phi: f64) -> (Model, Material) {
-    let mut mat = Material::default();
-    mat.bond_damping_ratio = 0.0;
-    mat.tan_phi = tan_phi;
+    let mat = Material {
+        bond_damping_ratio: 0.0,
+        tan_phi,
+        ..Material::default()
+    };
     let d = 0.4;
     let m = 100.0;
     let mut p0 = particle([0.0; 3], [0.0; 3], 0.5 * d, m);
@@ -79,12 +86,19 @@ pub fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::scene::Built)
 
 /// Height of the lowest particle surface above z = 0 in a built scene.
 pub fn lowest_surface(b: &breakwater::scene::Built) -> f64 {
-    b.model.particles.iter().map(|p| p.x[2] - p.radius).fold(f64::INFINITY, f64::min)
+    b.model
+        .particles
+        .iter()
+        .map(|p| p.x[2] - p.radius)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Builds `template` (with `{z}` for the body's centre height) so that its lowest particle
 /// surface is `gap` above the floor z = 0.
-pub fn scene_above_floor(template: &str, gap: f64) -> (breakwater::scene::Scene, breakwater::scene::Built) {
+pub fn scene_above_floor(
+    template: &str,
+    gap: f64,
+) -> (breakwater::scene::Scene, breakwater::scene::Built) {
     let probe = 10.0;
     let (_, b) = scene(&template.replace("{z}", &probe.to_string()));
     let z = probe - (lowest_surface(&b) - gap);

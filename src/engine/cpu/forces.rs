@@ -7,17 +7,47 @@ use super::super::state::BondState;
 use super::super::{Energy, Engine};
 use super::SUM_CHUNK;
 use crate::physics::bond::{bond_energy, bond_force, status, BondParams};
-use crate::physics::contact::{contact_energy, contact_force, effective_mass, pair_radius, rotate_spring, wall_radius};
+use crate::physics::contact::{
+    contact_energy, contact_force, effective_mass, pair_radius, rotate_spring, wall_radius,
+};
 use crate::real::{add, cross, dot, norm, scale, sub, Real, V3};
 use rayon::prelude::*;
 
-/// Bond events of one ForceParticles pass.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct BondEvents {
+/// What one ForceParticles pass reports besides the forces.
+#[derive(Clone, Copy, Debug)]
+pub struct ForceReport {
     /// Bonds that failed (got their first failure bit) this step.
     pub new_failed: usize,
     /// Bonds that broke this step.
     pub new_broken: usize,
+    /// Largest |v_rel| / q_t over intact bonds (v_rel at the bond's contact point), for the
+    /// tensile-displacement limit of DetermineDt; reduced here to spare a second bond pass.
+    pub max_tensile_rate: f64,
+    /// Smallest m / K over free particles, K the damping-weighted sum of the particle's spring
+    /// stiffnesses (intact bonds and this step's contacts), for the elastic limit.
+    pub min_mass_per_stiffness: f64,
+}
+
+#[derive(Clone, Copy)]
+struct BondPartial {
+    failed: usize,
+    broken: usize,
+    rate2: f64,
+}
+
+impl BondPartial {
+    const ZERO: BondPartial = BondPartial {
+        failed: 0,
+        broken: 0,
+        rate2: 0.0,
+    };
+    fn join(a: Self, b: Self) -> Self {
+        BondPartial {
+            failed: a.failed + b.failed,
+            broken: a.broken + b.broken,
+            rate2: a.rate2.max(b.rate2),
+        }
+    }
 }
 
 /// Kinematics of a pair at its contact point: unit normal i->j, distance, lever arms, relative
@@ -56,7 +86,7 @@ fn pair_kinematics<T: Real>(
 
 /// Evaluates every bond into `bonds.out`. `FRACTURE` selects the full law of eqs 5-13 (with
 /// failure and breaking); otherwise linear elastic springs with the law's initial stiffness.
-fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondEvents {
+fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
     let p = &e.p;
     let classes = &e.classes;
     let dt = e.dt_drift;
@@ -69,7 +99,7 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondEvents {
         .with_min_len(256)
         .map(|(k, (st, out))| {
             if st.status & status::BROKEN != 0 {
-                return (0usize, 0usize);
+                return BondPartial::ZERO;
             }
             let (i, j) = (bi[k] as usize, bj[k] as usize);
             let prm: &BondParams<T> = &classes[bc[k] as usize];
@@ -89,31 +119,36 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondEvents {
             let q_n = prm.l0 - kin.dist;
             let (f_n, f_s, events) = if FRACTURE {
                 let before = st.status;
-                let bf = bond_force(prm, q_n, -kin.v_n, kin.v_t, &mut st.q_e, &mut st.q_sp, &mut st.q_sy, &mut st.status);
-                let newly_failed = (before & status::FAILED == 0 && st.status & status::FAILED != 0) as usize;
-                let newly_broken = (st.status & status::BROKEN != 0) as usize;
-                (bf.f_n, bf.f_s, (newly_failed, newly_broken))
+                let bf = bond_force(
+                    prm,
+                    q_n,
+                    -kin.v_n,
+                    kin.v_t,
+                    &mut st.q_e,
+                    &mut st.q_sp,
+                    &mut st.q_sy,
+                    &mut st.status,
+                );
+                // (|v_rel| / q_t)^2; the square root is taken once, after the reduction.
+                let rate2 = (kin.v_n * kin.v_n + dot(kin.v_t, kin.v_t)) / (prm.q_t * prm.q_t);
+                let ev = BondPartial {
+                    failed: (before & status::FAILED == 0 && st.status & status::FAILED != 0)
+                        as usize,
+                    broken: (st.status & status::BROKEN != 0) as usize,
+                    rate2: rate2.f64(),
+                };
+                (bf.f_n, bf.f_s, ev)
             } else {
                 let f_n = prm.k_n0() * q_n - prm.c_n * kin.v_n;
                 let f_s = add(scale(st.q_e, prm.k_s), scale(kin.v_t, prm.c_s));
-                (f_n, f_s, (0, 0))
+                (f_n, f_s, BondPartial::ZERO)
             };
             let f_i = add(scale(kin.n, -f_n), f_s);
             let m = scale(cross(kin.n, f_i), kin.dist / (ri + rj));
             *out = [f_i, m];
             events
         })
-        .reduce(|| (0, 0), |a, c| (a.0 + c.0, a.1 + c.1))
-        .into()
-}
-
-impl From<(usize, usize)> for BondEvents {
-    fn from(t: (usize, usize)) -> Self {
-        BondEvents {
-            new_failed: t.0,
-            new_broken: t.1,
-        }
-    }
+        .reduce(|| BondPartial::ZERO, BondPartial::join)
 }
 
 /// Evaluates every candidate contact pair into the neighbour list's outputs.
@@ -155,15 +190,24 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) {
             *xi = add(rotate_spring(*xi, kin.n), scale(kin.v_t, dt));
             let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
             let m_eff = effective_mass(p.inv_mass[i], p.inv_mass[j]);
-            let cf = contact_force(law, delta, pair_radius(T::c(2.0) * ri, T::c(2.0) * rj), m_eff, -kin.v_n, kin.v_t, xi);
+            let cf = contact_force(
+                law,
+                delta,
+                pair_radius(T::c(2.0) * ri, T::c(2.0) * rj),
+                m_eff,
+                -kin.v_n,
+                kin.v_t,
+                xi,
+            );
             let f_i = add(scale(kin.n, -cf.f_n), cf.f_t);
             *out = [f_i, scale(cross(kin.n, f_i), kin.dist / sum_r)];
             *k = cf.k_tangent;
         });
 }
 
-/// Gathers bonds, pairs, walls, gravity and external forces per particle.
-fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
+/// Gathers bonds, pairs, walls, gravity and external forces per particle; returns the smallest
+/// m / K over free particles (see [`ForceReport`]).
+fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> f64 {
     let bonds = &e.bonds;
     let grid = &e.grid;
     let walls = &e.walls;
@@ -173,10 +217,24 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
     let gravity = e.gravity;
     let dt = e.dt_drift;
     let p = &mut e.p;
-    let (x, v, w, radius, inv_mass, material, f_ext) = (&p.x, &p.v, &p.w, &p.radius, &p.inv_mass, &p.material, &p.f_ext);
+    let (x, v, w, radius, inv_mass, material, f_ext) = (
+        &p.x,
+        &p.v,
+        &p.w,
+        &p.radius,
+        &p.inv_mass,
+        &p.material,
+        &p.f_ext,
+    );
     let mass = &p.mass;
     let wall_xi = &mut e.wall_xi;
     let have_pairs = contacts && !grid.adj_start.is_empty();
+    let (gb2, gc2) = (
+        T::c(e.damping_factors.0 * e.damping_factors.0),
+        T::c(e.damping_factors.1 * e.damping_factors.1),
+    );
+    let k_bond = &p.k_bond;
+    let bonds_on = e.effects.bonds != BondMode::None;
     p.force
         .par_iter_mut()
         .zip(p.torque.par_iter_mut())
@@ -184,7 +242,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
         .zip(wall_xi.par_chunks_mut(nw.max(1)))
         .enumerate()
         .with_min_len(128)
-        .for_each(|(i, (((f, t), kc), wxi))| {
+        .map(|(i, (((f, t), kc), wxi))| {
             let mut fs = f_ext[i];
             if inv_mass[i] != T::zero() {
                 fs = add(fs, scale(gravity, mass[i]));
@@ -193,7 +251,11 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
             let r = radius[i];
             for &a in &bonds.adj[bonds.adj_start[i] as usize..bonds.adj_start[i + 1] as usize] {
                 let o = &bonds.out[(a >> 1) as usize];
-                fs = if a & 1 == 0 { add(fs, o[0]) } else { sub(fs, o[0]) };
+                fs = if a & 1 == 0 {
+                    add(fs, o[0])
+                } else {
+                    sub(fs, o[0])
+                };
                 ts = add(ts, scale(o[1], r));
             }
             let mut k_sum = T::zero();
@@ -201,7 +263,11 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
                 for &a in &grid.adj[grid.adj_start[i] as usize..grid.adj_start[i + 1] as usize] {
                     let c = (a >> 1) as usize;
                     let o = &grid.out[c];
-                    fs = if a & 1 == 0 { add(fs, o[0]) } else { sub(fs, o[0]) };
+                    fs = if a & 1 == 0 {
+                        add(fs, o[0])
+                    } else {
+                        sub(fs, o[0])
+                    };
                     ts = add(ts, scale(o[1], r));
                     k_sum += grid.k[c];
                 }
@@ -224,7 +290,15 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
                     let v_n = dot(v_rel, n);
                     let v_t = sub(v_rel, scale(n, v_n));
                     *xi = add(rotate_spring(*xi, n), scale(v_t, dt));
-                    let cf = contact_force(law, delta, wall_radius(T::c(2.0) * r), mass[i], -v_n, v_t, xi);
+                    let cf = contact_force(
+                        law,
+                        delta,
+                        wall_radius(T::c(2.0) * r),
+                        mass[i],
+                        -v_n,
+                        v_t,
+                        xi,
+                    );
                     let f_i = add(scale(n, -cf.f_n), cf.f_t);
                     fs = add(fs, f_i);
                     ts = add(ts, scale(cross(n, f_i), arm));
@@ -234,13 +308,26 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) {
             *f = fs;
             *t = ts;
             *kc = k_sum;
-        });
+            if inv_mass[i] == T::zero() {
+                return f64::INFINITY;
+            }
+            let mut k = k_sum / gc2;
+            if bonds_on {
+                k += k_bond[i] / gb2;
+            }
+            if k == T::zero() {
+                f64::INFINITY
+            } else {
+                (mass[i] / k).f64()
+            }
+        })
+        .reduce(|| f64::INFINITY, f64::min)
 }
 
 /// The ForceParticles stage.
-pub fn force_particles<T: Real>(e: &mut Engine<T>) -> BondEvents {
-    let events = match e.effects.bonds {
-        BondMode::None => BondEvents::default(),
+pub fn force_particles<T: Real>(e: &mut Engine<T>) -> ForceReport {
+    let b = match e.effects.bonds {
+        BondMode::None => BondPartial::ZERO,
         BondMode::Elastic => bond_pass::<T, false>(e),
         BondMode::Fracture => bond_pass::<T, true>(e),
     };
@@ -248,31 +335,35 @@ pub fn force_particles<T: Real>(e: &mut Engine<T>) -> BondEvents {
     if contacts && !e.grid.pairs.is_empty() {
         pair_pass(e);
     }
-    gather(e, contacts);
-    events
+    let min_mass_per_stiffness = gather(e, contacts);
+    ForceReport {
+        new_failed: b.failed,
+        new_broken: b.broken,
+        max_tensile_rate: b.rate2.sqrt(),
+        min_mass_per_stiffness,
+    }
 }
 
 /// Potential and elastic energy terms at the current positions (kinetic left zero).
 pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
     let p = &e.p;
     let g = e.gravity;
-    let gravity: f64 = p
-        .x
-        .par_chunks(SUM_CHUNK)
-        .enumerate()
-        .map(|(c, xs)| {
-            let mut s = 0.0;
-            for (k, x) in xs.iter().enumerate() {
-                let i = c * SUM_CHUNK + k;
-                if p.inv_mass[i] != T::zero() {
-                    s -= p.mass[i].f64() * dot(g, *x).f64();
+    let gravity: f64 =
+        p.x.par_chunks(SUM_CHUNK)
+            .enumerate()
+            .map(|(c, xs)| {
+                let mut s = 0.0;
+                for (k, x) in xs.iter().enumerate() {
+                    let i = c * SUM_CHUNK + k;
+                    if p.inv_mass[i] != T::zero() {
+                        s -= p.mass[i].f64() * dot(g, *x).f64();
+                    }
                 }
-            }
-            s
-        })
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum();
+                s
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum();
     let fracture = e.effects.bonds == BondMode::Fracture;
     let bond_elastic: f64 = if e.effects.bonds == BondMode::None {
         0.0
@@ -310,8 +401,15 @@ pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
             for (wk, wall) in e.walls.iter().enumerate() {
                 let delta = p.radius[i] - dot(sub(p.x[i], wall.point), wall.normal);
                 if delta > T::zero() {
-                    let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
-                    contact_elastic += contact_energy(law, delta, wall_radius(T::c(2.0) * p.radius[i]), e.wall_xi[i * nw.max(1) + wk]).f64();
+                    let law =
+                        &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
+                    contact_elastic += contact_energy(
+                        law,
+                        delta,
+                        wall_radius(T::c(2.0) * p.radius[i]),
+                        e.wall_xi[i * nw.max(1) + wk],
+                    )
+                    .f64();
                 }
             }
         }

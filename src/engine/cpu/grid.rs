@@ -60,20 +60,21 @@ impl<T: Real> NeighbourList<T> {
         let cell = T::c(2.0) * r_max + self.skin;
         let inv_cell = T::one() / cell;
         // Hashed cell of each particle; table of 2n buckets, counting sort by bucket.
-        let coords: Vec<[i64; 3]> = p
-            .x
-            .par_iter()
-            .map(|x| {
-                [
-                    (x[0] * inv_cell).floor().to_i64().unwrap_or(0),
-                    (x[1] * inv_cell).floor().to_i64().unwrap_or(0),
-                    (x[2] * inv_cell).floor().to_i64().unwrap_or(0),
-                ]
-            })
-            .collect();
+        let coords: Vec<[i64; 3]> =
+            p.x.par_iter()
+                .map(|x| {
+                    [
+                        (x[0] * inv_cell).floor().to_i64().unwrap_or(0),
+                        (x[1] * inv_cell).floor().to_i64().unwrap_or(0),
+                        (x[2] * inv_cell).floor().to_i64().unwrap_or(0),
+                    ]
+                })
+                .collect();
         let n_buckets = (2 * n).max(1);
         let bucket = |c: [i64; 3]| -> usize {
-            let h = (c[0].wrapping_mul(73_856_093)) ^ (c[1].wrapping_mul(19_349_663)) ^ (c[2].wrapping_mul(83_492_791));
+            let h = (c[0].wrapping_mul(73_856_093))
+                ^ (c[1].wrapping_mul(19_349_663))
+                ^ (c[2].wrapping_mul(83_492_791));
             (h.rem_euclid(n_buckets as i64)) as usize
         };
         let mut start = vec![0u32; n_buckets + 1];
@@ -129,7 +130,8 @@ impl<T: Real> NeighbourList<T> {
                                 if p.inv_mass[i] == T::zero() && p.inv_mass[ju] == T::zero() {
                                     continue;
                                 }
-                                let d = [p.x[ju][0] - xi[0], p.x[ju][1] - xi[1], p.x[ju][2] - xi[2]];
+                                let d =
+                                    [p.x[ju][0] - xi[0], p.x[ju][1] - xi[1], p.x[ju][2] - xi[2]];
                                 let reach = p.radius[i] + p.radius[ju] + skin;
                                 if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= reach * reach {
                                     continue;
@@ -191,7 +193,7 @@ impl<T: Real> NeighbourList<T> {
 }
 
 /// Whether the list must be rebuilt before this step.
-pub fn needs_rebuild<T: Real>(g: &NeighbourList<T>, _p: &Particles<T>, topology_changed: bool) -> bool {
+pub fn needs_rebuild<T: Real>(g: &NeighbourList<T>, topology_changed: bool) -> bool {
     if !g.built || topology_changed {
         return true;
     }

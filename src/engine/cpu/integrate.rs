@@ -38,59 +38,72 @@ pub fn move_particles<T: Real>(
     want_energy: bool,
     external: bool,
 ) -> Moved<T> {
-    let (force, torque, inv_mass, inv_inertia, mass, radius, f_ext) =
-        (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia, &p.mass, &p.radius, &p.f_ext);
-    let parts: Vec<Partial> = p
-        .x
-        .par_chunks_mut(SUM_CHUNK)
-        .zip(p.v.par_chunks_mut(SUM_CHUNK))
-        .zip(p.w.par_chunks_mut(SUM_CHUNK))
-        .enumerate()
-        .map(|(c, ((xs, vs), ws))| {
-            let mut acc = Partial {
-                disp2: 0.0,
-                bad: usize::MAX,
-                ke: 0.0,
-                work: 0.0,
-            };
-            for k in 0..xs.len() {
-                let i = c * SUM_CHUNK + k;
-                let im = inv_mass[i];
-                if im == T::zero() {
-                    // Fixed (kinematic) particle: moves with its prescribed velocity.
-                    xs[k] = add(xs[k], scale(vs[k], dt));
+    let (force, torque, inv_mass, inv_inertia, mass, radius, f_ext) = (
+        &p.force,
+        &p.torque,
+        &p.inv_mass,
+        &p.inv_inertia,
+        &p.mass,
+        &p.radius,
+        &p.f_ext,
+    );
+    let parts: Vec<Partial> =
+        p.x.par_chunks_mut(SUM_CHUNK)
+            .zip(p.v.par_chunks_mut(SUM_CHUNK))
+            .zip(p.w.par_chunks_mut(SUM_CHUNK))
+            .enumerate()
+            .map(|(c, ((xs, vs), ws))| {
+                let mut acc = Partial {
+                    disp2: 0.0,
+                    bad: usize::MAX,
+                    ke: 0.0,
+                    work: 0.0,
+                };
+                for k in 0..xs.len() {
+                    let i = c * SUM_CHUNK + k;
+                    let im = inv_mass[i];
+                    if im == T::zero() {
+                        // Fixed (kinematic) particle: moves with its prescribed velocity.
+                        xs[k] = add(xs[k], scale(vs[k], dt));
+                        if !x_ref.is_empty() {
+                            let d = sub(xs[k], x_ref[i]);
+                            acc.disp2 = acc.disp2.max(dot(d, d).f64());
+                        }
+                        continue;
+                    }
+                    let v_old = vs[k];
+                    let w_old = ws[k];
+                    let v_new = add(v_old, scale(force[i], im * kick));
+                    let w_new = add(w_old, scale(torque[i], inv_inertia[i] * kick));
+                    let x_new = add(xs[k], scale(v_new, dt));
+                    if !(x_new
+                        .iter()
+                        .chain(&v_new)
+                        .chain(&w_new)
+                        .all(|c| c.is_finite()))
+                        && acc.bad == usize::MAX
+                    {
+                        acc.bad = i;
+                    }
+                    if want_energy {
+                        let inertia = T::c(0.4) * mass[i] * radius[i] * radius[i];
+                        acc.ke +=
+                            0.5 * (mass[i] * dot(v_old, v_new) + inertia * dot(w_old, w_new)).f64();
+                    }
+                    if external {
+                        acc.work += (dot(f_ext[i], v_new) * dt).f64();
+                    }
                     if !x_ref.is_empty() {
-                        let d = sub(xs[k], x_ref[i]);
+                        let d = sub(x_new, x_ref[i]);
                         acc.disp2 = acc.disp2.max(dot(d, d).f64());
                     }
-                    continue;
+                    xs[k] = x_new;
+                    vs[k] = v_new;
+                    ws[k] = w_new;
                 }
-                let v_old = vs[k];
-                let w_old = ws[k];
-                let v_new = add(v_old, scale(force[i], im * kick));
-                let w_new = add(w_old, scale(torque[i], inv_inertia[i] * kick));
-                let x_new = add(xs[k], scale(v_new, dt));
-                if !(x_new.iter().chain(&v_new).chain(&w_new).all(|c| c.is_finite())) && acc.bad == usize::MAX {
-                    acc.bad = i;
-                }
-                if want_energy {
-                    let inertia = T::c(0.4) * mass[i] * radius[i] * radius[i];
-                    acc.ke += 0.5 * (mass[i] * dot(v_old, v_new) + inertia * dot(w_old, w_new)).f64();
-                }
-                if external {
-                    acc.work += (dot(f_ext[i], v_new) * dt).f64();
-                }
-                if !x_ref.is_empty() {
-                    let d = sub(x_new, x_ref[i]);
-                    acc.disp2 = acc.disp2.max(dot(d, d).f64());
-                }
-                xs[k] = x_new;
-                vs[k] = v_new;
-                ws[k] = w_new;
-            }
-            acc
-        })
-        .collect();
+                acc
+            })
+            .collect();
     let mut m = Moved {
         max_disp2: T::zero(),
         non_finite: None,
@@ -118,7 +131,8 @@ pub fn kinetic_energy<T: Real>(p: &Particles<T>) -> f64 {
             continue;
         }
         let inertia = 0.4 * (p.mass[i] * p.radius[i] * p.radius[i]).f64();
-        ke += 0.5 * p.mass[i].f64() * dot(p.v[i], p.v[i]).f64() + 0.5 * inertia * dot(p.w[i], p.w[i]).f64();
+        ke += 0.5 * p.mass[i].f64() * dot(p.v[i], p.v[i]).f64()
+            + 0.5 * inertia * dot(p.w[i], p.w[i]).f64();
     }
     ke
 }
