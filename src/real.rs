@@ -123,3 +123,121 @@ pub fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
         m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
     ]
 }
+
+/// A 3x3 matrix, row-major.
+pub type M3<T> = [[T; 3]; 3];
+
+/// m v for any precision.
+#[inline(always)]
+pub fn m3_vec<T: Real>(m: &M3<T>, v: V3<T>) -> V3<T> {
+    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
+}
+
+/// m^T v.
+#[inline(always)]
+pub fn m3t_vec<T: Real>(m: &M3<T>, v: V3<T>) -> V3<T> {
+    [
+        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+/// Inverse of a symmetric positive definite 3x3 matrix (cofactors; f64).
+pub fn m3_inverse(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let c =
+        |r0: usize, c0: usize, r1: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    let cof = [
+        [c(1, 1, 2, 2), -c(1, 0, 2, 2), c(1, 0, 2, 1)],
+        [-c(0, 1, 2, 2), c(0, 0, 2, 2), -c(0, 0, 2, 1)],
+        [c(0, 1, 1, 2), -c(0, 0, 1, 2), c(0, 0, 1, 1)],
+    ];
+    let det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
+    let mut inv = [[0.0; 3]; 3];
+    for (r, row) in inv.iter_mut().enumerate() {
+        for (k, x) in row.iter_mut().enumerate() {
+            *x = cof[k][r] / det;
+        }
+    }
+    inv
+}
+
+/// Smallest eigenvalue of a symmetric 3x3 matrix (closed form, trigonometric).
+pub fn m3_min_eigenvalue(a: &[[f64; 3]; 3]) -> f64 {
+    let p1 = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
+    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+    if p1 == 0.0 {
+        return a[0][0].min(a[1][1]).min(a[2][2]);
+    }
+    let p2 = (a[0][0] - q).powi(2) + (a[1][1] - q).powi(2) + (a[2][2] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let mut b = [[0.0; 3]; 3];
+    for r in 0..3 {
+        for c in 0..3 {
+            b[r][c] = (a[r][c] - if r == c { q } else { 0.0 }) / p;
+        }
+    }
+    let det_b = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1])
+        - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
+        + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+    let phi = (det_b / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
+}
+
+/// A unit quaternion [w, x, y, z].
+pub type Quat<T> = [T; 4];
+
+/// Quaternion product a b.
+#[inline(always)]
+pub fn quat_mul<T: Real>(a: Quat<T>, b: Quat<T>) -> Quat<T> {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// The rotation by the rotation vector `theta` (axis times angle) as a quaternion.
+#[inline(always)]
+pub fn quat_from_rotation_vector<T: Real>(theta: V3<T>) -> Quat<T> {
+    let angle = norm(theta);
+    if angle == T::zero() {
+        return [T::one(), T::zero(), T::zero(), T::zero()];
+    }
+    let h = T::c(0.5) * angle;
+    let s = h.sin() / angle;
+    [h.cos(), theta[0] * s, theta[1] * s, theta[2] * s]
+}
+
+/// Normalised quaternion.
+#[inline(always)]
+pub fn quat_normalize<T: Real>(q: Quat<T>) -> Quat<T> {
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    [q[0] / n, q[1] / n, q[2] / n, q[3] / n]
+}
+
+/// The rotation matrix of a unit quaternion.
+#[inline(always)]
+pub fn quat_matrix<T: Real>(q: Quat<T>) -> M3<T> {
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let two = T::c(2.0);
+    let one = T::one();
+    [
+        [
+            one - two * (y * y + z * z),
+            two * (x * y - w * z),
+            two * (x * z + w * y),
+        ],
+        [
+            two * (x * y + w * z),
+            one - two * (x * x + z * z),
+            two * (y * z - w * x),
+        ],
+        [
+            two * (x * z - w * y),
+            two * (y * z + w * x),
+            one - two * (x * x + y * y),
+        ],
+    ]
+}

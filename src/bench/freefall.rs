@@ -30,6 +30,7 @@ pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene
             angular_velocity: [0.0; 3],
             material: "concrete".into(),
             fixed: false,
+            rigid: false,
             diameter: None,
             particles: None,
         })

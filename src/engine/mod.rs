@@ -17,15 +17,15 @@ pub mod model;
 pub mod state;
 pub mod timers;
 
-pub use model::{BondMode, DtControl, Effects, Model, ParticleInit, Wall};
+pub use model::{BondMode, ClumpInit, DtControl, Effects, Model, ParticleInit, Wall};
 pub use state::StateView;
 pub use timers::StageTimers;
 
 use crate::physics::bond::{status, BondParams};
 use crate::physics::contact::ContactLaw;
 use crate::real::{conv, Real, V3};
-use cpu::{forces, grid, integrate, timestep};
-use state::{BondState, Bonds, Particles};
+use cpu::{forces, grid, integrate, rigid, timestep};
+use state::{BondState, Bonds, Clumps, Particles};
 
 /// Why the engine stopped.
 #[derive(Debug, thiserror::Error)]
@@ -62,6 +62,8 @@ pub enum DtLimit {
     Elastic,
     /// The accuracy limit on tensile displacement per step, fraction * q_t / v_rel.
     Tensile,
+    /// The Hertz contact duration at the current speeds, times the contact fraction.
+    Contact,
     /// The scene's maximum time step.
     Maximum,
     /// A fixed time step.
@@ -116,6 +118,7 @@ pub struct Engine<T: Real> {
     pub(crate) p: Particles<T>,
     pub(crate) bonds: Bonds<T>,
     pub(crate) classes: Vec<BondParams<T>>,
+    pub(crate) clumps: Clumps<T>,
     pub(crate) grid: grid::NeighbourList<T>,
     pub(crate) walls: Vec<Wall<T>>,
     pub(crate) wall_xi: Vec<V3<T>>,
@@ -132,6 +135,11 @@ pub struct Engine<T: Real> {
     dt_limit: DtLimit,
     /// Stability factors sqrt(1 + zeta^2) - zeta of the bond and contact dash-pots.
     pub(crate) damping_factors: (f64, f64),
+    /// Hertz constant for the contact-duration limit: t_c = hertz_time * v^(-1/5) (see
+    /// `cpu::timestep::hertz_time_constant`); infinite without contacts.
+    pub(crate) hertz_time: f64,
+    /// Largest particle speed after the last move [m/s].
+    pub(crate) v_max: f64,
     external_work: f64,
     external_forces_set: bool,
     stats: RunStats,
@@ -146,7 +154,8 @@ impl<T: Real> Engine<T> {
     /// Builds an engine from a model.
     pub fn new(model: &Model) -> Result<Self, EngineError> {
         model.check().map_err(EngineError::Invalid)?;
-        let p = Particles::from_model(model);
+        let mut p = Particles::from_model(model);
+        let clumps = Clumps::from_model(model, &mut p);
         let classes: Vec<BondParams<T>> = model.bond_classes.iter().map(|c| c.cast()).collect();
         let bonds = Bonds::from_model(model, p.len());
         let n_materials = model.contact_laws.len();
@@ -172,6 +181,7 @@ impl<T: Real> Engine<T> {
             p,
             bonds,
             classes,
+            clumps,
             walls,
             wall_xi,
             laws,
@@ -183,6 +193,8 @@ impl<T: Real> Engine<T> {
             dt_drift: T::zero(),
             dt_last: 0.0,
             dt_limit: DtLimit::Elastic,
+            hertz_time: f64::INFINITY,
+            v_max: 0.0,
             damping_factors: (
                 timestep::damping_factor(
                     model
@@ -211,6 +223,14 @@ impl<T: Real> Engine<T> {
             n_broken: 0,
         };
         e.p.k_bond = timestep::bond_stiffness(&e.p, &e.bonds, &e.classes);
+        if e.effects.contacts {
+            e.hertz_time = timestep::hertz_time_constant(&e.p, &e.laws);
+        }
+        e.v_max =
+            e.p.v
+                .iter()
+                .map(|v| crate::real::norm(*v).f64())
+                .fold(0.0, f64::max);
         if let DtControl::Fixed(dt) = e.dt_control {
             let limit = timestep::elastic_limit_from_bonds(&e, 1.0);
             if dt > limit {
@@ -300,7 +320,7 @@ impl<T: Real> Engine<T> {
     /// Linear momentum [kg m/s] and angular momentum about the origin [kg m^2/s], including the
     /// particles' spin. With leapfrog the pair (x_{n+1}, v_{n+1/2}) conserves both exactly.
     pub fn momentum(&self) -> ([f64; 3], [f64; 3]) {
-        integrate::momentum(&self.p)
+        integrate::momentum(&self.p, &self.clumps)
     }
 
     fn step_inner(
@@ -353,17 +373,26 @@ impl<T: Real> Engine<T> {
             want_energy,
             self.external_forces_set,
         );
-        if let Some(bad) = moved.non_finite {
+        let rigid = rigid::move_clumps(
+            &mut self.p,
+            &mut self.clumps,
+            &self.grid.x_ref,
+            kick,
+            dt_t,
+            want_energy,
+        );
+        if let Some(bad) = moved.non_finite.or(rigid.non_finite) {
             return Err(EngineError::NonFinite {
                 time: self.time,
                 step: self.stats.steps,
                 particle: bad,
             });
         }
-        self.grid.max_disp2 = moved.max_disp2;
-        self.external_work += moved.external_work;
+        self.grid.max_disp2 = moved.max_disp2.max(T::c(rigid.max_disp2));
+        self.v_max = moved.max_speed2.max(rigid.max_speed2).sqrt();
+        self.external_work += moved.external_work + rigid.external_work;
         if let Some(e) = energy.as_mut() {
-            e.kinetic = moved.kinetic_sync;
+            e.kinetic = moved.kinetic_sync + rigid.kinetic_sync;
             e.time = self.time;
             e.external_work = self.external_work;
         }
@@ -415,7 +444,7 @@ impl<T: Real> Engine<T> {
     /// Total energy terms now, from the current (unsynchronised) state: for progress reports.
     pub fn energy_estimate(&self) -> Energy {
         let mut e = forces::potential_energy(self);
-        e.kinetic = integrate::kinetic_energy(&self.p);
+        e.kinetic = integrate::kinetic_energy(&self.p, &self.clumps);
         e.time = self.time;
         e.external_work = self.external_work;
         e

@@ -33,12 +33,15 @@ pub struct Effects {
 pub enum DtControl {
     /// A fixed step [s] (checked against the elastic limit at start).
     Fixed(f64),
-    /// Adaptive: dt = min(elastic_safety sqrt(m/k), tensile_fraction q_t / v_rel, dt_max).
+    /// Adaptive: dt = min(elastic_safety sqrt(m/k), tensile_fraction q_t / v_rel,
+    /// contact_fraction t_Hertz(v_max), dt_max).
     Adaptive {
         /// Safety factor on sqrt(m / k) (leapfrog is stable below about sqrt(2) of it).
         elastic_safety: f64,
         /// Largest fraction of the tensile peak displacement q_t a bond may move in one step.
         tensile_fraction: f64,
+        /// Largest fraction of the Hertz contact duration at the current largest speed.
+        contact_fraction: f64,
         /// Upper bound [s].
         dt_max: f64,
     },
@@ -84,6 +87,15 @@ impl Wall<f64> {
     }
 }
 
+/// A rigid body (clump): a contiguous range of particles that moves as one rigid body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ClumpInit {
+    /// First particle.
+    pub first: u32,
+    /// Number of particles.
+    pub count: u32,
+}
+
 /// Everything an engine is built from.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -93,6 +105,8 @@ pub struct Model {
     pub bonds: Vec<(u32, u32, u32)>,
     /// Bond parameter classes.
     pub bond_classes: Vec<BondParams<f64>>,
+    /// Rigid bodies (clumps); their particles carry no bonds.
+    pub clumps: Vec<ClumpInit>,
     /// Contact law per material.
     pub contact_laws: Vec<ContactLaw<f64>>,
     /// Planes.
@@ -129,6 +143,31 @@ impl Model {
         for (k, &(i, j, c)) in self.bonds.iter().enumerate() {
             if i >= n || j >= n || i == j || c as usize >= self.bond_classes.len() {
                 return Err(format!("bond {k}: bad particle or class index"));
+            }
+        }
+        let mut in_clump = vec![false; self.particles.len()];
+        for (k, c) in self.clumps.iter().enumerate() {
+            let end = c.first as usize + c.count as usize;
+            if c.count == 0 || end > self.particles.len() {
+                return Err(format!("clump {k}: bad particle range"));
+            }
+            for (i, flag) in in_clump
+                .iter_mut()
+                .enumerate()
+                .take(end)
+                .skip(c.first as usize)
+            {
+                if *flag || self.particles[i].fixed {
+                    return Err(format!("clump {k}: particle {i} is fixed or in two clumps"));
+                }
+                *flag = true;
+            }
+        }
+        for (k, &(i, j, _)) in self.bonds.iter().enumerate() {
+            if in_clump[i as usize] || in_clump[j as usize] {
+                return Err(format!(
+                    "bond {k}: joins a clump particle (clumps are rigid, without bonds)"
+                ));
             }
         }
         for (k, w) in self.walls.iter().enumerate() {

@@ -1,7 +1,7 @@
 //! Particle and bond state, one array per quantity (structure of arrays).
 
 use super::model::Model;
-use crate::real::{conv, Real, V3};
+use crate::real::{conv, cross, m3_inverse, m3_min_eigenvalue, Quat, Real, M3, V3};
 
 /// Particle state.
 pub struct Particles<T> {
@@ -29,6 +29,8 @@ pub struct Particles<T> {
     pub body: Vec<u32>,
     /// Material index.
     pub material: Vec<u32>,
+    /// Clump index, or [`NO_CLUMP`].
+    pub clump: Vec<u32>,
     /// Sum of intact bond stiffnesses per particle (for DetermineDt).
     pub k_bond: Vec<T>,
     /// Sum of contact tangent stiffnesses per particle this step (for DetermineDt).
@@ -71,6 +73,7 @@ impl<T: Real> Particles<T> {
                 .collect(),
             body: ps.iter().map(|p| p.body).collect(),
             material: ps.iter().map(|p| p.material).collect(),
+            clump: vec![NO_CLUMP; n],
             k_bond: vec![T::zero(); n],
             k_contact: vec![T::zero(); n],
         }
@@ -84,6 +87,118 @@ impl<T: Real> Particles<T> {
     /// Whether there are no particles.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+}
+
+/// Marks a particle that belongs to no clump.
+pub const NO_CLUMP: u32 = u32::MAX;
+
+/// Rigid bodies (clumps), one entry per clump. The body frame is the world frame at the start,
+/// with its origin at the centre of mass.
+pub struct Clumps<T> {
+    /// First member particle.
+    pub first: Vec<u32>,
+    /// Member count.
+    pub count: Vec<u32>,
+    /// Mass [kg].
+    pub mass: Vec<T>,
+    /// Inverse inertia tensor about the centre of mass in the body frame [1/(kg m^2)].
+    pub inv_inertia: Vec<M3<T>>,
+    /// Centre of mass x_n [m].
+    pub x: Vec<V3<T>>,
+    /// Velocity at the half step [m/s].
+    pub v: Vec<V3<T>>,
+    /// Orientation (body to world) at x_n's time.
+    pub q: Vec<Quat<T>>,
+    /// Angular momentum about the centre of mass at the half step (world) [kg m^2/s].
+    pub l: Vec<V3<T>>,
+    /// Angular velocity at the half step (world) [rad/s].
+    pub w: Vec<V3<T>>,
+    /// Member offsets from the centre of mass in the body frame, per particle (zero for
+    /// particles outside clumps).
+    pub r_body: Vec<V3<T>>,
+}
+
+impl<T: Real> Clumps<T> {
+    /// Builds the clumps of a model and gives their particles the clump's effective inverse
+    /// mass (for contact damping and the time step): 1/M + |r|^2 / I_min, an upper bound of the
+    /// inverse mass a contact at the particle feels in any direction.
+    pub fn from_model(m: &Model, p: &mut Particles<T>) -> Self {
+        let mut c = Clumps {
+            first: vec![],
+            count: vec![],
+            mass: vec![],
+            inv_inertia: vec![],
+            x: vec![],
+            v: vec![],
+            q: vec![],
+            l: vec![],
+            w: vec![],
+            r_body: vec![[T::zero(); 3]; p.len()],
+        };
+        for (k, cl) in m.clumps.iter().enumerate() {
+            let range = cl.first as usize..(cl.first + cl.count) as usize;
+            let ps = &m.particles[range.clone()];
+            let mass: f64 = ps.iter().map(|q| q.mass).sum();
+            let mut com = [0.0; 3];
+            let mut mom = [0.0; 3];
+            for q in ps {
+                for a in 0..3 {
+                    com[a] += q.mass * q.x[a] / mass;
+                    mom[a] += q.mass * q.v[a];
+                }
+            }
+            let vel = mom.map(|x| x / mass);
+            let mut inertia = [[0.0; 3]; 3];
+            let mut l = [0.0; 3];
+            for q in ps {
+                let r = [q.x[0] - com[0], q.x[1] - com[1], q.x[2] - com[2]];
+                let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                let own = 0.4 * q.mass * q.radius * q.radius;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        let delta = if a == b { 1.0 } else { 0.0 };
+                        inertia[a][b] += q.mass * (r2 * delta - r[a] * r[b]) + own * delta;
+                    }
+                }
+                let dv = [q.v[0] - vel[0], q.v[1] - vel[1], q.v[2] - vel[2]];
+                let rxv = cross(r, dv);
+                for a in 0..3 {
+                    l[a] += q.mass * rxv[a] + own * q.w[a];
+                }
+            }
+            let inv = m3_inverse(&inertia);
+            let i_min = m3_min_eigenvalue(&inertia);
+            let w = crate::real::mat_vec(&inv, l);
+            for (i, q) in range.clone().zip(ps) {
+                let r = [q.x[0] - com[0], q.x[1] - com[1], q.x[2] - com[2]];
+                c.r_body[i] = conv(r);
+                let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                p.inv_mass[i] = T::c(1.0 / mass + r2 / i_min);
+                p.inv_inertia[i] = T::zero();
+                p.clump[i] = k as u32;
+            }
+            c.first.push(cl.first);
+            c.count.push(cl.count);
+            c.mass.push(T::c(mass));
+            c.inv_inertia.push(inv.map(|row| row.map(T::c)));
+            c.x.push(conv(com));
+            c.v.push(conv(vel));
+            c.q.push([T::one(), T::zero(), T::zero(), T::zero()]);
+            c.l.push(conv(l));
+            c.w.push(conv(w));
+        }
+        c
+    }
+
+    /// Number of clumps.
+    pub fn len(&self) -> usize {
+        self.first.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.first.is_empty()
     }
 }
 

@@ -2,7 +2,9 @@
 
 use super::types::*;
 use super::SceneError;
-use crate::engine::{DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall};
+use crate::engine::{
+    ClumpInit, DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall,
+};
 use crate::geometry::lattice::pairs_within;
 use crate::geometry::plate::plate;
 use crate::geometry::tetrapod::TetrapodDims;
@@ -56,6 +58,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
     let mut bonds = Vec::new();
     let mut classes = Vec::new();
     let mut reports = Vec::new();
+    let mut clumps = Vec::new();
     // Bodies of the same shape and resolution share one lattice fill (a breakwater has many
     // identical blocks).
     let mut fills: Vec<(String, BodyGeometry)> = Vec::new();
@@ -144,7 +147,12 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         }
         let class = classes.len() as u32;
         classes.push(mat.bond_params(geom.diameter, geom.diameter, m));
-        if s.effects.bonds != crate::engine::BondMode::None {
+        if b.rigid {
+            clumps.push(ClumpInit {
+                first: first as u32,
+                count: n as u32,
+            });
+        } else if s.effects.bonds != crate::engine::BondMode::None {
             for &(i, j) in &geom.bonds {
                 bonds.push((first as u32 + i, first as u32 + j, class));
             }
@@ -153,7 +161,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             name: b.name.clone().unwrap_or_else(|| format!("body{k}")),
             kind,
             particles: n,
-            bonds: geom.bonds.len(),
+            bonds: if b.rigid { 0 } else { geom.bonds.len() },
             diameter: geom.diameter,
             volume: geom.shape_volume,
             mass: mass_total,
@@ -177,6 +185,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         particles,
         bonds,
         bond_classes: classes,
+        clumps,
         contact_laws: mats.iter().map(|m| m.contact_law()).collect(),
         walls,
         gravity: [0.0, 0.0, -s.effects.g],
@@ -190,6 +199,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             None => DtControl::Adaptive {
                 elastic_safety: s.time.elastic_safety,
                 tensile_fraction: s.time.tensile_fraction,
+                contact_fraction: s.time.contact_fraction,
                 dt_max: s.time.dt_max,
             },
         },

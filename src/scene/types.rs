@@ -49,6 +49,9 @@ pub struct TimeControl {
     /// Largest fraction of the tensile peak displacement q_t that a bond may move in one step
     /// (the seed's accuracy condition; it gives no value). Default 0.05.
     pub tensile_fraction: f64,
+    /// Largest fraction of the Hertz contact duration at the current largest speed. Default
+    /// 0.02: at least 50 steps per impact (LIGGGHTS warns above 0.1).
+    pub contact_fraction: f64,
     /// Largest time step [s]. Default 1e-3.
     pub dt_max: f64,
     /// Interval of the time-series output [s]. Default 1e-3.
@@ -62,6 +65,7 @@ impl Default for TimeControl {
             fixed_dt: None,
             elastic_safety: 0.5,
             tensile_fraction: 0.05,
+            contact_fraction: 0.02,
             dt_max: 1e-3,
             output_interval: 1e-3,
         }
@@ -169,6 +173,10 @@ pub struct BodySpec {
     /// place, a support). Default false.
     #[serde(default)]
     pub fixed: bool,
+    /// A rigid block (clump): its particles move as one rigid body, carry no bonds and allow a
+    /// far larger time step (for packing computations). Default false.
+    #[serde(default)]
+    pub rigid: bool,
     /// Particle diameter override [m].
     #[serde(default)]
     pub diameter: Option<f64>,

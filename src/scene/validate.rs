@@ -139,6 +139,7 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
         ));
     }
     positive(file, "time.tensile_fraction", t.tensile_fraction)?;
+    positive(file, "time.contact_fraction", t.contact_fraction)?;
     positive(file, "time.dt_max", t.dt_max)?;
     positive(file, "time.output_interval", t.output_interval)?;
     positive(file, "effects.g", s.effects.g)?;
@@ -262,6 +263,13 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
         }
         if let Some(d) = b.diameter {
             positive(file, &key("diameter"), d)?;
+        }
+        if b.rigid && b.fixed {
+            return Err(SceneError::new(
+                file,
+                key("rigid"),
+                "a body is either fixed (kinematic) or rigid (a free clump), not both",
+            ));
         }
         if b.particles == Some(0) {
             return Err(SceneError::new(

@@ -16,6 +16,7 @@ pub fn model(
         particles,
         bonds: vec![],
         bond_classes: vec![],
+        clumps: vec![],
         contact_laws: vec![law],
         walls: vec![],
         gravity: [0.0, 0.0, -9.81],

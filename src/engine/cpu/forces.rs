@@ -26,6 +26,9 @@ pub struct ForceReport {
     /// Smallest m / K over free particles, K the damping-weighted sum of the particle's spring
     /// stiffnesses (intact bonds and this step's contacts), for the elastic limit.
     pub min_mass_per_stiffness: f64,
+    /// Whether a contact can start soon: a candidate pair exists or a particle is within the
+    /// skin of a wall (the contact-duration limit applies only then).
+    pub contact_possible: bool,
 }
 
 #[derive(Clone, Copy)]
@@ -206,8 +209,8 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) {
 }
 
 /// Gathers bonds, pairs, walls, gravity and external forces per particle; returns the smallest
-/// m / K over free particles (see [`ForceReport`]).
-fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> f64 {
+/// m / K over free particles and whether a particle is near a wall (see [`ForceReport`]).
+fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
     let bonds = &e.bonds;
     let grid = &e.grid;
     let walls = &e.walls;
@@ -235,6 +238,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> f64 {
     );
     let k_bond = &p.k_bond;
     let bonds_on = e.effects.bonds != BondMode::None;
+    let skin = grid.skin;
     p.force
         .par_iter_mut()
         .zip(p.torque.par_iter_mut())
@@ -259,6 +263,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> f64 {
                 ts = add(ts, scale(o[1], r));
             }
             let mut k_sum = T::zero();
+            let mut near_wall = false;
             if have_pairs {
                 for &a in &grid.adj[grid.adj_start[i] as usize..grid.adj_start[i + 1] as usize] {
                     let c = (a >> 1) as usize;
@@ -277,6 +282,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> f64 {
                 for (wk, wall) in walls.iter().enumerate() {
                     let gap = dot(sub(x[i], wall.point), wall.normal);
                     let xi = &mut wxi[wk];
+                    near_wall |= gap < r + skin;
                     if gap >= r {
                         *xi = [T::zero(); 3];
                         continue;
@@ -309,19 +315,21 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> f64 {
             *t = ts;
             *kc = k_sum;
             if inv_mass[i] == T::zero() {
-                return f64::INFINITY;
+                return (f64::INFINITY, near_wall);
             }
             let mut k = k_sum / gc2;
             if bonds_on {
                 k += k_bond[i] / gb2;
             }
-            if k == T::zero() {
+            let ratio = if k == T::zero() {
                 f64::INFINITY
             } else {
-                (mass[i] / k).f64()
-            }
+                // The effective mass: the particle's own, or a clump's at this particle.
+                (T::one() / (inv_mass[i] * k)).f64()
+            };
+            (ratio, near_wall)
         })
-        .reduce(|| f64::INFINITY, f64::min)
+        .reduce(|| (f64::INFINITY, false), |a, b| (a.0.min(b.0), a.1 || b.1))
 }
 
 /// The ForceParticles stage.
@@ -335,12 +343,13 @@ pub fn force_particles<T: Real>(e: &mut Engine<T>) -> ForceReport {
     if contacts && !e.grid.pairs.is_empty() {
         pair_pass(e);
     }
-    let min_mass_per_stiffness = gather(e, contacts);
+    let (min_mass_per_stiffness, near_wall) = gather(e, contacts);
     ForceReport {
         new_failed: b.failed,
         new_broken: b.broken,
         max_tensile_rate: b.rate2.sqrt(),
         min_mass_per_stiffness,
+        contact_possible: contacts && (near_wall || !e.grid.pairs.is_empty()),
     }
 }
 

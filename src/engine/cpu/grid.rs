@@ -4,7 +4,7 @@
 //! broke; with concrete's micrometre steps that is rare. Tangential contact history lives in the
 //! list and is carried over from one build to the next for pairs that persist.
 
-use super::super::state::{Bonds, Particles};
+use super::super::state::{Bonds, Particles, NO_CLUMP};
 use crate::physics::bond::status;
 use crate::real::{Real, V3};
 use rayon::prelude::*;
@@ -128,6 +128,10 @@ impl<T: Real> NeighbourList<T> {
                                     continue;
                                 }
                                 if p.inv_mass[i] == T::zero() && p.inv_mass[ju] == T::zero() {
+                                    continue;
+                                }
+                                // Members of one rigid body do not interact.
+                                if p.clump[i] != NO_CLUMP && p.clump[i] == p.clump[ju] {
                                     continue;
                                 }
                                 let d =

@@ -2,7 +2,7 @@
 //! x_{n+1} = x_n + v_{n+1/2} dt_n; the same for angular velocity (spheres need no orientation).
 //! Fixed particles are kinematic: they move with their prescribed velocity, whatever the forces.
 
-use super::super::state::Particles;
+use super::super::state::{Clumps, Particles, NO_CLUMP};
 use super::SUM_CHUNK;
 use crate::real::{add, cross, dot, scale, sub, Real, V3};
 use rayon::prelude::*;
@@ -12,6 +12,8 @@ use rayon::prelude::*;
 pub struct Moved<T> {
     /// Largest squared displacement since the neighbour list was built.
     pub max_disp2: T,
+    /// Largest squared speed v_{n+1/2} of a free particle.
+    pub max_speed2: f64,
     /// First particle with a non-finite position or velocity.
     pub non_finite: Option<usize>,
     /// Kinetic energy at t_n as (1/2) m v_{n-1/2} . v_{n+1/2} (when asked for).
@@ -23,6 +25,7 @@ pub struct Moved<T> {
 #[derive(Clone, Copy)]
 struct Partial {
     disp2: f64,
+    speed2: f64,
     bad: usize,
     ke: f64,
     work: f64,
@@ -55,6 +58,7 @@ pub fn move_particles<T: Real>(
             .map(|(c, ((xs, vs), ws))| {
                 let mut acc = Partial {
                     disp2: 0.0,
+                    speed2: 0.0,
                     bad: usize::MAX,
                     ke: 0.0,
                     work: 0.0,
@@ -106,6 +110,7 @@ pub fn move_particles<T: Real>(
             .collect();
     let mut m = Moved {
         max_disp2: T::zero(),
+        max_speed2: 0.0,
         non_finite: None,
         kinetic_sync: 0.0,
         external_work: 0.0,
@@ -113,6 +118,7 @@ pub fn move_particles<T: Real>(
     let mut disp2 = 0.0f64;
     for q in &parts {
         disp2 = disp2.max(q.disp2);
+        m.max_speed2 = m.max_speed2.max(q.speed2);
         if q.bad != usize::MAX && m.non_finite.is_none() {
             m.non_finite = Some(q.bad);
         }
@@ -124,36 +130,47 @@ pub fn move_particles<T: Real>(
 }
 
 /// Kinetic energy from the current half-step velocities (for progress reports).
-pub fn kinetic_energy<T: Real>(p: &Particles<T>) -> f64 {
+pub fn kinetic_energy<T: Real>(p: &Particles<T>, c: &Clumps<T>) -> f64 {
     let mut ke = 0.0;
     for i in 0..p.len() {
-        if p.inv_mass[i] == T::zero() {
+        if p.inv_mass[i] == T::zero() || p.clump[i] != NO_CLUMP {
             continue;
         }
         let inertia = 0.4 * (p.mass[i] * p.radius[i] * p.radius[i]).f64();
         ke += 0.5 * p.mass[i].f64() * dot(p.v[i], p.v[i]).f64()
             + 0.5 * inertia * dot(p.w[i], p.w[i]).f64();
     }
+    for k in 0..c.len() {
+        ke += 0.5 * (c.mass[k] * dot(c.v[k], c.v[k]) + dot(c.l[k], c.w[k])).f64();
+    }
     ke
 }
 
 /// Linear and angular momentum (about the origin, spin included), summed in f64 in index order.
-pub fn momentum<T: Real>(p: &Particles<T>) -> ([f64; 3], [f64; 3]) {
+pub fn momentum<T: Real>(p: &Particles<T>, c: &Clumps<T>) -> ([f64; 3], [f64; 3]) {
     let mut lin = [0.0; 3];
     let mut ang = [0.0; 3];
+    let f = |a: V3<T>| [a[0].f64(), a[1].f64(), a[2].f64()];
     for i in 0..p.len() {
-        if p.inv_mass[i] == T::zero() {
+        if p.inv_mass[i] == T::zero() || p.clump[i] != NO_CLUMP {
             continue;
         }
         let m = p.mass[i].f64();
-        let x = [p.x[i][0].f64(), p.x[i][1].f64(), p.x[i][2].f64()];
-        let v = [p.v[i][0].f64(), p.v[i][1].f64(), p.v[i][2].f64()];
-        let w = [p.w[i][0].f64(), p.w[i][1].f64(), p.w[i][2].f64()];
+        let (x, v, w) = (f(p.x[i]), f(p.v[i]), f(p.w[i]));
         let inertia = 0.4 * m * p.radius[i].f64() * p.radius[i].f64();
         let l = cross(x, scale(v, m));
         for k in 0..3 {
             lin[k] += m * v[k];
             ang[k] += l[k] + inertia * w[k];
+        }
+    }
+    for k in 0..c.len() {
+        let m = c.mass[k].f64();
+        let (x, v, l_own) = (f(c.x[k]), f(c.v[k]), f(c.l[k]));
+        let l = cross(x, scale(v, m));
+        for a in 0..3 {
+            lin[a] += m * v[a];
+            ang[a] += l[a] + l_own[a];
         }
     }
     (lin, ang)

@@ -7,6 +7,7 @@
 pub mod forces;
 pub mod grid;
 pub mod integrate;
+pub mod rigid;
 pub mod timestep;
 
 /// Chunk length of deterministic parallel sums.

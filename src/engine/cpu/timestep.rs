@@ -10,6 +10,11 @@
 //! velocity of the two particles' material points at the bond's contact point (translation and
 //! spin; zero for a rigid motion of the pair).
 //!
+//! Contact limit: dt_c = fraction * t_c, t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5) the duration of
+//! a Hertz impact at closing speed v = 2 v_max, with the lightest effective mass, the smallest
+//! radius and the stiffest law (the elastic limit alone would let a heavy clump or a fast
+//! particle cross a contact whose stiffness is still near zero in one step).
+//!
 //! Both minima are reduced inside ForceParticles (which visits every bond and particle anyway),
 //! from the positions x_n and velocities v_{n-1/2} of this step; DetermineDt combines them and
 //! runs before MoveParticles, which takes the step it chose.
@@ -19,6 +24,7 @@ use super::super::state::{Bonds, Particles};
 use super::super::{DtLimit, Engine};
 use super::forces::ForceReport;
 use crate::physics::bond::{status, BondParams};
+use crate::physics::contact::ContactLaw;
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -71,6 +77,28 @@ pub fn elastic_limit_from_bonds<T: Real>(e: &Engine<T>, safety: f64) -> f64 {
     safety * min_ratio.sqrt()
 }
 
+/// The constant C of t_c = C v^(-1/5) (see the module docs), from the lightest effective mass,
+/// the smallest radius and the stiffest contact law.
+pub fn hertz_time_constant<T: Real>(p: &Particles<T>, laws: &[ContactLaw<T>]) -> f64 {
+    let mut m_min = f64::INFINITY;
+    let mut r_min = f64::INFINITY;
+    for i in 0..p.len() {
+        if p.inv_mass[i] != T::zero() {
+            m_min = m_min.min(1.0 / p.inv_mass[i].f64());
+            r_min = r_min.min(p.radius[i].f64());
+        }
+    }
+    let e_star = laws
+        .iter()
+        .map(|l| l.e.f64() / (2.0 * (1.0 - l.nu.f64() * l.nu.f64())))
+        .fold(0.0, f64::max);
+    if !m_min.is_finite() || e_star == 0.0 {
+        return f64::INFINITY;
+    }
+    let (m_s, r_s) = (0.5 * m_min, 0.5 * r_min);
+    2.868 * (m_s * m_s / (r_s * e_star * e_star)).powf(0.2)
+}
+
 /// The DetermineDt stage: this step's dt, what limits it, and whether a fixed dt exceeds the
 /// elastic limit now.
 pub fn determine_dt<T: Real>(e: &Engine<T>, r: &ForceReport) -> (f64, DtLimit, bool) {
@@ -80,9 +108,16 @@ pub fn determine_dt<T: Real>(e: &Engine<T>, r: &ForceReport) -> (f64, DtLimit, b
         DtControl::Adaptive {
             elastic_safety,
             tensile_fraction,
+            contact_fraction,
             dt_max,
         } => {
             let mut best = (dt_max, DtLimit::Maximum);
+            if r.contact_possible && e.v_max > 0.0 && e.hertz_time.is_finite() {
+                let dt_c = contact_fraction * e.hertz_time * (2.0 * e.v_max).powf(-0.2);
+                if dt_c < best.0 {
+                    best = (dt_c, DtLimit::Contact);
+                }
+            }
             let dt_e = elastic_safety * elastic;
             if dt_e < best.0 {
                 best = (dt_e, DtLimit::Elastic);
