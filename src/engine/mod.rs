@@ -119,6 +119,8 @@ pub struct Engine<T: Real> {
     pub(crate) bonds: Bonds<T>,
     pub(crate) classes: Vec<BondParams<T>>,
     pub(crate) clumps: Clumps<T>,
+    /// k_n0 + k_s of each bond class (a particle's bond stiffness for DetermineDt).
+    pub(crate) class_stiffness: Vec<T>,
     pub(crate) grid: grid::NeighbourList<T>,
     pub(crate) walls: Vec<Wall<T>>,
     pub(crate) wall_xi: Vec<V3<T>>,
@@ -182,6 +184,7 @@ impl<T: Real> Engine<T> {
             bonds,
             classes,
             clumps,
+            class_stiffness: Vec::new(),
             walls,
             wall_xi,
             laws,
@@ -223,6 +226,7 @@ impl<T: Real> Engine<T> {
             n_broken: 0,
         };
         e.p.k_bond = timestep::bond_stiffness(&e.p, &e.bonds, &e.classes);
+        e.class_stiffness = e.classes.iter().map(|c| c.k_n0() + c.k_s).collect();
         if e.effects.contacts {
             e.hertz_time = timestep::hertz_time_constant(&e.p, &e.laws);
         }
@@ -340,7 +344,6 @@ impl<T: Real> Engine<T> {
         let report = forces::force_particles(self);
         if report.new_broken > 0 {
             self.topology_changed = true;
-            self.p.k_bond = timestep::bond_stiffness(&self.p, &self.bonds, &self.classes);
         }
         self.n_failed += report.new_failed;
         self.n_broken += report.new_broken;

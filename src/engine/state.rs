@@ -31,7 +31,8 @@ pub struct Particles<T> {
     pub material: Vec<u32>,
     /// Clump index, or [`NO_CLUMP`].
     pub clump: Vec<u32>,
-    /// Sum of intact bond stiffnesses per particle (for DetermineDt).
+    /// Sum of the initial bond stiffnesses per particle (the fixed-dt check before the first
+    /// step; during the run the gather recomputes it from the intact bonds).
     pub k_bond: Vec<T>,
     /// Sum of contact tangent stiffnesses per particle this step (for DetermineDt).
     pub k_contact: Vec<T>,

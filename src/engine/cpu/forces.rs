@@ -236,7 +236,8 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
         T::c(e.damping_factors.0 * e.damping_factors.0),
         T::c(e.damping_factors.1 * e.damping_factors.1),
     );
-    let k_bond = &p.k_bond;
+    let class_k = &e.class_stiffness;
+    let (b_state, b_class) = (&bonds.state, &bonds.class);
     let bonds_on = e.effects.bonds != BondMode::None;
     let skin = grid.skin;
     p.force
@@ -253,14 +254,20 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
             }
             let mut ts = [T::zero(); 3];
             let r = radius[i];
+            // Bonds intact after this step's evaluation also give the stiffness for DetermineDt.
+            let mut k_bond = T::zero();
             for &a in &bonds.adj[bonds.adj_start[i] as usize..bonds.adj_start[i + 1] as usize] {
-                let o = &bonds.out[(a >> 1) as usize];
+                let b = (a >> 1) as usize;
+                let o = &bonds.out[b];
                 fs = if a & 1 == 0 {
                     add(fs, o[0])
                 } else {
                     sub(fs, o[0])
                 };
                 ts = add(ts, scale(o[1], r));
+                if b_state[b].status & status::BROKEN == 0 {
+                    k_bond += class_k[b_class[b] as usize];
+                }
             }
             let mut k_sum = T::zero();
             let mut near_wall = false;
@@ -319,7 +326,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
             }
             let mut k = k_sum / gc2;
             if bonds_on {
-                k += k_bond[i] / gb2;
+                k += k_bond / gb2;
             }
             let ratio = if k == T::zero() {
                 f64::INFINITY
