@@ -26,7 +26,7 @@ pub struct ForceReport {
     /// Smallest m / K over free particles, K the damping-weighted sum of the particle's spring
     /// stiffnesses (intact bonds and this step's contacts), for the elastic limit.
     pub min_mass_per_stiffness: f64,
-    /// Whether a contact can start soon: a candidate pair exists or a particle is within the
+    /// Whether a contact is near: a pair within r_i + r_j + skin/2 or a particle within the
     /// skin of a wall (the contact-duration limit applies only then).
     pub contact_possible: bool,
 }
@@ -154,29 +154,33 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
         .reduce(|| BondPartial::ZERO, BondPartial::join)
 }
 
-/// Evaluates every candidate contact pair into the neighbour list's outputs.
-fn pair_pass<T: Real>(e: &mut Engine<T>) {
+/// Evaluates every candidate contact pair into the neighbour list's outputs; returns whether a
+/// pair lies within r_i + r_j + skin/2 (a contact is near).
+fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
     let p = &e.p;
     let laws = &e.laws;
     let nm = e.n_materials;
     let dt = e.dt_drift;
     let g = &mut e.grid;
     let pairs = &g.pairs;
+    let half_skin = T::c(0.5) * g.skin;
     g.xi.par_iter_mut()
         .zip(g.out.par_iter_mut())
         .zip(g.k.par_iter_mut())
         .enumerate()
         .with_min_len(64)
-        .for_each(|(c, ((xi, out), k))| {
+        .map(|(c, ((xi, out), k))| {
             let (i, j) = (pairs[c].0 as usize, pairs[c].1 as usize);
             let (ri, rj) = (p.radius[i], p.radius[j]);
             let d = sub(p.x[j], p.x[i]);
             let sum_r = ri + rj;
-            if dot(d, d) >= sum_r * sum_r {
+            let d2 = dot(d, d);
+            let near = d2 < (sum_r + half_skin) * (sum_r + half_skin);
+            if d2 >= sum_r * sum_r {
                 *xi = [T::zero(); 3];
                 *out = [[T::zero(); 3]; 2];
                 *k = T::zero();
-                return;
+                return near;
             }
             let half_overlap = |dist: T| T::c(0.5) * (sum_r - dist);
             let kin = pair_kinematics(
@@ -205,7 +209,9 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) {
             let f_i = add(scale(kin.n, -cf.f_n), cf.f_t);
             *out = [f_i, scale(cross(kin.n, f_i), kin.dist / sum_r)];
             *k = cf.k_tangent;
-        });
+            near
+        })
+        .reduce(|| false, |a, b| a || b)
 }
 
 /// Gathers bonds, pairs, walls, gravity and external forces per particle; returns the smallest
@@ -347,16 +353,14 @@ pub fn force_particles<T: Real>(e: &mut Engine<T>) -> ForceReport {
         BondMode::Fracture => bond_pass::<T, true>(e),
     };
     let contacts = e.effects.contacts;
-    if contacts && !e.grid.pairs.is_empty() {
-        pair_pass(e);
-    }
+    let pair_near = contacts && !e.grid.pairs.is_empty() && pair_pass(e);
     let (min_mass_per_stiffness, near_wall) = gather(e, contacts);
     ForceReport {
         new_failed: b.failed,
         new_broken: b.broken,
         max_tensile_rate: b.rate2.sqrt(),
         min_mass_per_stiffness,
-        contact_possible: contacts && (near_wall || !e.grid.pairs.is_empty()),
+        contact_possible: contacts && (near_wall || pair_near),
     }
 }
 

@@ -196,11 +196,15 @@ impl<T: Real> NeighbourList<T> {
     }
 }
 
-/// Whether the list must be rebuilt before this step.
+/// Whether the list must be rebuilt before this step: when a bond broke, or when a particle has
+/// moved a quarter of the skin since the last build. A quarter (not the usual half) keeps every
+/// pair now within r_i + r_j + skin/2 in the list, so that "a contact is near" (a pair within
+/// half a skin, see `forces::ForceReport::contact_possible`) depends on the positions only and
+/// the GPU backend, which searches its grid every step, decides it the same way.
 pub fn needs_rebuild<T: Real>(g: &NeighbourList<T>, topology_changed: bool) -> bool {
     if !g.built || topology_changed {
         return true;
     }
-    let half = g.skin * T::c(0.5);
-    g.max_disp2 > half * half
+    let quarter = g.skin * T::c(0.25);
+    g.max_disp2 > quarter * quarter
 }
