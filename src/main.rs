@@ -1,7 +1,7 @@
 //! The `breakwater` command line.
 
 use anyhow::{bail, Context, Result};
-use breakwater::bench::freefall::run_freefall;
+use breakwater::bench::freefall::{run_freefall, Backend, FreefallResult};
 use breakwater::run::{run, Precision, RunOptions};
 use breakwater::scene;
 use clap::{Parser, Subcommand};
@@ -69,6 +69,10 @@ enum Bench {
         /// Particles per block.
         #[arg(long, default_value_t = 700)]
         particles: usize,
+        /// Backends, comma separated; with both, the acceleration rate CPU / GPU is printed
+        /// per stage and in total (the paper's Fig. 4).
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu")]
+        backend: Vec<Backend>,
         /// Repetitions per measurement; the median is reported.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
@@ -154,50 +158,100 @@ fn real_main() -> Result<()> {
             println!("{}: ok ({})", scene.display(), s.title);
             print_bodies(&b);
         }
-        Command::Bench { which } => match which {
-            Bench::Freefall {
-                blocks,
-                steps,
-                threads,
-                precision,
-                particles,
-                repeat,
-                json,
-            } => {
-                if !json {
-                    println!(
-                        "{:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>12}",
-                        "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "p-steps/s", "b-steps/s", "b-st/s/thr"
+        Command::Bench { which } => {
+            match which {
+                Bench::Freefall {
+                    blocks,
+                    steps,
+                    threads,
+                    precision,
+                    particles,
+                    backend,
+                    repeat,
+                    json,
+                } => {
+                    if !json {
+                        println!(
+                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>12}",
+                        "be", "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "p-steps/s", "b-steps/s", "b-st/s/thr"
                     );
-                }
-                for &p in &precision {
-                    for &n in &blocks {
-                        for &t in &threads {
-                            let r = run_freefall(n, particles, steps, t, p, repeat);
-                            if json {
-                                println!("{}", serde_json::to_string(&r)?);
-                            } else {
+                    }
+                    let mut all: Vec<FreefallResult> = Vec::new();
+                    for &p in &precision {
+                        for &n in &blocks {
+                            for &be in &backend {
+                                let thread_list: Vec<usize> = if be == Backend::Gpu {
+                                    vec![1]
+                                } else {
+                                    threads.clone()
+                                };
+                                for &t in &thread_list {
+                                    let r = run_freefall(be, n, particles, steps, t, p, repeat)?;
+                                    if json {
+                                        println!("{}", serde_json::to_string(&r)?);
+                                    } else {
+                                        println!(
+                                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>12.4e} {:>12.4e} {:>12.4e}",
+                                        format!("{:?}", r.backend).to_lowercase(),
+                                        r.blocks,
+                                        r.particles,
+                                        r.bonds,
+                                        r.threads,
+                                        r.precision,
+                                        r.stage_seconds[0].1,
+                                        r.stage_seconds[1].1,
+                                        r.stage_seconds[2].1,
+                                        r.stage_seconds[3].1,
+                                        r.particle_steps_per_s,
+                                        r.bond_steps_per_s,
+                                        r.bond_steps_per_s_per_thread
+                                    );
+                                    }
+                                    all.push(r);
+                                }
+                            }
+                        }
+                    }
+                    if backend.contains(&Backend::Cpu) && backend.contains(&Backend::Gpu) && !json {
+                        println!("\nacceleration rate (CPU time / GPU time, CPU with {} thread(s)); GPU: {}", threads[0], all.iter().find(|r| r.backend == Backend::Gpu).map(|r| r.device.clone()).unwrap_or_default());
+                        println!(
+                            "{:>6} {:>5} {:>11} {:>15} {:>14} {:>12} {:>8}",
+                            "blocks",
+                            "prec",
+                            "UpdateGrid",
+                            "ForceParticles",
+                            "MoveParticles",
+                            "DetermineDt",
+                            "total"
+                        );
+                        for c in all
+                            .iter()
+                            .filter(|r| r.backend == Backend::Cpu && r.threads == threads[0])
+                        {
+                            if let Some(g) = all.iter().find(|r| {
+                                r.backend == Backend::Gpu
+                                    && r.blocks == c.blocks
+                                    && r.precision == c.precision
+                            }) {
+                                let rate = |k: usize| {
+                                    c.stage_seconds[k].1 / g.stage_seconds[k].1.max(1e-12)
+                                };
                                 println!(
-                                    "{:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>12.4e} {:>12.4e} {:>12.4e}",
-                                    r.blocks,
-                                    r.particles,
-                                    r.bonds,
-                                    r.threads,
-                                    r.precision,
-                                    r.stage_seconds[0].1,
-                                    r.stage_seconds[1].1,
-                                    r.stage_seconds[2].1,
-                                    r.stage_seconds[3].1,
-                                    r.particle_steps_per_s,
-                                    r.bond_steps_per_s,
-                                    r.bond_steps_per_s_per_thread
+                                    "{:>6} {:>5} {:>11.2} {:>15.2} {:>14.2} {:>12.2} {:>8.2}",
+                                    c.blocks,
+                                    c.precision,
+                                    rate(0),
+                                    rate(1),
+                                    rate(2),
+                                    rate(3),
+                                    c.total_seconds / g.total_seconds
                                 );
                             }
                         }
                     }
                 }
             }
-        },
+        }
     }
     Ok(())
 }

@@ -2,7 +2,8 @@
 //! straight row, falling onto a floor at the same time. Reports per-stage time, particle-steps/s
 //! and bond-steps/s.
 
-use crate::engine::Engine;
+use crate::engine::gpu::{GpuEngine, GpuError, GpuReal};
+use crate::engine::{Engine, StageTimers};
 use crate::real::Real;
 use crate::run::Precision;
 use crate::scene::{self, BodySpec, PlaneSpec, Scene, Shape};
@@ -43,43 +44,59 @@ pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene
     s
 }
 
+/// Which backend a measurement ran on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+pub enum Backend {
+    /// rayon on the CPU cores.
+    Cpu,
+    /// wgpu compute kernels.
+    Gpu,
+}
+
 /// One benchmark measurement.
 #[derive(Clone, Debug, Serialize)]
 pub struct FreefallResult {
+    /// Backend.
+    pub backend: Backend,
+    /// Device (CPU threads or the GPU adapter's name).
+    pub device: String,
     /// Blocks.
     pub blocks: usize,
     /// Particles.
     pub particles: usize,
     /// Bonds.
     pub bonds: usize,
-    /// Threads.
+    /// Threads (CPU).
     pub threads: usize,
     /// Precision.
     pub precision: String,
     /// Timed steps.
     pub steps: u64,
-    /// Seconds per stage (UpdateGrid, ForceParticles, MoveParticles, DetermineDt).
+    /// Seconds per stage in the paper's order: UpdateGrid, ForceParticles, MoveParticles,
+    /// DetermineDt. On the GPU: the batched total split in the proportions of a stage-by-stage
+    /// synchronised profile.
     pub stage_seconds: Vec<(String, f64)>,
-    /// Sum of the stages [s].
+    /// Total [s].
     pub total_seconds: f64,
     /// Particle-steps per second.
     pub particle_steps_per_s: f64,
     /// Bond-steps per second.
     pub bond_steps_per_s: f64,
-    /// Bond-steps per second per thread.
+    /// Bond-steps per second per thread (CPU) or per device (GPU).
     pub bond_steps_per_s_per_thread: f64,
 }
 
 /// Runs the free-fall benchmark `repeat` times (each from the start: 10 untimed steps, then
 /// `steps` timed ones) and returns the run with the median total time.
 pub fn run_freefall(
+    backend: Backend,
     blocks: usize,
     particles: usize,
     steps: u64,
     threads: usize,
     precision: Precision,
     repeat: usize,
-) -> FreefallResult {
+) -> Result<FreefallResult, GpuError> {
     // Lowest points 2 mm above the floor at 3 m/s: the timed window contains the impact.
     let scene = freefall_scene(blocks, particles, 0.002, 3.0);
     let built = scene::build(&scene, "<freefall>").expect("benchmark scene builds");
@@ -87,20 +104,73 @@ pub fn run_freefall(
         .num_threads(threads)
         .build()
         .expect("pool");
-    let mut runs: Vec<FreefallResult> = (0..repeat.max(1))
-        .map(|_| {
-            pool.install(|| match precision {
-                Precision::F64 => timed::<f64>(&built.model, blocks, steps, threads),
-                Precision::F32 => timed::<f32>(&built.model, blocks, steps, threads),
-            })
-        })
-        .collect();
+    let mut runs = Vec::new();
+    for _ in 0..repeat.max(1) {
+        let r = match (backend, precision) {
+            (Backend::Cpu, Precision::F64) => {
+                pool.install(|| timed_cpu::<f64>(&built.model, blocks, steps, threads))
+            }
+            (Backend::Cpu, Precision::F32) => {
+                pool.install(|| timed_cpu::<f32>(&built.model, blocks, steps, threads))
+            }
+            (Backend::Gpu, Precision::F64) => {
+                pool.install(|| timed_gpu::<f64>(&built.model, blocks, steps))?
+            }
+            (Backend::Gpu, Precision::F32) => {
+                pool.install(|| timed_gpu::<f32>(&built.model, blocks, steps))?
+            }
+        };
+        runs.push(r);
+    }
     runs.sort_by(|a, b| a.total_seconds.total_cmp(&b.total_seconds));
     let mid = runs.len() / 2;
-    runs.swap_remove(mid)
+    Ok(runs.swap_remove(mid))
 }
 
-fn timed<T: Real>(
+fn stages(t: &StageTimers) -> Vec<(String, f64)> {
+    vec![
+        ("UpdateGrid".to_string(), t.update_grid.as_secs_f64()),
+        (
+            "ForceParticles".to_string(),
+            t.force_particles.as_secs_f64(),
+        ),
+        ("MoveParticles".to_string(), t.move_particles.as_secs_f64()),
+        ("DetermineDt".to_string(), t.determine_dt.as_secs_f64()),
+    ]
+}
+
+#[allow(clippy::too_many_arguments)]
+fn result(
+    backend: Backend,
+    device: String,
+    blocks: usize,
+    np: usize,
+    nb: usize,
+    threads: usize,
+    precision: &str,
+    steps: u64,
+    stage_seconds: Vec<(String, f64)>,
+    total: f64,
+) -> FreefallResult {
+    let bsps = nb as f64 * steps as f64 / total;
+    FreefallResult {
+        backend,
+        device,
+        blocks,
+        particles: np,
+        bonds: nb,
+        threads,
+        precision: precision.to_string(),
+        steps,
+        stage_seconds,
+        total_seconds: total,
+        particle_steps_per_s: np as f64 * steps as f64 / total,
+        bond_steps_per_s: bsps,
+        bond_steps_per_s_per_thread: bsps / threads.max(1) as f64,
+    }
+}
+
+fn timed_cpu<T: Real>(
     model: &crate::engine::Model,
     blocks: usize,
     steps: u64,
@@ -115,39 +185,56 @@ fn timed<T: Real>(
         e.step().expect("stable");
     }
     let after = *e.timers();
-    let st = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64();
-    let stage_seconds = vec![
-        (
-            "UpdateGrid".to_string(),
-            st(after.update_grid, before.update_grid),
-        ),
-        (
-            "ForceParticles".to_string(),
-            st(after.force_particles, before.force_particles),
-        ),
-        (
-            "MoveParticles".to_string(),
-            st(after.move_particles, before.move_particles),
-        ),
-        (
-            "DetermineDt".to_string(),
-            st(after.determine_dt, before.determine_dt),
-        ),
-    ];
-    let total: f64 = stage_seconds.iter().map(|s| s.1).sum();
-    let (np, nb) = (e.n_particles(), e.n_bonds());
-    let bsps = nb as f64 * steps as f64 / total;
-    FreefallResult {
-        blocks,
-        particles: np,
-        bonds: nb,
-        threads,
-        precision: T::NAME.to_string(),
+    let diff = StageTimers {
+        update_grid: after.update_grid - before.update_grid,
+        force_particles: after.force_particles - before.force_particles,
+        move_particles: after.move_particles - before.move_particles,
+        determine_dt: after.determine_dt - before.determine_dt,
         steps,
-        stage_seconds,
-        total_seconds: total,
-        particle_steps_per_s: np as f64 * steps as f64 / total,
-        bond_steps_per_s: bsps,
-        bond_steps_per_s_per_thread: bsps / threads as f64,
-    }
+    };
+    let total = diff.total().as_secs_f64();
+    result(
+        Backend::Cpu,
+        format!("CPU, {threads} thread(s)"),
+        blocks,
+        e.n_particles(),
+        e.n_bonds(),
+        threads,
+        T::NAME,
+        steps,
+        stages(&diff),
+        total,
+    )
+}
+
+fn timed_gpu<T: GpuReal>(
+    model: &crate::engine::Model,
+    blocks: usize,
+    steps: u64,
+) -> Result<FreefallResult, GpuError> {
+    let mut g = GpuEngine::<T>::new(model)?;
+    g.steps(10)?;
+    // Batched rate: all steps in few command buffers, no synchronisation between stages.
+    let t0 = std::time::Instant::now();
+    g.steps(steps)?;
+    let total = t0.elapsed().as_secs_f64();
+    // Stage proportions from a synchronised profile of a few steps.
+    let prof = g.stage_profile(steps.clamp(1, 20))?;
+    let sum = prof.total().as_secs_f64().max(1e-12);
+    let split: Vec<(String, f64)> = stages(&prof)
+        .into_iter()
+        .map(|(n, t)| (n, t / sum * total))
+        .collect();
+    Ok(result(
+        Backend::Gpu,
+        g.adapter().name.clone(),
+        blocks,
+        g.n_particles(),
+        g.n_bonds(),
+        1,
+        T::NAME,
+        steps,
+        split,
+        total,
+    ))
 }

@@ -13,6 +13,7 @@
 //! per-bond and per-particle minima are reduced inside ForceParticles, see `cpu::timestep`).
 
 pub mod cpu;
+pub mod gpu;
 pub mod model;
 pub mod state;
 pub mod timers;

@@ -89,6 +89,7 @@ pub fn move_particles<T: Real>(
                     {
                         acc.bad = i;
                     }
+                    acc.speed2 = acc.speed2.max(dot(v_new, v_new).f64());
                     if want_energy {
                         let inertia = T::c(0.4) * mass[i] * radius[i] * radius[i];
                         acc.ke +=

@@ -1,0 +1,757 @@
+// breakwater GPU kernels: the four step stages (UpdateGrid, ForceParticles, DetermineDt,
+// MoveParticles) of engine::cpu, written for one precision `real` (the host puts
+// `alias real = f64;` or `f32` and the matching pow / time-compensation helpers in front).
+//
+// The formulas mirror src/physics (eqs 1-13) and src/engine/cpu operation by operation, in the
+// same order, so that f64 results differ from the CPU only where the GPU rounds differently
+// (fused multiply-adds, its own x^N).
+//
+// Layout: every vector quantity is a flat array of 3 n reals (x0 y0 z0 x1 ...), as on the host.
+
+// ---- parameters -------------------------------------------------------------------------------
+// pr: 0 skin, 1 inv_cell, 2-4 gravity, 5 elastic_safety, 6 tensile_fraction, 7 contact_fraction,
+//     8 dt_max, 9 fixed_dt (> 0: fixed), 10 hertz_time (<= 0: none), 11 gb2, 12 gc2
+// pu: 0 n, 1 bonds, 2 buckets (power of two), 3 walls, 4 materials, 5 bond mode (0 none,
+//     1 elastic, 2 fracture), 6 contacts, 7 slots per particle K
+@group(0) @binding(0) var<storage, read> pr: array<real>;
+@group(0) @binding(1) var<storage, read> pu: array<u32>;
+// sim: 0 time, 1 time_lo, 2 t_end, 3 dt, 4 kick, 5 dt_drift, 6 dt_min, 7 dt_max_seen
+@group(0) @binding(2) var<storage, read_write> sim: array<real>;
+// simu: 0 halted, 1 steps, 2 failed, 3 broken, 4 flags (1 contact near, 2 non-finite,
+//       4 slot overflow), 5 last limit, 6-11 steps per limit (elastic, tensile, contact,
+//       maximum, fixed, landing), 12 fixed-dt violations, 13 first non-finite particle,
+//       14 halt pending
+@group(0) @binding(3) var<storage, read_write> simu: array<atomic<u32>>;
+@group(0) @binding(4) var<storage, read_write> pos: array<real>;
+@group(0) @binding(5) var<storage, read_write> vel: array<real>;
+@group(0) @binding(6) var<storage, read_write> omg: array<real>;
+@group(0) @binding(7) var<storage, read_write> frc: array<real>;
+@group(0) @binding(8) var<storage, read_write> trq: array<real>;
+@group(0) @binding(9) var<storage, read> fext: array<real>;
+// pprop: radius, mass, inv_mass, inv_inertia per particle
+@group(0) @binding(10) var<storage, read> pprop: array<real>;
+@group(0) @binding(11) var<storage, read> pmat: array<u32>;
+// bij: i, j, class per bond; bst: q_e (3), q_sp, q_sy; bout: force on i (3), n x f scaled (3)
+@group(0) @binding(12) var<storage, read> bij: array<u32>;
+@group(0) @binding(13) var<storage, read_write> bst: array<real>;
+@group(0) @binding(14) var<storage, read_write> bstat: array<u32>;
+@group(0) @binding(15) var<storage, read_write> bout: array<real>;
+// badj: n + 1 offsets, then bond * 2 + side entries
+@group(0) @binding(16) var<storage, read> badj: array<u32>;
+// classes: 17 reals per class, the fields of physics::bond::BondParams in order
+@group(0) @binding(17) var<storage, read> cls: array<real>;
+// laws: e, nu, mu, zeta per material pair; walls: point (3), normal (3)
+@group(0) @binding(18) var<storage, read> laws: array<real>;
+@group(0) @binding(19) var<storage, read> walls: array<real>;
+@group(0) @binding(20) var<storage, read_write> wall_xi: array<real>;
+@group(0) @binding(21) var<storage, read_write> gcount: array<atomic<u32>>;
+@group(0) @binding(22) var<storage, read_write> gstart: array<u32>;
+@group(0) @binding(23) var<storage, read_write> gitems: array<u32>;
+// contact slots, double-buffered by step parity: partner id, tangential spring, count
+@group(0) @binding(24) var<storage, read_write> sid: array<u32>;
+@group(0) @binding(25) var<storage, read_write> sxi: array<real>;
+@group(0) @binding(26) var<storage, read_write> scount: array<u32>;
+// red: m / K per particle (n), speed^2 per particle (n), (|v_rel| / q_t)^2 per bond (m)
+@group(0) @binding(27) var<storage, read_write> red: array<real>;
+
+const WG: u32 = 256u;
+const BROKEN: u32 = 8u;
+const FAILED_T: u32 = 1u;
+const FAILED_C: u32 = 2u;
+const FAILED_S: u32 = 4u;
+const FAILED: u32 = 7u;
+const MAX_CAND: u32 = 32u;
+
+fn pos3(i: u32) -> vec3<real> {
+    return vec3<real>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+}
+fn vel3(i: u32) -> vec3<real> {
+    return vec3<real>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
+}
+fn omg3(i: u32) -> vec3<real> {
+    return vec3<real>(omg[3u * i], omg[3u * i + 1u], omg[3u * i + 2u]);
+}
+fn frc3(i: u32) -> vec3<real> {
+    return vec3<real>(frc[3u * i], frc[3u * i + 1u], frc[3u * i + 2u]);
+}
+fn trq3(i: u32) -> vec3<real> {
+    return vec3<real>(trq[3u * i], trq[3u * i + 1u], trq[3u * i + 2u]);
+}
+fn pos_set(i: u32, v: vec3<real>) {
+    pos[3u * i] = v.x;
+    pos[3u * i + 1u] = v.y;
+    pos[3u * i + 2u] = v.z;
+}
+fn vel_set(i: u32, v: vec3<real>) {
+    vel[3u * i] = v.x;
+    vel[3u * i + 1u] = v.y;
+    vel[3u * i + 2u] = v.z;
+}
+fn omg_set(i: u32, v: vec3<real>) {
+    omg[3u * i] = v.x;
+    omg[3u * i + 1u] = v.y;
+    omg[3u * i + 2u] = v.z;
+}
+fn frc_set(i: u32, v: vec3<real>) {
+    frc[3u * i] = v.x;
+    frc[3u * i + 1u] = v.y;
+    frc[3u * i + 2u] = v.z;
+}
+fn trq_set(i: u32, v: vec3<real>) {
+    trq[3u * i] = v.x;
+    trq[3u * i + 1u] = v.y;
+    trq[3u * i + 2u] = v.z;
+}
+// Component-wise helpers in the host's operation order (no vec dot: its summation order is
+// the same, a0 b0 + a1 b1 + a2 b2, but spelled out to be sure).
+fn dot3(a: vec3<real>, b: vec3<real>) -> real {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+fn cross3(a: vec3<real>, b: vec3<real>) -> vec3<real> {
+    return vec3<real>(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+fn norm3(a: vec3<real>) -> real {
+    return sqrt(dot3(a, a));
+}
+fn halted() -> bool {
+    return atomicLoad(&simu[0]) != 0u;
+}
+
+// physics::contact::rotate_spring
+fn rotate_spring(xi: vec3<real>, n: vec3<real>) -> vec3<real> {
+    let len2 = dot3(xi, xi);
+    if (len2 == real(0.0)) {
+        return xi;
+    }
+    let p = xi + n * (-dot3(xi, n));
+    let p2 = dot3(p, p);
+    if (p2 == real(0.0)) {
+        return p;
+    }
+    return p * sqrt(len2 / p2);
+}
+
+// ---- contact law (eqs 1-4), physics::contact::contact_force ------------------------------------
+struct Contact {
+    f_n: real,
+    f_t: vec3<real>,
+    k_tangent: real,
+    xi: vec3<real>,
+}
+
+fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t: vec3<real>, xi_in: vec3<real>) -> Contact {
+    let e = laws[4u * law];
+    let nu = laws[4u * law + 1u];
+    let mu = laws[4u * law + 2u];
+    let zeta = laws[4u * law + 3u];
+    let k_n = real(2.0 / 3.0) * e / (real(1.0) - nu * nu) * sqrt(delta * r_eff);
+    let k_s = k_n / (real(2.0) * (real(1.0) + nu));
+    let c_n = real(2.0) * zeta * sqrt(m_eff * k_n);
+    let c_s = c_n / sqrt(real(2.0) * (real(1.0) + nu));
+    let f_n = max(k_n * delta + c_n * v_n, real(0.0));
+    var f_t = xi_in * k_s + v_t * c_s;
+    var xi = xi_in;
+    let f_t_mag = norm3(f_t);
+    let cap = mu * f_n;
+    if (f_t_mag > cap) {
+        if (f_t_mag > real(0.0)) {
+            f_t = f_t * (cap / f_t_mag);
+        }
+        xi = (f_t + v_t * (-c_s)) * (real(1.0) / k_s);
+    }
+    return Contact(f_n, f_t, real(1.5) * k_n, xi);
+}
+
+// ---- bond law (eqs 5-13), physics::bond ---------------------------------------------------------
+fn cl(c: u32, f: u32) -> real {
+    return cls[17u * c + f];
+}
+// field indices in BondParams order
+const L0: u32 = 0u; const FC: u32 = 1u; const QC: u32 = 2u; const NC: u32 = 3u; const FT: u32 = 4u;
+const QT: u32 = 5u; const NT: u32 = 6u; const KS: u32 = 7u; const C0: u32 = 8u; const TPHI: u32 = 9u;
+const AY: u32 = 10u; const QSF: u32 = 11u; const XBC: u32 = 12u; const XBT: u32 = 13u;
+const CN: u32 = 14u; const CS: u32 = 15u;
+
+fn k_n0(c: u32) -> real {
+    return cl(c, FC) / cl(c, QC) * cl(c, NC) / (cl(c, NC) - real(1.0));
+}
+
+fn popovics(q_n: real, c: u32) -> real {
+    if (q_n >= real(0.0)) {
+        let x = q_n / cl(c, QC);
+        let n = cl(c, NC);
+        return cl(c, FC) * x * n / (n - real(1.0) + powr(x, n));
+    }
+    let x = -q_n / cl(c, QT);
+    let n = cl(c, NT);
+    return -(cl(c, FT) * x * n / (n - real(1.0) + powr(x, n)));
+}
+
+fn softening_alpha(q_sp: real, q_sy: real, q_sf: real, alpha_y: real) -> real {
+    if (q_sp <= real(0.0)) {
+        return real(1.0);
+    }
+    if (q_sy + q_sp >= q_sf) {
+        return alpha_y;
+    }
+    return real(1.0) - (real(1.0) - alpha_y) * q_sp / (q_sf - q_sy);
+}
+
+fn mc_capacity(alpha: real, c0: real, tan_phi0: real, f_n: real) -> real {
+    return max(alpha * (c0 + f_n * tan_phi0), real(0.0));
+}
+
+// ---- UpdateGrid ----------------------------------------------------------------------------------
+fn cell_of(x: vec3<real>) -> vec3<i32> {
+    let s = pr[1];
+    return vec3<i32>(i32(floor(x.x * s)), i32(floor(x.y * s)), i32(floor(x.z * s)));
+}
+fn bucket_of(c: vec3<i32>) -> u32 {
+    let h = (c.x * 73856093) ^ (c.y * 19349663) ^ (c.z * 83492791);
+    return bitcast<u32>(h) & (pu[2] - 1u);
+}
+
+@compute @workgroup_size(1)
+fn begin_step() {
+    if (atomicLoad(&simu[14]) != 0u) {
+        atomicStore(&simu[0], 1u);
+    }
+}
+
+@compute @workgroup_size(WG)
+fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= pu[0] || halted()) {
+        return;
+    }
+    let x = vec3<real>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+    atomicAdd(&gcount[bucket_of(cell_of(x))], 1u);
+}
+
+var<workgroup> scan_tmp: array<u32, 256>;
+
+// Exclusive scan of the bucket counts into gstart (one workgroup: each thread a contiguous
+// chunk), then clears the counts for grid_fill to use as fill counters.
+@compute @workgroup_size(WG)
+fn grid_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
+    if (halted()) {
+        return;
+    }
+    let nb = pu[2];
+    let chunk = (nb + WG - 1u) / WG;
+    let lo = min(lid.x * chunk, nb);
+    let hi = min(lo + chunk, nb);
+    var sum = 0u;
+    for (var b = lo; b < hi; b++) {
+        sum += atomicLoad(&gcount[b]);
+    }
+    scan_tmp[lid.x] = sum;
+    workgroupBarrier();
+    // Hillis-Steele inclusive scan of the 256 chunk sums.
+    for (var off = 1u; off < WG; off = off * 2u) {
+        var v = 0u;
+        if (lid.x >= off) {
+            v = scan_tmp[lid.x - off];
+        }
+        workgroupBarrier();
+        scan_tmp[lid.x] += v;
+        workgroupBarrier();
+    }
+    var run = scan_tmp[lid.x] - sum;
+    for (var b = lo; b < hi; b++) {
+        gstart[b] = run;
+        run += atomicLoad(&gcount[b]);
+        atomicStore(&gcount[b], 0u);
+    }
+    if (lid.x == WG - 1u) {
+        gstart[nb] = scan_tmp[WG - 1u];
+    }
+}
+
+@compute @workgroup_size(WG)
+fn grid_fill(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= pu[0] || halted()) {
+        return;
+    }
+    let x = vec3<real>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+    let b = bucket_of(cell_of(x));
+    let slot = atomicAdd(&gcount[b], 1u);
+    gitems[gstart[b] + slot] = i;
+}
+
+// ---- ForceParticles: bonds -------------------------------------------------------------------------
+struct Kin {
+    n: vec3<real>,
+    dist: real,
+    v_n: real,
+    v_t: vec3<real>,
+}
+
+// engine::cpu::forces::pair_kinematics with lever arms ai, aj
+fn kinematics(i: u32, j: u32, ai_share: real, use_share: bool, sum_r: real) -> Kin {
+    let xi = pos3(i);
+    let xj = pos3(j);
+    let d = xj - xi;
+    let dist = norm3(d);
+    let n = d * (real(1.0) / dist);
+    var ai: real;
+    var aj: real;
+    if (use_share) {
+        ai = dist * ai_share;
+        aj = dist * (real(1.0) - ai_share);
+    } else {
+        let half = real(0.5) * (sum_r - dist);
+        ai = pprop[4u * i] - half;
+        aj = pprop[4u * j] - half;
+    }
+    let ci = vel3(i) + cross3(omg3(i), n * ai);
+    let cj = vel3(j) + cross3(omg3(j), n * (-aj));
+    let v = cj - ci;
+    let v_n = dot3(v, n);
+    let v_t = v - n * v_n;
+    return Kin(n, dist, v_n, v_t);
+}
+
+fn bond_pass(b: u32, fracture: bool) {
+    let st0 = bstat[b];
+    if ((st0 & BROKEN) != 0u) {
+        red[2u * pu[0] + b] = real(0.0);
+        return;
+    }
+    let i = bij[3u * b];
+    let j = bij[3u * b + 1u];
+    let c = bij[3u * b + 2u];
+    let ri = pprop[4u * i];
+    let rj = pprop[4u * j];
+    let share = ri / (ri + rj);
+    let kin = kinematics(i, j, share, true, real(0.0));
+    let dt = sim[5];
+    var q_e = rotate_spring(vec3<real>(bst[5u * b], bst[5u * b + 1u], bst[5u * b + 2u]), kin.n) + kin.v_t * dt;
+    var q_sp = bst[5u * b + 3u];
+    var q_sy = bst[5u * b + 4u];
+    var status = st0;
+    let q_n = cl(c, L0) - kin.dist;
+    var f_n: real;
+    var f_s: vec3<real>;
+    var rate2 = real(0.0);
+    if (fracture) {
+        // physics::bond::bond_force
+        let spring_n = popovics(q_n, c);
+        var broken = false;
+        if (q_n > cl(c, QC)) {
+            status |= FAILED_C;
+            if (q_n > cl(c, XBC) * cl(c, QC)) {
+                broken = true;
+            }
+        } else if (-q_n > cl(c, QT)) {
+            status |= FAILED_T;
+            if (-q_n > cl(c, XBT) * cl(c, QT)) {
+                broken = true;
+            }
+        }
+        if (broken) {
+            status |= BROKEN;
+            q_e = vec3<real>(real(0.0));
+            f_n = real(0.0);
+            f_s = vec3<real>(real(0.0));
+        } else {
+            let k_s = cl(c, KS);
+            let alpha = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
+            let cap = mc_capacity(alpha, cl(c, C0), cl(c, TPHI), spring_n);
+            let trial = k_s * norm3(q_e);
+            if (trial > cap) {
+                if ((status & FAILED_S) == 0u) {
+                    status |= FAILED_S;
+                    q_sy = cap / k_s;
+                }
+                q_sp += (trial - cap) / k_s;
+                let alpha2 = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
+                let cap2 = mc_capacity(alpha2, cl(c, C0), cl(c, TPHI), spring_n);
+                q_e = q_e * (cap2 / trial);
+            }
+            f_n = spring_n + cl(c, CN) * (-kin.v_n);
+            f_s = q_e * k_s + kin.v_t * cl(c, CS);
+        }
+        let q_t = cl(c, QT);
+        rate2 = (kin.v_n * kin.v_n + dot3(kin.v_t, kin.v_t)) / (q_t * q_t);
+        if ((st0 & FAILED) == 0u && (status & FAILED) != 0u) {
+            atomicAdd(&simu[2], 1u);
+        }
+        if ((status & BROKEN) != 0u) {
+            atomicAdd(&simu[3], 1u);
+        }
+    } else {
+        f_n = k_n0(c) * q_n - cl(c, CN) * kin.v_n;
+        f_s = q_e * cl(c, KS) + kin.v_t * cl(c, CS);
+    }
+    let f_i = kin.n * (-f_n) + f_s;
+    let m = cross3(kin.n, f_i) * (kin.dist / (ri + rj));
+    bst[5u * b] = q_e.x;
+    bst[5u * b + 1u] = q_e.y;
+    bst[5u * b + 2u] = q_e.z;
+    bst[5u * b + 3u] = q_sp;
+    bst[5u * b + 4u] = q_sy;
+    bstat[b] = status;
+    bout[6u * b] = f_i.x;
+    bout[6u * b + 1u] = f_i.y;
+    bout[6u * b + 2u] = f_i.z;
+    bout[6u * b + 3u] = m.x;
+    bout[6u * b + 4u] = m.y;
+    bout[6u * b + 5u] = m.z;
+    red[2u * pu[0] + b] = rate2;
+}
+
+@compute @workgroup_size(WG)
+fn bonds_elastic(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= pu[1] || halted()) {
+        return;
+    }
+    bond_pass(gid.x, false);
+}
+
+@compute @workgroup_size(WG)
+fn bonds_fracture(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= pu[1] || halted()) {
+        return;
+    }
+    bond_pass(gid.x, true);
+}
+
+// ---- ForceParticles: per-particle gather, contacts and walls ------------------------------------------
+@compute @workgroup_size(WG)
+fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let n = pu[0];
+    if (i >= n || halted()) {
+        return;
+    }
+    let r = pprop[4u * i];
+    let mass = pprop[4u * i + 1u];
+    let inv_m = pprop[4u * i + 2u];
+    var fs = vec3<real>(fext[3u * i], fext[3u * i + 1u], fext[3u * i + 2u]);
+    if (inv_m != real(0.0)) {
+        fs = fs + vec3<real>(pr[2], pr[3], pr[4]) * mass;
+    }
+    var ts = vec3<real>(real(0.0));
+    var k_bond = real(0.0);
+    // Intact bonded partners, for excluding bonded pairs from contacts.
+    var partners: array<u32, 16>;
+    var n_partners = 0u;
+    var many_partners = false;
+    let a0 = badj[i];
+    let a1 = badj[i + 1u];
+    for (var a = a0; a < a1; a++) {
+        let e = badj[n + 1u + a];
+        let b = e >> 1u;
+        let o = vec3<real>(bout[6u * b], bout[6u * b + 1u], bout[6u * b + 2u]);
+        if ((e & 1u) == 0u) {
+            fs = fs + o;
+        } else {
+            fs = fs - o;
+        }
+        ts = ts + vec3<real>(bout[6u * b + 3u], bout[6u * b + 4u], bout[6u * b + 5u]) * r;
+        if ((bstat[b] & BROKEN) == 0u) {
+            let c = bij[3u * b + 2u];
+            k_bond += k_n0(c) + cl(c, KS);
+            var other = bij[3u * b];
+            if ((e & 1u) == 0u) {
+                other = bij[3u * b + 1u];
+            }
+            if (n_partners < 16u) {
+                partners[n_partners] = other;
+                n_partners++;
+            } else {
+                many_partners = true;
+            }
+        }
+    }
+    var k_sum = real(0.0);
+    var near = false;
+    let K = pu[7];
+    let par = atomicLoad(&simu[1]) & 1u;
+    let old_base = (1u - par) * n * K + i * K;
+    let new_base = par * n * K + i * K;
+    let old_count = scount[(1u - par) * n + i];
+    var n_new = 0u;
+    if (pu[6] != 0u) {
+        let xi = pos3(i);
+        let ci = cell_of(xi);
+        let half_skin = real(0.5) * pr[0];
+        var cand: array<u32, 32>;
+        var n_cand = 0u;
+        for (var dz = -1; dz <= 1; dz++) {
+            for (var dy = -1; dy <= 1; dy++) {
+                for (var dx = -1; dx <= 1; dx++) {
+                    let c = ci + vec3<i32>(dx, dy, dz);
+                    let bk = bucket_of(c);
+                    for (var s = gstart[bk]; s < gstart[bk + 1u]; s++) {
+                        let j = gitems[s];
+                        if (j == i) {
+                            continue;
+                        }
+                        let xj = pos3(j);
+                        let cj = cell_of(xj);
+                        if (any(cj != c)) {
+                            continue;
+                        }
+                        if (inv_m == real(0.0) && pprop[4u * j + 2u] == real(0.0)) {
+                            continue;
+                        }
+                        let d = xj - xi;
+                        let sum_r = r + pprop[4u * j];
+                        let d2 = dot3(d, d);
+                        let reach = sum_r + half_skin;
+                        if (d2 >= reach * reach) {
+                            continue;
+                        }
+                        var bonded = false;
+                        for (var q = 0u; q < n_partners; q++) {
+                            if (partners[q] == j) {
+                                bonded = true;
+                            }
+                        }
+                        if (many_partners && !bonded) {
+                            for (var a = a0; a < a1; a++) {
+                                let e = badj[n + 1u + a];
+                                let b = e >> 1u;
+                                if ((bstat[b] & BROKEN) == 0u && (bij[3u * b] == j || bij[3u * b + 1u] == j)) {
+                                    bonded = true;
+                                }
+                            }
+                        }
+                        if (bonded) {
+                            continue;
+                        }
+                        near = true;
+                        if (d2 < sum_r * sum_r) {
+                            if (n_cand < MAX_CAND) {
+                                cand[n_cand] = j;
+                                n_cand++;
+                            } else {
+                                atomicOr(&simu[4], 4u);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Ascending partner order: the CPU's gather order (its pair list is sorted by (i, j)).
+        for (var p = 1u; p < n_cand; p++) {
+            let key = cand[p];
+            var q = p;
+            while (q > 0u && cand[q - 1u] > key) {
+                cand[q] = cand[q - 1u];
+                q--;
+            }
+            cand[q] = key;
+        }
+        let dt = sim[5];
+        for (var p = 0u; p < n_cand; p++) {
+            let j = cand[p];
+            let rj = pprop[4u * j];
+            let sum_r = r + rj;
+            let kin = kinematics(i, j, real(0.0), false, sum_r);
+            let delta = sum_r - kin.dist;
+            var xi_old = vec3<real>(real(0.0));
+            for (var q = 0u; q < old_count; q++) {
+                if (sid[old_base + q] == j) {
+                    let o = 3u * (old_base + q);
+                    xi_old = vec3<real>(sxi[o], sxi[o + 1u], sxi[o + 2u]);
+                }
+            }
+            let xi_rot = rotate_spring(xi_old, kin.n) + kin.v_t * dt;
+            let law = pmat[i] * pu[4] + pmat[j];
+            let m_eff = real(1.0) / (inv_m + pprop[4u * j + 2u]);
+            let r_eff = (real(2.0) * r) * (real(2.0) * rj) / (real(2.0) * (real(2.0) * r + real(2.0) * rj));
+            let cf = contact_force(law, delta, r_eff, m_eff, -kin.v_n, kin.v_t, xi_rot);
+            let f_i = kin.n * (-cf.f_n) + cf.f_t;
+            fs = fs + f_i;
+            ts = ts + (cross3(kin.n, f_i) * (kin.dist / sum_r)) * r;
+            k_sum += cf.k_tangent;
+            if (n_new < K) {
+                sid[new_base + n_new] = j;
+                let o = 3u * (new_base + n_new);
+                sxi[o] = cf.xi.x;
+                sxi[o + 1u] = cf.xi.y;
+                sxi[o + 2u] = cf.xi.z;
+                n_new++;
+            } else {
+                atomicOr(&simu[4], 4u);
+            }
+        }
+    }
+    scount[par * n + i] = n_new;
+    var near_wall = false;
+    let nw = pu[3];
+    if (pu[6] != 0u && inv_m != real(0.0)) {
+        let law = pmat[i] * pu[4] + pmat[i];
+        let slots = max(nw, 1u);
+        for (var wk = 0u; wk < nw; wk++) {
+            let wp = vec3<real>(walls[6u * wk], walls[6u * wk + 1u], walls[6u * wk + 2u]);
+            let wn = vec3<real>(walls[6u * wk + 3u], walls[6u * wk + 4u], walls[6u * wk + 5u]);
+            let x = pos3(i);
+            let gap = dot3(x - wp, wn);
+            let o = 3u * (i * slots + wk);
+            near_wall = near_wall || gap < r + pr[0];
+            if (gap >= r) {
+                wall_xi[o] = real(0.0);
+                wall_xi[o + 1u] = real(0.0);
+                wall_xi[o + 2u] = real(0.0);
+                continue;
+            }
+            let delta = r - gap;
+            let nn = wn * (-real(1.0));
+            let arm = r - delta;
+            let vc = vel3(i) + cross3(omg3(i), nn * arm);
+            let v_rel = vc * (-real(1.0));
+            let v_n = dot3(v_rel, nn);
+            let v_t = v_rel - nn * v_n;
+            let xi = rotate_spring(vec3<real>(wall_xi[o], wall_xi[o + 1u], wall_xi[o + 2u]), nn) + v_t * sim[5];
+            let cf = contact_force(law, delta, (real(2.0) * r) * real(0.5), real(1.0) / inv_m, -v_n, v_t, xi);
+            wall_xi[o] = cf.xi.x;
+            wall_xi[o + 1u] = cf.xi.y;
+            wall_xi[o + 2u] = cf.xi.z;
+            let f_i = nn * (-cf.f_n) + cf.f_t;
+            fs = fs + f_i;
+            ts = ts + cross3(nn, f_i) * arm;
+            k_sum += cf.k_tangent;
+        }
+    }
+    frc_set(i, fs);
+    trq_set(i, ts);
+    if (pu[6] != 0u && (near || near_wall)) {
+        atomicOr(&simu[4], 1u);
+    }
+    var ratio = real(INF);
+    if (inv_m != real(0.0)) {
+        var k = k_sum / pr[12];
+        if (pu[5] != 0u) {
+            k += k_bond / pr[11];
+        }
+        if (k != real(0.0)) {
+            ratio = real(1.0) / (inv_m * k);
+        }
+    }
+    red[i] = ratio;
+}
+
+// ---- DetermineDt ------------------------------------------------------------------------------------
+var<workgroup> red_a: array<real, 256>;
+var<workgroup> red_b: array<real, 256>;
+var<workgroup> red_c: array<real, 256>;
+
+@compute @workgroup_size(WG)
+fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
+    if (halted()) {
+        return;
+    }
+    let n = pu[0];
+    let m = pu[1];
+    var lo_ratio = real(INF);
+    var hi_speed = real(0.0);
+    var hi_rate = real(0.0);
+    for (var k = lid.x; k < n; k += WG) {
+        lo_ratio = min(lo_ratio, red[k]);
+        hi_speed = max(hi_speed, red[n + k]);
+    }
+    if (pu[5] == 2u) {
+        for (var k = lid.x; k < m; k += WG) {
+            hi_rate = max(hi_rate, red[2u * n + k]);
+        }
+    }
+    red_a[lid.x] = lo_ratio;
+    red_b[lid.x] = hi_speed;
+    red_c[lid.x] = hi_rate;
+    workgroupBarrier();
+    for (var off = WG / 2u; off > 0u; off = off / 2u) {
+        if (lid.x < off) {
+            red_a[lid.x] = min(red_a[lid.x], red_a[lid.x + off]);
+            red_b[lid.x] = max(red_b[lid.x], red_b[lid.x + off]);
+            red_c[lid.x] = max(red_c[lid.x], red_c[lid.x + off]);
+        }
+        workgroupBarrier();
+    }
+    if (lid.x != 0u) {
+        return;
+    }
+    let elastic = sqrt(red_a[0]);
+    let v_max = sqrt(red_b[0]);
+    let near = (atomicAnd(&simu[4], ~1u) & 1u) != 0u;
+    var dt: real;
+    var limit: u32;
+    if (pr[9] > real(0.0)) {
+        dt = pr[9];
+        limit = 4u;
+        if (dt > elastic) {
+            atomicAdd(&simu[12], 1u);
+        }
+    } else {
+        dt = pr[8];
+        limit = 3u;
+        if (near && v_max > real(0.0) && pr[10] > real(0.0)) {
+            let dt_c = pr[7] * pr[10] * powr(real(2.0) * v_max, real(-0.2));
+            if (dt_c < dt) {
+                dt = dt_c;
+                limit = 2u;
+            }
+        }
+        let dt_e = pr[5] * elastic;
+        if (dt_e < dt) {
+            dt = dt_e;
+            limit = 0u;
+        }
+        if (pu[5] == 2u && red_c[0] > real(0.0)) {
+            let dt_t = pr[6] / sqrt(red_c[0]);
+            if (dt_t < dt) {
+                dt = dt_t;
+                limit = 1u;
+            }
+        }
+    }
+    let rest = time_rest();
+    if (rest <= dt) {
+        dt = rest;
+        limit = 5u;
+        atomicStore(&simu[14], 1u);
+    }
+    sim[3] = dt;
+    sim[4] = real(0.5) * (sim[5] + dt);
+    sim[5] = dt;
+    time_advance(dt);
+    sim[6] = min(sim[6], dt);
+    sim[7] = max(sim[7], dt);
+    atomicAdd(&simu[1], 1u);
+    atomicStore(&simu[5], limit);
+    atomicAdd(&simu[6u + limit], 1u);
+}
+
+// ---- MoveParticles ------------------------------------------------------------------------------------
+@compute @workgroup_size(WG)
+fn move_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let n = pu[0];
+    if (i >= n || halted()) {
+        return;
+    }
+    let dt = sim[3];
+    let kick = sim[4];
+    let im = pprop[4u * i + 2u];
+    if (im == real(0.0)) {
+        pos_set(i, pos3(i) + vel3(i) * dt);
+        red[n + i] = real(0.0);
+        return;
+    }
+    let v_new = vel3(i) + frc3(i) * (im * kick);
+    let w_new = omg3(i) + trq3(i) * (pprop[4u * i + 3u] * kick);
+    let x_new = pos3(i) + v_new * dt;
+    let bad = !(all(abs(x_new) <= vec3<real>(real(MAXR))) && all(abs(v_new) <= vec3<real>(real(MAXR))) && all(abs(w_new) <= vec3<real>(real(MAXR))));
+    if (bad) {
+        atomicOr(&simu[4], 2u);
+        atomicMin(&simu[13], i);
+    }
+    pos_set(i, x_new);
+    vel_set(i, v_new);
+    omg_set(i, w_new);
+    red[n + i] = dot3(v_new, v_new);
+}

@@ -1,0 +1,54 @@
+// f64 prelude. WGSL's pow/exp/log are not available in double precision on Vulkan
+// (GLSL.std.450 defines them for 16/32-bit floats only; lavapipe returns garbage), so x^N is
+// exp(N ln x) with a double-precision exp (range reduction by ln 2 split in two parts, Taylor
+// polynomial of degree 13, |error| < 1e-17 on the reduced range) and ln from the f32 log
+// refined by two Newton steps.
+alias real = f64;
+const INF: f64 = 1.0e300lf;
+const MAXR: f64 = 1.0e300lf;
+
+fn exp_f64(y: f64) -> f64 {
+    if (y < -745.0lf) {
+        return 0.0lf;
+    }
+    let k = round(y * 1.4426950408889634lf);
+    let r = (y - k * 6.93147180369123816490e-01lf) - k * 1.90821492927058770002e-10lf;
+    var p = 1.0lf / 6227020800.0lf;
+    p = p * r + 1.0lf / 479001600.0lf;
+    p = p * r + 1.0lf / 39916800.0lf;
+    p = p * r + 1.0lf / 3628800.0lf;
+    p = p * r + 1.0lf / 362880.0lf;
+    p = p * r + 1.0lf / 40320.0lf;
+    p = p * r + 1.0lf / 5040.0lf;
+    p = p * r + 1.0lf / 720.0lf;
+    p = p * r + 1.0lf / 120.0lf;
+    p = p * r + 1.0lf / 24.0lf;
+    p = p * r + 1.0lf / 6.0lf;
+    p = p * r + 0.5lf;
+    p = p * r + 1.0lf;
+    p = p * r + 1.0lf;
+    return ldexp(p, i32(k));
+}
+
+fn ln_f64(x: f64) -> f64 {
+    var y = f64(log(f32(x)));
+    y = y + (x * exp_f64(-y) - 1.0lf);
+    y = y + (x * exp_f64(-y) - 1.0lf);
+    return y;
+}
+
+fn powr(x: f64, n: f64) -> f64 {
+    // Below 1e-37 (out of f32 range) x^N with N > 1 vanishes against N - 1 anyway.
+    if (x < 1.0e-37lf) {
+        return 0.0lf;
+    }
+    return exp_f64(n * ln_f64(x));
+}
+
+fn time_rest() -> f64 {
+    return sim[2] - sim[0];
+}
+
+fn time_advance(dt: f64) {
+    sim[0] = sim[0] + dt;
+}

@@ -1,0 +1,187 @@
+//! GPU backend against the CPU backend, on lavapipe in CI (or any Vulkan adapter).
+//!
+//! Bound: after a few hundred steps GPU f64 positions match CPU f64 to 1e-9 relative (of the
+//! displacement scale, see `compare`). Both run the same formulas in the same order; they differ
+//! only where the GPU rounds differently: its own x^N (exp/log in software, about 1e-15
+//! relative against libm's pow) and fused multiply-adds the shader compiler may form. Such
+//! last-bit differences grow slowly in a few hundred steps, far below 1e-9.
+//! Without a Vulkan adapter these tests print why and pass, unless BREAKWATER_REQUIRE_GPU=1
+//! (set by .ci/run), where they fail.
+
+mod common;
+use breakwater::engine::gpu::{GpuContext, GpuEngine, GpuError};
+use breakwater::engine::Engine;
+use breakwater::physics::bond::status;
+use common::scene_above_floor;
+
+fn gpu_available(f64_needed: bool) -> bool {
+    match GpuContext::open(f64_needed) {
+        Ok(c) => {
+            eprintln!("GPU adapter: {} ({:?})", c.info.name, c.info.device_type);
+            true
+        }
+        Err(e) => {
+            if std::env::var("BREAKWATER_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GPU required but not available: {e}");
+            }
+            eprintln!("skipping GPU test: {e}");
+            false
+        }
+    }
+}
+
+fn drop_model(speed: f64, extra: &str) -> breakwater::engine::Model {
+    let t = format!(
+        r#"
+[[bodies]]
+shape = "tetrapod"
+type = "80t"
+particles = 300
+position = [0.0, 0.0, {{z}}]
+velocity = [0.3, 0.0, -{speed}]
+{extra}
+[[planes]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+"#
+    );
+    scene_above_floor(&t, 2e-3).1.model
+}
+
+/// Largest position difference relative to the largest displacement from the start.
+fn compare<A: breakwater::real::Real, B: breakwater::real::Real>(
+    x0: &[[f64; 3]],
+    cpu: &[[A; 3]],
+    gpu: &[[B; 3]],
+) -> f64 {
+    let mut disp: f64 = 0.0;
+    let mut diff: f64 = 0.0;
+    for i in 0..cpu.len() {
+        for k in 0..3 {
+            disp = disp.max((cpu[i][k].f64() - x0[i][k]).abs());
+            diff = diff.max((cpu[i][k].f64() - gpu[i][k].f64()).abs());
+        }
+    }
+    diff / disp
+}
+
+/// Position difference, CPU and GPU bond status, CPU and GPU (failed, broken) counts.
+type Outcome = (f64, Vec<u8>, Vec<u8>, (usize, usize), (usize, usize));
+
+fn run_both<T: breakwater::engine::gpu::GpuReal>(
+    m: &breakwater::engine::Model,
+    steps: u64,
+) -> Outcome {
+    let mut cpu = Engine::<T>::new(m).unwrap();
+    for _ in 0..steps {
+        cpu.step().unwrap();
+    }
+    let mut gpu = GpuEngine::<T>::new(m).unwrap();
+    gpu.steps(steps).unwrap();
+    let g = gpu.read_state();
+    let x0: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
+    let rel = compare(&x0, cpu.state().x, &g.x);
+    let cs: Vec<u8> = cpu.bond_status().collect();
+    // Same steps: the times agree to the rounding of the dt sequence (f32: a few ulps per dt).
+    let tol = if T::NAME == "f64" { 1e-12 } else { 1e-5 };
+    assert!(
+        (gpu.time() - cpu.time()).abs() <= tol * cpu.time(),
+        "time {} vs {}",
+        gpu.time(),
+        cpu.time()
+    );
+    (rel, cs, g.bond_status, cpu.bond_counts(), gpu.bond_counts())
+}
+
+#[test]
+fn free_fall_gpu_f64_matches_cpu_f64() {
+    if !gpu_available(true) {
+        return;
+    }
+    let m = drop_model(1.0, "");
+    let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 300);
+    eprintln!("free fall + landing, 300 steps: max position difference {rel:.3e} of the displacement; bonds cpu {cc:?} gpu {gc:?}");
+    assert!(rel < 1e-9, "{rel}");
+    assert_eq!(cs, gs, "bond status differs");
+}
+
+#[test]
+fn breaking_case_gpu_f64_matches_cpu_f64_with_identical_failed_and_broken_sets() {
+    if !gpu_available(true) {
+        return;
+    }
+    let m = drop_model(20.0, "axis = [1.0, 1.0, 0.0]\nangle_deg = 25.0");
+    let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 1500);
+    let broken = cs.iter().filter(|s| **s & status::BROKEN != 0).count();
+    eprintln!("20 m/s impact, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
+    assert!(broken > 0, "the case must break bonds");
+    assert_eq!(cs, gs, "failed and broken sets differ");
+    assert_eq!(cc, gc);
+    assert!(rel < 1e-9, "{rel}");
+}
+
+#[test]
+fn gpu_f32_matches_cpu_f32_and_stays_near_f64() {
+    if !gpu_available(false) {
+        return;
+    }
+    let m = drop_model(1.0, "");
+    let mut cpu64 = Engine::<f64>::new(&m).unwrap();
+    for _ in 0..300 {
+        cpu64.step().unwrap();
+    }
+    let (rel32, _, _, cc, gc) = run_both::<f32>(&m, 300);
+    let mut gpu = GpuEngine::<f32>::new(&m).unwrap();
+    gpu.steps(300).unwrap();
+    let x0: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
+    let rel64 = compare(&x0, cpu64.state().x, &gpu.read_state().x);
+    eprintln!("GPU f32, 300 steps: {rel32:.3e} of the displacement from CPU f32, {rel64:.3e} from CPU f64; bonds cpu {cc:?} gpu {gc:?}");
+    // f32 positions of ~2 m resolve 2.4e-7 m; the displacement here is a few mm, so a few
+    // ulps of difference are ~1e-4 of it, and GPU pow/FMA rounding differs from the CPU's.
+    assert!(rel32 < 2e-3, "{rel32}");
+    assert!(rel64 < 5e-3, "{rel64}");
+}
+
+#[test]
+fn advance_to_lands_on_the_end_time() {
+    if !gpu_available(false) {
+        return;
+    }
+    let m = drop_model(1.0, "");
+    let mut gpu = GpuEngine::<f32>::new(&m).unwrap();
+    gpu.advance_to(1e-3).unwrap();
+    let t = gpu.time();
+    assert!((t - 1e-3).abs() < 1e-9, "{t}");
+    gpu.advance_to(2.5e-3).unwrap();
+    assert!((gpu.time() - 2.5e-3).abs() < 1e-9, "{}", gpu.time());
+}
+
+#[test]
+fn clumps_get_a_clear_unsupported_error() {
+    if !gpu_available(false) {
+        return;
+    }
+    let m = drop_model(1.0, "rigid = true");
+    match GpuEngine::<f32>::new(&m) {
+        Err(GpuError::Unsupported(what)) => assert!(what.contains("clumps")),
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(_) => panic!("clumps must be refused"),
+    }
+}
+
+#[test]
+fn f64_on_an_adapter_without_it_gets_the_clear_message() {
+    let e = breakwater::engine::gpu::check_f64("test adapter", wgpu::Features::empty(), true)
+        .unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("\"test adapter\" does not support double precision"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("--precision f32") && msg.contains("--backend cpu"),
+        "{msg}"
+    );
+    assert!(breakwater::engine::gpu::check_f64("a", wgpu::Features::empty(), false).is_ok());
+    assert!(breakwater::engine::gpu::check_f64("a", wgpu::Features::SHADER_F64, true).is_ok());
+}
