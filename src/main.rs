@@ -37,6 +37,9 @@ enum Command {
         /// Output folder for timeseries.csv and summary.json.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Backend (overrides the scene's `backend`).
+        #[arg(long, value_enum)]
+        backend: Option<Backend>,
     },
     /// Checks a scene file and reports its bodies without running it.
     Check {
@@ -123,6 +126,7 @@ fn real_main() -> Result<()> {
             precision,
             threads,
             out,
+            backend,
         } => {
             let (s, b) = match (scene, default) {
                 (Some(p), false) => load(&p)?,
@@ -148,6 +152,7 @@ fn real_main() -> Result<()> {
                 threads,
                 out: Some(out.clone()),
                 progress: std::io::stderr().is_terminal(),
+                backend: backend.unwrap_or(s.backend),
             };
             let summary = run(&s, &b, &opts).context("run failed")?;
             print!("{}", summary.text());

@@ -1,6 +1,7 @@
 //! Running a scene to its end time: the driver behind `breakwater run`.
 
-use crate::engine::{Energy, Engine, EngineError};
+use crate::engine::gpu::{GpuEngine, GpuError, GpuReal};
+use crate::engine::{Backend, Energy, Engine, EngineError, RunStats};
 use crate::output::csv::{CsvSeries, Row};
 use crate::output::summary::Summary;
 use crate::real::{dot, Real};
@@ -27,6 +28,8 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Show a progress bar.
     pub progress: bool,
+    /// Backend.
+    pub backend: Backend,
 }
 
 /// Errors of a run.
@@ -35,6 +38,9 @@ pub enum RunError {
     /// The engine stopped.
     #[error(transparent)]
     Engine(#[from] EngineError),
+    /// The GPU backend stopped or could not start.
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
     /// An output could not be written.
     #[error("output {path}: {source}")]
     Output {
@@ -51,9 +57,11 @@ pub fn run(scene: &Scene, built: &Built, opts: &RunOptions) -> Result<Summary, R
         .num_threads(opts.threads)
         .build()
         .expect("thread pool");
-    pool.install(|| match opts.precision {
-        Precision::F64 => run_typed::<f64>(scene, built, opts),
-        Precision::F32 => run_typed::<f32>(scene, built, opts),
+    pool.install(|| match (opts.backend, opts.precision) {
+        (Backend::Cpu, Precision::F64) => run_typed::<f64>(scene, built, opts),
+        (Backend::Cpu, Precision::F32) => run_typed::<f32>(scene, built, opts),
+        (Backend::Gpu, Precision::F64) => run_gpu::<f64>(scene, built, opts),
+        (Backend::Gpu, Precision::F32) => run_gpu::<f32>(scene, built, opts),
     })
 }
 
@@ -73,8 +81,8 @@ pub fn row_of<T: Real>(e: &Engine<T>, en: &Energy) -> Row {
         dt: e.last_dt().0,
         kinetic: en.kinetic,
         gravity: en.gravity,
-        bond_elastic: en.bond_elastic,
-        contact_elastic: en.contact_elastic,
+        bond_elastic: Some(en.bond_elastic),
+        contact_elastic: Some(en.contact_elastic),
         external_work: en.external_work,
         failed,
         broken,
@@ -89,16 +97,7 @@ fn run_typed<T: Real>(
     opts: &RunOptions,
 ) -> Result<Summary, RunError> {
     let mut engine = Engine::<T>::new(&built.model)?;
-    let mut csv = match &opts.out {
-        Some(dir) => {
-            std::fs::create_dir_all(dir).map_err(|source| RunError::Output {
-                path: dir.display().to_string(),
-                source,
-            })?;
-            Some(CsvSeries::new(&dir.join("timeseries.csv")))
-        }
-        None => None,
-    };
+    let mut csv = open_outputs(opts)?;
     let end = scene.time.end;
     let interval = scene.time.output_interval;
     let n_out = (end / interval).ceil() as u64;
@@ -155,10 +154,168 @@ fn run_typed<T: Real>(
         engine.bond_counts(),
         engine.failure_modes(),
         engine.timers(),
+        true,
     );
+    write_summary(opts, &summary)?;
+    Ok(summary)
+}
+
+/// Output folder and CSV writer, created if asked for.
+fn open_outputs(opts: &RunOptions) -> Result<Option<CsvSeries>, RunError> {
+    match &opts.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(|source| RunError::Output {
+                path: dir.display().to_string(),
+                source,
+            })?;
+            Some(CsvSeries::new(&dir.join("timeseries.csv")))
+                .map(Ok)
+                .transpose()
+        }
+        None => Ok(None),
+    }
+}
+
+/// A time-series row from state read back from the GPU: kinetic energy from the half-step
+/// velocities, gravity; the elastic terms are not computed on the GPU (left empty).
+fn gpu_row<T: GpuReal>(built: &Built, g: &GpuEngine<T>, gravity: [f64; 3]) -> (Row, Energy) {
+    let s = g.read_state();
+    let (mut ke, mut pe, mut mz, mut m, mut vmax) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
+    for (i, p) in built.model.particles.iter().enumerate() {
+        let x = s.x[i].map(|c| c.f64());
+        let v = s.v[i].map(|c| c.f64());
+        let w = s.w[i].map(|c| c.f64());
+        let speed2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        vmax = vmax.max(speed2.sqrt());
+        mz += p.mass * x[2];
+        m += p.mass;
+        if !p.fixed {
+            let inertia = 0.4 * p.mass * p.radius * p.radius;
+            ke += 0.5 * p.mass * speed2 + 0.5 * inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            pe -= p.mass * (gravity[0] * x[0] + gravity[1] * x[1] + gravity[2] * x[2]);
+        }
+    }
+    let c = g.counters();
+    let row = Row {
+        time: c.time,
+        dt: c.dt,
+        kinetic: ke,
+        gravity: pe,
+        bond_elastic: None,
+        contact_elastic: None,
+        external_work: 0.0,
+        failed: c.failed,
+        broken: c.broken,
+        max_speed: vmax,
+        mean_z: mz / m,
+    };
+    let en = Energy {
+        time: c.time,
+        kinetic: ke,
+        gravity: pe,
+        ..Default::default()
+    };
+    (row, en)
+}
+
+fn run_gpu<T: GpuReal>(
+    scene: &Scene,
+    built: &Built,
+    opts: &RunOptions,
+) -> Result<Summary, RunError> {
+    let mut g = GpuEngine::<T>::new(&built.model)?;
+    eprintln!(
+        "GPU adapter: {} ({:?})",
+        g.adapter().name,
+        g.adapter().device_type
+    );
+    let mut csv = open_outputs(opts)?;
+    let gravity = if built.model.effects.gravity {
+        built.model.gravity
+    } else {
+        [0.0; 3]
+    };
+    let end = scene.time.end;
+    let interval = scene.time.output_interval;
+    let n_out = (end / interval).ceil() as u64;
+    let t0 = std::time::Instant::now();
+    let mut e_start = None;
+    let mut e_last = Energy::default();
+    for k in 0..=n_out {
+        let t = (k as f64 * interval).min(end);
+        g.advance_to(t)?;
+        let (row, en) = gpu_row(built, &g, gravity);
+        e_start.get_or_insert(en);
+        e_last = en;
+        if let Some(c) = csv.as_mut() {
+            c.push(&row);
+            c.flush().map_err(|source| RunError::Output {
+                path: opts
+                    .out
+                    .as_ref()
+                    .expect("csv")
+                    .join("timeseries.csv")
+                    .display()
+                    .to_string(),
+                source,
+            })?;
+        }
+        if t >= end {
+            break;
+        }
+    }
+    let c = g.counters();
+    let names = [
+        "Elastic", "Tensile", "Contact", "Maximum", "Fixed", "Landing",
+    ];
+    let stats = RunStats {
+        steps: c.steps,
+        dt_min: c.dt_min,
+        dt_max: c.dt_max,
+        limited_by: names
+            .iter()
+            .zip(c.limited_by)
+            .filter(|(_, v)| *v > 0)
+            .map(|(n, v)| (n.to_string(), v))
+            .collect(),
+        fixed_dt_violations: c.fixed_dt_violations,
+        grid_rebuilds: c.steps,
+    };
+    let mut timers = crate::engine::StageTimers::default();
+    timers.force_particles = t0.elapsed();
+    timers.steps = c.steps;
+    let status: Vec<u8> = g.read_state().bond_status;
+    let mut modes = [0usize; 4];
+    for st in status {
+        for (k, bit) in [1u8, 2, 4, 8].iter().enumerate() {
+            if st & bit != 0 {
+                modes[k] += 1;
+            }
+        }
+    }
+    let summary = Summary::new(
+        &scene.title,
+        &format!("{} on GPU", T::NAME),
+        1,
+        g.n_particles(),
+        g.n_bonds(),
+        &stats,
+        e_last.time,
+        e_start.unwrap_or_default(),
+        e_last,
+        g.bond_counts(),
+        modes,
+        &timers,
+        false,
+    );
+    write_summary(opts, &summary)?;
+    Ok(summary)
+}
+
+fn write_summary(opts: &RunOptions, summary: &Summary) -> Result<(), RunError> {
     if let Some(dir) = &opts.out {
         let path = dir.join("summary.json");
-        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+        let json = serde_json::to_string_pretty(summary).expect("summary serialises");
         crate::output::csv::write_atomic(&path, json.as_bytes()).map_err(|source| {
             RunError::Output {
                 path: path.display().to_string(),
@@ -166,5 +323,5 @@ fn run_typed<T: Real>(
             }
         })?;
     }
-    Ok(summary)
+    Ok(())
 }

@@ -38,13 +38,22 @@ fn normal_path(q_end: f64) {
     } else {
         (p.q_t, p.f_t, p.x_break_t)
     };
-    // The break point is where eq 5 has fallen to break_ratio of the peak.
-    assert!(
-        rel(
-            eq5(q_end.signum() * x_break * q_peak, &p).abs(),
-            mat.break_ratio * f_peak
-        ) < 1e-9
-    );
+    if q_end < 0.0 {
+        // In tension the break point is where eq 5 has fallen to break_ratio of the peak.
+        assert!(rel(eq5(-x_break * q_peak, &p).abs(), mat.break_ratio * f_peak) < 1e-9);
+    } else {
+        // In compression it is where the contact's Hertz force (eq 1, two particles of
+        // diameter 0.4 m) meets eq 5: a continuous handover to the contact law, past the peak.
+        let q = x_break * q_peak;
+        let hertz =
+            2.0 / 3.0 * mat.contact_e / (1.0 - mat.contact_nu.powi(2)) * (q * 0.1).sqrt() * q;
+        assert!(
+            rel(hertz, eq5(q, &p)) < 1e-9,
+            "Hertz {hertz} vs eq 5 {}",
+            eq5(q, &p)
+        );
+        assert!(x_break > 1.0);
+    }
     let (mut qe, mut qsp, mut qsy, mut st) = ([0.0; 3], 0.0, 0.0, 0u8);
     let n = 20_000;
     let mut broke_at = None;

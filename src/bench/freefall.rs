@@ -44,14 +44,7 @@ pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene
     s
 }
 
-/// Which backend a measurement ran on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
-pub enum Backend {
-    /// rayon on the CPU cores.
-    Cpu,
-    /// wgpu compute kernels.
-    Gpu,
-}
+pub use crate::engine::Backend;
 
 /// One benchmark measurement.
 #[derive(Clone, Debug, Serialize)]

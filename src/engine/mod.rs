@@ -28,6 +28,18 @@ use crate::real::{conv, Real, V3};
 use cpu::{forces, grid, integrate, rigid, timestep};
 use state::{BondState, Bonds, Clumps, Particles};
 
+/// Which backend runs the engine.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// rayon on the CPU cores ([`Engine`]).
+    Cpu,
+    /// wgpu compute kernels ([`gpu::GpuEngine`]).
+    Gpu,
+}
+
 /// Why the engine stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {

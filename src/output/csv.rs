@@ -16,10 +16,11 @@ pub struct Row {
     pub kinetic: f64,
     /// Gravitational potential energy [J].
     pub gravity: f64,
-    /// Bond elastic energy [J].
-    pub bond_elastic: f64,
-    /// Contact elastic energy [J].
-    pub contact_elastic: f64,
+    /// Bond elastic energy [J] (`None`: not computed by this backend; the CSV field is left
+    /// empty, as is the total).
+    pub bond_elastic: Option<f64>,
+    /// Contact elastic energy [J] (`None`: not computed).
+    pub contact_elastic: Option<f64>,
     /// Work of external forces [J].
     pub external_work: f64,
     /// Failed bonds.
@@ -51,17 +52,21 @@ impl CsvSeries {
 
     /// Appends a row (kept in memory until `flush`).
     pub fn push(&mut self, r: &Row) {
-        let total = r.kinetic + r.gravity + r.bond_elastic + r.contact_elastic;
+        let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
+        let total = match (r.bond_elastic, r.contact_elastic) {
+            (Some(b), Some(c)) => Some(r.kinetic + r.gravity + b + c),
+            _ => None,
+        };
         self.text.push_str(&format!(
-            "{:.9e},{:.6e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.6e},{:.9e}\n",
+            "{:.9e},{:.6e},{:.9e},{:.9e},{},{},{:.9e},{},{},{},{:.6e},{:.9e}\n",
             r.time,
             r.dt,
             r.kinetic,
             r.gravity,
-            r.bond_elastic,
-            r.contact_elastic,
+            opt(r.bond_elastic),
+            opt(r.contact_elastic),
             r.external_work,
-            total,
+            opt(total),
             r.failed,
             r.broken,
             r.max_speed,

@@ -36,6 +36,8 @@ pub struct Summary {
     pub bond_steps_per_s: f64,
     /// Particle-steps per second.
     pub particle_steps_per_s: f64,
+    /// Whether the elastic energy terms were computed (the GPU backend does not yet).
+    pub elastic_computed: bool,
 }
 
 impl Summary {
@@ -54,6 +56,7 @@ impl Summary {
         counts: (usize, usize),
         failure_modes: [usize; 4],
         timers: &StageTimers,
+        elastic_computed: bool,
     ) -> Self {
         let wall = timers.total().as_secs_f64().max(1e-12);
         Summary {
@@ -76,6 +79,7 @@ impl Summary {
                 .collect(),
             bond_steps_per_s: bonds as f64 * stats.steps as f64 / wall,
             particle_steps_per_s: particles as f64 * stats.steps as f64 / wall,
+            elastic_computed,
         }
     }
 
@@ -107,10 +111,17 @@ impl Summary {
                 s.fixed_dt_violations
             );
         }
-        out += &format!(
-            "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  bond elastic{:>12.5e} {:>12.5e}\n  contact el. {:>12.5e} {:>12.5e}\n  total       {:>12.5e} {:>12.5e}\n  external work since start {:.5e}\n  dissipated (damping, friction, plastic slip, breaking; the balance) {:.5e}\n",
-            e0.kinetic, e1.kinetic, e0.gravity, e1.gravity, e0.bond_elastic, e1.bond_elastic, e0.contact_elastic, e1.contact_elastic, e0.total(), e1.total(), e1.external_work, balance
-        );
+        if self.elastic_computed {
+            out += &format!(
+                "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  bond elastic{:>12.5e} {:>12.5e}\n  contact el. {:>12.5e} {:>12.5e}\n  total       {:>12.5e} {:>12.5e}\n  external work since start {:.5e}\n  dissipated (damping, friction, plastic slip, breaking; the balance) {:.5e}\n",
+                e0.kinetic, e1.kinetic, e0.gravity, e1.gravity, e0.bond_elastic, e1.bond_elastic, e0.contact_elastic, e1.contact_elastic, e0.total(), e1.total(), e1.external_work, balance
+            );
+        } else {
+            out += &format!(
+                "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  (elastic energy and the balance are not computed on the GPU backend)\n",
+                e0.kinetic, e1.kinetic, e0.gravity, e1.gravity
+            );
+        }
         let fm = self.failure_modes;
         out += &format!(
             "bonds: failed {} (in tension {}, compression {}, shear {})  broken {}\n",
@@ -121,7 +132,11 @@ impl Summary {
             .iter()
             .map(|(n, t)| format!("{n} {t:.3} s"))
             .collect();
-        out += &format!("stages: {}\n", stages.join(", "));
+        if self.elastic_computed {
+            out += &format!("stages: {}\n", stages.join(", "));
+        } else {
+            out += &format!("GPU wall time {:.3} s (batched; `bench freefall --backend gpu` splits it by stage)\n", self.stage_seconds[1].1);
+        }
         out += &format!(
             "throughput: {:.3e} bond-steps/s, {:.3e} particle-steps/s\n",
             self.bond_steps_per_s, self.particle_steps_per_s

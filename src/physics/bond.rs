@@ -67,6 +67,35 @@ pub fn popovics_break_ratio(n: f64, ratio: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// Where a bond crushed in compression hands over to the unbonded contact law: the first
+/// compression q > 0 (as a ratio x = q / q_c) at which the contact's Hertz force `hertz(q)`
+/// reaches the Popovics force of eq 5. Removing the bond there keeps the normal force continuous;
+/// removing it anywhere else would release (or create) the difference at once, and past the peak
+/// the Hertz force of a deep overlap is many times the crushed bond's, an explosion of energy.
+pub fn compression_handover(f_c: f64, q_c: f64, n_c: f64, hertz: &dyn Fn(f64) -> f64) -> f64 {
+    let pop = |x: f64| f_c * x * n_c / (n_c - 1.0 + x.powf(n_c));
+    let g = |x: f64| hertz(x * q_c) - pop(x);
+    // Near zero Popovics (linear) exceeds Hertz (q^1.5); march up to the first crossing.
+    let mut lo = 1e-6;
+    let mut hi = lo;
+    while g(hi) < 0.0 {
+        lo = hi;
+        hi *= 1.05;
+        if hi > 1e9 {
+            return f64::INFINITY;
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) < 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Eqs 11-13: the softening coefficient alpha as a function of the plastic slip q_sp = q_s - q_sy
 /// (eq 12): 1 before yield, falling linearly to alpha_y at q_s = q_sf = r gamma_sf (eq 13), and
 /// alpha_y beyond. If q_sf <= q_sy (a yield displacement already beyond q_sf, possible under high
@@ -117,7 +146,8 @@ pub struct BondParams<T> {
     pub alpha_y: T,
     /// Shear displacement at the end of softening, q_sf = r gamma_sf (eq 13).
     pub q_sf: T,
-    /// |q_n| / q_c beyond which a crushed bond is removed (its force below the break ratio).
+    /// q_n / q_c beyond which a crushed bond is removed: where the contact law's Hertz force
+    /// meets eq 5 (see [`compression_handover`]), so the pair's normal force stays continuous.
     pub x_break_c: T,
     /// |q_n| / q_t beyond which a cracked bond is removed (its force below the break ratio).
     pub x_break_t: T,

@@ -1,8 +1,9 @@
 //! Concrete material defaults and the mapping from material values (stresses, strains) to the
 //! bond forces and displacements of eqs 5-13 for a lattice of given spacing.
 
-use super::bond::{popovics_break_ratio, popovics_n, BondParams};
+use super::bond::{compression_handover, popovics_break_ratio, popovics_n, BondParams};
 use super::contact::ContactLaw;
+use super::contact::{hertz_kn, pair_radius};
 use serde::{Deserialize, Serialize};
 
 /// A material: the unbonded contact law (eqs 1-4) and the concrete bond law (eqs 5-13).
@@ -59,9 +60,11 @@ pub struct Material {
     /// Damping ratio of the bond dash-pots (not in the paper; damps lattice vibrations).
     /// Default 0.05.
     pub bond_damping_ratio: f64,
-    /// A bond past its peak is removed when its normal force has fallen below this fraction of
-    /// the peak (eq 5's descending branch). Shear alone never removes a bond: after softening it
-    /// keeps the residual alpha_y of eq 11.
+    /// A bond past its tensile peak is removed when its normal force has fallen below this
+    /// fraction of the peak (eq 5's descending branch). In compression a crushed bond is removed
+    /// where the contact law's Hertz force meets eq 5 (a continuous handover, see
+    /// `physics::bond::compression_handover`). Shear alone never removes a bond: after softening
+    /// it keeps the residual alpha_y of eq 11.
     /// Default 0.1.
     pub break_ratio: f64,
 }
@@ -151,7 +154,16 @@ impl Material {
             tan_phi0: self.tan_phi,
             alpha_y: self.alpha_y,
             q_sf: 0.5 * d * self.gamma_sf,
-            x_break_c: popovics_break_ratio(n_c, self.break_ratio),
+            x_break_c: {
+                // The pair's Hertz force at overlap q (eq 1), both particles of diameter d.
+                let (e, nu, r_eff) = (self.contact_e, self.contact_nu, pair_radius(d, d));
+                compression_handover(
+                    self.compressive_strength * area,
+                    self.compressive_peak_strain * l0,
+                    n_c,
+                    &|q| hertz_kn(e, nu, q, r_eff) * q,
+                )
+            },
             x_break_t: popovics_break_ratio(n_t, self.break_ratio),
             c_n: 2.0 * self.bond_damping_ratio * (m_eff * k_n).sqrt(),
             c_s: 2.0 * self.bond_damping_ratio * (m_eff * k_s).sqrt(),

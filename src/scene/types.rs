@@ -15,6 +15,9 @@ pub struct Scene {
     /// Seed for anything random (initial perturbations). Default 0.
     #[serde(default)]
     pub seed: u64,
+    /// Backend: "cpu" (default) or "gpu"; the command line's --backend overrides it.
+    #[serde(default = "default_backend")]
+    pub backend: crate::engine::Backend,
     /// Time control.
     #[serde(default)]
     pub time: TimeControl,
@@ -183,6 +186,10 @@ pub struct BodySpec {
     /// Particle count override.
     #[serde(default)]
     pub particles: Option<usize>,
+}
+
+fn default_backend() -> crate::engine::Backend {
+    crate::engine::Backend::Cpu
 }
 
 fn default_axis() -> [f64; 3] {

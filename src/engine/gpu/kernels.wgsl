@@ -61,6 +61,10 @@ const FAILED_C: u32 = 2u;
 const FAILED_S: u32 = 4u;
 const FAILED: u32 = 7u;
 const MAX_CAND: u32 = 32u;
+// Set with BROKEN in the step a bond breaks, cleared the next step: the pair only becomes a
+// contact candidate from the next step on, as on the CPU (whose neighbour list is rebuilt at the
+// start of the step after a break).
+const JUST_BROKEN: u32 = 16u;
 
 fn pos3(i: u32) -> vec3<real> {
     return vec3<real>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
@@ -316,6 +320,9 @@ fn kinematics(i: u32, j: u32, ai_share: real, use_share: bool, sum_r: real) -> K
 fn bond_pass(b: u32, fracture: bool) {
     let st0 = bstat[b];
     if ((st0 & BROKEN) != 0u) {
+        if ((st0 & JUST_BROKEN) != 0u) {
+            bstat[b] = st0 & ~JUST_BROKEN;
+        }
         red[2u * pu[0] + b] = real(0.0);
         return;
     }
@@ -351,7 +358,7 @@ fn bond_pass(b: u32, fracture: bool) {
             }
         }
         if (broken) {
-            status |= BROKEN;
+            status |= BROKEN | JUST_BROKEN;
             q_e = vec3<real>(real(0.0));
             f_n = real(0.0);
             f_s = vec3<real>(real(0.0));
@@ -435,7 +442,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var ts = vec3<real>(real(0.0));
     var k_bond = real(0.0);
-    // Intact bonded partners, for excluding bonded pairs from contacts.
+    // Bonded partners (intact, or broken this very step), excluded from contacts.
     var partners: array<u32, 16>;
     var n_partners = 0u;
     var many_partners = false;
@@ -451,9 +458,12 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             fs = fs - o;
         }
         ts = ts + vec3<real>(bout[6u * b + 3u], bout[6u * b + 4u], bout[6u * b + 5u]) * r;
-        if ((bstat[b] & BROKEN) == 0u) {
+        let bs = bstat[b];
+        if ((bs & BROKEN) == 0u) {
             let c = bij[3u * b + 2u];
             k_bond += k_n0(c) + cl(c, KS);
+        }
+        if ((bs & BROKEN) == 0u || (bs & JUST_BROKEN) != 0u) {
             var other = bij[3u * b];
             if ((e & 1u) == 0u) {
                 other = bij[3u * b + 1u];
@@ -515,7 +525,9 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                             for (var a = a0; a < a1; a++) {
                                 let e = badj[n + 1u + a];
                                 let b = e >> 1u;
-                                if ((bstat[b] & BROKEN) == 0u && (bij[3u * b] == j || bij[3u * b + 1u] == j)) {
+                                let bs = bstat[b];
+                                let excluded = (bs & BROKEN) == 0u || (bs & JUST_BROKEN) != 0u;
+                                if (excluded && (bij[3u * b] == j || bij[3u * b + 1u] == j)) {
                                     bonded = true;
                                 }
                             }

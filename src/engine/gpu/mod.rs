@@ -764,7 +764,8 @@ impl<T: GpuReal> GpuEngine<T> {
             v: v3(&self.buf.vel),
             w: v3(&self.buf.omg),
             force: v3(&self.buf.frc),
-            bond_status: status.iter().map(|s| *s as u8).collect(),
+            // Bit 16 (JUST_BROKEN) is the kernels' bookkeeping, not a status.
+            bond_status: status.iter().map(|s| (*s & 0x0F) as u8).collect(),
         }
     }
 
