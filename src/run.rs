@@ -168,9 +168,7 @@ fn open_outputs(opts: &RunOptions) -> Result<Option<CsvSeries>, RunError> {
                 path: dir.display().to_string(),
                 source,
             })?;
-            Some(CsvSeries::new(&dir.join("timeseries.csv")))
-                .map(Ok)
-                .transpose()
+            Ok(Some(CsvSeries::new(&dir.join("timeseries.csv"))))
         }
         None => Ok(None),
     }
@@ -281,9 +279,11 @@ fn run_gpu<T: GpuReal>(
         fixed_dt_violations: c.fixed_dt_violations,
         grid_rebuilds: c.steps,
     };
-    let mut timers = crate::engine::StageTimers::default();
-    timers.force_particles = t0.elapsed();
-    timers.steps = c.steps;
+    let timers = crate::engine::StageTimers {
+        force_particles: t0.elapsed(),
+        steps: c.steps,
+        ..Default::default()
+    };
     let status: Vec<u8> = g.read_state().bond_status;
     let mut modes = [0usize; 4];
     for st in status {
