@@ -185,3 +185,67 @@ fn f64_on_an_adapter_without_it_gets_the_clear_message() {
     assert!(breakwater::engine::gpu::check_f64("a", wgpu::Features::empty(), false).is_ok());
     assert!(breakwater::engine::gpu::check_f64("a", wgpu::Features::SHADER_F64, true).is_ok());
 }
+
+fn cli(envs: &[(&str, &str)], args: &[&str]) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(args)
+        .envs(envs.iter().copied())
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+#[test]
+fn cli_without_a_vulkan_driver_exits_with_a_clear_message() {
+    let dir = std::env::temp_dir().join(format!("bw-nogpu-{}", std::process::id()));
+    let (code, err) = cli(
+        &[
+            ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+            ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+        ],
+        &[
+            "run",
+            "--default",
+            "--backend",
+            "gpu",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("no GPU adapter found") && err.contains("--backend cpu"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn cli_f64_on_an_adapter_without_f64_exits_with_a_clear_message() {
+    if !gpu_available(false) {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("bw-nof64-{}", std::process::id()));
+    let (code, err) = cli(
+        &[("BREAKWATER_GPU_MASK_F64", "1")],
+        &[
+            "run",
+            "--default",
+            "--backend",
+            "gpu",
+            "--precision",
+            "f64",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("does not support double precision") && err.contains("--precision f32"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
