@@ -120,6 +120,32 @@ fn breaking_case_gpu_f64_matches_cpu_f64_with_identical_failed_and_broken_sets()
     assert!(rel < 1e-9, "{rel}");
 }
 
+/// Loose particles (no bonds) hitting the floor: many particle-particle contacts with history
+/// (friction, damping), the contact search of the GPU against the CPU's Verlet list.
+#[test]
+fn loose_particles_gpu_f64_matches_cpu_f64() {
+    if !gpu_available(true) {
+        return;
+    }
+    let t = r#"
+[effects]
+bonds = "none"
+[[bodies]]
+shape = "tetrapod"
+type = "5t"
+particles = 150
+position = [0.0, 0.0, {z}]
+velocity = [0.5, 0.2, -3.0]
+[[planes]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+"#;
+    let m = scene_above_floor(t, 2e-3).1.model;
+    let (rel, _, _, _, _) = run_both::<f64>(&m, 2000);
+    eprintln!("loose particles onto the floor, 2000 steps: max position difference {rel:.3e} of the displacement");
+    assert!(rel < 1e-9, "{rel}");
+}
+
 #[test]
 fn gpu_f32_matches_cpu_f32_and_stays_near_f64() {
     if !gpu_available(false) {

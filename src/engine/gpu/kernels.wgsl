@@ -222,6 +222,15 @@ fn begin_step() {
     }
 }
 
+// The counts double as fill counters in grid_fill, so they are cleared first.
+@compute @workgroup_size(WG)
+fn grid_clear(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= pu[2] || halted()) {
+        return;
+    }
+    atomicStore(&gcount[gid.x], 0u);
+}
+
 @compute @workgroup_size(WG)
 fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -235,7 +244,8 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>) {
 var<workgroup> scan_tmp: array<u32, 256>;
 
 // Exclusive scan of the bucket counts into gstart (one workgroup: each thread a contiguous
-// chunk), then clears the counts for grid_fill to use as fill counters.
+// chunk), then clears the counts for grid_fill to use as fill counters (grid_fill leaves them
+// at the counts again; grid_clear resets them next step).
 @compute @workgroup_size(WG)
 fn grid_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
     if (halted()) {

@@ -8,7 +8,7 @@
 //! reduced and applied on the GPU.
 //!
 //! Kernels per step (`kernels.wgsl`): `begin_step`; UpdateGrid = `grid_count`, `grid_scan`,
-//! `grid_fill` (a hashed cell grid sorted by counting sort with u32 atomics, rebuilt every step
+//! `grid_fill` after `grid_clear` (a hashed cell grid sorted by counting sort with u32 atomics, rebuilt every step
 //! as in the paper); ForceParticles = `bonds_elastic` or `bonds_fracture` (one thread per bond,
 //! writing its force; no float atomics) and `particle_forces` (one thread per particle: gathers
 //! its bonds, searches the 27 cells for contacts, keeps tangential history in per-particle
@@ -142,6 +142,7 @@ pub fn check_f64(adapter: &str, offered: wgpu::Features, f64_needed: bool) -> Re
 
 struct Pipelines {
     begin: wgpu::ComputePipeline,
+    grid_clear: wgpu::ComputePipeline,
     grid_count: wgpu::ComputePipeline,
     grid_scan: wgpu::ComputePipeline,
     grid_fill: wgpu::ComputePipeline,
@@ -212,6 +213,7 @@ pub struct GpuEngine<T: GpuReal> {
     buf: Buffers,
     n: u32,
     m: u32,
+    n_buckets: u32,
     contacts: bool,
     counters: GpuCounters,
     timers: StageTimers,
@@ -483,6 +485,7 @@ impl<T: GpuReal> GpuEngine<T> {
         };
         let pipes = Pipelines {
             begin: pipe("begin_step"),
+            grid_clear: pipe("grid_clear"),
             grid_count: pipe("grid_count"),
             grid_scan: pipe("grid_scan"),
             grid_fill: pipe("grid_fill"),
@@ -525,6 +528,7 @@ impl<T: GpuReal> GpuEngine<T> {
             },
             n,
             m,
+            n_buckets,
             contacts,
             counters: GpuCounters::default(),
             timers: StageTimers::default(),
@@ -540,6 +544,8 @@ impl<T: GpuReal> GpuEngine<T> {
                 pass.set_pipeline(&self.pipes.begin);
                 pass.dispatch_workgroups(1, 1, 1);
                 if self.contacts {
+                    pass.set_pipeline(&self.pipes.grid_clear);
+                    pass.dispatch_workgroups(groups(self.n_buckets), 1, 1);
                     pass.set_pipeline(&self.pipes.grid_count);
                     pass.dispatch_workgroups(groups(self.n), 1, 1);
                     pass.set_pipeline(&self.pipes.grid_scan);
