@@ -452,6 +452,29 @@ impl<T: Real> Engine<T> {
         c
     }
 
+    /// Per particle: whether any of its bonds has failed, and how many of its bonds are broken.
+    pub fn particle_damage(&self) -> (Vec<u8>, Vec<u32>) {
+        let n = self.p.len();
+        let (mut failed, mut broken) = (vec![0u8; n], vec![0u32; n]);
+        for (k, st) in self.bonds.state.iter().enumerate() {
+            for end in [self.bonds.i[k] as usize, self.bonds.j[k] as usize] {
+                if st.status & status::FAILED != 0 {
+                    failed[end] = 1;
+                }
+                if st.status & status::BROKEN != 0 {
+                    broken[end] += 1;
+                }
+            }
+        }
+        (failed, broken)
+    }
+
+    /// The force every wall takes from the particles now [N] (the reaction of the contact forces
+    /// of the last ForceParticles pass, re-evaluated from the stored tangential springs).
+    pub fn wall_forces(&self) -> Vec<[f64; 3]> {
+        forces::wall_forces(self)
+    }
+
     /// Whether bond `b` is broken.
     pub fn is_broken(&self, b: usize) -> bool {
         self.bonds.state[b].status & status::BROKEN != 0

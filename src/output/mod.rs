@@ -1,4 +1,5 @@
-//! Outputs: the time-series CSV (NetCDF and VTK follow in their own issue) and the run summary.
+//! Outputs: NetCDF (CF) for analysis, the time-series CSV and the run summary.
 
 pub mod csv;
+pub mod netcdf;
 pub mod summary;

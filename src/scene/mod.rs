@@ -54,10 +54,15 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
 
 /// Reads, parses and validates a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    Ok(load_with_text(path)?.0)
+}
+
+/// Reads, parses and validates a scene file; also returns its text (kept in the outputs).
+pub fn load_with_text(path: &Path) -> Result<(Scene, String), SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new(&file, "(file)", format!("cannot read: {e}")))?;
-    parse(&text, &file)
+    Ok((parse(&text, &file)?, text))
 }
 
 /// The built-in default scene: one 80t tetrapod dropped 0.5 m onto a floor (the README's

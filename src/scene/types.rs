@@ -59,6 +59,9 @@ pub struct TimeControl {
     pub dt_max: f64,
     /// Interval of the time-series output [s]. Default 1e-3.
     pub output_interval: f64,
+    /// Interval of the particle frames in the NetCDF file [s], rounded to a multiple of
+    /// `output_interval`. Default: 10 output intervals.
+    pub frame_interval: Option<f64>,
 }
 
 impl Default for TimeControl {
@@ -71,6 +74,7 @@ impl Default for TimeControl {
             contact_fraction: 0.02,
             dt_max: 1e-3,
             output_interval: 1e-3,
+            frame_interval: None,
         }
     }
 }

@@ -142,6 +142,9 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
     positive(file, "time.contact_fraction", t.contact_fraction)?;
     positive(file, "time.dt_max", t.dt_max)?;
     positive(file, "time.output_interval", t.output_interval)?;
+    if let Some(f) = t.frame_interval {
+        positive(file, "time.frame_interval", f)?;
+    }
     positive(file, "effects.g", s.effects.g)?;
     if s.resolution.particles_per_block == 0 {
         return Err(SceneError::new(

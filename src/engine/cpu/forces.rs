@@ -456,3 +456,40 @@ fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture
         0.5 * prm.k_n0().f64() * q * q + 0.5 * prm.k_s.f64() * qe * qe
     }
 }
+
+/// The force on each wall from its contacts at the current state (normal and tangential, the
+/// tangential springs read, not advanced).
+pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
+    let p = &e.p;
+    let nw = e.walls.len();
+    let mut out = vec![[0.0; 3]; nw];
+    if !e.effects.contacts {
+        return out;
+    }
+    for i in 0..p.len() {
+        if p.inv_mass[i] == T::zero() {
+            continue;
+        }
+        let r = p.radius[i];
+        let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
+        for (wk, wall) in e.walls.iter().enumerate() {
+            let gap = dot(sub(p.x[i], wall.point), wall.normal);
+            if gap >= r {
+                continue;
+            }
+            let delta = r - gap;
+            let n = scale(wall.normal, -T::one());
+            let arm = r - delta;
+            let v_rel = scale(add(p.v[i], cross(p.w[i], scale(n, arm))), -T::one());
+            let v_n = dot(v_rel, n);
+            let v_t = sub(v_rel, scale(n, v_n));
+            let mut xi = e.wall_xi[i * nw.max(1) + wk];
+            let cf = contact_force(law, delta, wall_radius(T::c(2.0) * r), T::one() / p.inv_mass[i], -v_n, v_t, &mut xi);
+            let f_i = add(scale(n, -cf.f_n), cf.f_t);
+            for k in 0..3 {
+                out[wk][k] -= f_i[k].f64();
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,268 @@
+//! NetCDF-4 output for wave-structure analysis, following CF-1.8.
+//!
+//! One file, two unlimited axes:
+//! - `time` (particle frames, every `output.frame_interval`): `position`, `velocity`,
+//!   `angular_velocity` (time, particle, spatial), `failed` (any bond of the particle past its
+//!   peak) and `broken_bonds` (time, particle); `block_id` (particle) is static.
+//! - `series_time` (every `time.output_interval`): per block `block_centroid`, `block_velocity`
+//!   (series_time, block, spatial), `block_kinetic_energy`, `block_failed_bonds`,
+//!   `block_broken_bonds` (series_time, block); for the whole structure the energy terms, `dt`,
+//!   `external_force` (sum of applied forces, e.g. the wave force) and `wall_force` (series_time,
+//!   wall, spatial: the contact force each plane, floor or caisson wall, takes).
+//!
+//! Global attributes make the file self-describing: Conventions, title, source (program and
+//! version), the scene file's text, seed, backend, precision. The file is synced after every
+//! record, so a reader (or a crash) never finds a half-written record; on restart the writer
+//! reopens the file and continues at the record counts stored in the checkpoint.
+
+use std::path::{Path, PathBuf};
+
+/// An output error naming the file.
+#[derive(Debug, thiserror::Error)]
+#[error("NetCDF output {path}: {message}")]
+pub struct NcError {
+    /// The file.
+    pub path: String,
+    /// What failed.
+    pub message: String,
+}
+
+/// What the run tells the file about itself.
+#[derive(Clone, Debug)]
+pub struct NcHeader {
+    /// Scene title.
+    pub title: String,
+    /// The scene file's text.
+    pub scene_text: String,
+    /// Seed.
+    pub seed: u64,
+    /// Backend ("cpu", "gpu").
+    pub backend: String,
+    /// Precision ("f64", "f32").
+    pub precision: String,
+    /// Block (body) names.
+    pub blocks: Vec<String>,
+    /// Wall (plane) names.
+    pub walls: Vec<String>,
+    /// Block index per particle.
+    pub block_id: Vec<u32>,
+    /// Particle radius [m].
+    pub radius: Vec<f64>,
+}
+
+/// One particle frame.
+pub struct Frame<'a> {
+    /// Time [s].
+    pub time: f64,
+    /// Positions, flat xyz [m].
+    pub x: &'a [f64],
+    /// Velocities, flat xyz [m/s].
+    pub v: &'a [f64],
+    /// Angular velocities, flat xyz [rad/s].
+    pub w: &'a [f64],
+    /// Failed flag per particle.
+    pub failed: &'a [u8],
+    /// Broken bonds per particle.
+    pub broken: &'a [u32],
+}
+
+/// One time-series record.
+pub struct SeriesRecord {
+    /// Time [s].
+    pub time: f64,
+    /// Time step [s].
+    pub dt: f64,
+    /// Kinetic, gravity, bond elastic, contact elastic energy, external work [J].
+    pub energy: [f64; 5],
+    /// Sum of external forces [N].
+    pub external_force: [f64; 3],
+    /// Force on each wall [N].
+    pub wall_force: Vec<[f64; 3]>,
+    /// Per block: centroid [m], velocity [m/s], kinetic energy [J], failed and broken bonds.
+    pub block_centroid: Vec<[f64; 3]>,
+    /// Per block mass-weighted velocity.
+    pub block_velocity: Vec<[f64; 3]>,
+    /// Per block kinetic energy.
+    pub block_kinetic: Vec<f64>,
+    /// Per block failed bonds.
+    pub block_failed: Vec<u32>,
+    /// Per block broken bonds.
+    pub block_broken: Vec<u32>,
+}
+
+/// The NetCDF writer.
+pub struct NcWriter {
+    path: PathBuf,
+    file: netcdf::FileMut,
+    /// Frames written.
+    pub frames: usize,
+    /// Series records written.
+    pub records: usize,
+}
+
+fn err(path: &Path, e: impl std::fmt::Display) -> NcError {
+    NcError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn var_attrs(v: &mut netcdf::VariableMut<'_>, units: &str, long_name: &str, standard_name: Option<&str>) -> netcdf::Result<()> {
+    if !units.is_empty() {
+        v.put_attribute("units", units)?;
+    }
+    v.put_attribute("long_name", long_name)?;
+    if let Some(s) = standard_name {
+        v.put_attribute("standard_name", s)?;
+    }
+    Ok(())
+}
+
+impl NcWriter {
+    /// Creates the file with its dimensions, variables and attributes.
+    pub fn create(path: &Path, h: &NcHeader) -> Result<Self, NcError> {
+        let mut f = netcdf::create(path).map_err(|e| err(path, e))?;
+        let n = h.block_id.len();
+        (|| -> netcdf::Result<()> {
+            f.add_attribute("Conventions", "CF-1.8")?;
+            f.add_attribute("title", h.title.as_str())?;
+            f.add_attribute("source", format!("breakwater {} (DEM of concrete armour blocks)", env!("CARGO_PKG_VERSION")).as_str())?;
+            f.add_attribute("institution", "breakwater")?;
+            f.add_attribute("history", "created by breakwater run")?;
+            f.add_attribute("scene", h.scene_text.as_str())?;
+            f.add_attribute("seed", h.seed as i64)?;
+            f.add_attribute("backend", h.backend.as_str())?;
+            f.add_attribute("precision", h.precision.as_str())?;
+            f.add_attribute("block_names", h.blocks.join(", ").as_str())?;
+            f.add_attribute("wall_names", h.walls.join(", ").as_str())?;
+            f.add_unlimited_dimension("time")?;
+            f.add_unlimited_dimension("series_time")?;
+            f.add_dimension("particle", n)?;
+            f.add_dimension("spatial", 3)?;
+            f.add_dimension("block", h.blocks.len().max(1))?;
+            f.add_dimension("wall", h.walls.len().max(1))?;
+            let mut t = f.add_variable::<f64>("time", &["time"])?;
+            var_attrs(&mut t, "s", "time of the particle frame", Some("time"))?;
+            t.put_attribute("axis", "T")?;
+            let mut t = f.add_variable::<f64>("series_time", &["series_time"])?;
+            var_attrs(&mut t, "s", "time of the time-series record", Some("time"))?;
+            let mut s = f.add_variable::<u8>("spatial", &["spatial"])?;
+            var_attrs(&mut s, "", "Cartesian axis (0 x, 1 y, 2 z up)", None)?;
+            s.put_values(&[b'x', b'y', b'z'], ..)?;
+            let mut b = f.add_variable::<i32>("block_id", &["particle"])?;
+            var_attrs(&mut b, "1", "index of the block the particle belongs to", None)?;
+            let ids: Vec<i32> = h.block_id.iter().map(|&k| k as i32).collect();
+            b.put_values(&ids, ..)?;
+            let mut r = f.add_variable::<f64>("radius", &["particle"])?;
+            var_attrs(&mut r, "m", "particle radius", None)?;
+            r.put_values(&h.radius, ..)?;
+            for (name, units, long) in [
+                ("position", "m", "particle centre position"),
+                ("velocity", "m s-1", "particle velocity (leapfrog half step)"),
+                ("angular_velocity", "rad s-1", "particle angular velocity"),
+            ] {
+                let mut v = f.add_variable::<f64>(name, &["time", "particle", "spatial"])?;
+                var_attrs(&mut v, units, long, None)?;
+            }
+            let mut v = f.add_variable::<u8>("failed", &["time", "particle"])?;
+            var_attrs(&mut v, "1", "1 where a bond of the particle is past its peak (the paper's black particles)", None)?;
+            let mut v = f.add_variable::<u32>("broken_bonds", &["time", "particle"])?;
+            var_attrs(&mut v, "1", "number of the particle's bonds that are broken", None)?;
+            for (name, units, long) in [
+                ("block_centroid", "m", "block centre of mass"),
+                ("block_velocity", "m s-1", "block mass-weighted mean velocity"),
+            ] {
+                let mut v = f.add_variable::<f64>(name, &["series_time", "block", "spatial"])?;
+                var_attrs(&mut v, units, long, None)?;
+            }
+            let mut v = f.add_variable::<f64>("block_kinetic_energy", &["series_time", "block"])?;
+            var_attrs(&mut v, "J", "block kinetic energy (translation and particle spin)", None)?;
+            let mut v = f.add_variable::<u32>("block_failed_bonds", &["series_time", "block"])?;
+            var_attrs(&mut v, "1", "bonds of the block past their peak", None)?;
+            let mut v = f.add_variable::<u32>("block_broken_bonds", &["series_time", "block"])?;
+            var_attrs(&mut v, "1", "bonds of the block broken", None)?;
+            for (name, long) in [
+                ("kinetic_energy", "kinetic energy of all particles"),
+                ("gravity_energy", "gravitational potential energy (zero at z = 0)"),
+                ("bond_elastic_energy", "elastic energy in intact bonds"),
+                ("contact_elastic_energy", "elastic energy in contacts"),
+                ("external_work", "work of external forces since the start"),
+            ] {
+                let mut v = f.add_variable::<f64>(name, &["series_time"])?;
+                var_attrs(&mut v, "J", long, None)?;
+            }
+            let mut v = f.add_variable::<f64>("dt", &["series_time"])?;
+            var_attrs(&mut v, "s", "time step", None)?;
+            let mut v = f.add_variable::<f64>("external_force", &["series_time", "spatial"])?;
+            var_attrs(&mut v, "N", "sum of the external forces applied (wave force)", None)?;
+            let mut v = f.add_variable::<f64>("wall_force", &["series_time", "wall", "spatial"])?;
+            var_attrs(&mut v, "N", "contact force on each plane (floor, caisson wall)", None)?;
+            Ok(())
+        })()
+        .map_err(|e| err(path, e))?;
+        f.sync().map_err(|e| err(path, e))?;
+        Ok(NcWriter {
+            path: path.to_path_buf(),
+            file: f,
+            frames: 0,
+            records: 0,
+        })
+    }
+
+    /// Reopens an existing file to continue at the given record counts (restart).
+    pub fn reopen(path: &Path, frames: usize, records: usize) -> Result<Self, NcError> {
+        let file = netcdf::append(path).map_err(|e| err(path, e))?;
+        Ok(NcWriter {
+            path: path.to_path_buf(),
+            file,
+            frames,
+            records,
+        })
+    }
+
+    fn put<T: netcdf::NcTypeDescriptor>(&mut self, name: &str, values: &[T], ext: Vec<netcdf::Extent>) -> Result<(), NcError> {
+        let path = self.path.clone();
+        let mut v = self.file.variable_mut(name).ok_or_else(|| err(&path, format!("variable {name} missing")))?;
+        v.put_values(values, ext).map_err(|e| err(&path, format!("{name}: {e}")))
+    }
+
+    /// Appends a particle frame and syncs the file.
+    pub fn frame(&mut self, fr: &Frame<'_>) -> Result<(), NcError> {
+        let k = self.frames;
+        self.put("time", &[fr.time], vec![k.into()])?;
+        for (name, data) in [("position", fr.x), ("velocity", fr.v), ("angular_velocity", fr.w)] {
+            self.put(name, data, vec![k.into(), (..).into(), (..).into()])?;
+        }
+        self.put("failed", fr.failed, vec![k.into(), (..).into()])?;
+        self.put("broken_bonds", fr.broken, vec![k.into(), (..).into()])?;
+        self.frames += 1;
+        self.file.sync().map_err(|e| err(&self.path, e))
+    }
+
+    /// Appends a time-series record and syncs the file.
+    pub fn series(&mut self, r: &SeriesRecord) -> Result<(), NcError> {
+        let k = self.records;
+        self.put("series_time", &[r.time], vec![k.into()])?;
+        self.put("dt", &[r.dt], vec![k.into()])?;
+        for (name, v) in ["kinetic_energy", "gravity_energy", "bond_elastic_energy", "contact_elastic_energy", "external_work"]
+            .iter()
+            .zip(r.energy)
+        {
+            self.put(name, &[v], vec![k.into()])?;
+        }
+        self.put("external_force", &r.external_force, vec![k.into(), (..).into()])?;
+        if !r.wall_force.is_empty() {
+            let flat: Vec<f64> = r.wall_force.iter().flatten().copied().collect();
+            self.put("wall_force", &flat, vec![k.into(), (..).into(), (..).into()])?;
+        }
+        let flat: Vec<f64> = r.block_centroid.iter().flatten().copied().collect();
+        self.put("block_centroid", &flat, vec![k.into(), (..).into(), (..).into()])?;
+        let flat: Vec<f64> = r.block_velocity.iter().flatten().copied().collect();
+        self.put("block_velocity", &flat, vec![k.into(), (..).into(), (..).into()])?;
+        self.put("block_kinetic_energy", &r.block_kinetic, vec![k.into(), (..).into()])?;
+        self.put("block_failed_bonds", &r.block_failed, vec![k.into(), (..).into()])?;
+        self.put("block_broken_bonds", &r.block_broken, vec![k.into(), (..).into()])?;
+        self.records += 1;
+        self.file.sync().map_err(|e| err(&self.path, e))
+    }
+}
