@@ -21,7 +21,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Runs a scene file (or the built-in default scene with `--default`).
+    /// Runs a scene file (or the built-in default scene with `--default`, or a checkpoint with
+    /// `--restart`).
     Run {
         /// Scene file (TOML).
         scene: Option<PathBuf>,
@@ -40,6 +41,15 @@ enum Command {
         /// Backend (overrides the scene's `backend`).
         #[arg(long, value_enum)]
         backend: Option<Backend>,
+        /// Write DIR/checkpoint.json every this many simulated seconds (CPU backend).
+        #[arg(long)]
+        checkpoint_every: Option<f64>,
+        /// Continue from a checkpoint (its folder is the output folder).
+        #[arg(long)]
+        restart: Option<PathBuf>,
+        /// End time [s], overriding the scene's (e.g. to extend a restarted run).
+        #[arg(long)]
+        end: Option<f64>,
     },
     /// Checks a scene file and reports its bodies without running it.
     Check {
@@ -127,16 +137,43 @@ fn real_main() -> Result<()> {
             threads,
             out,
             backend,
+            checkpoint_every,
+            restart,
+            end,
         } => {
-            let (s, b) = match (scene, default) {
-                (Some(p), false) => load(&p)?,
-                (None, true) => {
-                    let s = scene::parse(scene::DEFAULT_SCENE, "<built-in default>")?;
-                    let b = scene::build(&s, "<built-in default>")?;
-                    (s, b)
+            let (mut s, text, file, precision) = match (scene, default, &restart) {
+                (Some(p), false, None) => {
+                    let (s, text) = scene::load_with_text(&p)?;
+                    (s, text, p.display().to_string(), precision)
                 }
-                _ => bail!("give a scene file or --default"),
+                (None, true, None) => {
+                    let s = scene::parse(scene::DEFAULT_SCENE, "<built-in default>")?;
+                    (
+                        s,
+                        scene::DEFAULT_SCENE.to_string(),
+                        "<built-in default>".to_string(),
+                        precision,
+                    )
+                }
+                (None, false, Some(ck)) => {
+                    let (text, file, prec) =
+                        breakwater::run::checkpoint_header(ck).map_err(anyhow::Error::msg)?;
+                    (scene::parse(&text, &file)?, text, file, prec)
+                }
+                _ => bail!("give one of: a scene file, --default, or --restart CHECKPOINT"),
             };
+            if let Some(t) = end {
+                if !(t.is_finite() && t > 0.0) {
+                    bail!("--end must be a positive time in seconds, got {t}");
+                }
+                s.time.end = t;
+            }
+            if let Some(c) = checkpoint_every {
+                if !(c.is_finite() && c > 0.0) {
+                    bail!("--checkpoint-every must be a positive time in seconds, got {c}");
+                }
+            }
+            let b = scene::build(&s, &file)?;
             let threads = threads.unwrap_or_else(|| {
                 std::thread::available_parallelism()
                     .map(|n| n.get())
@@ -145,18 +182,47 @@ fn real_main() -> Result<()> {
             if threads == 0 {
                 bail!("--threads must be at least 1");
             }
+            // SIGINT / SIGTERM: finish the current step, write a checkpoint, flush, exit 130.
+            let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+                signal_hook::flag::register(sig, stop.clone())
+                    .context("installing the signal handler")?;
+            }
             println!("{}", s.title);
             print_bodies(&b);
+            let out = restart
+                .as_ref()
+                .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))
+                .unwrap_or(out);
             let opts = RunOptions {
                 precision,
                 threads,
                 out: Some(out.clone()),
                 progress: std::io::stderr().is_terminal(),
                 backend: backend.unwrap_or(s.backend),
+                checkpoint_every,
+                stop: Some(stop),
+                scene_text: text,
+                scene_file: file,
             };
-            let summary = run(&s, &b, &opts).context("run failed")?;
-            print!("{}", summary.text());
-            println!("time series: {}", out.join("timeseries.csv").display());
+            let result = match &restart {
+                Some(ck) => breakwater::run::restart(&s, &b, &opts, ck),
+                None => run(&s, &b, &opts),
+            };
+            match result {
+                Ok(summary) => {
+                    print!("{}", summary.text());
+                    println!(
+                        "outputs: {} (run.nc, timeseries.csv, summary.json)",
+                        out.display()
+                    );
+                }
+                Err(e @ breakwater::run::RunError::Interrupted { .. }) => {
+                    eprintln!("{e}");
+                    std::process::exit(130);
+                }
+                Err(e) => return Err(anyhow::Error::new(e).context("run failed")),
+            }
         }
         Command::Check { scene } => {
             let (s, b) = load(&scene)?;

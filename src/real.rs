@@ -17,6 +17,8 @@ pub trait Real:
     + AddAssign
     + SubAssign
     + MulAssign
+    + serde::Serialize
+    + serde::de::DeserializeOwned
     + 'static
 {
     /// "f64" or "f32", for reports.

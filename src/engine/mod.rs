@@ -15,6 +15,7 @@
 pub mod cpu;
 pub mod gpu;
 pub mod model;
+pub mod snapshot;
 pub mod state;
 pub mod timers;
 
@@ -69,7 +70,7 @@ pub enum EngineError {
 }
 
 /// Which condition limited a time step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum DtLimit {
     /// The elastic stability limit safety * sqrt(m / k).
     Elastic,
@@ -86,7 +87,7 @@ pub enum DtLimit {
 }
 
 /// Running statistics of a run.
-#[derive(Clone, Debug, Default, serde::Serialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct RunStats {
     /// Steps taken.
     pub steps: u64,
@@ -103,7 +104,7 @@ pub struct RunStats {
 }
 
 /// Energy terms at one instant [J].
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Energy {
     /// Simulated time [s].
     pub time: f64,
@@ -290,6 +291,11 @@ impl<T: Real> Engine<T> {
         &mut self.p.f_ext
     }
 
+    /// The external forces currently set [N].
+    pub fn external_forces(&self) -> &[V3<T>] {
+        &self.p.f_ext
+    }
+
     /// Per-stage wall-clock times so far.
     pub fn timers(&self) -> &StageTimers {
         &self.timers
@@ -321,6 +327,22 @@ impl<T: Real> Engine<T> {
             self.step_inner(Some(t_end), false)?;
         }
         Ok(())
+    }
+
+    /// Like [`Engine::advance_to`], but returns `Ok(false)` at the first step boundary after
+    /// `stop` is set (an interrupt), leaving the state consistent for a checkpoint.
+    pub fn advance_to_or_stop(
+        &mut self,
+        t_end: f64,
+        stop: &std::sync::atomic::AtomicBool,
+    ) -> Result<bool, EngineError> {
+        while t_end - self.time > 1e-12 * t_end.abs().max(1e-300) {
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                return Ok(false);
+            }
+            self.step_inner(Some(t_end), false)?;
+        }
+        Ok(true)
     }
 
     /// Takes one step of the current time step.

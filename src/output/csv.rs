@@ -50,6 +50,19 @@ impl CsvSeries {
         }
     }
 
+    /// A series that continues `text` (a restart), written to `path`.
+    pub fn resume(path: &Path, text: String) -> Self {
+        CsvSeries {
+            path: path.to_path_buf(),
+            text,
+        }
+    }
+
+    /// The text so far (kept in checkpoints).
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     /// Appends a row (kept in memory until `flush`).
     pub fn push(&mut self, r: &Row) {
         let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();

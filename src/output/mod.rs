@@ -3,3 +3,4 @@
 pub mod csv;
 pub mod netcdf;
 pub mod summary;
+pub mod vtk;

@@ -107,7 +107,12 @@ fn err(path: &Path, e: impl std::fmt::Display) -> NcError {
     }
 }
 
-fn var_attrs(v: &mut netcdf::VariableMut<'_>, units: &str, long_name: &str, standard_name: Option<&str>) -> netcdf::Result<()> {
+fn var_attrs(
+    v: &mut netcdf::VariableMut<'_>,
+    units: &str,
+    long_name: &str,
+    standard_name: Option<&str>,
+) -> netcdf::Result<()> {
     if !units.is_empty() {
         v.put_attribute("units", units)?;
     }
@@ -126,7 +131,14 @@ impl NcWriter {
         (|| -> netcdf::Result<()> {
             f.add_attribute("Conventions", "CF-1.8")?;
             f.add_attribute("title", h.title.as_str())?;
-            f.add_attribute("source", format!("breakwater {} (DEM of concrete armour blocks)", env!("CARGO_PKG_VERSION")).as_str())?;
+            f.add_attribute(
+                "source",
+                format!(
+                    "breakwater {} (DEM of concrete armour blocks)",
+                    env!("CARGO_PKG_VERSION")
+                )
+                .as_str(),
+            )?;
             f.add_attribute("institution", "breakwater")?;
             f.add_attribute("history", "created by breakwater run")?;
             f.add_attribute("scene", h.scene_text.as_str())?;
@@ -148,9 +160,14 @@ impl NcWriter {
             var_attrs(&mut t, "s", "time of the time-series record", Some("time"))?;
             let mut s = f.add_variable::<u8>("spatial", &["spatial"])?;
             var_attrs(&mut s, "", "Cartesian axis (0 x, 1 y, 2 z up)", None)?;
-            s.put_values(&[b'x', b'y', b'z'], ..)?;
+            s.put_values(b"xyz", ..)?;
             let mut b = f.add_variable::<i32>("block_id", &["particle"])?;
-            var_attrs(&mut b, "1", "index of the block the particle belongs to", None)?;
+            var_attrs(
+                &mut b,
+                "1",
+                "index of the block the particle belongs to",
+                None,
+            )?;
             let ids: Vec<i32> = h.block_id.iter().map(|&k| k as i32).collect();
             b.put_values(&ids, ..)?;
             let mut r = f.add_variable::<f64>("radius", &["particle"])?;
@@ -158,32 +175,58 @@ impl NcWriter {
             r.put_values(&h.radius, ..)?;
             for (name, units, long) in [
                 ("position", "m", "particle centre position"),
-                ("velocity", "m s-1", "particle velocity (leapfrog half step)"),
+                (
+                    "velocity",
+                    "m s-1",
+                    "particle velocity (leapfrog half step)",
+                ),
                 ("angular_velocity", "rad s-1", "particle angular velocity"),
             ] {
                 let mut v = f.add_variable::<f64>(name, &["time", "particle", "spatial"])?;
                 var_attrs(&mut v, units, long, None)?;
             }
             let mut v = f.add_variable::<u8>("failed", &["time", "particle"])?;
-            var_attrs(&mut v, "1", "1 where a bond of the particle is past its peak (the paper's black particles)", None)?;
+            var_attrs(
+                &mut v,
+                "1",
+                "1 where a bond of the particle is past its peak (the paper's black particles)",
+                None,
+            )?;
             let mut v = f.add_variable::<u32>("broken_bonds", &["time", "particle"])?;
-            var_attrs(&mut v, "1", "number of the particle's bonds that are broken", None)?;
+            var_attrs(
+                &mut v,
+                "1",
+                "number of the particle's bonds that are broken",
+                None,
+            )?;
             for (name, units, long) in [
                 ("block_centroid", "m", "block centre of mass"),
-                ("block_velocity", "m s-1", "block mass-weighted mean velocity"),
+                (
+                    "block_velocity",
+                    "m s-1",
+                    "block mass-weighted mean velocity",
+                ),
             ] {
                 let mut v = f.add_variable::<f64>(name, &["series_time", "block", "spatial"])?;
                 var_attrs(&mut v, units, long, None)?;
             }
             let mut v = f.add_variable::<f64>("block_kinetic_energy", &["series_time", "block"])?;
-            var_attrs(&mut v, "J", "block kinetic energy (translation and particle spin)", None)?;
+            var_attrs(
+                &mut v,
+                "J",
+                "block kinetic energy (translation and particle spin)",
+                None,
+            )?;
             let mut v = f.add_variable::<u32>("block_failed_bonds", &["series_time", "block"])?;
             var_attrs(&mut v, "1", "bonds of the block past their peak", None)?;
             let mut v = f.add_variable::<u32>("block_broken_bonds", &["series_time", "block"])?;
             var_attrs(&mut v, "1", "bonds of the block broken", None)?;
             for (name, long) in [
                 ("kinetic_energy", "kinetic energy of all particles"),
-                ("gravity_energy", "gravitational potential energy (zero at z = 0)"),
+                (
+                    "gravity_energy",
+                    "gravitational potential energy (zero at z = 0)",
+                ),
                 ("bond_elastic_energy", "elastic energy in intact bonds"),
                 ("contact_elastic_energy", "elastic energy in contacts"),
                 ("external_work", "work of external forces since the start"),
@@ -194,9 +237,19 @@ impl NcWriter {
             let mut v = f.add_variable::<f64>("dt", &["series_time"])?;
             var_attrs(&mut v, "s", "time step", None)?;
             let mut v = f.add_variable::<f64>("external_force", &["series_time", "spatial"])?;
-            var_attrs(&mut v, "N", "sum of the external forces applied (wave force)", None)?;
+            var_attrs(
+                &mut v,
+                "N",
+                "sum of the external forces applied (wave force)",
+                None,
+            )?;
             let mut v = f.add_variable::<f64>("wall_force", &["series_time", "wall", "spatial"])?;
-            var_attrs(&mut v, "N", "contact force on each plane (floor, caisson wall)", None)?;
+            var_attrs(
+                &mut v,
+                "N",
+                "contact force on each plane (floor, caisson wall)",
+                None,
+            )?;
             Ok(())
         })()
         .map_err(|e| err(path, e))?;
@@ -220,17 +273,30 @@ impl NcWriter {
         })
     }
 
-    fn put<T: netcdf::NcTypeDescriptor>(&mut self, name: &str, values: &[T], ext: Vec<netcdf::Extent>) -> Result<(), NcError> {
+    fn put<T: netcdf::NcTypeDescriptor>(
+        &mut self,
+        name: &str,
+        values: &[T],
+        ext: Vec<netcdf::Extent>,
+    ) -> Result<(), NcError> {
         let path = self.path.clone();
-        let mut v = self.file.variable_mut(name).ok_or_else(|| err(&path, format!("variable {name} missing")))?;
-        v.put_values(values, ext).map_err(|e| err(&path, format!("{name}: {e}")))
+        let mut v = self
+            .file
+            .variable_mut(name)
+            .ok_or_else(|| err(&path, format!("variable {name} missing")))?;
+        v.put_values(values, ext)
+            .map_err(|e| err(&path, format!("{name}: {e}")))
     }
 
     /// Appends a particle frame and syncs the file.
     pub fn frame(&mut self, fr: &Frame<'_>) -> Result<(), NcError> {
         let k = self.frames;
         self.put("time", &[fr.time], vec![k.into()])?;
-        for (name, data) in [("position", fr.x), ("velocity", fr.v), ("angular_velocity", fr.w)] {
+        for (name, data) in [
+            ("position", fr.x),
+            ("velocity", fr.v),
+            ("angular_velocity", fr.w),
+        ] {
             self.put(name, data, vec![k.into(), (..).into(), (..).into()])?;
         }
         self.put("failed", fr.failed, vec![k.into(), (..).into()])?;
@@ -244,24 +310,58 @@ impl NcWriter {
         let k = self.records;
         self.put("series_time", &[r.time], vec![k.into()])?;
         self.put("dt", &[r.dt], vec![k.into()])?;
-        for (name, v) in ["kinetic_energy", "gravity_energy", "bond_elastic_energy", "contact_elastic_energy", "external_work"]
-            .iter()
-            .zip(r.energy)
+        for (name, v) in [
+            "kinetic_energy",
+            "gravity_energy",
+            "bond_elastic_energy",
+            "contact_elastic_energy",
+            "external_work",
+        ]
+        .iter()
+        .zip(r.energy)
         {
             self.put(name, &[v], vec![k.into()])?;
         }
-        self.put("external_force", &r.external_force, vec![k.into(), (..).into()])?;
+        self.put(
+            "external_force",
+            &r.external_force,
+            vec![k.into(), (..).into()],
+        )?;
         if !r.wall_force.is_empty() {
             let flat: Vec<f64> = r.wall_force.iter().flatten().copied().collect();
-            self.put("wall_force", &flat, vec![k.into(), (..).into(), (..).into()])?;
+            self.put(
+                "wall_force",
+                &flat,
+                vec![k.into(), (..).into(), (..).into()],
+            )?;
         }
         let flat: Vec<f64> = r.block_centroid.iter().flatten().copied().collect();
-        self.put("block_centroid", &flat, vec![k.into(), (..).into(), (..).into()])?;
+        self.put(
+            "block_centroid",
+            &flat,
+            vec![k.into(), (..).into(), (..).into()],
+        )?;
         let flat: Vec<f64> = r.block_velocity.iter().flatten().copied().collect();
-        self.put("block_velocity", &flat, vec![k.into(), (..).into(), (..).into()])?;
-        self.put("block_kinetic_energy", &r.block_kinetic, vec![k.into(), (..).into()])?;
-        self.put("block_failed_bonds", &r.block_failed, vec![k.into(), (..).into()])?;
-        self.put("block_broken_bonds", &r.block_broken, vec![k.into(), (..).into()])?;
+        self.put(
+            "block_velocity",
+            &flat,
+            vec![k.into(), (..).into(), (..).into()],
+        )?;
+        self.put(
+            "block_kinetic_energy",
+            &r.block_kinetic,
+            vec![k.into(), (..).into()],
+        )?;
+        self.put(
+            "block_failed_bonds",
+            &r.block_failed,
+            vec![k.into(), (..).into()],
+        )?;
+        self.put(
+            "block_broken_bonds",
+            &r.block_broken,
+            vec![k.into(), (..).into()],
+        )?;
         self.records += 1;
         self.file.sync().map_err(|e| err(&self.path, e))
     }

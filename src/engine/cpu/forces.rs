@@ -484,7 +484,15 @@ pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
             let v_n = dot(v_rel, n);
             let v_t = sub(v_rel, scale(n, v_n));
             let mut xi = e.wall_xi[i * nw.max(1) + wk];
-            let cf = contact_force(law, delta, wall_radius(T::c(2.0) * r), T::one() / p.inv_mass[i], -v_n, v_t, &mut xi);
+            let cf = contact_force(
+                law,
+                delta,
+                wall_radius(T::c(2.0) * r),
+                T::one() / p.inv_mass[i],
+                -v_n,
+                v_t,
+                &mut xi,
+            );
             let f_i = add(scale(n, -cf.f_n), cf.f_t);
             for k in 0..3 {
                 out[wk][k] -= f_i[k].f64();

@@ -52,6 +52,54 @@ impl<T: Real> NeighbourList<T> {
         }
     }
 
+    /// Whether a list has been built.
+    pub fn is_built(&self) -> bool {
+        self.built
+    }
+
+    /// Puts back a list saved in a checkpoint; outputs and adjacency are recomputed from the
+    /// pairs (they are per-step scratch).
+    #[allow(clippy::too_many_arguments)]
+    pub fn restore(
+        &mut self,
+        pairs: Vec<(u32, u32)>,
+        xi: Vec<V3<T>>,
+        x_ref: Vec<V3<T>>,
+        skin: T,
+        max_disp2: T,
+        built: bool,
+        n: usize,
+    ) {
+        let mut adj_start = vec![0u32; n + 1];
+        if built {
+            for &(i, j) in &pairs {
+                adj_start[i as usize + 1] += 1;
+                adj_start[j as usize + 1] += 1;
+            }
+            for q in 0..n {
+                adj_start[q + 1] += adj_start[q];
+            }
+        }
+        let mut fill = adj_start.clone();
+        let mut adj = vec![0u32; 2 * pairs.len()];
+        for (c, &(i, j)) in pairs.iter().enumerate() {
+            adj[fill[i as usize] as usize] = 2 * c as u32;
+            fill[i as usize] += 1;
+            adj[fill[j as usize] as usize] = 2 * c as u32 + 1;
+            fill[j as usize] += 1;
+        }
+        self.out = vec![[[T::zero(); 3]; 2]; pairs.len()];
+        self.k = vec![T::zero(); pairs.len()];
+        self.pairs = pairs;
+        self.xi = xi;
+        self.x_ref = x_ref;
+        self.skin = skin;
+        self.max_disp2 = max_disp2;
+        self.adj_start = if built { adj_start } else { Vec::new() };
+        self.adj = adj;
+        self.built = built;
+    }
+
     /// Rebuilds the candidate list, carrying tangential history over.
     pub fn rebuild(&mut self, p: &Particles<T>, bonds: &Bonds<T>) {
         let n = p.len();

@@ -1,0 +1,160 @@
+//! The engine's complete mutable state, for checkpoints: restoring it into an engine built from
+//! the same model continues the run bit for bit (the neighbour list and every spring history are
+//! part of it, so nothing is rebuilt differently).
+
+use super::cpu::grid::NeighbourList;
+use super::state::BondState;
+use super::{DtLimit, Engine, RunStats};
+use crate::real::{Real, V3};
+use serde::{Deserialize, Serialize};
+
+/// Serializable bond state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BondSnap<T> {
+    q_e: Vec<V3<T>>,
+    q_sp: Vec<T>,
+    q_sy: Vec<T>,
+    status: Vec<u8>,
+}
+
+/// Everything that changes during a run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Snapshot<T> {
+    /// Precision name, checked on restore.
+    pub precision: String,
+    x: Vec<V3<T>>,
+    v: Vec<V3<T>>,
+    w: Vec<V3<T>>,
+    f_ext: Vec<V3<T>>,
+    bonds: BondSnap<T>,
+    grid_pairs: Vec<(u32, u32)>,
+    grid_xi: Vec<V3<T>>,
+    grid_x_ref: Vec<V3<T>>,
+    grid_skin: T,
+    grid_max_disp2: T,
+    grid_built: bool,
+    wall_xi: Vec<V3<T>>,
+    clump_x: Vec<V3<T>>,
+    clump_v: Vec<V3<T>>,
+    clump_q: Vec<[T; 4]>,
+    clump_l: Vec<V3<T>>,
+    clump_w: Vec<V3<T>>,
+    /// Simulated time [s].
+    pub time: f64,
+    dt_drift: T,
+    dt_last: f64,
+    dt_limit: DtLimit,
+    external_work: f64,
+    external_forces_set: bool,
+    stats: RunStats,
+    topology_changed: bool,
+    n_failed: usize,
+    n_broken: usize,
+    v_max: f64,
+}
+
+impl<T: Real> Engine<T> {
+    /// The complete mutable state.
+    pub fn snapshot(&self) -> Snapshot<T> {
+        let b = &self.bonds.state;
+        let g = &self.grid;
+        let c = &self.clumps;
+        Snapshot {
+            precision: T::NAME.to_string(),
+            x: self.p.x.clone(),
+            v: self.p.v.clone(),
+            w: self.p.w.clone(),
+            f_ext: self.p.f_ext.clone(),
+            bonds: BondSnap {
+                q_e: b.iter().map(|s| s.q_e).collect(),
+                q_sp: b.iter().map(|s| s.q_sp).collect(),
+                q_sy: b.iter().map(|s| s.q_sy).collect(),
+                status: b.iter().map(|s| s.status).collect(),
+            },
+            grid_pairs: g.pairs.clone(),
+            grid_xi: g.xi.clone(),
+            grid_x_ref: g.x_ref.clone(),
+            grid_skin: g.skin,
+            grid_max_disp2: g.max_disp2,
+            grid_built: g.is_built(),
+            wall_xi: self.wall_xi.clone(),
+            clump_x: c.x.clone(),
+            clump_v: c.v.clone(),
+            clump_q: c.q.clone(),
+            clump_l: c.l.clone(),
+            clump_w: c.w.clone(),
+            time: self.time,
+            dt_drift: self.dt_drift,
+            dt_last: self.dt_last,
+            dt_limit: self.dt_limit,
+            external_work: self.external_work,
+            external_forces_set: self.external_forces_set,
+            stats: self.stats.clone(),
+            topology_changed: self.topology_changed,
+            n_failed: self.n_failed,
+            n_broken: self.n_broken,
+            v_max: self.v_max,
+        }
+    }
+
+    /// Restores a snapshot taken from an engine built from the same model.
+    pub fn restore(&mut self, s: Snapshot<T>) -> Result<(), String> {
+        if s.precision != T::NAME {
+            return Err(format!(
+                "the checkpoint is {}, the engine {}",
+                s.precision,
+                T::NAME
+            ));
+        }
+        if s.x.len() != self.p.len()
+            || s.bonds.status.len() != self.bonds.len()
+            || s.clump_x.len() != self.clumps.len()
+        {
+            return Err(
+                "the checkpoint does not match the scene (particle, bond or clump counts differ)"
+                    .into(),
+            );
+        }
+        self.p.x = s.x;
+        self.p.v = s.v;
+        self.p.w = s.w;
+        self.p.f_ext = s.f_ext;
+        for (k, st) in self.bonds.state.iter_mut().enumerate() {
+            *st = BondState {
+                q_e: s.bonds.q_e[k],
+                q_sp: s.bonds.q_sp[k],
+                q_sy: s.bonds.q_sy[k],
+                status: s.bonds.status[k],
+            };
+        }
+        let mut g = NeighbourList::new(self.grid.skin_factor);
+        g.restore(
+            s.grid_pairs,
+            s.grid_xi,
+            s.grid_x_ref,
+            s.grid_skin,
+            s.grid_max_disp2,
+            s.grid_built,
+            self.p.len(),
+        );
+        self.grid = g;
+        self.wall_xi = s.wall_xi;
+        self.clumps.x = s.clump_x;
+        self.clumps.v = s.clump_v;
+        self.clumps.q = s.clump_q;
+        self.clumps.l = s.clump_l;
+        self.clumps.w = s.clump_w;
+        self.time = s.time;
+        self.dt_drift = s.dt_drift;
+        self.dt_last = s.dt_last;
+        self.dt_limit = s.dt_limit;
+        self.external_work = s.external_work;
+        self.external_forces_set = s.external_forces_set;
+        self.stats = s.stats;
+        self.topology_changed = s.topology_changed;
+        self.n_failed = s.n_failed;
+        self.n_broken = s.n_broken;
+        self.v_max = s.v_max;
+        Ok(())
+    }
+}

@@ -1,0 +1,325 @@
+//! Outputs: NetCDF read back against the engine, CF attributes by ncdump, reading as a user
+//! would (Python netCDF4), VTK frames by a VTK reader, restart bit for bit, SIGINT.
+
+mod common;
+use breakwater::engine::Engine;
+use breakwater::run::{run, Precision, RunOptions};
+use std::path::{Path, PathBuf};
+
+const SCENE: &str = r#"
+title = "output test"
+[time]
+end = 0.006
+output_interval = 0.0005
+frame_interval = 0.002
+[[bodies]]
+shape = "tetrapod"
+type = "5t"
+particles = 120
+position = [0.0, 0.0, 0.77]
+velocity = [0.2, 0.0, -4.0]
+[[planes]]
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+"#;
+
+/// Debian's HDF5 is not built thread-safe: the tests that open NetCDF files in this process
+/// take turns.
+static HDF5: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn hdf5_turn() -> std::sync::MutexGuard<'static, ()> {
+    HDF5.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn ext3(k: usize) -> Vec<netcdf::Extent> {
+    vec![k.into(), (..).into(), (..).into()]
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bw-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn opts(out: &Path, every: Option<f64>) -> RunOptions {
+    RunOptions {
+        precision: Precision::F64,
+        threads: 2,
+        out: Some(out.to_path_buf()),
+        progress: false,
+        backend: breakwater::engine::Backend::Cpu,
+        checkpoint_every: every,
+        stop: None,
+        scene_text: SCENE.to_string(),
+        scene_file: "test.toml".to_string(),
+    }
+}
+
+fn run_scene(out: &Path, every: Option<f64>) {
+    let (s, b) = common::scene(SCENE);
+    run(&s, &b, &opts(out, every)).unwrap();
+}
+
+#[test]
+fn netcdf_frames_equal_the_engine_state() {
+    let _turn = hdf5_turn();
+    let out = tmp("nc");
+    run_scene(&out, None);
+    // The same output loop by hand: advance to each output time, frame every 4th, one step.
+    let (s, b) = common::scene(SCENE);
+    let mut e = Engine::<f64>::new(&b.model).unwrap();
+    let mut frames: Vec<Vec<f64>> = Vec::new();
+    let n_out = (s.time.end / s.time.output_interval).ceil() as u64;
+    for k in 0..=n_out {
+        let t = (k as f64 * s.time.output_interval).min(s.time.end);
+        e.advance_to(t).unwrap();
+        if k % 4 == 0 || t >= s.time.end {
+            frames.push(e.state().x.iter().flatten().copied().collect());
+        }
+        e.step_with_energy().unwrap();
+    }
+    let f = netcdf::open(out.join("run.nc")).unwrap();
+    let pos = f.variable("position").unwrap();
+    let n_frames = f.dimension_len("time").unwrap();
+    assert_eq!(n_frames, frames.len());
+    for (k, want) in frames.iter().enumerate() {
+        let got: Vec<f64> = pos.get_values(ext3(k)).unwrap();
+        assert!(
+            got.iter()
+                .zip(want)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "frame {k} differs"
+        );
+    }
+    let ids: Vec<i32> = f.variable("block_id").unwrap().get_values(..).unwrap();
+    assert_eq!(ids.len(), e.n_particles());
+    let t: Vec<f64> = f.variable("series_time").unwrap().get_values(..).unwrap();
+    assert_eq!(t.len() as u64, n_out + 1);
+    let wall: Vec<f64> = f.variable("wall_force").unwrap().get_values(..).unwrap();
+    assert!(
+        wall.iter().skip(2).step_by(3).any(|fz| *fz < 0.0),
+        "the floor must feel the block (force along -z)"
+    );
+}
+
+#[test]
+fn ncdump_shows_the_cf_attributes() {
+    let _turn = hdf5_turn();
+    let out = tmp("cf");
+    run_scene(&out, None);
+    let o = std::process::Command::new("ncdump")
+        .arg("-h")
+        .arg(out.join("run.nc"))
+        .output()
+        .expect("ncdump (netcdf-bin) installed");
+    let h = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        ":Conventions = \"CF-1.8\"",
+        "time:units = \"s\"",
+        "time:standard_name = \"time\"",
+        "position:units = \"m\"",
+        "time = UNLIMITED",
+        ":scene = ",
+        ":precision = \"f64\"",
+        ":backend = \"cpu\"",
+        "wall_force(series_time, wall, spatial)",
+    ] {
+        assert!(h.contains(want), "ncdump -h lacks {want}:\n{h}");
+    }
+}
+
+#[test]
+fn python_netcdf4_reads_the_file_like_a_user() {
+    let _turn = hdf5_turn();
+    let out = tmp("py");
+    run_scene(&out, None);
+    let script = format!(
+        r#"
+import netCDF4
+d = netCDF4.Dataset("{}")
+x = d["position"][:]
+assert x.shape[1:] == (120, 3) or x.shape[2] == 3, x.shape
+assert d["time"].units == "s" and d.Conventions == "CF-1.8"
+ke = d["kinetic_energy"][:]
+assert ke[0] > 0
+print("ok", x.shape, len(d["series_time"][:]), float(ke[-1]))
+"#,
+        out.join("run.nc").display()
+    );
+    let o = std::process::Command::new("/usr/bin/python3")
+        .arg("-c")
+        .arg(&script)
+        .output()
+        .expect("python3");
+    assert!(
+        o.status.success(),
+        "python: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn vtk_reader_opens_the_pvd_series() {
+    let _turn = hdf5_turn();
+    let out = tmp("vtk");
+    run_scene(&out, None);
+    let script = format!(
+        r#"
+import xml.etree.ElementTree as ET, os, vtk
+pvd = "{}"
+sets = ET.parse(pvd).getroot().find("Collection").findall("DataSet")
+assert len(sets) >= 3, len(sets)
+for s in sets:
+    r = vtk.vtkXMLPolyDataReader()
+    r.SetFileName(os.path.join(os.path.dirname(pvd), s.get("file")))
+    r.Update()
+    p = r.GetOutput()
+    assert p.GetNumberOfPoints() > 100
+    for a in ("failed", "block_id", "speed", "radius"):
+        assert p.GetPointData().GetArray(a) is not None, a
+print("ok", len(sets))
+"#,
+        out.join("frames.pvd").display()
+    );
+    let o = std::process::Command::new("/usr/bin/python3")
+        .arg("-c")
+        .arg(&script)
+        .output()
+        .expect("python3");
+    assert!(
+        o.status.success(),
+        "python vtk: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn read_all(path: &Path) -> Vec<(String, Vec<u8>)> {
+    let f = netcdf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out: Vec<(String, Vec<u8>)> = f
+        .variables()
+        .map(|v| {
+            let data = v
+                .get_raw_values(..)
+                .unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), v.name()));
+            (v.name(), data)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn restart_from_a_checkpoint_continues_bit_for_bit() {
+    let _turn = hdf5_turn();
+    // A: uninterrupted to t1 = 0.006 s, checkpoint at t0 = 0.0025 s.
+    let a = tmp("restart-a");
+    run_scene(&a, Some(0.0025));
+    let ck = a.join("checkpoint.json");
+    assert!(ck.exists());
+    // B: A's folder as it stood at t0 - its records after the checkpoint spoiled - restarted.
+    let bdir = tmp("restart-b");
+    for f in ["checkpoint.json", "run.nc"] {
+        std::fs::copy(a.join(f), bdir.join(f)).unwrap();
+    }
+    {
+        let c: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+        let (frames, records) = (
+            c["nc_frames"].as_u64().unwrap() as usize,
+            c["nc_records"].as_u64().unwrap() as usize,
+        );
+        assert!(records > 2 && frames > 0);
+        let mut f = netcdf::append(bdir.join("run.nc")).unwrap();
+        let n = f.dimension_len("particle").unwrap();
+        let mut v = f.variable_mut("position").unwrap();
+        v.put_values(&vec![f64::NAN; 3 * n], ext3(frames)).unwrap();
+        let mut v = f.variable_mut("kinetic_energy").unwrap();
+        v.put_values(&[f64::NAN], vec![netcdf::Extent::from(records)])
+            .unwrap();
+    }
+    let (s, b) = common::scene(SCENE);
+    breakwater::run::restart(
+        &s,
+        &b,
+        &opts(&bdir, Some(0.0025)),
+        &bdir.join("checkpoint.json"),
+    )
+    .unwrap();
+    let (va, vb) = (read_all(&a.join("run.nc")), read_all(&bdir.join("run.nc")));
+    assert_eq!(va.len(), vb.len());
+    let differ: Vec<&String> = va
+        .iter()
+        .zip(&vb)
+        .filter(|((_, da), (_, db))| da != db)
+        .map(|((n, _), _)| n)
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "variables differing after restart: {differ:?}"
+    );
+    assert_eq!(
+        std::fs::read(a.join("timeseries.csv")).unwrap(),
+        std::fs::read(bdir.join("timeseries.csv")).unwrap()
+    );
+}
+
+#[test]
+fn sigint_writes_a_checkpoint_and_leaves_a_readable_netcdf_file() {
+    let _turn = hdf5_turn();
+    let dir = tmp("sigint");
+    let scene = dir.join("long.toml");
+    std::fs::write(&scene, SCENE.replace("end = 0.006", "end = 5.0")).unwrap();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until a few records are on disk.
+    let csv = dir.join("out").join("timeseries.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&csv)
+        .map(|s| s.lines().count())
+        .unwrap_or(0)
+        < 5
+    {
+        assert!(t0.elapsed().as_secs() < 60, "no records after 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let ok = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("checkpoint written"), "{err}");
+    assert!(dir.join("out").join("checkpoint.json").exists());
+    let f = netcdf::open(dir.join("out").join("run.nc")).unwrap();
+    let t: Vec<f64> = f.variable("series_time").unwrap().get_values(..).unwrap();
+    assert!(t.len() >= 4);
+    // HDF5 locks the file: close it before a writer reopens it.
+    drop(f);
+    // And the run goes on from the checkpoint.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args([
+            "run",
+            "--restart",
+            dir.join("out").join("checkpoint.json").to_str().unwrap(),
+            "--end",
+            "0.004",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
