@@ -167,8 +167,43 @@ pub fn restart(
     })
 }
 
+/// A block's particle indices, their initial offsets from its initial centre of mass, and
+/// their masses (for the best-fit orientation).
+type BlockOffsets = (Vec<usize>, Vec<[f64; 3]>, Vec<f64>);
+
+/// [`BlockOffsets`] of every block.
+fn initial_offsets(built: &Built) -> Vec<BlockOffsets> {
+    let mut out: Vec<BlockOffsets> = vec![(vec![], vec![], vec![]); built.bodies.len()];
+    for (i, p) in built.model.particles.iter().enumerate() {
+        let b = &mut out[p.body as usize];
+        b.0.push(i);
+        b.1.push(p.x);
+        b.2.push(p.mass);
+    }
+    for b in out.iter_mut() {
+        let m: f64 = b.2.iter().sum();
+        let mut c = [0.0; 3];
+        for (x, mi) in b.1.iter().zip(&b.2) {
+            for k in 0..3 {
+                c[k] += mi * x[k] / m;
+            }
+        }
+        for x in b.1.iter_mut() {
+            for k in 0..3 {
+                x[k] -= c[k];
+            }
+        }
+    }
+    out
+}
+
 /// Per-block and whole-structure series values from the current state.
-fn series_record<T: Real>(e: &Engine<T>, built: &Built, en: &Energy) -> SeriesRecord {
+fn series_record<T: Real>(
+    e: &Engine<T>,
+    built: &Built,
+    en: &Energy,
+    offsets: &[BlockOffsets],
+) -> SeriesRecord {
     let s = e.state();
     let nb = built.bodies.len();
     let mut m = vec![0.0; nb];
@@ -216,6 +251,24 @@ fn series_record<T: Real>(e: &Engine<T>, built: &Built, en: &Energy) -> SeriesRe
         wall_force: e.wall_forces(),
         block_centroid: (0..nb).map(|b| c[b].map(|x| x / m[b])).collect(),
         block_velocity: (0..nb).map(|b| p[b].map(|x| x / m[b])).collect(),
+        block_orientation: offsets
+            .iter()
+            .enumerate()
+            .map(|(b, (idx, a, w))| {
+                let cb = c[b].map(|x| x / m[b]);
+                let now: Vec<[f64; 3]> = idx
+                    .iter()
+                    .map(|&i| {
+                        [
+                            s.x[i][0].f64() - cb[0],
+                            s.x[i][1].f64() - cb[1],
+                            s.x[i][2].f64() - cb[2],
+                        ]
+                    })
+                    .collect();
+                crate::geometry::fit::best_rotation(a, &now, w)
+            })
+            .collect(),
         block_kinetic: ke,
         block_failed: failed,
         block_broken: broken,
@@ -322,6 +375,7 @@ fn run_typed<T: Real>(
                     .collect(),
                 block_id: built.model.particles.iter().map(|p| p.body).collect(),
                 radius: built.model.particles.iter().map(|p| p.radius).collect(),
+                frames_f32: scene.output.frames_f32,
             },
         )?),
         _ => None,
@@ -355,6 +409,7 @@ fn run_typed<T: Real>(
     } else {
         indicatif::ProgressBar::hidden()
     };
+    let offsets = initial_offsets(built);
     let never = std::sync::atomic::AtomicBool::new(false);
     let stop = opts.stop.as_deref().unwrap_or(&never);
     let mut e_last = Energy::default();
@@ -411,7 +466,7 @@ fn run_typed<T: Real>(
         e_start.get_or_insert(en);
         e_last = en;
         if let Some(w) = nc.as_mut() {
-            w.series(&series_record(&engine, built, &en))?;
+            w.series(&series_record(&engine, built, &en, &offsets))?;
         }
         if let Some(c) = csv.as_mut() {
             c.push(&row_of(&engine, &en));

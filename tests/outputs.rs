@@ -323,3 +323,62 @@ fn sigint_writes_a_checkpoint_and_leaves_a_readable_netcdf_file() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn block_orientation_follows_a_spinning_block_and_frames_can_be_f32() {
+    let _turn = hdf5_turn();
+    let out = tmp("orient");
+    let text = r#"
+[time]
+end = 0.01
+output_interval = 0.005
+[effects]
+gravity = false
+bonds = "elastic"
+[output]
+frames_f32 = true
+[[bodies]]
+shape = "tetrapod"
+type = "5t"
+particles = 100
+position = [0.0, 0.0, 0.0]
+angular_velocity = [0.0, 0.0, 20.0]
+"#;
+    let (s, b) = common::scene(text);
+    let mut o = opts(&out, None);
+    o.scene_text = text.into();
+    run(&s, &b, &o).unwrap();
+    let f = netcdf::open(out.join("run.nc")).unwrap();
+    let q: Vec<f64> = f
+        .variable("block_orientation")
+        .unwrap()
+        .get_values(..)
+        .unwrap();
+    let t: Vec<f64> = f.variable("series_time").unwrap().get_values(..).unwrap();
+    // Spinning at 20 rad/s about z: the best-fit rotation is about z by 20 t.
+    let k = t.len() - 1;
+    let angle = 2.0 * q[4 * k].acos();
+    eprintln!(
+        "t = {} s: orientation {:?}, angle {angle:.6} rad (20 t = {:.6})",
+        t[k],
+        &q[4 * k..4 * k + 4],
+        20.0 * t[k]
+    );
+    assert!((angle - 20.0 * t[k]).abs() < 2e-3 && q[4 * k + 3] > 0.0 && q[4 * k + 1].abs() < 1e-3);
+    let pos = f.variable("position").unwrap();
+    assert_eq!(
+        pos.vartype(),
+        netcdf::types::NcVariableType::Float(netcdf::types::FloatType::F32)
+    );
+}
+
+#[test]
+fn an_unwritable_output_folder_is_a_clear_error() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(["run", "--default", "--end", "0.001", "--out", "/proc/breakwater-cannot-write-here"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/proc/breakwater-cannot-write-here") && !err.contains("panicked"), "{err}");
+}

@@ -4,6 +4,7 @@
 //! 12 nearest neighbours; a bond joins each pair of nearest neighbours. FCC is the densest packing
 //! and the most isotropic of the simple lattices, and all its bonds have the same length d.
 
+pub mod fit;
 pub mod lattice;
 pub mod plate;
 pub mod tetrapod;

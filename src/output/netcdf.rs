@@ -5,7 +5,8 @@
 //!   `angular_velocity` (time, particle, spatial), `failed` (any bond of the particle past its
 //!   peak) and `broken_bonds` (time, particle); `block_id` (particle) is static.
 //! - `series_time` (every `time.output_interval`): per block `block_centroid`, `block_velocity`
-//!   (series_time, block, spatial), `block_kinetic_energy`, `block_failed_bonds`,
+//!   (series_time, block, spatial), `block_orientation` (series_time, block, quaternion: the
+//!   best-fit rotation since the start), `block_kinetic_energy`, `block_failed_bonds`,
 //!   `block_broken_bonds` (series_time, block); for the whole structure the energy terms, `dt`,
 //!   `external_force` (sum of applied forces, e.g. the wave force) and `wall_force` (series_time,
 //!   wall, spatial: the contact force each plane, floor or caisson wall, takes).
@@ -48,6 +49,8 @@ pub struct NcHeader {
     pub block_id: Vec<u32>,
     /// Particle radius [m].
     pub radius: Vec<f64>,
+    /// Store particle frames in single precision (halves the file; series stay double).
+    pub frames_f32: bool,
 }
 
 /// One particle frame.
@@ -82,6 +85,8 @@ pub struct SeriesRecord {
     pub block_centroid: Vec<[f64; 3]>,
     /// Per block mass-weighted velocity.
     pub block_velocity: Vec<[f64; 3]>,
+    /// Per block orientation, the best-fit rotation from the start (w, x, y, z).
+    pub block_orientation: Vec<[f64; 4]>,
     /// Per block kinetic energy.
     pub block_kinetic: Vec<f64>,
     /// Per block failed bonds.
@@ -98,6 +103,7 @@ pub struct NcWriter {
     pub frames: usize,
     /// Series records written.
     pub records: usize,
+    frames_f32: bool,
 }
 
 fn err(path: &Path, e: impl std::fmt::Display) -> NcError {
@@ -153,6 +159,7 @@ impl NcWriter {
             f.add_dimension("spatial", 3)?;
             f.add_dimension("block", h.blocks.len().max(1))?;
             f.add_dimension("wall", h.walls.len().max(1))?;
+            f.add_dimension("quaternion", 4)?;
             let mut t = f.add_variable::<f64>("time", &["time"])?;
             var_attrs(&mut t, "s", "time of the particle frame", Some("time"))?;
             t.put_attribute("axis", "T")?;
@@ -182,7 +189,8 @@ impl NcWriter {
                 ),
                 ("angular_velocity", "rad s-1", "particle angular velocity"),
             ] {
-                let mut v = f.add_variable::<f64>(name, &["time", "particle", "spatial"])?;
+                let dims = ["time", "particle", "spatial"];
+                let mut v = if h.frames_f32 { f.add_variable::<f32>(name, &dims)? } else { f.add_variable::<f64>(name, &dims)? };
                 var_attrs(&mut v, units, long, None)?;
             }
             let mut v = f.add_variable::<u8>("failed", &["time", "particle"])?;
@@ -210,6 +218,8 @@ impl NcWriter {
                 let mut v = f.add_variable::<f64>(name, &["series_time", "block", "spatial"])?;
                 var_attrs(&mut v, units, long, None)?;
             }
+            let mut v = f.add_variable::<f64>("block_orientation", &["series_time", "block", "quaternion"])?;
+            var_attrs(&mut v, "1", "block rotation from its initial orientation, unit quaternion (w, x, y, z), mass-weighted best fit of its particles (Horn 1987)", None)?;
             let mut v = f.add_variable::<f64>("block_kinetic_energy", &["series_time", "block"])?;
             var_attrs(
                 &mut v,
@@ -259,17 +269,25 @@ impl NcWriter {
             file: f,
             frames: 0,
             records: 0,
+            frames_f32: h.frames_f32,
         })
     }
 
     /// Reopens an existing file to continue at the given record counts (restart).
     pub fn reopen(path: &Path, frames: usize, records: usize) -> Result<Self, NcError> {
         let file = netcdf::append(path).map_err(|e| err(path, e))?;
+        let frames_f32 = file
+            .variable("position")
+            .map(|v| {
+                v.vartype() == netcdf::types::NcVariableType::Float(netcdf::types::FloatType::F32)
+            })
+            .unwrap_or(false);
         Ok(NcWriter {
             path: path.to_path_buf(),
             file,
             frames,
             records,
+            frames_f32,
         })
     }
 
@@ -297,7 +315,12 @@ impl NcWriter {
             ("velocity", fr.v),
             ("angular_velocity", fr.w),
         ] {
-            self.put(name, data, vec![k.into(), (..).into(), (..).into()])?;
+            if self.frames_f32 {
+                let single: Vec<f32> = data.iter().map(|&x| x as f32).collect();
+                self.put(name, &single, vec![k.into(), (..).into(), (..).into()])?;
+            } else {
+                self.put(name, data, vec![k.into(), (..).into(), (..).into()])?;
+            }
         }
         self.put("failed", fr.failed, vec![k.into(), (..).into()])?;
         self.put("broken_bonds", fr.broken, vec![k.into(), (..).into()])?;
@@ -344,6 +367,12 @@ impl NcWriter {
         let flat: Vec<f64> = r.block_velocity.iter().flatten().copied().collect();
         self.put(
             "block_velocity",
+            &flat,
+            vec![k.into(), (..).into(), (..).into()],
+        )?;
+        let flat: Vec<f64> = r.block_orientation.iter().flatten().copied().collect();
+        self.put(
+            "block_orientation",
             &flat,
             vec![k.into(), (..).into(), (..).into()],
         )?;

@@ -36,6 +36,17 @@ pub struct Scene {
     /// Infinite planes (floor, rigid walls).
     #[serde(default)]
     pub planes: Vec<PlaneSpec>,
+    /// Output options.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// Output options (intervals are in `[time]`).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// Store the NetCDF particle frames in single precision. Default false.
+    pub frames_f32: bool,
 }
 
 /// Time control.
