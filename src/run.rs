@@ -470,16 +470,7 @@ fn run_typed<T: Real>(
         }
         if let Some(c) = csv.as_mut() {
             c.push(&row_of(&engine, &en));
-            c.flush().map_err(|source| RunError::Output {
-                path: opts
-                    .out
-                    .as_ref()
-                    .expect("csv")
-                    .join("timeseries.csv")
-                    .display()
-                    .to_string(),
-                source,
-            })?;
+            flush_csv(c, opts)?;
         }
         if t >= next_checkpoint && t < end {
             while next_checkpoint <= t {
@@ -511,6 +502,18 @@ fn run_typed<T: Real>(
     );
     write_summary(opts, &summary)?;
     Ok(summary)
+}
+
+/// Writes the CSV so far (atomically), naming the file in the error.
+fn flush_csv(c: &CsvSeries, opts: &RunOptions) -> Result<(), RunError> {
+    c.flush().map_err(|source| RunError::Output {
+        path: opts
+            .out
+            .as_ref()
+            .map(|d| d.join("timeseries.csv").display().to_string())
+            .unwrap_or_default(),
+        source,
+    })
 }
 
 /// Output folder and CSV writer, created if asked for.
@@ -600,16 +603,7 @@ fn run_gpu<T: GpuReal>(
         e_last = en;
         if let Some(c) = csv.as_mut() {
             c.push(&row);
-            c.flush().map_err(|source| RunError::Output {
-                path: opts
-                    .out
-                    .as_ref()
-                    .expect("csv")
-                    .join("timeseries.csv")
-                    .display()
-                    .to_string(),
-                source,
-            })?;
+            flush_csv(c, opts)?;
         }
         if t >= end {
             break;

@@ -375,10 +375,20 @@ angular_velocity = [0.0, 0.0, 20.0]
 #[test]
 fn an_unwritable_output_folder_is_a_clear_error() {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
-        .args(["run", "--default", "--end", "0.001", "--out", "/proc/breakwater-cannot-write-here"])
+        .args([
+            "run",
+            "--default",
+            "--end",
+            "0.001",
+            "--out",
+            "/proc/breakwater-cannot-write-here",
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("/proc/breakwater-cannot-write-here") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("/proc/breakwater-cannot-write-here") && !err.contains("panicked"),
+        "{err}"
+    );
 }

@@ -91,6 +91,34 @@ impl<T: Real> Particles<T> {
     }
 }
 
+/// Per-particle adjacency (CSR) of a list of pairs: offsets per particle, and per entry
+/// `pair index * 2 + side` (side 0: the particle is the pair's first, 1: its second), in pair
+/// order, so each particle's entries are in ascending pair index.
+pub fn pair_adjacency(
+    n: usize,
+    pairs: impl Iterator<Item = (u32, u32)> + Clone,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
+    let mut count = 0usize;
+    for (i, j) in pairs.clone() {
+        start[i as usize + 1] += 1;
+        start[j as usize + 1] += 1;
+        count += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut adj = vec![0u32; 2 * count];
+    for (c, (i, j)) in pairs.enumerate() {
+        adj[fill[i as usize] as usize] = 2 * c as u32;
+        fill[i as usize] += 1;
+        adj[fill[j as usize] as usize] = 2 * c as u32 + 1;
+        fill[j as usize] += 1;
+    }
+    (start, adj)
+}
+
 /// Marks a particle that belongs to no clump.
 pub const NO_CLUMP: u32 = u32::MAX;
 
@@ -240,29 +268,14 @@ impl<T: Real> Bonds<T> {
     /// From a model's bonds.
     pub fn from_model(m: &Model, n_particles: usize) -> Self {
         let nb = m.bonds.len();
-        let mut deg = vec![0u32; n_particles + 1];
-        for &(i, j, _) in &m.bonds {
-            deg[i as usize + 1] += 1;
-            deg[j as usize + 1] += 1;
-        }
-        for k in 0..n_particles {
-            deg[k + 1] += deg[k];
-        }
-        let mut fill = deg.clone();
-        let mut adj = vec![0u32; 2 * nb];
-        for (b, &(i, j, _)) in m.bonds.iter().enumerate() {
-            adj[fill[i as usize] as usize] = 2 * b as u32;
-            fill[i as usize] += 1;
-            adj[fill[j as usize] as usize] = 2 * b as u32 + 1;
-            fill[j as usize] += 1;
-        }
+        let (adj_start, adj) = pair_adjacency(n_particles, m.bonds.iter().map(|b| (b.0, b.1)));
         Bonds {
             i: m.bonds.iter().map(|b| b.0).collect(),
             j: m.bonds.iter().map(|b| b.1).collect(),
             class: m.bonds.iter().map(|b| b.2).collect(),
             state: vec![BondState::default(); nb],
             out: vec![[[T::zero(); 3]; 2]; nb],
-            adj_start: deg,
+            adj_start,
             adj,
         }
     }

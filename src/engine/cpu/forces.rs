@@ -3,12 +3,14 @@
 //! order (no atomics, so the sum order never depends on scheduling).
 
 use super::super::model::BondMode;
+use super::super::model::Wall;
 use super::super::state::BondState;
 use super::super::{Energy, Engine};
 use super::SUM_CHUNK;
 use crate::physics::bond::{bond_energy, bond_force, status, BondParams};
 use crate::physics::contact::{
     contact_energy, contact_force, effective_mass, pair_radius, rotate_spring, wall_radius,
+    ContactLaw,
 };
 use crate::real::{add, cross, dot, norm, scale, sub, Real, V3};
 use rayon::prelude::*;
@@ -214,6 +216,47 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
         .reduce(|| false, |a, b| a || b)
 }
 
+/// A particle's contact with a wall at distance `gap` (the wall plays particle j, on the far
+/// side of -normal): advances the tangential spring by this step's drift and returns the force
+/// on the particle, its torque and the tangent stiffness; resets the spring when apart.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn wall_contact<T: Real>(
+    law: &ContactLaw<T>,
+    wall: &Wall<T>,
+    gap: T,
+    v: V3<T>,
+    w: V3<T>,
+    r: T,
+    inv_mass: T,
+    xi: &mut V3<T>,
+    dt: T,
+) -> Option<(V3<T>, V3<T>, T)> {
+    if gap >= r {
+        *xi = [T::zero(); 3];
+        return None;
+    }
+    let delta = r - gap;
+    let n = scale(wall.normal, -T::one());
+    let arm = r - delta;
+    let v_rel = scale(add(v, cross(w, scale(n, arm))), -T::one());
+    let v_n = dot(v_rel, n);
+    let v_t = sub(v_rel, scale(n, v_n));
+    *xi = add(rotate_spring(*xi, n), scale(v_t, dt));
+    // The effective mass: the particle's own, or a clump's at this particle.
+    let cf = contact_force(
+        law,
+        delta,
+        wall_radius(T::c(2.0) * r),
+        T::one() / inv_mass,
+        -v_n,
+        v_t,
+        xi,
+    );
+    let f_i = add(scale(n, -cf.f_n), cf.f_t);
+    Some((f_i, scale(cross(n, f_i), arm), cf.k_tangent))
+}
+
 /// Gathers bonds, pairs, walls, gravity and external forces per particle; returns the smallest
 /// m / K over free particles and whether a particle is near a wall (see [`ForceReport`]).
 fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
@@ -294,34 +337,14 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
                 let law = &laws[material[i] as usize * nm + material[i] as usize];
                 for (wk, wall) in walls.iter().enumerate() {
                     let gap = dot(sub(x[i], wall.point), wall.normal);
-                    let xi = &mut wxi[wk];
                     near_wall |= gap < r + skin;
-                    if gap >= r {
-                        *xi = [T::zero(); 3];
-                        continue;
+                    if let Some((f_i, t_i, k)) =
+                        wall_contact(law, wall, gap, v[i], w[i], r, inv_mass[i], &mut wxi[wk], dt)
+                    {
+                        fs = add(fs, f_i);
+                        ts = add(ts, t_i);
+                        k_sum += k;
                     }
-                    let delta = r - gap;
-                    // The wall plays particle j, at the far side of the normal -wall.normal.
-                    let n = scale(wall.normal, -T::one());
-                    let arm = r - delta;
-                    let vc = add(v[i], cross(w[i], scale(n, arm)));
-                    let v_rel = scale(vc, -T::one());
-                    let v_n = dot(v_rel, n);
-                    let v_t = sub(v_rel, scale(n, v_n));
-                    *xi = add(rotate_spring(*xi, n), scale(v_t, dt));
-                    let cf = contact_force(
-                        law,
-                        delta,
-                        wall_radius(T::c(2.0) * r),
-                        mass[i],
-                        -v_n,
-                        v_t,
-                        xi,
-                    );
-                    let f_i = add(scale(n, -cf.f_n), cf.f_t);
-                    fs = add(fs, f_i);
-                    ts = add(ts, scale(cross(n, f_i), arm));
-                    k_sum += cf.k_tangent;
                 }
             }
             *f = fs;
@@ -470,32 +493,24 @@ pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
         if p.inv_mass[i] == T::zero() {
             continue;
         }
-        let r = p.radius[i];
         let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
         for (wk, wall) in e.walls.iter().enumerate() {
             let gap = dot(sub(p.x[i], wall.point), wall.normal);
-            if gap >= r {
-                continue;
-            }
-            let delta = r - gap;
-            let n = scale(wall.normal, -T::one());
-            let arm = r - delta;
-            let v_rel = scale(add(p.v[i], cross(p.w[i], scale(n, arm))), -T::one());
-            let v_n = dot(v_rel, n);
-            let v_t = sub(v_rel, scale(n, v_n));
             let mut xi = e.wall_xi[i * nw.max(1) + wk];
-            let cf = contact_force(
+            if let Some((f_i, _, _)) = wall_contact(
                 law,
-                delta,
-                wall_radius(T::c(2.0) * r),
-                T::one() / p.inv_mass[i],
-                -v_n,
-                v_t,
+                wall,
+                gap,
+                p.v[i],
+                p.w[i],
+                p.radius[i],
+                p.inv_mass[i],
                 &mut xi,
-            );
-            let f_i = add(scale(n, -cf.f_n), cf.f_t);
-            for k in 0..3 {
-                out[wk][k] -= f_i[k].f64();
+                T::zero(),
+            ) {
+                for k in 0..3 {
+                    out[wk][k] -= f_i[k].f64();
+                }
             }
         }
     }

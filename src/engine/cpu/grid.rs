@@ -4,7 +4,7 @@
 //! broke; with concrete's micrometre steps that is rare. Tangential contact history lives in the
 //! list and is carried over from one build to the next for pairs that persist.
 
-use super::super::state::{Bonds, Particles, NO_CLUMP};
+use super::super::state::{pair_adjacency, Bonds, Particles, NO_CLUMP};
 use crate::physics::bond::status;
 use crate::real::{Real, V3};
 use rayon::prelude::*;
@@ -70,24 +70,7 @@ impl<T: Real> NeighbourList<T> {
         built: bool,
         n: usize,
     ) {
-        let mut adj_start = vec![0u32; n + 1];
-        if built {
-            for &(i, j) in &pairs {
-                adj_start[i as usize + 1] += 1;
-                adj_start[j as usize + 1] += 1;
-            }
-            for q in 0..n {
-                adj_start[q + 1] += adj_start[q];
-            }
-        }
-        let mut fill = adj_start.clone();
-        let mut adj = vec![0u32; 2 * pairs.len()];
-        for (c, &(i, j)) in pairs.iter().enumerate() {
-            adj[fill[i as usize] as usize] = 2 * c as u32;
-            fill[i as usize] += 1;
-            adj[fill[j as usize] as usize] = 2 * c as u32 + 1;
-            fill[j as usize] += 1;
-        }
+        let (adj_start, adj) = pair_adjacency(n, pairs.iter().copied());
         self.out = vec![[[T::zero(); 3]; 2]; pairs.len()];
         self.k = vec![T::zero(); pairs.len()];
         self.pairs = pairs;
@@ -216,22 +199,7 @@ impl<T: Real> NeighbourList<T> {
             }
         }
         // Per-particle adjacency for the gather.
-        let mut adj_start = vec![0u32; n + 1];
-        for &(i, j) in &pairs {
-            adj_start[i as usize + 1] += 1;
-            adj_start[j as usize + 1] += 1;
-        }
-        for q in 0..n {
-            adj_start[q + 1] += adj_start[q];
-        }
-        let mut fill = adj_start.clone();
-        let mut adj = vec![0u32; 2 * pairs.len()];
-        for (c, &(i, j)) in pairs.iter().enumerate() {
-            adj[fill[i as usize] as usize] = 2 * c as u32;
-            fill[i as usize] += 1;
-            adj[fill[j as usize] as usize] = 2 * c as u32 + 1;
-            fill[j as usize] += 1;
-        }
+        let (adj_start, adj) = pair_adjacency(n, pairs.iter().copied());
         self.out = vec![[[T::zero(); 3]; 2]; pairs.len()];
         self.k = vec![T::zero(); pairs.len()];
         self.pairs = pairs;
