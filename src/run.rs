@@ -199,6 +199,7 @@ fn initial_offsets(built: &Built) -> Vec<BlockOffsets> {
 
 /// Per-block and whole-structure series values from the current state.
 fn series_record<T: Real>(
+    dissipated: f64,
     e: &Engine<T>,
     built: &Built,
     en: &Energy,
@@ -246,6 +247,7 @@ fn series_record<T: Real>(
             en.bond_elastic,
             en.contact_elastic,
             en.external_work,
+            dissipated,
         ],
         external_force: f_ext,
         wall_force: e.wall_forces(),
@@ -466,7 +468,9 @@ fn run_typed<T: Real>(
         e_start.get_or_insert(en);
         e_last = en;
         if let Some(w) = nc.as_mut() {
-            w.series(&series_record(&engine, built, &en, &offsets))?;
+            let e0 = e_start.expect("set above");
+            let dissipated = e0.total() + en.external_work - en.total();
+            w.series(&series_record(dissipated, &engine, built, &en, &offsets))?;
         }
         if let Some(c) = csv.as_mut() {
             c.push(&row_of(&engine, &en));

@@ -75,8 +75,8 @@ pub struct SeriesRecord {
     pub time: f64,
     /// Time step [s].
     pub dt: f64,
-    /// Kinetic, gravity, bond elastic, contact elastic energy, external work [J].
-    pub energy: [f64; 5],
+    /// Kinetic, gravity, bond elastic, contact elastic energy, external work, dissipated [J].
+    pub energy: [f64; 6],
     /// Sum of external forces [N].
     pub external_force: [f64; 3],
     /// Force on each wall [N].
@@ -240,6 +240,7 @@ impl NcWriter {
                 ("bond_elastic_energy", "elastic energy in intact bonds"),
                 ("contact_elastic_energy", "elastic energy in contacts"),
                 ("external_work", "work of external forces since the start"),
+                ("dissipated_energy", "energy dissipated since the start by damping, friction, plastic slip and breaking (the balance E0 + W_ext - E)"),
             ] {
                 let mut v = f.add_variable::<f64>(name, &["series_time"])?;
                 var_attrs(&mut v, "J", long, None)?;
@@ -339,6 +340,7 @@ impl NcWriter {
             "bond_elastic_energy",
             "contact_elastic_energy",
             "external_work",
+            "dissipated_energy",
         ]
         .iter()
         .zip(r.energy)
