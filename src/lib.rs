@@ -14,3 +14,4 @@ pub mod physics;
 pub mod real;
 pub mod run;
 pub mod scene;
+pub mod validation;

@@ -56,11 +56,34 @@ enum Command {
         /// Scene file (TOML).
         scene: PathBuf,
     },
+    /// The paper's Fig. 6: a 0.5t tetrapod against a rigid wall at several velocities (tip
+    /// first); prints and writes DIR/wall_sweep.csv with the Hertz estimate and a power-law fit.
+    Sweep {
+        /// Collision velocities [m/s], comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "0.5,1,2,3,4")]
+        velocities: Vec<f64>,
+        /// Particles per block.
+        #[arg(long, default_value_t = 700)]
+        particles: usize,
+        /// Bond law: fracture (eqs 5-13) or elastic (to separate contact stiffness from damage).
+        #[arg(long, value_enum, default_value = "fracture")]
+        bonds: BondModeArg,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
         which: Bench,
     },
+}
+
+/// Bond law choices on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum BondModeArg {
+    Fracture,
+    Elastic,
 }
 
 #[derive(Subcommand)]
@@ -223,6 +246,56 @@ fn real_main() -> Result<()> {
                 }
                 Err(e) => return Err(anyhow::Error::new(e).context("run failed")),
             }
+        }
+        Command::Sweep {
+            velocities,
+            particles,
+            bonds,
+            out,
+        } => {
+            let bonds = match bonds {
+                BondModeArg::Fracture => breakwater::engine::BondMode::Fracture,
+                BondModeArg::Elastic => breakwater::engine::BondMode::Elastic,
+            };
+            if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                bail!("--velocities must be positive speeds in m/s");
+            }
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("output folder {}", out.display()))?;
+            use breakwater::validation::wall::{impact, power_law};
+            println!(
+                "{:>8} {:>14} {:>14} {:>10} {:>12}",
+                "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
+            );
+            let mut rows = Vec::new();
+            let mut csv = String::from(
+                "velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
+            );
+            for &v in &velocities {
+                let r = impact(v, particles, bonds);
+                println!(
+                    "{:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
+                    r.velocity,
+                    r.peak_force,
+                    r.hertz_force,
+                    r.peak_force / r.hertz_force,
+                    r.duration
+                );
+                csv += &format!(
+                    "{},{:.9e},{:.9e},{:.9e},{}\n",
+                    r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
+                );
+                rows.push((v, r.peak_force));
+            }
+            if rows.len() >= 2 {
+                let (a, b) = power_law(&rows);
+                println!("power law fitted to the DEM points: F = {a:.4e} v^{b:.4} (Hertz: exponent 6/5 = 1.2)");
+                csv += &format!("# fit F = a v^b: a = {a:.6e}, b = {b:.6}\n");
+            }
+            let path = out.join("wall_sweep.csv");
+            breakwater::output::csv::write_atomic(&path, csv.as_bytes())
+                .with_context(|| path.display().to_string())?;
+            println!("table: {}", path.display());
         }
         Command::Check { scene } => {
             let (s, b) = load(&scene)?;

@@ -1,0 +1,127 @@
+//! A 0.5t tetrapod hitting a rigid wall (the paper's section 4(1), Fig. 6): peak collision force
+//! against collision velocity, with the Hertz estimate for a sphere of the leg tip's radius and a
+//! fitted power law F = a v^b.
+//!
+//! Set-up: gravity off, the wall the plane x = 0 (normal +x), the block moving along -x with one
+//! leg pointing at the wall (tip first), its tip 1 mm away. The peak force is the largest wall
+//! force over the impact, sampled every step, until the block has left the wall.
+
+use crate::engine::Engine;
+use crate::geometry::tetrapod::TetrapodDims;
+use crate::physics::concrete::Material;
+use crate::scene::{self, BodySpec, PlaneSpec, Scene, Shape};
+use serde::Serialize;
+
+/// One collision.
+#[derive(Clone, Debug, Serialize)]
+pub struct WallImpact {
+    /// Collision velocity [m/s].
+    pub velocity: f64,
+    /// Peak wall force from the DEM [N].
+    pub peak_force: f64,
+    /// Hertz estimate for a sphere of the tip radius [N].
+    pub hertz_force: f64,
+    /// Contact duration [s].
+    pub duration: f64,
+    /// Steps simulated.
+    pub steps: u64,
+}
+
+/// The collision scene for one velocity (tip first).
+pub fn wall_scene(velocity: f64, particles: usize, bonds: crate::engine::BondMode) -> Scene {
+    let mut s: Scene = toml::from_str("").expect("empty scene");
+    s.effects.bonds = bonds;
+    s.title = format!("0.5t tetrapod against a rigid wall at {velocity} m/s, tip first");
+    s.effects.gravity = false;
+    s.resolution.particles_per_block = particles;
+    let t = TetrapodDims::of_type("0.5t").expect("0.5t");
+    // Leg +z turned to -x (rotation about y by -90 degrees); its tip face at x = L.
+    s.bodies = vec![BodySpec {
+        name: Some("block".into()),
+        shape: Shape::Tetrapod,
+        block_type: Some("0.5t".into()),
+        dimensions_mm: None,
+        size: None,
+        position: [t.leg_length() + 0.3, 0.0, 0.0],
+        axis: [0.0, 1.0, 0.0],
+        angle_deg: -90.0,
+        velocity: [-velocity, 0.0, 0.0],
+        angular_velocity: [0.0; 3],
+        material: "concrete".into(),
+        fixed: false,
+        rigid: false,
+        diameter: None,
+        particles: None,
+    }];
+    s.planes = vec![PlaneSpec {
+        name: Some("wall".into()),
+        point: [0.0; 3],
+        normal: [1.0, 0.0, 0.0],
+    }];
+    s
+}
+
+/// Hertz peak force of a sphere of radius `r` and mass `m` hitting a rigid wall at `v`, with the
+/// eq 1 stiffness (wall: d_j -> infinity): F = K^(2/5) (5/4 m v^2)^(3/5), K = (2/3) E/(1-nu^2) sqrt(r).
+pub fn hertz_wall_peak(e: f64, nu: f64, r: f64, m: f64, v: f64) -> f64 {
+    let k = 2.0 / 3.0 * e / (1.0 - nu * nu) * r.sqrt();
+    k.powf(0.4) * (1.25 * m * v * v).powf(0.6)
+}
+
+/// Runs one collision.
+pub fn impact(velocity: f64, particles: usize, bonds: crate::engine::BondMode) -> WallImpact {
+    let mut s = wall_scene(velocity, particles, bonds);
+    let built = scene::build(&s, "<wall>").expect("wall scene builds");
+    // Move the block so its nearest particle surface is 1 mm from the wall.
+    let gap = built
+        .model
+        .particles
+        .iter()
+        .map(|p| p.x[0] - p.radius)
+        .fold(f64::INFINITY, f64::min);
+    s.bodies[0].position[0] -= gap - 1e-3;
+    let built = scene::build(&s, "<wall>").expect("wall scene builds");
+    let mass: f64 = built.model.particles.iter().map(|p| p.mass).sum();
+    let mat = Material::default();
+    let tip = TetrapodDims::of_type("0.5t").expect("0.5t").r1;
+    let mut e = Engine::<f64>::new(&built.model).expect("valid");
+    let (mut peak, mut touched, mut t_on, mut t_off) = (0.0f64, false, 0.0, 0.0);
+    while e.time() < 0.1 {
+        e.step().expect("stable");
+        let f = e.wall_forces()[0];
+        let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if mag > 0.0 {
+            if !touched {
+                t_on = e.time();
+            }
+            touched = true;
+            t_off = e.time();
+            peak = peak.max(mag);
+        } else if touched && e.time() - t_off > 0.01 {
+            break;
+        }
+    }
+    WallImpact {
+        velocity,
+        peak_force: peak,
+        hertz_force: hertz_wall_peak(mat.contact_e, mat.contact_nu, tip, mass, velocity),
+        duration: t_off - t_on,
+        steps: e.stats().steps,
+    }
+}
+
+/// Least-squares fit of F = a v^b to (v, F); returns (a, b).
+pub fn power_law(points: &[(f64, f64)]) -> (f64, f64) {
+    let n = points.len() as f64;
+    let (mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0);
+    for &(v, f) in points {
+        let (x, y) = (v.ln(), f.ln());
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+    }
+    let b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    let a = ((sy - b * sx) / n).exp();
+    (a, b)
+}
