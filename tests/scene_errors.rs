@@ -210,3 +210,18 @@ fn the_cli_reports_the_error_and_exits_non_zero() {
     assert_has(&err, &["bad.toml", "bodies[0].type", "unknown block type"]);
     assert!(!err.contains("panicked"));
 }
+
+#[test]
+fn every_shipped_case_builds() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) == Some("toml") {
+            let s = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            scene::build(&s, &path.display().to_string()).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 6, "{n} cases");
+}
