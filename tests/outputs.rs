@@ -148,17 +148,7 @@ print("ok", x.shape, len(d["series_time"][:]), float(ke[-1]))
 "#,
         out.join("run.nc").display()
     );
-    let o = std::process::Command::new("/usr/bin/python3")
-        .arg("-c")
-        .arg(&script)
-        .output()
-        .expect("python3");
-    assert!(
-        o.status.success(),
-        "python: {}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    python(&script);
 }
 
 #[test]
@@ -184,14 +174,19 @@ print("ok", len(sets))
 "#,
         out.join("frames.pvd").display()
     );
+    python(&script);
+}
+
+/// Runs a script with Debian's Python (which has python3-netcdf4 and python3-vtk9).
+fn python(script: &str) {
     let o = std::process::Command::new("/usr/bin/python3")
         .arg("-c")
-        .arg(&script)
+        .arg(script)
         .output()
-        .expect("python3");
+        .expect("/usr/bin/python3");
     assert!(
         o.status.success(),
-        "python vtk: {}{}",
+        "python: {}{}",
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );

@@ -6,7 +6,7 @@ use crate::engine::gpu::{GpuEngine, GpuError, GpuReal};
 use crate::engine::{Engine, StageTimers};
 use crate::real::Real;
 use crate::run::Precision;
-use crate::scene::{self, BodySpec, PlaneSpec, Scene, Shape};
+use crate::scene::{self, BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
 /// A free-fall scene of `n` 80t blocks in a row along x, 7 m apart, standing, their lowest
@@ -19,21 +19,8 @@ pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene
     s.resolution.particles_per_block = particles;
     s.bodies = (0..n)
         .map(|k| BodySpec {
-            name: Some(format!("block{k}")),
-            shape: Shape::Tetrapod,
-            block_type: Some("80t".into()),
-            dimensions_mm: None,
-            size: None,
-            position: [7.0 * k as f64, 0.0, z],
-            axis: [0.0, 0.0, 1.0],
-            angle_deg: 0.0,
             velocity: [0.0, 0.0, -speed],
-            angular_velocity: [0.0; 3],
-            material: "concrete".into(),
-            fixed: false,
-            rigid: false,
-            diameter: None,
-            particles: None,
+            ..BodySpec::tetrapod(&format!("block{k}"), "80t", [7.0 * k as f64, 0.0, z])
         })
         .collect();
     s.planes = vec![PlaneSpec {

@@ -203,6 +203,29 @@ pub struct BodySpec {
     pub particles: Option<usize>,
 }
 
+impl BodySpec {
+    /// A free tetrapod of a catalogue type at `position`, standing, at rest, of concrete.
+    pub fn tetrapod(name: &str, block_type: &str, position: [f64; 3]) -> Self {
+        BodySpec {
+            name: Some(name.to_string()),
+            shape: Shape::Tetrapod,
+            block_type: Some(block_type.to_string()),
+            dimensions_mm: None,
+            size: None,
+            position,
+            axis: default_axis(),
+            angle_deg: 0.0,
+            velocity: [0.0; 3],
+            angular_velocity: [0.0; 3],
+            material: default_material(),
+            fixed: false,
+            rigid: false,
+            diameter: None,
+            particles: None,
+        }
+    }
+}
+
 fn default_backend() -> crate::engine::Backend {
     crate::engine::Backend::Cpu
 }

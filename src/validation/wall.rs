@@ -9,7 +9,7 @@
 use crate::engine::Engine;
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::physics::concrete::Material;
-use crate::scene::{self, BodySpec, PlaneSpec, Scene, Shape};
+use crate::scene::{self, BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
 /// One collision.
@@ -37,21 +37,10 @@ pub fn wall_scene(velocity: f64, particles: usize, bonds: crate::engine::BondMod
     let t = TetrapodDims::of_type("0.5t").expect("0.5t");
     // Leg +z turned to -x (rotation about y by -90 degrees); its tip face at x = L.
     s.bodies = vec![BodySpec {
-        name: Some("block".into()),
-        shape: Shape::Tetrapod,
-        block_type: Some("0.5t".into()),
-        dimensions_mm: None,
-        size: None,
-        position: [t.leg_length() + 0.3, 0.0, 0.0],
         axis: [0.0, 1.0, 0.0],
         angle_deg: -90.0,
         velocity: [-velocity, 0.0, 0.0],
-        angular_velocity: [0.0; 3],
-        material: "concrete".into(),
-        fixed: false,
-        rigid: false,
-        diameter: None,
-        particles: None,
+        ..BodySpec::tetrapod("block", "0.5t", [t.leg_length() + 0.3, 0.0, 0.0])
     }];
     s.planes = vec![PlaneSpec {
         name: Some("wall".into()),
