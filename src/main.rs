@@ -268,6 +268,7 @@ fn real_main() -> Result<()> {
                 "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
             );
             let mut rows = Vec::new();
+            let mut hertz = Vec::new();
             let mut csv = String::from(
                 "velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
             );
@@ -286,11 +287,22 @@ fn real_main() -> Result<()> {
                     r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
                 );
                 rows.push((v, r.peak_force));
+                hertz.push((v, r.hertz_force));
             }
             if rows.len() >= 2 {
                 let (a, b) = power_law(&rows);
                 println!("power law fitted to the DEM points: F = {a:.4e} v^{b:.4} (Hertz: exponent 6/5 = 1.2)");
                 csv += &format!("# fit F = a v^b: a = {a:.6e}, b = {b:.6}\n");
+                let png = out.join("wall_sweep.png");
+                breakwater::output::plot::force_velocity_png(
+                    &png,
+                    &rows,
+                    &hertz,
+                    (a, b),
+                    "0.5t tetrapod against a rigid wall, tip first (Fig. 6)",
+                )
+                .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+                println!("plot: {}", png.display());
             }
             let path = out.join("wall_sweep.csv");
             breakwater::output::csv::write_atomic(&path, csv.as_bytes())

@@ -2,5 +2,6 @@
 
 pub mod csv;
 pub mod netcdf;
+pub mod plot;
 pub mod summary;
 pub mod vtk;
