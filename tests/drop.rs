@@ -49,6 +49,21 @@ fn block_dropped_half_a_metre_comes_to_rest() {
     let mut e = Engine::<f64>::new(&b.model).unwrap();
     assert!((650..=750).contains(&e.n_particles()));
     let ke0 = e.energy_estimate().kinetic;
+    // Largest bond tensile strain over the first impact, sampled every 0.1 ms: the evidence that
+    // a rigid floor cracks this block at 0.5 m whatever the bond law (see the closing note).
+    let l0 = b.bodies[0].diameter;
+    let mut max_strain: f64 = 0.0;
+    for k in 1..=400 {
+        e.advance_to(k as f64 * 1e-4).unwrap();
+        let s = e.state();
+        for (i, j) in s.bond_i.iter().zip(s.bond_j) {
+            let (a, c) = (s.x[*i as usize], s.x[*j as usize]);
+            let d = ((a[0] - c[0]).powi(2) + (a[1] - c[1]).powi(2) + (a[2] - c[2]).powi(2)).sqrt();
+            max_strain = max_strain.max((d - l0) / l0);
+        }
+    }
+    eprintln!("largest bond tensile strain in the first 40 ms: {max_strain:.3e} (the concrete's tensile peak strain: 1e-4)");
+    assert!(max_strain > 1e-4);
     e.advance_to(1.6).unwrap();
     assert_finite(&e);
     let ke = e.step_with_energy().unwrap().kinetic;
