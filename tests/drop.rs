@@ -9,21 +9,7 @@ use breakwater::physics::bond::status;
 use common::scene_above_floor;
 
 fn block(bonds: &str, speed: f64, orientation: &str) -> String {
-    format!(
-        r#"
-[effects]
-bonds = "{bonds}"
-[[bodies]]
-shape = "tetrapod"
-type = "80t"
-position = [0.0, 0.0, {{z}}]
-velocity = [0.0, 0.0, -{speed}]
-{orientation}
-[[planes]]
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-"#
-    )
+    common::drop_80t_template(bonds, speed, orientation)
 }
 
 fn speed_of_drop(h: f64) -> f64 {

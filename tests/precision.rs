@@ -100,21 +100,7 @@ fn bond_law_f32_within_5_percent_of_f_t_when_steps_span_many_ulps() {
 }
 
 fn drop_scene(bonds: &str) -> breakwater::scene::Built {
-    let t = format!(
-        r#"
-[effects]
-bonds = "{bonds}"
-[[bodies]]
-shape = "tetrapod"
-type = "80t"
-position = [0.0, 0.0, {{z}}]
-velocity = [0.0, 0.0, -3.132]
-[[planes]]
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-"#
-    );
-    scene_above_floor(&t, 1e-3).1
+    scene_above_floor(&drop_80t_template(bonds, 3.132, ""), 1e-3).1
 }
 
 #[test]

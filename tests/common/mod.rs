@@ -105,3 +105,11 @@ pub fn scene_above_floor(
     let z = probe - (lowest_surface(&b) - gap);
     scene(&template.replace("{z}", &format!("{z:.9}")))
 }
+
+/// An 80t tetrapod falling at `speed` onto the floor z = 0, with `{z}` for its centre height
+/// (for `scene_above_floor`) and extra body keys (an orientation).
+pub fn drop_80t_template(bonds: &str, speed: f64, body_extra: &str) -> String {
+    format!(
+        "[effects]\nbonds = \"{bonds}\"\n[[bodies]]\nshape = \"tetrapod\"\ntype = \"80t\"\nposition = [0.0, 0.0, {{z}}]\nvelocity = [0.0, 0.0, -{speed}]\n{body_extra}\n[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n"
+    )
+}

@@ -216,6 +216,19 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
         .reduce(|| false, |a, b| a || b)
 }
 
+/// Adds one bond's or pair's output to a particle's force and torque: adjacency entry `a` says
+/// which end the particle is (side 0 takes the force, side 1 its opposite); the torque vector is
+/// the same for both ends, scaled by the particle's radius.
+#[inline(always)]
+fn accumulate<T: Real>(fs: &mut V3<T>, ts: &mut V3<T>, a: u32, o: &[V3<T>; 2], r: T) {
+    *fs = if a & 1 == 0 {
+        add(*fs, o[0])
+    } else {
+        sub(*fs, o[0])
+    };
+    *ts = add(*ts, scale(o[1], r));
+}
+
 /// A particle's contact with a wall at distance `gap` (the wall plays particle j, on the far
 /// side of -normal): advances the tangential spring by this step's drift and returns the force
 /// on the particle, its torque and the tangent stiffness; resets the spring when apart.
@@ -307,13 +320,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
             let mut k_bond = T::zero();
             for &a in &bonds.adj[bonds.adj_start[i] as usize..bonds.adj_start[i + 1] as usize] {
                 let b = (a >> 1) as usize;
-                let o = &bonds.out[b];
-                fs = if a & 1 == 0 {
-                    add(fs, o[0])
-                } else {
-                    sub(fs, o[0])
-                };
-                ts = add(ts, scale(o[1], r));
+                accumulate(&mut fs, &mut ts, a, &bonds.out[b], r);
                 if b_state[b].status & status::BROKEN == 0 {
                     k_bond += class_k[b_class[b] as usize];
                 }
@@ -323,13 +330,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
             if have_pairs {
                 for &a in &grid.adj[grid.adj_start[i] as usize..grid.adj_start[i + 1] as usize] {
                     let c = (a >> 1) as usize;
-                    let o = &grid.out[c];
-                    fs = if a & 1 == 0 {
-                        add(fs, o[0])
-                    } else {
-                        sub(fs, o[0])
-                    };
-                    ts = add(ts, scale(o[1], r));
+                    accumulate(&mut fs, &mut ts, a, &grid.out[c], r);
                     k_sum += grid.k[c];
                 }
             }
