@@ -143,9 +143,16 @@ fn print_bodies(b: &scene::Built) {
                 )
             })
             .unwrap_or_default();
+        let mut extra = String::new();
+        if r.supported_particles > 0 {
+            extra += &format!("  supported {}", r.supported_particles);
+        }
+        if r.rebar_bonds > 0 {
+            extra += &format!("  rebar bonds {}", r.rebar_bonds);
+        }
         println!(
-            "  {:<12} {:<16} particles {:>6}  bonds {:>7}  d {:.4} m  volume {:.3} m^3  mass {:.2} t{}",
-            r.name, r.kind, r.particles, r.bonds, r.diameter, r.volume, r.mass / 1e3, nominal
+            "  {:<12} {:<16} particles {:>6}  bonds {:>7}  d {:.4} m  volume {:.3} m^3  mass {:.2} t{}{}",
+            r.name, r.kind, r.particles, r.bonds, r.diameter, r.volume, r.mass / 1e3, nominal, extra
         );
     }
 }

@@ -13,3 +13,107 @@ pub fn plate(size: [f64; 3], d: Option<f64>, target: usize) -> BodyGeometry {
     let d = d.unwrap_or_else(|| spacing_for_count(&inside, lo, hi, vol, target));
     BodyGeometry::fill(&inside, lo, hi, d, vol)
 }
+
+/// Which pairs of edges [`support_mask`] holds: body x edges, body y edges.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edges {
+    /// The edges at x = +-size[0]/2.
+    pub x: bool,
+    /// The edges at y = +-size[1]/2.
+    pub y: bool,
+}
+
+/// The particles of the back-face layer (the lowest body-z layer) that lie within `width` of a
+/// supported edge of a plate of `size`: the plate's line supports.
+pub fn support_mask(g: &BodyGeometry, size: [f64; 3], edges: Edges, width: f64) -> Vec<bool> {
+    let z_back = g
+        .positions
+        .iter()
+        .map(|p| p[2])
+        .fold(f64::INFINITY, f64::min);
+    let tol = 0.25 * g.diameter;
+    g.positions
+        .iter()
+        .map(|p| {
+            let near = |k: usize| p[k].abs() >= 0.5 * size[k] - width;
+            (p[2] - z_back).abs() < tol && ((edges.x && near(0)) || (edges.y && near(1)))
+        })
+        .collect()
+}
+
+/// Per bond of `g`: whether it belongs to a reinforcement bar. Bars lie in the mid-thickness
+/// lattice layer (z = 0, where the fill has a layer) along x and y, one through the centre and
+/// the others `spacing` apart. The in-layer bonds of the FCC (001) layer run along the diagonals
+/// with their midpoints on lines (n + 1/2) a/2 apart (a = sqrt(2) d, the cube side); each bar
+/// takes the one midpoint line nearest to it, whose bonds form a zigzag chain across the plate.
+pub fn rebar_bonds(g: &BodyGeometry, spacing: f64) -> Vec<bool> {
+    let d = g.diameter;
+    let half_a = 0.5 * std::f64::consts::SQRT_2 * d;
+    let in_layer = |p: &[f64; 3]| p[2].abs() < 0.25 * d;
+    // The midpoint line nearest to the bar nearest to c; c lies on it if within 0.1 d.
+    let on_bar = |c: f64| {
+        let bar = (c / spacing).round() * spacing;
+        let line = ((bar / half_a - 0.5).round() + 0.5) * half_a;
+        (c - line).abs() < 0.1 * d
+    };
+    g.bonds
+        .iter()
+        .map(|&(i, j)| {
+            let (a, b) = (&g.positions[i as usize], &g.positions[j as usize]);
+            in_layer(a)
+                && in_layer(b)
+                && (on_bar(0.5 * (a[0] + b[0])) || on_bar(0.5 * (a[1] + b[1])))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rebar_bars_are_connected_chains() {
+        let g = plate([1.0, 1.0, 0.2], Some(0.05), 0);
+        let rebar = rebar_bonds(&g, 0.25);
+        // The bar along x through the centre (midpoints with |y| < 0.4 d): its bonds must join
+        // particles into one chain spanning the plate.
+        let mut xs: Vec<f64> = Vec::new();
+        for (k, &(i, j)) in g.bonds.iter().enumerate() {
+            let (a, b) = (g.positions[i as usize], g.positions[j as usize]);
+            if rebar[k] && (0.5 * (a[1] + b[1])).abs() < 0.05 {
+                xs.push(0.5 * (a[0] + b[0]));
+                assert!(a[2].abs() < 1e-9 && b[2].abs() < 1e-9);
+            }
+        }
+        xs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert!(xs.len() > 20, "{} bonds", xs.len());
+        // Consecutive midpoints along a zigzag chain are d / sqrt(2) apart in x.
+        for w in xs.windows(2) {
+            assert!(w[1] - w[0] < 0.05, "gap {} in the bar", w[1] - w[0]);
+        }
+        assert!(xs[0] < -0.45 && *xs.last().unwrap() > 0.45);
+        // Five bars each way (0, +-0.25, +-0.5 minus the edge ones that fall outside).
+        let n = rebar.iter().filter(|r| **r).count();
+        assert!(n > 4 * xs.len() && n < 12 * xs.len(), "{n} rebar bonds");
+    }
+
+    #[test]
+    fn supports_are_back_face_strips() {
+        let size = [1.0, 0.6, 0.2];
+        let g = plate(size, Some(0.05), 0);
+        let m = support_mask(&g, size, Edges { x: true, y: false }, 0.1);
+        let z_back = g
+            .positions
+            .iter()
+            .map(|p| p[2])
+            .fold(f64::INFINITY, f64::min);
+        let mut n = 0;
+        for (p, s) in g.positions.iter().zip(&m) {
+            if *s {
+                n += 1;
+                assert!((p[2] - z_back).abs() < 1e-9 && p[0].abs() >= 0.4);
+            }
+        }
+        assert!(n > 10);
+    }
+}

@@ -157,6 +157,10 @@ pub struct BondParams<T> {
     pub c_s: T,
     /// Damping ratio the dash-pots were made from (DetermineDt lowers its limit by it).
     pub zeta: T,
+    /// Whether the bond follows the fracture law of eqs 5-13 when the scene asks for fracture.
+    /// False: linear elastic with the initial stiffness of eq 5 and the shear spring, never
+    /// failing (the plate's reinforcement, which the paper treats as rigid).
+    pub fracture: bool,
 }
 
 impl<T: Real> BondParams<T> {
@@ -186,6 +190,7 @@ impl<T: Real> BondParams<T> {
             c_n: c(self.c_n),
             c_s: c(self.c_s),
             zeta: c(self.zeta),
+            fracture: self.fracture,
         }
     }
 }

@@ -168,6 +168,7 @@ impl Material {
             c_n: 2.0 * self.bond_damping_ratio * (m_eff * k_n).sqrt(),
             c_s: 2.0 * self.bond_damping_ratio * (m_eff * k_s).sqrt(),
             zeta: self.bond_damping_ratio,
+            fracture: true,
         }
     }
 }

@@ -6,7 +6,7 @@ use crate::engine::{
     ClumpInit, DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall,
 };
 use crate::geometry::lattice::pairs_within;
-use crate::geometry::plate::plate;
+use crate::geometry::plate::{plate, rebar_bonds, support_mask, Edges};
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::geometry::BodyGeometry;
 use crate::physics::concrete::Material;
@@ -33,6 +33,10 @@ pub struct BodyReport {
     pub nominal_mass: Option<f64>,
     /// Index range of its particles.
     pub first_particle: usize,
+    /// Particles held fixed by the body's supports.
+    pub supported_particles: usize,
+    /// Reinforcement bonds (linear elastic, never failing).
+    pub rebar_bonds: usize,
 }
 
 /// A built scene: the model and the per-body report.
@@ -118,9 +122,23 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         }
         let mass_total = mat.density * geom.shape_volume;
         let m = mass_total / n as f64;
+        let supported = match (&b.supports, b.size) {
+            (Some(sp), Some(size)) => {
+                let edges = Edges {
+                    x: sp.edges != SupportedEdges::Y,
+                    y: sp.edges != SupportedEdges::X,
+                };
+                support_mask(&geom, size, edges, sp.width)
+            }
+            _ => vec![false; n],
+        };
+        let rebar = match &b.rebar {
+            Some(r) => rebar_bonds(&geom, r.spacing),
+            None => vec![false; geom.bonds.len()],
+        };
         let rot = rotation_matrix(b.axis, b.angle_deg.to_radians());
         let first = particles.len();
-        for q in &geom.positions {
+        for (q, &held) in geom.positions.iter().zip(&supported) {
             let r = mat_vec(&rot, *q);
             let x = [
                 b.position[0] + r[0],
@@ -142,19 +160,28 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
                 mass: m,
                 body: k as u32,
                 material: mat_idx as u32,
-                fixed: b.fixed,
+                fixed: b.fixed || held,
             });
         }
         let class = classes.len() as u32;
-        classes.push(mat.bond_params(geom.diameter, geom.diameter, m));
+        let params = mat.bond_params(geom.diameter, geom.diameter, m);
+        classes.push(params);
+        let rebar_class = classes.len() as u32;
+        if rebar.iter().any(|r| *r) {
+            classes.push(crate::physics::bond::BondParams {
+                fracture: false,
+                ..params
+            });
+        }
         if b.rigid {
             clumps.push(ClumpInit {
                 first: first as u32,
                 count: n as u32,
             });
         } else if s.effects.bonds != crate::engine::BondMode::None {
-            for &(i, j) in &geom.bonds {
-                bonds.push((first as u32 + i, first as u32 + j, class));
+            for (&(i, j), &bar) in geom.bonds.iter().zip(&rebar) {
+                let c = if bar { rebar_class } else { class };
+                bonds.push((first as u32 + i, first as u32 + j, c));
             }
         }
         reports.push(BodyReport {
@@ -167,6 +194,8 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             mass: mass_total,
             nominal_mass: nominal,
             first_particle: first,
+            supported_particles: supported.iter().filter(|h| **h).count(),
+            rebar_bonds: rebar.iter().filter(|r| **r).count(),
         });
     }
     let walls: Vec<Wall<f64>> = s

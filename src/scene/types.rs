@@ -201,6 +201,51 @@ pub struct BodySpec {
     /// Particle count override.
     #[serde(default)]
     pub particles: Option<usize>,
+    /// A plate's reinforcement at mid-thickness (plates only).
+    #[serde(default)]
+    pub rebar: Option<RebarSpec>,
+    /// A plate's edge supports (plates only).
+    #[serde(default)]
+    pub supports: Option<SupportSpec>,
+}
+
+/// Reinforcement of a plate: a grid of bars in the mid-thickness lattice layer (body z = 0),
+/// bars along body x and body y, one through the centre and the others `spacing` apart. The
+/// bonds along a bar (both particles in the layer, the bond's midpoint within 0.4 d of the bar
+/// line, which picks one zigzag chain of the FCC layer) are linear elastic with the concrete's
+/// initial stiffness and never fail. The paper treats the bars as rigid "to accelerate
+/// computation"; a rigid body would also forbid the plate's bending, so we keep the
+/// reinforcement's defining property (it holds the plate together through cracks) and the
+/// concrete's time step.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RebarSpec {
+    /// Bar spacing [m].
+    pub spacing: f64,
+}
+
+/// Which pair of a plate's edges is supported.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum SupportedEdges {
+    /// The two edges at body x = +-size[0]/2 (a one-way slab spanning along x).
+    X,
+    /// The two edges at body y = +-size[1]/2.
+    Y,
+    /// All four edges.
+    Xy,
+}
+
+/// Edge supports of a plate: its back-face particles (body -z layer, the side away from the
+/// load) within `width` of the supported edges are held fixed. A line support on the back face,
+/// so the plate can bend over it; it holds in both directions, and the bonds to it may fail.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportSpec {
+    /// Supported edges: "x", "y" or "xy".
+    pub edges: SupportedEdges,
+    /// Width of the support strip from the edge [m].
+    pub width: f64,
 }
 
 impl BodySpec {
@@ -222,6 +267,8 @@ impl BodySpec {
             rigid: false,
             diameter: None,
             particles: None,
+            rebar: None,
+            supports: None,
         }
     }
 }

@@ -215,6 +215,17 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         "only a plate has a size",
                     ));
                 }
+                if b.rebar.is_some() || b.supports.is_some() {
+                    return Err(SceneError::new(
+                        file,
+                        key(if b.rebar.is_some() {
+                            "rebar"
+                        } else {
+                            "supports"
+                        }),
+                        "only a plate has rebar or supports",
+                    ));
+                }
             }
             Shape::Plate => {
                 let Some(size) = b.size else {
@@ -233,6 +244,39 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         key("type"),
                         "a plate has no block type or dimensions_mm",
                     ));
+                }
+                if let Some(r) = &b.rebar {
+                    positive(file, &format!("{}.spacing", key("rebar")), r.spacing)?;
+                    if b.rigid {
+                        return Err(SceneError::new(
+                            file,
+                            key("rebar"),
+                            "a rigid (clump) plate has no bonds to reinforce",
+                        ));
+                    }
+                }
+                if let Some(sp) = &b.supports {
+                    let w = format!("{}.width", key("supports"));
+                    positive(file, &w, sp.width)?;
+                    let half = match sp.edges {
+                        SupportedEdges::X => size[0],
+                        SupportedEdges::Y => size[1],
+                        SupportedEdges::Xy => size[0].min(size[1]),
+                    } / 2.0;
+                    if sp.width >= half {
+                        return Err(SceneError::new(
+                            file,
+                            w,
+                            format!("{} m would support the whole plate; allowed: below half the span, {half} m", sp.width),
+                        ));
+                    }
+                    if b.fixed || b.rigid {
+                        return Err(SceneError::new(
+                            file,
+                            key("supports"),
+                            "a fixed or rigid plate cannot have supports",
+                        ));
+                    }
                 }
             }
         }

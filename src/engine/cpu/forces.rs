@@ -122,7 +122,7 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
             );
             st.q_e = add(rotate_spring(st.q_e, kin.n), scale(kin.v_t, dt));
             let q_n = prm.l0 - kin.dist;
-            let (f_n, f_s, events) = if FRACTURE {
+            let (f_n, f_s, events) = if FRACTURE && prm.fracture {
                 let before = st.status;
                 let bf = bond_force(
                     prm,
@@ -473,7 +473,7 @@ fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture
     let (i, j) = (e.bonds.i[b] as usize, e.bonds.j[b] as usize);
     let prm = &e.classes[e.bonds.class[b] as usize];
     let q_n = prm.l0 - norm(sub(e.p.x[j], e.p.x[i]));
-    if fracture {
+    if fracture && prm.fracture {
         bond_energy(prm, q_n, st.q_e)
     } else {
         let (q, qe) = (q_n.f64(), norm(st.q_e).f64());

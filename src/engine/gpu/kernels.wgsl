@@ -38,7 +38,7 @@
 @group(0) @binding(15) var<storage, read_write> bout: array<real>;
 // badj: n + 1 offsets, then bond * 2 + side entries
 @group(0) @binding(16) var<storage, read> badj: array<u32>;
-// classes: 17 reals per class, the fields of physics::bond::BondParams in order
+// classes: 18 reals per class, the fields of physics::bond::BondParams in order (fracture as 0/1)
 @group(0) @binding(17) var<storage, read> cls: array<real>;
 // laws: e, nu, mu, zeta per material pair; walls: point (3), normal (3)
 @group(0) @binding(18) var<storage, read> laws: array<real>;
@@ -168,13 +168,13 @@ fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t
 
 // ---- bond law (eqs 5-13), physics::bond ---------------------------------------------------------
 fn cl(c: u32, f: u32) -> real {
-    return cls[17u * c + f];
+    return cls[18u * c + f];
 }
 // field indices in BondParams order
 const L0: u32 = 0u; const FC: u32 = 1u; const QC: u32 = 2u; const NC: u32 = 3u; const FT: u32 = 4u;
 const QT: u32 = 5u; const NT: u32 = 6u; const KS: u32 = 7u; const C0: u32 = 8u; const TPHI: u32 = 9u;
 const AY: u32 = 10u; const QSF: u32 = 11u; const XBC: u32 = 12u; const XBT: u32 = 13u;
-const CN: u32 = 14u; const CS: u32 = 15u;
+const CN: u32 = 14u; const CS: u32 = 15u; const FRAC: u32 = 17u;
 
 fn k_n0(c: u32) -> real {
     return cl(c, FC) / cl(c, QC) * cl(c, NC) / (cl(c, NC) - real(1.0));
@@ -352,7 +352,7 @@ fn bond_pass(b: u32, fracture: bool) {
     var f_n: real;
     var f_s: vec3<real>;
     var rate2 = real(0.0);
-    if (fracture) {
+    if (fracture && cl(c, FRAC) != real(0.0)) {
         // physics::bond::bond_force
         let spring_n = popovics(q_n, c);
         var broken = false;

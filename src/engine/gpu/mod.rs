@@ -357,6 +357,7 @@ impl<T: GpuReal> GpuEngine<T> {
                     q.c_n,
                     q.c_s,
                     q.zeta,
+                    if q.fracture { T::one() } else { T::zero() },
                 ]
             })
             .collect();
