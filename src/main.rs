@@ -68,7 +68,33 @@ enum Command {
         /// Bond law: fracture (eqs 5-13) or elastic (to separate contact stiffness from damage).
         #[arg(long, value_enum, default_value = "fracture")]
         bonds: BondModeArg,
+        /// Impact orientations, comma separated: tip (a leg's tip face first; the Hertz
+        /// comparison and the fit) and side (the block's flank first). The first is fitted.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "tip,side")]
+        orientations: Vec<breakwater::validation::wall::Orientation>,
         /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Block against a concrete plate (the paper's Figs. 7-8): runs plate cases, classifies the
+    /// plate's failure (bending / punching shear) and draws its faces.
+    Plate {
+        /// Plate case files (e.g. cases/plate_impact_1.2.toml).
+        #[arg(required = true)]
+        cases: Vec<PathBuf>,
+        /// Plate particle diameter [m] instead of the case's (a coarse run).
+        #[arg(long)]
+        plate_diameter: Option<f64>,
+        /// Block particles instead of the case's.
+        #[arg(long)]
+        block_particles: Option<usize>,
+        /// End time [s] instead of the case's.
+        #[arg(long)]
+        end: Option<f64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder (per case: <name>.json and <name>_faces.png).
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
@@ -258,6 +284,7 @@ fn real_main() -> Result<()> {
             velocities,
             particles,
             bonds,
+            orientations,
             out,
         } => {
             let bonds = match bonds {
@@ -269,44 +296,63 @@ fn real_main() -> Result<()> {
             }
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("output folder {}", out.display()))?;
-            use breakwater::validation::wall::{impact, power_law};
+            use breakwater::validation::wall::{impact, power_law, Orientation};
+            if orientations.is_empty() {
+                bail!("--orientations needs at least one of tip, side");
+            }
             println!(
-                "{:>8} {:>14} {:>14} {:>10} {:>12}",
-                "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
+                "{:>6} {:>8} {:>14} {:>14} {:>10} {:>12}",
+                "first", "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
             );
-            let mut rows = Vec::new();
+            let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
             let mut hertz = Vec::new();
             let mut csv = String::from(
-                "velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
+                "orientation,velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
             );
-            for &v in &velocities {
-                let r = impact(v, particles, bonds);
-                println!(
-                    "{:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
-                    r.velocity,
-                    r.peak_force,
-                    r.hertz_force,
-                    r.peak_force / r.hertz_force,
-                    r.duration
-                );
-                csv += &format!(
-                    "{},{:.9e},{:.9e},{:.9e},{}\n",
-                    r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
-                );
-                rows.push((v, r.peak_force));
-                hertz.push((v, r.hertz_force));
+            let mut fits = String::new();
+            for &o in &orientations {
+                let name = match o {
+                    Orientation::Tip => "tip",
+                    Orientation::Side => "side",
+                };
+                let mut rows = Vec::new();
+                for &v in &velocities {
+                    let r = impact(v, particles, bonds, o);
+                    println!(
+                        "{:>6} {:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
+                        name,
+                        r.velocity,
+                        r.peak_force,
+                        r.hertz_force,
+                        r.peak_force / r.hertz_force,
+                        r.duration
+                    );
+                    csv += &format!(
+                        "{name},{},{:.9e},{:.9e},{:.9e},{}\n",
+                        r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
+                    );
+                    rows.push((v, r.peak_force));
+                    if hertz.len() < velocities.len() {
+                        hertz.push((v, r.hertz_force));
+                    }
+                }
+                if rows.len() >= 2 {
+                    let (a, b) = power_law(&rows);
+                    println!("{name} first: power law fitted to the DEM points: F = {a:.4e} v^{b:.4} (Hertz: exponent 6/5 = 1.2)");
+                    fits += &format!("# {name} first: fit F = a v^b: a = {a:.6e}, b = {b:.6}\n");
+                }
+                series.push((format!("{name} first"), rows));
             }
-            if rows.len() >= 2 {
-                let (a, b) = power_law(&rows);
-                println!("power law fitted to the DEM points: F = {a:.4e} v^{b:.4} (Hertz: exponent 6/5 = 1.2)");
-                csv += &format!("# fit F = a v^b: a = {a:.6e}, b = {b:.6}\n");
+            csv += &fits;
+            if series[0].1.len() >= 2 {
+                let fit = power_law(&series[0].1);
                 let png = out.join("wall_sweep.png");
                 breakwater::output::plot::force_velocity_png(
                     &png,
-                    &rows,
+                    &series,
                     &hertz,
-                    (a, b),
-                    "0.5t tetrapod against a rigid wall, tip first (Fig. 6)",
+                    fit,
+                    "0.5t tetrapod against a rigid wall (Fig. 6)",
                 )
                 .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
                 println!("plot: {}", png.display());
@@ -315,6 +361,95 @@ fn real_main() -> Result<()> {
             breakwater::output::csv::write_atomic(&path, csv.as_bytes())
                 .with_context(|| path.display().to_string())?;
             println!("table: {}", path.display());
+        }
+        Command::Plate {
+            cases,
+            plate_diameter,
+            block_particles,
+            end,
+            threads,
+            out,
+        } => {
+            use breakwater::validation::plate::{run_plate, PlateOptions};
+            if plate_diameter.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
+                bail!("--plate-diameter must be a positive length in m");
+            }
+            if block_particles == Some(0) {
+                bail!("--block-particles must be at least 1");
+            }
+            if end.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+                bail!("--end must be a positive time in s");
+            }
+            let threads = threads.unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            });
+            if threads == 0 {
+                bail!("--threads must be at least 1");
+            }
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("output folder {}", out.display()))?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .context("thread pool")?;
+            for case in &cases {
+                let s = scene::load(case)?;
+                let opt = PlateOptions {
+                    plate_diameter,
+                    block_particles,
+                    end,
+                };
+                let file = case.display().to_string();
+                let r = pool
+                    .install(|| run_plate(s, &file, opt))
+                    .map_err(|e| anyhow::anyhow!(e))?;
+                let c = &r.classification;
+                println!("{}", r.title);
+                println!(
+                    "  plate {} particles (d {:.3} m), {} bonds + {} rebar; block {} particles",
+                    r.plate_particles,
+                    r.plate_diameter,
+                    r.plate_bonds,
+                    r.rebar_bonds,
+                    r.block_particles
+                );
+                println!(
+                    "  peak force {:.4e} N, contact {:.4e} s, rebound {:.3} m/s; {} steps to {:.4} s in {:.1} s",
+                    r.peak_force, r.contact_duration, r.rebound_velocity, r.steps, r.time, r.wall_time_s
+                );
+                println!(
+                    "  failed bonds {} (tension {}, compression {}, shear {}; broken {})",
+                    c.failed,
+                    r.failure_modes[0],
+                    r.failure_modes[1],
+                    r.failure_modes[2],
+                    r.failure_modes[3]
+                );
+                println!(
+                    "  failure mode: {} (in the cone {:.1} %, back half outside it {:.1} %, of those on a line at {:.0} deg {:.1} %)",
+                    c.mode,
+                    100.0 * c.f_cone,
+                    100.0 * c.f_bending,
+                    c.line_angle_deg,
+                    100.0 * c.line_fraction
+                );
+                let stem = case
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_else(|| "plate".into());
+                let png = out.join(format!("{stem}_faces.png"));
+                r.write_faces(&png)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+                let json = out.join(format!("{stem}.json"));
+                breakwater::output::csv::write_atomic(
+                    &json,
+                    serde_json::to_string_pretty(&r)?.as_bytes(),
+                )
+                .with_context(|| json.display().to_string())?;
+                println!("  images: {}  result: {}", png.display(), json.display());
+            }
         }
         Command::Check { scene } => {
             let (s, b) = load(&scene)?;

@@ -120,6 +120,51 @@ fn breaking_case_gpu_f64_matches_cpu_f64_with_identical_failed_and_broken_sets()
     assert!(rel < 1e-9, "{rel}");
 }
 
+/// A small reinforced plate on its edge supports hit hard by a block: fixed support particles,
+/// the never-failing rebar class beside fracture bonds, contacts between different diameters.
+#[test]
+fn reinforced_plate_impact_gpu_f64_matches_cpu_f64() {
+    if !gpu_available(true) {
+        return;
+    }
+    let (_, b) = common::scene(
+        r#"
+[effects]
+gravity = false
+[[bodies]]
+shape = "plate"
+size = [0.8, 0.8, 0.12]
+diameter = 0.04
+axis = [0.0, 1.0, 0.0]
+angle_deg = 90.0
+supports = { edges = "y", width = 0.08 }
+rebar = { spacing = 0.16 }
+[[bodies]]
+shape = "tetrapod"
+type = "0.5t"
+particles = 100
+position = [0.70, 0.0, 0.0]
+axis = [0.0, 1.0, 0.0]
+angle_deg = -90.0
+velocity = [-8.0, 0.0, 0.0]
+"#,
+    );
+    let m = &b.model;
+    let (rel, cs, gs, cc, gc) = run_both::<f64>(m, 1500);
+    eprintln!("plate impact, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
+    assert!(cc.0 > 0, "the case must fail bonds");
+    let rebar: Vec<usize> = (0..m.bonds.len())
+        .filter(|&k| !m.bond_classes[m.bonds[k].2 as usize].fracture)
+        .collect();
+    assert!(!rebar.is_empty());
+    for &k in &rebar {
+        assert_eq!(cs[k], 0, "a rebar bond failed on the CPU");
+        assert_eq!(gs[k], 0, "a rebar bond failed on the GPU");
+    }
+    assert_eq!(cs, gs, "failed and broken sets differ");
+    assert!(rel < 1e-9, "{rel}");
+}
+
 /// Loose particles (no bonds) hitting the floor: many particle-particle contacts with history
 /// (friction, damping), the contact search of the GPU against the CPU's Verlet list.
 #[test]

@@ -2,7 +2,7 @@
 //! first. Full-resolution figures: `breakwater sweep` (see the closing notes).
 
 use breakwater::engine::BondMode;
-use breakwater::validation::wall::{impact, power_law};
+use breakwater::validation::wall::{impact, power_law, Orientation};
 
 /// With elastic bonds (contact stiffness alone), the peak force follows Hertz's v^(6/5) and the
 /// magnitude of a Hertz sphere of the tip's radius (r1 = 0.135 m) within 30 %.
@@ -11,7 +11,7 @@ fn tip_impact_peak_force_follows_hertz() {
     let pts: Vec<(f64, f64)> = [1.0, 2.0, 4.0]
         .iter()
         .map(|&v| {
-            let r = impact(v, 200, BondMode::Elastic);
+            let r = impact(v, 200, BondMode::Elastic, Orientation::Tip);
             eprintln!(
                 "v {v} m/s: DEM {:.4e} N, Hertz (tip sphere) {:.4e} N, ratio {:.3}",
                 r.peak_force,
@@ -25,4 +25,31 @@ fn tip_impact_peak_force_follows_hertz() {
     let (_, b) = power_law(&pts);
     eprintln!("fitted exponent {b:.4}");
     assert!((b - 1.2).abs() < 0.1, "exponent {b}");
+}
+
+/// Side first: the standing block's flank meets the wall with two lower legs at once (their tip
+/// faces' edges), symmetric about the block's plane y = 0; no particle of the upright leg leads.
+#[test]
+fn side_first_meets_the_wall_with_two_legs() {
+    let s =
+        breakwater::validation::wall::wall_scene(1.0, 700, BondMode::Elastic, Orientation::Side);
+    let b = breakwater::scene::build(&s, "<side>").unwrap();
+    let ps = &b.model.particles;
+    let lead = ps
+        .iter()
+        .map(|p| p.x[0] - p.radius)
+        .fold(f64::INFINITY, f64::min);
+    let d = 2.0 * ps[0].radius;
+    let front: Vec<_> = ps
+        .iter()
+        .filter(|p| p.x[0] - p.radius < lead + 0.5 * d)
+        .collect();
+    let left = front.iter().filter(|p| p.x[1] < -0.1).count();
+    let right = front.iter().filter(|p| p.x[1] > 0.1).count();
+    eprintln!(
+        "leading particles: {} ({left} at y < -0.1 m, {right} at y > 0.1 m)",
+        front.len()
+    );
+    assert!(left > 0 && left == right, "{left} vs {right}");
+    assert!(front.iter().all(|p| p.x[1].abs() > 0.1 && p.x[2] < 0.0));
 }

@@ -13,11 +13,12 @@ fn register() {
     });
 }
 
-/// A log-log plot of peak collision force against velocity (the paper's Fig. 6): the DEM points,
-/// the Hertz tip-sphere estimate and the fitted power law.
+/// A log-log plot of peak collision force against velocity (the paper's Fig. 6): the DEM points
+/// of each series (label, points), the Hertz tip-sphere estimate and the power law fitted to the
+/// first series.
 pub fn force_velocity_png(
     path: &Path,
-    points: &[(f64, f64)],
+    series: &[(String, Vec<(f64, f64)>)],
     hertz: &[(f64, f64)],
     fit: (f64, f64),
     title: &str,
@@ -25,8 +26,9 @@ pub fn force_velocity_png(
     register();
     let root = BitMapBackend::new(path, (900, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let vs = points.iter().chain(hertz).map(|p| p.0);
-    let fs = points.iter().chain(hertz).map(|p| p.1);
+    let all = || series.iter().flat_map(|s| s.1.iter()).chain(hertz);
+    let vs = all().map(|p| p.0);
+    let fs = all().map(|p| p.1);
     let (vmin, vmax) = vs.fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
     let (fmin, fmax) = fs.fold((f64::INFINITY, 0.0f64), |(a, b), f| (a.min(f), b.max(f)));
     let mut chart = ChartBuilder::on(&root)
@@ -56,18 +58,33 @@ pub fn force_velocity_png(
     chart
         .draw_series(LineSeries::new(curve, BLUE.stroke_width(2)))
         .map_err(|e| e.to_string())?
-        .label(format!("fit F = {a:.3e} v^{b:.3}"))
+        .label(format!("fit to {}: F = {a:.3e} v^{b:.3}", series[0].0))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     chart
         .draw_series(LineSeries::new(hertz.iter().copied(), RED.stroke_width(2)))
         .map_err(|e| e.to_string())?
         .label("Hertz, sphere of the tip radius (v^1.2)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-    chart
-        .draw_series(points.iter().map(|&p| Circle::new(p, 6, BLACK.filled())))
-        .map_err(|e| e.to_string())?
-        .label("DEM (breakwater)")
-        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
+    for (k, (label, points)) in series.iter().enumerate() {
+        let color = [BLACK, RGBColor(0, 140, 60), MAGENTA][k % 3];
+        if k == 0 {
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 6, color.filled())))
+                .map_err(|e| e.to_string())?
+                .label(format!("DEM, {label}"))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+        } else {
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| TriangleMarker::new(p, 7, color.filled())),
+                )
+                .map_err(|e| e.to_string())?
+                .label(format!("DEM, {label}"))
+                .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, color.filled()));
+        }
+    }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
@@ -79,6 +96,98 @@ pub fn force_velocity_png(
     root.present().map_err(|e| e.to_string())
 }
 
+/// One particle of a plate face image.
+#[derive(Clone, Copy, Debug)]
+pub struct FaceDot {
+    /// In-plane coordinates [m].
+    pub at: [f64; 2],
+    /// Radius [m].
+    pub radius: f64,
+    /// One of its bonds failed (drawn black).
+    pub failed: bool,
+    /// Held by a support (drawn blue).
+    pub supported: bool,
+}
+
+/// One face of a plate: its particles and the punching cone's circle on it.
+pub struct FacePanel<'a> {
+    /// Caption.
+    pub caption: String,
+    /// The face layer's particles.
+    pub dots: &'a [FaceDot],
+    /// Centre and radius of the cone's trace on this face [m].
+    pub circle: ([f64; 2], f64),
+}
+
+/// Images of plate faces side by side (the paper's Fig. 8): particles grey, failed ones black,
+/// supported ones blue, the punching cone's trace in red. Axes in plate coordinates [m].
+pub fn plate_faces_png(path: &Path, panels: &[FacePanel], title: &str) -> Result<(), String> {
+    register();
+    let side = 620u32;
+    let root =
+        BitMapBackend::new(path, (side * panels.len() as u32, side + 60)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, rest) = root.split_vertically(50);
+    top.titled(title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
+    for (area, panel) in rest.split_evenly((1, panels.len())).iter().zip(panels) {
+        let ext = |k: usize| {
+            panel
+                .dots
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), d| {
+                    (a.min(d.at[k] - d.radius), b.max(d.at[k] + d.radius))
+                })
+        };
+        let (xr, yr) = (ext(0), ext(1));
+        let span = (xr.1 - xr.0).max(yr.1 - yr.0).max(1e-9);
+        let (cx, cy) = (0.5 * (xr.0 + xr.1), 0.5 * (yr.0 + yr.1));
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.caption, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(45)
+            .build_cartesian_2d(
+                cx - 0.55 * span..cx + 0.55 * span,
+                cy - 0.55 * span..cy + 0.55 * span,
+            )
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let px_per_m = chart.plotting_area().dim_in_pixel().0 as f64 / (1.1 * span);
+        let grey = RGBColor(200, 200, 200);
+        let blue = RGBColor(60, 90, 200);
+        chart
+            .draw_series(panel.dots.iter().map(|d| {
+                let color = if d.failed {
+                    BLACK
+                } else if d.supported {
+                    blue
+                } else {
+                    grey
+                };
+                let r = (d.radius * px_per_m * 0.9).max(1.0) as u32;
+                Circle::new((d.at[0], d.at[1]), r, color.filled())
+            }))
+            .map_err(|e| e.to_string())?;
+        let ([ox, oy], rad) = panel.circle;
+        let ring: Vec<(f64, f64)> = (0..=120)
+            .map(|k| {
+                let th = k as f64 / 120.0 * std::f64::consts::TAU;
+                (ox + rad * th.cos(), oy + rad * th.sin())
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(ring, RED.stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -86,7 +195,8 @@ mod tests {
         let path = std::env::temp_dir().join(format!("bw-plot-{}.png", std::process::id()));
         let pts = [(0.5, 4e5), (1.0, 9e5), (2.0, 2e6)];
         let hz = [(0.5, 3e5), (1.0, 7e5), (2.0, 1.6e6)];
-        super::force_velocity_png(&path, &pts, &hz, (9e5, 1.1), "test").unwrap();
+        let series = [("tip first".to_string(), pts.to_vec())];
+        super::force_velocity_png(&path, &series, &hz, (9e5, 1.1), "test").unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(bytes.len() > 10_000);

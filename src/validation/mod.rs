@@ -2,4 +2,5 @@
 //! a concrete plate (Figs. 7-8).
 
 pub mod failure_mode;
+pub mod plate;
 pub mod wall;

@@ -3,7 +3,8 @@
 //! fitted power law F = a v^b.
 //!
 //! Set-up: gravity off, the wall the plane x = 0 (normal +x), the block moving along -x with one
-//! leg pointing at the wall (tip first), its tip 1 mm away. The peak force is the largest wall
+//! leg pointing at the wall (tip first) or standing with its flank to the wall (side first, see
+//! [`Orientation`]), its nearest particle 1 mm away. The peak force is the largest wall
 //! force over the impact, sampled every step, until the block has left the wall.
 
 use crate::engine::Engine;
@@ -12,9 +13,24 @@ use crate::physics::concrete::Material;
 use crate::scene::{self, BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
+/// Which part of the block meets the wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Orientation {
+    /// One leg pointing at the wall: its flat tip face hits (the Hertz comparison).
+    Tip,
+    /// The standing block moving horizontally, its upright leg parallel to the wall: it meets
+    /// the wall with its flank, two lower legs touching at the edge of their tip faces. (No leg
+    /// can touch a flat wall with its side first: the legs are 109.5 degrees apart, so another
+    /// leg's tip always reaches further.)
+    Side,
+}
+
 /// One collision.
 #[derive(Clone, Debug, Serialize)]
 pub struct WallImpact {
+    /// Orientation.
+    pub orientation: Orientation,
     /// Collision velocity [m/s].
     pub velocity: f64,
     /// Peak wall force from the DEM [N].
@@ -27,20 +43,38 @@ pub struct WallImpact {
     pub steps: u64,
 }
 
-/// The collision scene for one velocity (tip first).
-pub fn wall_scene(velocity: f64, particles: usize, bonds: crate::engine::BondMode) -> Scene {
+/// The collision scene for one velocity and orientation.
+pub fn wall_scene(
+    velocity: f64,
+    particles: usize,
+    bonds: crate::engine::BondMode,
+    orientation: Orientation,
+) -> Scene {
     let mut s: Scene = toml::from_str("").expect("empty scene");
     s.effects.bonds = bonds;
-    s.title = format!("0.5t tetrapod against a rigid wall at {velocity} m/s, tip first");
+    s.title = format!(
+        "0.5t tetrapod against a rigid wall at {velocity} m/s, {} first",
+        match orientation {
+            Orientation::Tip => "tip",
+            Orientation::Side => "side",
+        }
+    );
     s.effects.gravity = false;
     s.resolution.particles_per_block = particles;
     let t = TetrapodDims::of_type("0.5t").expect("0.5t");
-    // Leg +z turned to -x (rotation about y by -90 degrees); its tip face at x = L.
-    s.bodies = vec![BodySpec {
-        axis: [0.0, 1.0, 0.0],
-        angle_deg: -90.0,
+    let block = BodySpec {
         velocity: [-velocity, 0.0, 0.0],
         ..BodySpec::tetrapod("block", "0.5t", [t.leg_length() + 0.3, 0.0, 0.0])
+    };
+    s.bodies = vec![match orientation {
+        // Leg +z turned to -x (rotation about y by -90 degrees); its tip face at x = L.
+        Orientation::Tip => BodySpec {
+            axis: [0.0, 1.0, 0.0],
+            angle_deg: -90.0,
+            ..block
+        },
+        // Standing (identity): the lower legs at azimuths 120 and 240 degrees lead along -x.
+        Orientation::Side => block,
     }];
     s.planes = vec![PlaneSpec {
         name: Some("wall".into()),
@@ -58,8 +92,13 @@ pub fn hertz_wall_peak(e: f64, nu: f64, r: f64, m: f64, v: f64) -> f64 {
 }
 
 /// Runs one collision.
-pub fn impact(velocity: f64, particles: usize, bonds: crate::engine::BondMode) -> WallImpact {
-    let mut s = wall_scene(velocity, particles, bonds);
+pub fn impact(
+    velocity: f64,
+    particles: usize,
+    bonds: crate::engine::BondMode,
+    orientation: Orientation,
+) -> WallImpact {
+    let mut s = wall_scene(velocity, particles, bonds, orientation);
     let built = scene::build(&s, "<wall>").expect("wall scene builds");
     // Move the block so its nearest particle surface is 1 mm from the wall.
     let gap = built
@@ -91,6 +130,7 @@ pub fn impact(velocity: f64, particles: usize, bonds: crate::engine::BondMode) -
         }
     }
     WallImpact {
+        orientation,
         velocity,
         peak_force: peak,
         hertz_force: hertz_wall_peak(mat.contact_e, mat.contact_nu, tip, mass, velocity),

@@ -1,0 +1,378 @@
+//! A block hitting a reinforced concrete plate (the paper's section 4(2), Figs. 7-8): runs a
+//! plate case, measures the impact, classifies the plate's failure ([`super::failure_mode`]) and
+//! draws its faces with the failed particles black.
+//!
+//! A plate case has one free plate body (the target, a `plate` with its thickness along body z
+//! and its front face at body +z) and one tetrapod moving toward its front face. The block is
+//! moved along the plate normal so that it starts 1 mm from the plate at any resolution (the
+//! case file's position is only the side it starts on), so the run spends no time in flight.
+
+use super::failure_mode::{classify, Classification, FailurePoint, PlateLoad};
+use crate::engine::Engine;
+use crate::geometry::tetrapod::TetrapodDims;
+use crate::output::plot::{plate_faces_png, FaceDot, FacePanel};
+use crate::physics::bond::status;
+use crate::real::{mat_vec, rotation_matrix};
+use crate::scene::{self, Scene, Shape};
+use serde::Serialize;
+
+/// Resolution overrides (the coarse CI runs).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PlateOptions {
+    /// Particle diameter of the plate [m].
+    pub plate_diameter: Option<f64>,
+    /// Particles of the block.
+    pub block_particles: Option<usize>,
+    /// End time [s] instead of the case's.
+    pub end: Option<f64>,
+}
+
+/// What a plate run gives.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlateRun {
+    /// The case's title.
+    pub title: String,
+    /// Collision velocity [m/s].
+    pub velocity: f64,
+    /// Plate particles and bonds (all, and the reinforcement's).
+    pub plate_particles: usize,
+    /// Plate bonds that can fail.
+    pub plate_bonds: usize,
+    /// Reinforcement bonds.
+    pub rebar_bonds: usize,
+    /// Block particles.
+    pub block_particles: usize,
+    /// Plate particle diameter [m].
+    pub plate_diameter: f64,
+    /// Largest contact force on the block [N] (the sum of the forces on its particles).
+    pub peak_force: f64,
+    /// Time from first to last contact [s].
+    pub contact_duration: f64,
+    /// Block velocity along the plate normal at the end [m/s] (positive: rebounding).
+    pub rebound_velocity: f64,
+    /// Plate bonds by failure bit: tension, compression, shear, broken.
+    pub failure_modes: [usize; 4],
+    /// The classifier's verdict.
+    pub classification: Classification,
+    /// Simulated time [s] and steps.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock time of the simulation [s].
+    pub wall_time_s: f64,
+    /// Impact point in plate coordinates [m]: (right, up) as seen from the front, up being
+    /// world +z projected onto the plate.
+    pub impact_point: [f64; 2],
+    /// Loaded-area radius and plate thickness [m] (for the images).
+    pub load_radius: f64,
+    /// Plate thickness [m].
+    pub thickness: f64,
+    /// Front-face particles.
+    #[serde(skip)]
+    pub front: Vec<FaceDot>,
+    /// Back-face particles.
+    #[serde(skip)]
+    pub back: Vec<FaceDot>,
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Runs a plate case.
+pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun, String> {
+    let plate_k = s
+        .bodies
+        .iter()
+        .position(|b| b.shape == Shape::Plate && !b.fixed)
+        .ok_or(format!(
+            "{file}: bodies: a plate case needs a free plate body"
+        ))?;
+    let block_k = s
+        .bodies
+        .iter()
+        .position(|b| b.shape == Shape::Tetrapod)
+        .ok_or(format!("{file}: bodies: a plate case needs a tetrapod"))?;
+    if let Some(d) = opt.plate_diameter {
+        s.bodies[plate_k].diameter = Some(d);
+    }
+    if let Some(n) = opt.block_particles {
+        s.bodies[block_k].particles = Some(n);
+        s.bodies[block_k].diameter = None;
+    }
+    if let Some(t) = opt.end {
+        s.time.end = t;
+    }
+    let pb = s.bodies[plate_k].clone();
+    let size = pb.size.expect("validated plate");
+    let rot = rotation_matrix(pb.axis, pb.angle_deg.to_radians());
+    let normal = mat_vec(&rot, [0.0, 0.0, 1.0]);
+    // Plate coordinates as seen from the front: "up" is world +z projected onto the plate (body
+    // x if the plate lies flat), "right" = -n x up (the viewer looks along -n).
+
+    let up = {
+        let z = [0.0, 0.0, 1.0];
+        let zn = dot(z, normal);
+        let u = [-zn * normal[0], -zn * normal[1], 1.0 - zn * normal[2]];
+        let l = dot(u, u).sqrt();
+        if l > 1e-6 {
+            [u[0] / l, u[1] / l, u[2] / l]
+        } else {
+            mat_vec(&rot, [1.0, 0.0, 0.0])
+        }
+    };
+    let right = [
+        -(normal[1] * up[2] - normal[2] * up[1]),
+        -(normal[2] * up[0] - normal[0] * up[2]),
+        -(normal[0] * up[1] - normal[1] * up[0]),
+    ];
+    let axes = [right, up];
+    let centre = pb.position;
+    let rel = |x: [f64; 3]| [x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]];
+    // Move the block along the normal to 1 mm from the plate's front particles (measured with
+    // the block first moved well clear, so a case written for another resolution or plate
+    // cannot overlap).
+    if dot(rel(s.bodies[block_k].position), normal) <= 0.0 {
+        return Err(format!(
+            "{file}: bodies[{block_k}].position: the block must start on the plate's front side (its body +z)"
+        ));
+    }
+    let clear = 2.0 * (size[0] + size[1] + size[2]);
+    for (x, n) in s.bodies[block_k].position.iter_mut().zip(normal) {
+        *x += clear * n;
+    }
+    let built = scene::build(&s, file).map_err(|e| e.to_string())?;
+    let ps = &built.model.particles;
+    let front = ps
+        .iter()
+        .filter(|p| p.body as usize == plate_k)
+        .map(|p| dot(rel(p.x), normal) + p.radius)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let near = ps
+        .iter()
+        .filter(|p| p.body as usize == block_k)
+        .map(|p| dot(rel(p.x), normal) - p.radius)
+        .fold(f64::INFINITY, f64::min);
+    debug_assert!(near > front, "moved clear of the plate");
+    let shift = near - front - 1e-3;
+    for (x, n) in s.bodies[block_k].position.iter_mut().zip(normal) {
+        *x -= shift * n;
+    }
+    let built = scene::build(&s, file).map_err(|e| e.to_string())?;
+    let model = &built.model;
+    let bv = s.bodies[block_k].velocity;
+    let velocity = -dot(bv, normal);
+    if velocity <= 0.0 {
+        return Err(format!(
+            "{file}: bodies[{block_k}].velocity: the block must move toward the plate's front face"
+        ));
+    }
+    let tip = match (
+        &s.bodies[block_k].block_type,
+        s.bodies[block_k].dimensions_mm,
+    ) {
+        (Some(t), _) => TetrapodDims::of_type(t).expect("validated"),
+        (None, Some(d)) => TetrapodDims::from_mm(d),
+        _ => unreachable!("validated"),
+    }
+    .r1;
+    let in_plate: Vec<bool> = model
+        .particles
+        .iter()
+        .map(|p| p.body as usize == plate_k)
+        .collect();
+    let in_block: Vec<usize> = (0..model.particles.len())
+        .filter(|&i| model.particles[i].body as usize == block_k)
+        .collect();
+    let block_mass: f64 = in_block.iter().map(|&i| model.particles[i].mass).sum();
+    let block_centre = {
+        let mut c = [0.0; 3];
+        for &i in &in_block {
+            let p = &model.particles[i];
+            for (k, ck) in c.iter_mut().enumerate() {
+                *ck += p.mass * p.x[k] / block_mass;
+            }
+        }
+        c
+    };
+    let impact = [
+        dot(rel(block_centre), axes[0]),
+        dot(rel(block_centre), axes[1]),
+    ];
+
+    let mut e = Engine::<f64>::new(model).map_err(|e| e.to_string())?;
+    let started = std::time::Instant::now();
+    let (mut peak, mut t_on, mut t_off) = (0.0f64, f64::NAN, f64::NAN);
+    while e.time() < s.time.end {
+        e.step().map_err(|e| e.to_string())?;
+        let st = e.state();
+        let mut f = [0.0; 3];
+        for &i in &in_block {
+            for (k, fk) in f.iter_mut().enumerate() {
+                *fk += st.force[i][k];
+            }
+        }
+        let mag = dot(f, f).sqrt();
+        // In contact: above a thousandth of the block's weight (the internal bond forces cancel
+        // to round-off, ~1e-19 N, before the contact).
+        if mag > 1e-3 * 9.81 * block_mass {
+            if t_on.is_nan() {
+                t_on = e.time();
+            }
+            t_off = e.time();
+            peak = peak.max(mag);
+        }
+    }
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let st = e.state();
+    let mut p_block = [0.0; 3];
+    for &i in &in_block {
+        for (k, pk) in p_block.iter_mut().enumerate() {
+            *pk += st.mass[i] * st.v[i][k];
+        }
+    }
+    let rebound_velocity = dot(p_block, normal) / block_mass;
+
+    // Failed plate bonds at their initial midpoints, in plate coordinates.
+    let t = size[2];
+    let plate_coords = |x: [f64; 3]| {
+        let r = rel(x);
+        (
+            0.5 * t - dot(r, normal),
+            [dot(r, axes[0]) - impact[0], dot(r, axes[1]) - impact[1]],
+        )
+    };
+    let mut points = Vec::new();
+    let mut modes = [0usize; 4];
+    let (mut plate_bonds, mut rebar_bonds) = (0usize, 0usize);
+    let mut failed_particle = vec![false; model.particles.len()];
+    for (b, stat) in e.bond_status().enumerate() {
+        let (i, j, c) = model.bonds[b];
+        let (i, j) = (i as usize, j as usize);
+        if !(in_plate[i] && in_plate[j]) {
+            continue;
+        }
+        if !model.bond_classes[c as usize].fracture {
+            rebar_bonds += 1;
+            continue;
+        }
+        plate_bonds += 1;
+        for (k, bit) in [
+            status::FAILED_TENSION,
+            status::FAILED_COMPRESSION,
+            status::FAILED_SHEAR,
+            status::BROKEN,
+        ]
+        .iter()
+        .enumerate()
+        {
+            if stat & bit != 0 {
+                modes[k] += 1;
+            }
+        }
+        if stat & status::FAILED != 0 {
+            let (xi, xj) = (model.particles[i].x, model.particles[j].x);
+            let mid = [
+                0.5 * (xi[0] + xj[0]),
+                0.5 * (xi[1] + xj[1]),
+                0.5 * (xi[2] + xj[2]),
+            ];
+            let (depth, offset) = plate_coords(mid);
+            points.push(FailurePoint { depth, offset });
+            failed_particle[i] = true;
+            failed_particle[j] = true;
+        }
+    }
+    let d_p = built.bodies[plate_k].diameter;
+    let load = PlateLoad {
+        thickness: t,
+        load_radius: tip,
+        particle_diameter: d_p,
+        plate_bonds,
+    };
+    let classification = classify(&points, &load);
+
+    // The outermost lattice layer on each face.
+    let depth_of: Vec<f64> = model
+        .particles
+        .iter()
+        .map(|p| plate_coords(p.x).0)
+        .collect();
+    let plate_idx: Vec<usize> = (0..model.particles.len())
+        .filter(|&i| in_plate[i])
+        .collect();
+    let w_min = plate_idx
+        .iter()
+        .map(|&i| depth_of[i])
+        .fold(f64::INFINITY, f64::min);
+    let w_max = plate_idx
+        .iter()
+        .map(|&i| depth_of[i])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let face = |w0: f64| -> Vec<FaceDot> {
+        plate_idx
+            .iter()
+            .filter(|&&i| (depth_of[i] - w0).abs() < 0.25 * d_p)
+            .map(|&i| {
+                let p = &model.particles[i];
+                let r = rel(p.x);
+                FaceDot {
+                    at: [dot(r, axes[0]), dot(r, axes[1])],
+                    radius: p.radius,
+                    failed: failed_particle[i],
+                    supported: p.fixed,
+                }
+            })
+            .collect()
+    };
+    Ok(PlateRun {
+        title: s.title.clone(),
+        velocity,
+        plate_particles: built.bodies[plate_k].particles,
+        plate_bonds,
+        rebar_bonds,
+        block_particles: built.bodies[block_k].particles,
+        plate_diameter: d_p,
+        peak_force: peak,
+        contact_duration: if t_on.is_nan() { 0.0 } else { t_off - t_on },
+        rebound_velocity,
+        failure_modes: modes,
+        classification,
+        time: e.time(),
+        steps: e.stats().steps,
+        wall_time_s,
+        impact_point: impact,
+        load_radius: tip,
+        thickness: t,
+        front: face(w_min),
+        back: face(w_max),
+    })
+}
+
+impl PlateRun {
+    /// Writes the front and back faces (the paper's Fig. 8) as one PNG.
+    pub fn write_faces(&self, path: &std::path::Path) -> Result<(), String> {
+        let c = &self.classification;
+        let panels = [
+            FacePanel {
+                caption: "front face (hit), failed particles black".into(),
+                dots: &self.front,
+                circle: (self.impact_point, self.load_radius),
+            },
+            FacePanel {
+                caption: "back face, seen through the plate".into(),
+                dots: &self.back,
+                circle: (self.impact_point, self.load_radius + self.thickness),
+            },
+        ];
+        let title = format!(
+            "{} m/s: {} (cone {:.0} %, back {:.0} %, on a line {:.0} %)",
+            self.velocity,
+            c.mode,
+            100.0 * c.f_cone,
+            100.0 * c.f_bending,
+            100.0 * c.line_fraction
+        );
+        plate_faces_png(path, &panels, &title)
+    }
+}

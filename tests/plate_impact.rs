@@ -1,0 +1,89 @@
+//! The paper's Fig. 8 cases (a 5t block against a reinforced concrete plate at 1.2 and 3.0 m/s)
+//! at a coarse resolution: plate particles 0.08 m (3 layers through the 0.2 m thickness), block
+//! 200 particles, to the cases' end (10 ms). Full resolution: `breakwater plate
+//! cases/plate_impact_1.2.toml cases/plate_impact_3.0.toml` (VALIDATION.md).
+//!
+//! The paper finds bending at 1.2 m/s and punching shear at 3.0 m/s. Our classifier (defined in
+//! `validation::failure_mode` before these runs and kept) finds neither at either speed, at this
+//! resolution and at full resolution: the 0.2 m plate's cracking load (~6e4 N) is an order of
+//! magnitude below the impact force (~7e5-1.2e6 N), so bonds fail over the whole plate. The last
+//! assertions pin that recorded disagreement, so a change of the physics that alters it shows.
+
+use breakwater::scene;
+use breakwater::validation::failure_mode::FailureMode;
+use breakwater::validation::plate::{run_plate, PlateOptions, PlateRun};
+
+fn coarse(case: &str) -> PlateRun {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(case);
+    let s = scene::load(&path).unwrap();
+    let opt = PlateOptions {
+        plate_diameter: Some(0.08),
+        block_particles: Some(200),
+        end: None,
+    };
+    let r = run_plate(s, case, opt).unwrap();
+    let c = &r.classification;
+    eprintln!(
+        "{case}: peak force {:.4e} N, contact {:.3e} s, block at the end {:.3} m/s; failed {} of {} \
+         (tension {}, shear {}, broken {}); {} (cone {:.3}, back {:.3}, line {:.3} at {} deg); {} steps in {:.1} s",
+        r.peak_force,
+        r.contact_duration,
+        r.rebound_velocity,
+        c.failed,
+        r.plate_bonds,
+        r.failure_modes[0],
+        r.failure_modes[2],
+        r.failure_modes[3],
+        c.mode,
+        c.f_cone,
+        c.f_bending,
+        c.line_fraction,
+        c.line_angle_deg,
+        r.steps,
+        r.wall_time_s
+    );
+    r
+}
+
+#[test]
+fn plate_impacts_at_1_2_and_3_0_m_s() {
+    let slow = coarse("cases/plate_impact_1.2.toml");
+    let fast = coarse("cases/plate_impact_3.0.toml");
+    for r in [&slow, &fast] {
+        assert!(r.time >= 0.01 && r.time < 0.01 + 1e-4, "{}", r.time);
+        assert!(r.rebar_bonds > 0 && r.plate_bonds > 5000);
+        // The block was in contact for most of the run and lost speed to the plate.
+        assert!(r.contact_duration > 5e-3, "{}", r.contact_duration);
+        assert!(r.rebound_velocity > -r.velocity, "{}", r.rebound_velocity);
+        // Front and back faces: one lattice layer each, every particle drawn.
+        assert!(r.front.len() > 200 && r.back.len() > 200);
+        assert!(r.back.iter().any(|p| p.supported));
+        let png = std::env::temp_dir().join(format!(
+            "bw-plate-{}-{}.png",
+            r.velocity,
+            std::process::id()
+        ));
+        r.write_faces(&png).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let _ = std::fs::remove_file(&png);
+    }
+    // The faster block does far more damage and keeps more of its speed (it is breaking
+    // through): 6846 vs 3837 failed bonds and -2.41 vs -0.11 m/s at this resolution.
+    assert!(
+        fast.classification.failed as f64 > 1.5 * slow.classification.failed as f64,
+        "{} vs {}",
+        fast.classification.failed,
+        slow.classification.failed
+    );
+    assert!(fast.rebound_velocity < -0.5 * fast.velocity);
+    assert!(fast.peak_force > slow.peak_force);
+    // The recorded disagreement with the paper (VALIDATION.md): neither bending nor punching.
+    // The failures spread beyond the cone (under 30 % in it) and over the front half too (the
+    // back half outside the cone holds under 45 %).
+    for r in [&slow, &fast] {
+        let c = &r.classification;
+        assert_eq!(c.mode, FailureMode::Mixed, "{} m/s", r.velocity);
+        assert!(c.f_cone < 0.3 && c.f_bending < 0.45, "{c:?}");
+    }
+}
