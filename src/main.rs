@@ -416,6 +416,10 @@ fn real_main() -> Result<()> {
                     r.block_particles
                 );
                 println!(
+                    "  block placed at {:.4?} m (1 mm from the plate)",
+                    r.block_position
+                );
+                println!(
                     "  peak force {:.4e} N, contact {:.4e} s, rebound {:.3} m/s; {} steps to {:.4} s in {:.1} s",
                     r.peak_force, r.contact_duration, r.rebound_velocity, r.steps, r.time, r.wall_time_s
                 );
@@ -435,6 +439,21 @@ fn real_main() -> Result<()> {
                     c.line_angle_deg,
                     100.0 * c.line_fraction
                 );
+                let hist: Vec<String> = r
+                    .history
+                    .iter()
+                    .map(|(t, h)| {
+                        format!(
+                            "{:.0} ms {} ({:.0}/{:.0}/{:.0} %)",
+                            t * 1e3,
+                            h.mode,
+                            100.0 * h.f_cone,
+                            100.0 * h.f_bending,
+                            100.0 * h.line_fraction
+                        )
+                    })
+                    .collect();
+                println!("  history (cone/back/line): {}", hist.join(", "));
                 let stem = case
                     .file_stem()
                     .map(|s| s.to_string_lossy().to_string())

@@ -42,6 +42,17 @@ fn coarse(case: &str) -> PlateRun {
         r.steps,
         r.wall_time_s
     );
+    for (t, h) in &r.history {
+        eprintln!(
+            "  {:.0} ms: {} (cone {:.3}, back {:.3}, line {:.3}; {} failed)",
+            t * 1e3,
+            h.mode,
+            h.f_cone,
+            h.f_bending,
+            h.line_fraction,
+            h.failed
+        );
+    }
     r
 }
 
@@ -69,7 +80,7 @@ fn plate_impacts_at_1_2_and_3_0_m_s() {
         let _ = std::fs::remove_file(&png);
     }
     // The faster block does far more damage and keeps more of its speed (it is breaking
-    // through): 6846 vs 3837 failed bonds and -2.41 vs -0.11 m/s at this resolution.
+    // through): 6888 vs 3841 failed bonds and -2.41 vs -0.11 m/s at this resolution.
     assert!(
         fast.classification.failed as f64 > 1.5 * slow.classification.failed as f64,
         "{} vs {}",
@@ -78,6 +89,14 @@ fn plate_impacts_at_1_2_and_3_0_m_s() {
     );
     assert!(fast.rebound_velocity < -0.5 * fast.velocity);
     assert!(fast.peak_force > slow.peak_force);
+    // Failure starts under the load: the first verdict once bonds have failed is punching shear
+    // (1.2 m/s, 2 ms: 69 % of the failures in the cone); it spreads after the force peak.
+    let first = slow
+        .history
+        .iter()
+        .find(|(_, h)| h.mode != FailureMode::None)
+        .unwrap();
+    assert_eq!(first.1.mode, FailureMode::PunchingShear, "{first:?}");
     // The recorded disagreement with the paper (VALIDATION.md): neither bending nor punching.
     // The failures spread beyond the cone (under 30 % in it) and over the front half too (the
     // back half outside the cone holds under 45 %).

@@ -16,6 +16,9 @@ use crate::real::{mat_vec, rotation_matrix};
 use crate::scene::{self, Scene, Shape};
 use serde::Serialize;
 
+/// Interval of the classifier's history during a run [s].
+pub const HISTORY_INTERVAL: f64 = 1e-3;
+
 /// Resolution overrides (the coarse CI runs).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PlateOptions {
@@ -34,6 +37,8 @@ pub struct PlateRun {
     pub title: String,
     /// Collision velocity [m/s].
     pub velocity: f64,
+    /// Where the block's reference point was placed (1 mm from the plate) [m].
+    pub block_position: [f64; 3],
     /// Plate particles and bonds (all, and the reinforcement's).
     pub plate_particles: usize,
     /// Plate bonds that can fail.
@@ -52,8 +57,10 @@ pub struct PlateRun {
     pub rebound_velocity: f64,
     /// Plate bonds by failure bit: tension, compression, shear, broken.
     pub failure_modes: [usize; 4],
-    /// The classifier's verdict.
+    /// The classifier's verdict at the end.
     pub classification: Classification,
+    /// The verdict every [`HISTORY_INTERVAL`] of simulated time: (time [s], verdict).
+    pub history: Vec<(f64, Classification)>,
     /// Simulated time [s] and steps.
     pub time: f64,
     /// Steps taken.
@@ -77,6 +84,106 @@ pub struct PlateRun {
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A plate's frame: its centre, front normal (body +z) and in-plane axes as seen from the front
+/// ("up" is world +z projected onto the plate, or body x if the plate lies flat; "right" is
+/// -n x up, the viewer looking along -n).
+struct PlateFrame {
+    centre: [f64; 3],
+    normal: [f64; 3],
+    axes: [[f64; 3]; 2],
+}
+
+impl PlateFrame {
+    fn of(b: &crate::scene::BodySpec) -> Self {
+        let rot = rotation_matrix(b.axis, b.angle_deg.to_radians());
+        let normal = mat_vec(&rot, [0.0, 0.0, 1.0]);
+        let up = {
+            let zn = normal[2];
+            let u = [-zn * normal[0], -zn * normal[1], 1.0 - zn * normal[2]];
+            let l = dot(u, u).sqrt();
+            if l > 1e-6 {
+                [u[0] / l, u[1] / l, u[2] / l]
+            } else {
+                mat_vec(&rot, [1.0, 0.0, 0.0])
+            }
+        };
+        let right = [
+            -(normal[1] * up[2] - normal[2] * up[1]),
+            -(normal[2] * up[0] - normal[0] * up[2]),
+            -(normal[0] * up[1] - normal[1] * up[0]),
+        ];
+        PlateFrame {
+            centre: b.position,
+            normal,
+            axes: [right, up],
+        }
+    }
+
+    fn rel(&self, x: [f64; 3]) -> [f64; 3] {
+        [
+            x[0] - self.centre[0],
+            x[1] - self.centre[1],
+            x[2] - self.centre[2],
+        ]
+    }
+
+    /// Height of `x` above the mid-plane, along the front normal [m].
+    fn height(&self, x: [f64; 3]) -> f64 {
+        dot(self.rel(x), self.normal)
+    }
+
+    /// Depth of `x` below the front face of a plate of thickness `t` [m].
+    fn depth(&self, x: [f64; 3], t: f64) -> f64 {
+        0.5 * t - self.height(x)
+    }
+
+    /// In-plane coordinates (right, up) of `x` [m].
+    fn in_plane(&self, x: [f64; 3]) -> [f64; 2] {
+        let r = self.rel(x);
+        [dot(r, self.axes[0]), dot(r, self.axes[1])]
+    }
+}
+
+/// Moves the block along the plate normal until its nearest particle is 1 mm from the plate's
+/// front particles (measured with the block first moved well clear, so a case written for
+/// another resolution or plate cannot overlap).
+fn place_block(
+    s: &mut Scene,
+    file: &str,
+    plate_k: usize,
+    block_k: usize,
+    frame: &PlateFrame,
+) -> Result<(), String> {
+    if frame.height(s.bodies[block_k].position) <= 0.0 {
+        return Err(format!(
+            "{file}: bodies[{block_k}].position: the block must start on the plate's front side (its body +z)"
+        ));
+    }
+    let size = s.bodies[plate_k].size.expect("validated plate");
+    let clear = 2.0 * (size[0] + size[1] + size[2]);
+    for (x, n) in s.bodies[block_k].position.iter_mut().zip(frame.normal) {
+        *x += clear * n;
+    }
+    let built = scene::build(s, file).map_err(|e| e.to_string())?;
+    let ps = &built.model.particles;
+    let front = ps
+        .iter()
+        .filter(|p| p.body as usize == plate_k)
+        .map(|p| frame.height(p.x) + p.radius)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let near = ps
+        .iter()
+        .filter(|p| p.body as usize == block_k)
+        .map(|p| frame.height(p.x) - p.radius)
+        .fold(f64::INFINITY, f64::min);
+    debug_assert!(near > front, "moved clear of the plate");
+    let shift = near - front - 1e-3;
+    for (x, n) in s.bodies[block_k].position.iter_mut().zip(frame.normal) {
+        *x -= shift * n;
+    }
+    Ok(())
 }
 
 /// Runs a plate case.
@@ -103,65 +210,13 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     if let Some(t) = opt.end {
         s.time.end = t;
     }
-    let pb = s.bodies[plate_k].clone();
-    let size = pb.size.expect("validated plate");
-    let rot = rotation_matrix(pb.axis, pb.angle_deg.to_radians());
-    let normal = mat_vec(&rot, [0.0, 0.0, 1.0]);
-    // Plate coordinates as seen from the front: "up" is world +z projected onto the plate (body
-    // x if the plate lies flat), "right" = -n x up (the viewer looks along -n).
-
-    let up = {
-        let z = [0.0, 0.0, 1.0];
-        let zn = dot(z, normal);
-        let u = [-zn * normal[0], -zn * normal[1], 1.0 - zn * normal[2]];
-        let l = dot(u, u).sqrt();
-        if l > 1e-6 {
-            [u[0] / l, u[1] / l, u[2] / l]
-        } else {
-            mat_vec(&rot, [1.0, 0.0, 0.0])
-        }
-    };
-    let right = [
-        -(normal[1] * up[2] - normal[2] * up[1]),
-        -(normal[2] * up[0] - normal[0] * up[2]),
-        -(normal[0] * up[1] - normal[1] * up[0]),
-    ];
-    let axes = [right, up];
-    let centre = pb.position;
-    let rel = |x: [f64; 3]| [x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]];
-    // Move the block along the normal to 1 mm from the plate's front particles (measured with
-    // the block first moved well clear, so a case written for another resolution or plate
-    // cannot overlap).
-    if dot(rel(s.bodies[block_k].position), normal) <= 0.0 {
-        return Err(format!(
-            "{file}: bodies[{block_k}].position: the block must start on the plate's front side (its body +z)"
-        ));
-    }
-    let clear = 2.0 * (size[0] + size[1] + size[2]);
-    for (x, n) in s.bodies[block_k].position.iter_mut().zip(normal) {
-        *x += clear * n;
-    }
-    let built = scene::build(&s, file).map_err(|e| e.to_string())?;
-    let ps = &built.model.particles;
-    let front = ps
-        .iter()
-        .filter(|p| p.body as usize == plate_k)
-        .map(|p| dot(rel(p.x), normal) + p.radius)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let near = ps
-        .iter()
-        .filter(|p| p.body as usize == block_k)
-        .map(|p| dot(rel(p.x), normal) - p.radius)
-        .fold(f64::INFINITY, f64::min);
-    debug_assert!(near > front, "moved clear of the plate");
-    let shift = near - front - 1e-3;
-    for (x, n) in s.bodies[block_k].position.iter_mut().zip(normal) {
-        *x -= shift * n;
-    }
+    let frame = PlateFrame::of(&s.bodies[plate_k]);
+    let size = s.bodies[plate_k].size.expect("validated plate");
+    place_block(&mut s, file, plate_k, block_k, &frame)?;
     let built = scene::build(&s, file).map_err(|e| e.to_string())?;
     let model = &built.model;
     let bv = s.bodies[block_k].velocity;
-    let velocity = -dot(bv, normal);
+    let velocity = -dot(bv, frame.normal);
     if velocity <= 0.0 {
         return Err(format!(
             "{file}: bodies[{block_k}].velocity: the block must move toward the plate's front face"
@@ -195,16 +250,62 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         }
         c
     };
-    let impact = [
-        dot(rel(block_centre), axes[0]),
-        dot(rel(block_centre), axes[1]),
-    ];
+    let impact = frame.in_plane(block_centre);
+    let t = size[2];
+    // Depth below the front face and in-plane offset from the impact point.
+    let plate_coords = |x: [f64; 3]| {
+        let (w, q) = (frame.depth(x, t), frame.in_plane(x));
+        (w, [q[0] - impact[0], q[1] - impact[1]])
+    };
+    // The plate's concrete bonds (the rebar never fails) at their initial midpoints.
+    let mut plate_bond_points = Vec::new();
+    let mut rebar_bonds = 0usize;
+    for (b, &(i, j, c)) in model.bonds.iter().enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        if !(in_plate[i] && in_plate[j]) {
+            continue;
+        }
+        if !model.bond_classes[c as usize].fracture {
+            rebar_bonds += 1;
+            continue;
+        }
+        let (xi, xj) = (model.particles[i].x, model.particles[j].x);
+        let mid = [
+            0.5 * (xi[0] + xj[0]),
+            0.5 * (xi[1] + xj[1]),
+            0.5 * (xi[2] + xj[2]),
+        ];
+        let (depth, offset) = plate_coords(mid);
+        plate_bond_points.push((b, FailurePoint { depth, offset }));
+    }
+    let plate_bonds = plate_bond_points.len();
+    let d_p = built.bodies[plate_k].diameter;
+    let load = PlateLoad {
+        thickness: t,
+        load_radius: tip,
+        particle_diameter: d_p,
+        plate_bonds,
+    };
+    let failed_points = |e: &Engine<f64>| -> Vec<FailurePoint> {
+        let st: Vec<u8> = e.bond_status().collect();
+        plate_bond_points
+            .iter()
+            .filter(|(b, _)| st[*b] & status::FAILED != 0)
+            .map(|(_, p)| *p)
+            .collect()
+    };
 
     let mut e = Engine::<f64>::new(model).map_err(|e| e.to_string())?;
     let started = std::time::Instant::now();
     let (mut peak, mut t_on, mut t_off) = (0.0f64, f64::NAN, f64::NAN);
+    let mut history = Vec::new();
+    let mut next_record = HISTORY_INTERVAL;
     while e.time() < s.time.end {
         e.step().map_err(|e| e.to_string())?;
+        if e.time() >= next_record {
+            history.push((e.time(), classify(&failed_points(&e), &load)));
+            next_record += HISTORY_INTERVAL;
+        }
         let st = e.state();
         let mut f = [0.0; 3];
         for &i in &in_block {
@@ -231,32 +332,14 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
             *pk += st.mass[i] * st.v[i][k];
         }
     }
-    let rebound_velocity = dot(p_block, normal) / block_mass;
+    let rebound_velocity = dot(p_block, frame.normal) / block_mass;
 
-    // Failed plate bonds at their initial midpoints, in plate coordinates.
-    let t = size[2];
-    let plate_coords = |x: [f64; 3]| {
-        let r = rel(x);
-        (
-            0.5 * t - dot(r, normal),
-            [dot(r, axes[0]) - impact[0], dot(r, axes[1]) - impact[1]],
-        )
-    };
-    let mut points = Vec::new();
+    let classification = classify(&failed_points(&e), &load);
     let mut modes = [0usize; 4];
-    let (mut plate_bonds, mut rebar_bonds) = (0usize, 0usize);
     let mut failed_particle = vec![false; model.particles.len()];
-    for (b, stat) in e.bond_status().enumerate() {
-        let (i, j, c) = model.bonds[b];
-        let (i, j) = (i as usize, j as usize);
-        if !(in_plate[i] && in_plate[j]) {
-            continue;
-        }
-        if !model.bond_classes[c as usize].fracture {
-            rebar_bonds += 1;
-            continue;
-        }
-        plate_bonds += 1;
+    let status_now: Vec<u8> = e.bond_status().collect();
+    for &(b, _) in &plate_bond_points {
+        let stat = status_now[b];
         for (k, bit) in [
             status::FAILED_TENSION,
             status::FAILED_COMPRESSION,
@@ -271,26 +354,11 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
             }
         }
         if stat & status::FAILED != 0 {
-            let (xi, xj) = (model.particles[i].x, model.particles[j].x);
-            let mid = [
-                0.5 * (xi[0] + xj[0]),
-                0.5 * (xi[1] + xj[1]),
-                0.5 * (xi[2] + xj[2]),
-            ];
-            let (depth, offset) = plate_coords(mid);
-            points.push(FailurePoint { depth, offset });
-            failed_particle[i] = true;
-            failed_particle[j] = true;
+            let (i, j, _) = model.bonds[b];
+            failed_particle[i as usize] = true;
+            failed_particle[j as usize] = true;
         }
     }
-    let d_p = built.bodies[plate_k].diameter;
-    let load = PlateLoad {
-        thickness: t,
-        load_radius: tip,
-        particle_diameter: d_p,
-        plate_bonds,
-    };
-    let classification = classify(&points, &load);
 
     // The outermost lattice layer on each face.
     let depth_of: Vec<f64> = model
@@ -315,9 +383,8 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
             .filter(|&&i| (depth_of[i] - w0).abs() < 0.25 * d_p)
             .map(|&i| {
                 let p = &model.particles[i];
-                let r = rel(p.x);
                 FaceDot {
-                    at: [dot(r, axes[0]), dot(r, axes[1])],
+                    at: frame.in_plane(p.x),
                     radius: p.radius,
                     failed: failed_particle[i],
                     supported: p.fixed,
@@ -328,6 +395,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     Ok(PlateRun {
         title: s.title.clone(),
         velocity,
+        block_position: s.bodies[block_k].position,
         plate_particles: built.bodies[plate_k].particles,
         plate_bonds,
         rebar_bonds,
@@ -338,6 +406,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         rebound_velocity,
         failure_modes: modes,
         classification,
+        history,
         time: e.time(),
         steps: e.stats().steps,
         wall_time_s,
