@@ -459,15 +459,23 @@ fn real_main() -> Result<()> {
                     .map(|s| s.to_string_lossy().to_string())
                     .unwrap_or_else(|| "plate".into());
                 let png = out.join(format!("{stem}_faces.png"));
-                r.write_faces(&png)
+                r.write_faces(&png, false)
                     .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+                let png_broken = out.join(format!("{stem}_faces_broken.png"));
+                r.write_faces(&png_broken, true)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", png_broken.display()))?;
                 let json = out.join(format!("{stem}.json"));
                 breakwater::output::csv::write_atomic(
                     &json,
                     serde_json::to_string_pretty(&r)?.as_bytes(),
                 )
                 .with_context(|| json.display().to_string())?;
-                println!("  images: {}  result: {}", png.display(), json.display());
+                println!(
+                    "  images: {}, {}  result: {}",
+                    png.display(),
+                    png_broken.display(),
+                    json.display()
+                );
             }
         }
         Command::Check { scene } => {

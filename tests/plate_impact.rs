@@ -74,9 +74,11 @@ fn plate_impacts_at_1_2_and_3_0_m_s() {
             r.velocity,
             std::process::id()
         ));
-        r.write_faces(&png).unwrap();
-        let bytes = std::fs::read(&png).unwrap();
-        assert_eq!(&bytes[1..4], b"PNG");
+        for broken_only in [false, true] {
+            r.write_faces(&png, broken_only).unwrap();
+            let bytes = std::fs::read(&png).unwrap();
+            assert_eq!(&bytes[1..4], b"PNG");
+        }
         let _ = std::fs::remove_file(&png);
     }
     // The faster block does far more damage and keeps more of its speed (it is breaking

@@ -105,6 +105,8 @@ pub struct FaceDot {
     pub radius: f64,
     /// One of its bonds failed (drawn black).
     pub failed: bool,
+    /// One of its bonds is broken.
+    pub broken: bool,
     /// Held by a support (drawn blue).
     pub supported: bool,
 }

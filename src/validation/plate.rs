@@ -337,6 +337,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     let classification = classify(&failed_points(&e), &load);
     let mut modes = [0usize; 4];
     let mut failed_particle = vec![false; model.particles.len()];
+    let mut broken_particle = vec![false; model.particles.len()];
     let status_now: Vec<u8> = e.bond_status().collect();
     for &(b, _) in &plate_bond_points {
         let stat = status_now[b];
@@ -357,6 +358,11 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
             let (i, j, _) = model.bonds[b];
             failed_particle[i as usize] = true;
             failed_particle[j as usize] = true;
+        }
+        if stat & status::BROKEN != 0 {
+            let (i, j, _) = model.bonds[b];
+            broken_particle[i as usize] = true;
+            broken_particle[j as usize] = true;
         }
     }
 
@@ -387,6 +393,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
                     at: frame.in_plane(p.x),
                     radius: p.radius,
                     failed: failed_particle[i],
+                    broken: broken_particle[i],
                     supported: p.fixed,
                 }
             })
@@ -419,18 +426,33 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
 }
 
 impl PlateRun {
-    /// Writes the front and back faces (the paper's Fig. 8) as one PNG.
-    pub fn write_faces(&self, path: &std::path::Path) -> Result<(), String> {
+    /// Writes the front and back faces (the paper's Fig. 8) as one PNG: particles with a failed
+    /// bond black, or with `broken_only` those with a broken bond (the open cracks).
+    pub fn write_faces(&self, path: &std::path::Path, broken_only: bool) -> Result<(), String> {
         let c = &self.classification;
+        let recolour = |dots: &[FaceDot]| -> Vec<FaceDot> {
+            dots.iter()
+                .map(|d| FaceDot {
+                    failed: if broken_only { d.broken } else { d.failed },
+                    ..*d
+                })
+                .collect()
+        };
+        let (front, back) = (recolour(&self.front), recolour(&self.back));
+        let what = if broken_only {
+            "particles with a broken bond black"
+        } else {
+            "failed particles black"
+        };
         let panels = [
             FacePanel {
-                caption: "front face (hit), failed particles black".into(),
-                dots: &self.front,
+                caption: format!("front face (hit), {what}"),
+                dots: &front,
                 circle: (self.impact_point, self.load_radius),
             },
             FacePanel {
                 caption: "back face, seen through the plate".into(),
-                dots: &self.back,
+                dots: &back,
                 circle: (self.impact_point, self.load_radius + self.thickness),
             },
         ];
