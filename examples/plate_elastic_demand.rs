@@ -6,8 +6,10 @@
 //!     cargo run --release --example plate_elastic_demand -- cases/plate_impact_1.2.toml [d_plate] [block_particles]
 
 use breakwater::engine::{BondMode, Engine};
+use breakwater::geometry::tetrapod::TetrapodDims;
 use breakwater::scene;
 use breakwater::validation::failure_mode::{in_cone, FailurePoint, PlateLoad};
+use breakwater::validation::plate::{place_block, PlateFrame};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -32,31 +34,30 @@ fn main() {
     if let Some(n) = args.get(3) {
         s.bodies[block_k].particles = Some(n.parse().expect("block particles"));
     }
-    // The plate stands in the plane x = 0 facing +x (as in the cases); place the block 1 mm off.
-    let probe = scene::build(&s, case).expect("builds");
-    let ps = &probe.model.particles;
-    let front = ps
-        .iter()
-        .filter(|p| p.body as usize == plate_k)
-        .map(|p| p.x[0] + p.radius)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let near = ps
-        .iter()
-        .filter(|p| p.body as usize == block_k)
-        .map(|p| p.x[0] - p.radius)
-        .fold(f64::INFINITY, f64::min);
-    s.bodies[block_k].position[0] -= near - front - 1e-3;
+    place_block(&mut s, case, plate_k, block_k).expect("block placed");
+    let frame = PlateFrame::of(&s.bodies[plate_k]);
     let built = scene::build(&s, case).expect("builds");
     let m = &built.model;
     let t = s.bodies[plate_k].size.unwrap()[2];
-    let mat = breakwater::physics::concrete::Material::default();
-    let eps_t = mat.tensile_peak_strain;
+    let eps_t = breakwater::physics::concrete::Material::default().tensile_peak_strain;
+    let tip = TetrapodDims::of_type(s.bodies[block_k].block_type.as_deref().unwrap())
+        .expect("a catalogue block")
+        .r1;
     let load = PlateLoad {
         thickness: t,
-        load_radius: 0.29,
+        load_radius: tip,
         particle_diameter: built.bodies[plate_k].diameter,
         plate_bonds: 0,
     };
+    // The impact point: the block's centre of mass in plate coordinates.
+    let (mut c, mut mass) = ([0.0; 3], 0.0);
+    for p in m.particles.iter().filter(|p| p.body as usize == block_k) {
+        for (ck, xk) in c.iter_mut().zip(p.x) {
+            *ck += p.mass * xk;
+        }
+        mass += p.mass;
+    }
+    let impact = frame.in_plane(c.map(|x| x / mass));
     let plate_bonds: Vec<usize> = (0..m.bonds.len())
         .filter(|&b| {
             let (i, j, c) = m.bonds[b];
@@ -88,9 +89,10 @@ fn main() {
             0.5 * (xi[1] + xj[1]),
             0.5 * (xi[2] + xj[2]),
         ];
+        let q = frame.in_plane(mid);
         let p = FailurePoint {
-            depth: 0.5 * t - mid[0],
-            offset: [mid[1], mid[2]],
+            depth: frame.depth(mid, t),
+            offset: [q[0] - impact[0], q[1] - impact[1]],
         };
         let region = if in_cone(&p, &load) {
             0

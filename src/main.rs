@@ -151,6 +151,19 @@ fn main() {
     }
 }
 
+/// The --threads value: all cores when absent; at least 1.
+fn worker_threads(threads: Option<usize>) -> Result<usize> {
+    let n = threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    if n == 0 {
+        bail!("--threads must be at least 1");
+    }
+    Ok(n)
+}
+
 fn load(path: &std::path::Path) -> Result<(scene::Scene, scene::Built)> {
     let s = scene::load(path)?;
     let b = scene::build(&s, &path.display().to_string())?;
@@ -230,14 +243,7 @@ fn real_main() -> Result<()> {
                 }
             }
             let b = scene::build(&s, &file)?;
-            let threads = threads.unwrap_or_else(|| {
-                std::thread::available_parallelism()
-                    .map(|n| n.get())
-                    .unwrap_or(1)
-            });
-            if threads == 0 {
-                bail!("--threads must be at least 1");
-            }
+            let threads = worker_threads(threads)?;
             // SIGINT / SIGTERM: finish the current step, write a checkpoint, flush, exit 130.
             let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
             for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -380,14 +386,7 @@ fn real_main() -> Result<()> {
             if end.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
                 bail!("--end must be a positive time in s");
             }
-            let threads = threads.unwrap_or_else(|| {
-                std::thread::available_parallelism()
-                    .map(|n| n.get())
-                    .unwrap_or(1)
-            });
-            if threads == 0 {
-                bail!("--threads must be at least 1");
-            }
+            let threads = worker_threads(threads)?;
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("output folder {}", out.display()))?;
             let pool = rayon::ThreadPoolBuilder::new()

@@ -457,19 +457,7 @@ impl<T: Real> Engine<T> {
     pub fn failure_modes(&self) -> [usize; 4] {
         let mut c = [0; 4];
         for st in &self.bonds.state {
-            for (k, bit) in [
-                status::FAILED_TENSION,
-                status::FAILED_COMPRESSION,
-                status::FAILED_SHEAR,
-                status::BROKEN,
-            ]
-            .iter()
-            .enumerate()
-            {
-                if st.status & bit != 0 {
-                    c[k] += 1;
-                }
-            }
+            status::count(&mut c, st.status);
         }
         c
     }

@@ -20,6 +20,17 @@ pub mod status {
     pub const BROKEN: u8 = 8;
     /// Any failure bit.
     pub const FAILED: u8 = FAILED_TENSION | FAILED_COMPRESSION | FAILED_SHEAR;
+    /// The bits reports count, in their order: tension, compression, shear, broken.
+    pub const REPORTED: [u8; 4] = [FAILED_TENSION, FAILED_COMPRESSION, FAILED_SHEAR, BROKEN];
+
+    /// Adds one bond's status to counts in the order of [`REPORTED`].
+    pub fn count(counts: &mut [usize; 4], status: u8) {
+        for (c, bit) in counts.iter_mut().zip(REPORTED) {
+            if status & bit != 0 {
+                *c += 1;
+            }
+        }
+    }
 }
 
 /// Eqs 5-7: Popovics normal spring, f_n = f_max (q/q_max) N / (N - 1 + |q/q_max|^N) with

@@ -89,14 +89,18 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// A plate's frame: its centre, front normal (body +z) and in-plane axes as seen from the front
 /// ("up" is world +z projected onto the plate, or body x if the plate lies flat; "right" is
 /// -n x up, the viewer looking along -n).
-struct PlateFrame {
-    centre: [f64; 3],
-    normal: [f64; 3],
-    axes: [[f64; 3]; 2],
+pub struct PlateFrame {
+    /// The plate's centre [m].
+    pub centre: [f64; 3],
+    /// Unit normal of the front face.
+    pub normal: [f64; 3],
+    /// In-plane unit axes (right, up).
+    pub axes: [[f64; 3]; 2],
 }
 
 impl PlateFrame {
-    fn of(b: &crate::scene::BodySpec) -> Self {
+    /// The frame of a plate body.
+    pub fn of(b: &crate::scene::BodySpec) -> Self {
         let rot = rotation_matrix(b.axis, b.angle_deg.to_radians());
         let normal = mat_vec(&rot, [0.0, 0.0, 1.0]);
         let up = {
@@ -130,17 +134,17 @@ impl PlateFrame {
     }
 
     /// Height of `x` above the mid-plane, along the front normal [m].
-    fn height(&self, x: [f64; 3]) -> f64 {
+    pub fn height(&self, x: [f64; 3]) -> f64 {
         dot(self.rel(x), self.normal)
     }
 
     /// Depth of `x` below the front face of a plate of thickness `t` [m].
-    fn depth(&self, x: [f64; 3], t: f64) -> f64 {
+    pub fn depth(&self, x: [f64; 3], t: f64) -> f64 {
         0.5 * t - self.height(x)
     }
 
     /// In-plane coordinates (right, up) of `x` [m].
-    fn in_plane(&self, x: [f64; 3]) -> [f64; 2] {
+    pub fn in_plane(&self, x: [f64; 3]) -> [f64; 2] {
         let r = self.rel(x);
         [dot(r, self.axes[0]), dot(r, self.axes[1])]
     }
@@ -149,13 +153,13 @@ impl PlateFrame {
 /// Moves the block along the plate normal until its nearest particle is 1 mm from the plate's
 /// front particles (measured with the block first moved well clear, so a case written for
 /// another resolution or plate cannot overlap).
-fn place_block(
+pub fn place_block(
     s: &mut Scene,
     file: &str,
     plate_k: usize,
     block_k: usize,
-    frame: &PlateFrame,
 ) -> Result<(), String> {
+    let frame = PlateFrame::of(&s.bodies[plate_k]);
     if frame.height(s.bodies[block_k].position) <= 0.0 {
         return Err(format!(
             "{file}: bodies[{block_k}].position: the block must start on the plate's front side (its body +z)"
@@ -212,7 +216,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     }
     let frame = PlateFrame::of(&s.bodies[plate_k]);
     let size = s.bodies[plate_k].size.expect("validated plate");
-    place_block(&mut s, file, plate_k, block_k, &frame)?;
+    place_block(&mut s, file, plate_k, block_k)?;
     let built = scene::build(&s, file).map_err(|e| e.to_string())?;
     let model = &built.model;
     let bv = s.bodies[block_k].velocity;
@@ -341,19 +345,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     let status_now: Vec<u8> = e.bond_status().collect();
     for &(b, _) in &plate_bond_points {
         let stat = status_now[b];
-        for (k, bit) in [
-            status::FAILED_TENSION,
-            status::FAILED_COMPRESSION,
-            status::FAILED_SHEAR,
-            status::BROKEN,
-        ]
-        .iter()
-        .enumerate()
-        {
-            if stat & bit != 0 {
-                modes[k] += 1;
-            }
-        }
+        status::count(&mut modes, stat);
         if stat & status::FAILED != 0 {
             let (i, j, _) = model.bonds[b];
             failed_particle[i as usize] = true;
