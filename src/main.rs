@@ -88,6 +88,17 @@ enum Command {
         /// Block particles instead of the case's.
         #[arg(long)]
         block_particles: Option<usize>,
+        /// Plate thickness [m] instead of the case's (a sensitivity study).
+        #[arg(long)]
+        plate_thickness: Option<f64>,
+        /// Reinforcement in two layers, this depth [m] below each face, instead of the case's
+        /// (a sensitivity study; the paper's is one layer at mid-thickness).
+        #[arg(long)]
+        rebar_cover: Option<f64>,
+        /// A mode map: one run per impact speed [m/s] (comma-separated) in the case's direction;
+        /// outputs <case>_v<speed>.* and the table <case>_modes.csv.
+        #[arg(long, value_delimiter = ',')]
+        velocities: Vec<f64>,
         /// End time [s] instead of the case's.
         #[arg(long)]
         end: Option<f64>,
@@ -168,6 +179,76 @@ fn load(path: &std::path::Path) -> Result<(scene::Scene, scene::Built)> {
     let s = scene::load(path)?;
     let b = scene::build(&s, &path.display().to_string())?;
     Ok((s, b))
+}
+
+/// Prints a plate run: set-up, contact, failures, the verdict and its history.
+fn print_plate_run(r: &breakwater::validation::plate::PlateRun) {
+    let c = &r.classification;
+    println!("{} (impact at {} m/s)", r.title, r.velocity);
+    println!(
+        "  plate {} particles (d {:.3} m), {} bonds + {} rebar; block {} particles",
+        r.plate_particles, r.plate_diameter, r.plate_bonds, r.rebar_bonds, r.block_particles
+    );
+    println!(
+        "  block placed at {:.4?} m (1 mm from the plate)",
+        r.block_position
+    );
+    println!(
+        "  peak force {:.4e} N, contact {:.4e} s, rebound {:.3} m/s; {} steps to {:.4} s in {:.1} s",
+        r.peak_force, r.contact_duration, r.rebound_velocity, r.steps, r.time, r.wall_time_s
+    );
+    println!(
+        "  failed bonds {} (tension {}, compression {}, shear {}; broken {})",
+        c.failed, r.failure_modes[0], r.failure_modes[1], r.failure_modes[2], r.failure_modes[3]
+    );
+    println!(
+        "  failure mode: {} (in the cone {:.1} %, back half outside it {:.1} %, of those on a line at {:.0} deg {:.1} %; in the back half {:.1} %)",
+        c.mode,
+        100.0 * c.f_cone,
+        100.0 * c.f_bending,
+        c.line_angle_deg,
+        100.0 * c.line_fraction,
+        100.0 * c.f_back_half
+    );
+    let hist: Vec<String> = r
+        .history
+        .iter()
+        .map(|(t, h)| {
+            format!(
+                "{:.0} ms {} ({:.0}/{:.0}/{:.0} %)",
+                t * 1e3,
+                h.mode,
+                100.0 * h.f_cone,
+                100.0 * h.f_bending,
+                100.0 * h.line_fraction
+            )
+        })
+        .collect();
+    println!("  history (cone/back/line): {}", hist.join(", "));
+}
+
+/// Writes a plate run's face images and its JSON result as `<name>*` in `out`.
+fn write_plate_run(
+    r: &breakwater::validation::plate::PlateRun,
+    out: &std::path::Path,
+    name: &str,
+) -> Result<()> {
+    let png = out.join(format!("{name}_faces.png"));
+    r.write_faces(&png, false)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+    let png_broken = out.join(format!("{name}_faces_broken.png"));
+    r.write_faces(&png_broken, true)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", png_broken.display()))?;
+    let json = out.join(format!("{name}.json"));
+    breakwater::output::csv::write_atomic(&json, serde_json::to_string_pretty(r)?.as_bytes())
+        .with_context(|| json.display().to_string())?;
+    println!(
+        "  images: {}, {}  result: {}",
+        png.display(),
+        png_broken.display(),
+        json.display()
+    );
+    Ok(())
 }
 
 fn print_bodies(b: &scene::Built) {
@@ -372,6 +453,9 @@ fn real_main() -> Result<()> {
             cases,
             plate_diameter,
             block_particles,
+            plate_thickness,
+            rebar_cover,
+            velocities,
             end,
             threads,
             out,
@@ -383,6 +467,12 @@ fn real_main() -> Result<()> {
             if block_particles == Some(0) {
                 bail!("--block-particles must be at least 1");
             }
+            if plate_thickness.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+                bail!("--plate-thickness must be a positive length in m");
+            }
+            if rebar_cover.is_some_and(|c| !(c.is_finite() && c > 0.0)) {
+                bail!("--rebar-cover must be a positive length in m");
+            }
             if end.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
                 bail!("--end must be a positive time in s");
             }
@@ -393,88 +483,71 @@ fn real_main() -> Result<()> {
                 .num_threads(threads)
                 .build()
                 .context("thread pool")?;
+            if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                bail!("--velocities must be positive speeds in m/s");
+            }
             for case in &cases {
-                let s = scene::load(case)?;
-                let opt = PlateOptions {
-                    plate_diameter,
-                    block_particles,
-                    end,
-                };
-                let file = case.display().to_string();
-                let r = pool
-                    .install(|| run_plate(s, &file, opt))
-                    .map_err(|e| anyhow::anyhow!(e))?;
-                let c = &r.classification;
-                println!("{}", r.title);
-                println!(
-                    "  plate {} particles (d {:.3} m), {} bonds + {} rebar; block {} particles",
-                    r.plate_particles,
-                    r.plate_diameter,
-                    r.plate_bonds,
-                    r.rebar_bonds,
-                    r.block_particles
-                );
-                println!(
-                    "  block placed at {:.4?} m (1 mm from the plate)",
-                    r.block_position
-                );
-                println!(
-                    "  peak force {:.4e} N, contact {:.4e} s, rebound {:.3} m/s; {} steps to {:.4} s in {:.1} s",
-                    r.peak_force, r.contact_duration, r.rebound_velocity, r.steps, r.time, r.wall_time_s
-                );
-                println!(
-                    "  failed bonds {} (tension {}, compression {}, shear {}; broken {})",
-                    c.failed,
-                    r.failure_modes[0],
-                    r.failure_modes[1],
-                    r.failure_modes[2],
-                    r.failure_modes[3]
-                );
-                println!(
-                    "  failure mode: {} (in the cone {:.1} %, back half outside it {:.1} %, of those on a line at {:.0} deg {:.1} %)",
-                    c.mode,
-                    100.0 * c.f_cone,
-                    100.0 * c.f_bending,
-                    c.line_angle_deg,
-                    100.0 * c.line_fraction
-                );
-                let hist: Vec<String> = r
-                    .history
-                    .iter()
-                    .map(|(t, h)| {
-                        format!(
-                            "{:.0} ms {} ({:.0}/{:.0}/{:.0} %)",
-                            t * 1e3,
-                            h.mode,
-                            100.0 * h.f_cone,
-                            100.0 * h.f_bending,
-                            100.0 * h.line_fraction
-                        )
-                    })
-                    .collect();
-                println!("  history (cone/back/line): {}", hist.join(", "));
                 let stem = case
                     .file_stem()
                     .map(|s| s.to_string_lossy().to_string())
                     .unwrap_or_else(|| "plate".into());
-                let png = out.join(format!("{stem}_faces.png"));
-                r.write_faces(&png, false)
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
-                let png_broken = out.join(format!("{stem}_faces_broken.png"));
-                r.write_faces(&png_broken, true)
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", png_broken.display()))?;
-                let json = out.join(format!("{stem}.json"));
-                breakwater::output::csv::write_atomic(
-                    &json,
-                    serde_json::to_string_pretty(&r)?.as_bytes(),
-                )
-                .with_context(|| json.display().to_string())?;
-                println!(
-                    "  images: {}, {}  result: {}",
-                    png.display(),
-                    png_broken.display(),
-                    json.display()
+                // One run at the case's speed, or one per speed of the mode map.
+                let speeds: Vec<Option<f64>> = if velocities.is_empty() {
+                    vec![None]
+                } else {
+                    velocities.iter().map(|v| Some(*v)).collect()
+                };
+                let mut table = String::from(
+                    "velocity_m_s,peak_force_n,failed,plate_bonds,broken,f_cone,f_bending,line_fraction,f_back_half,mode,first_mode,first_mode_ms,steps,wall_time_s\n",
                 );
+                for speed in speeds {
+                    let s = scene::load(case)?;
+                    let opt = PlateOptions {
+                        plate_diameter,
+                        thickness: plate_thickness,
+                        rebar_cover,
+                        speed,
+                        block_particles,
+                        end,
+                    };
+                    let file = case.display().to_string();
+                    let r = pool
+                        .install(|| run_plate(s, &file, opt))
+                        .map_err(|e| anyhow::anyhow!(e))?;
+                    print_plate_run(&r);
+                    let name = match speed {
+                        None => stem.clone(),
+                        Some(v) => format!("{stem}_v{v}"),
+                    };
+                    write_plate_run(&r, &out, &name)?;
+                    let c = &r.classification;
+                    let first = r.history.iter().find(|(_, h)| {
+                        h.mode != breakwater::validation::failure_mode::FailureMode::None
+                    });
+                    table += &format!(
+                        "{},{:.6e},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{},{:.1}\n",
+                        r.velocity,
+                        r.peak_force,
+                        c.failed,
+                        r.plate_bonds,
+                        r.failure_modes[3],
+                        c.f_cone,
+                        c.f_bending,
+                        c.line_fraction,
+                        c.f_back_half,
+                        c.mode,
+                        first.map_or("none".to_string(), |(_, h)| h.mode.to_string()),
+                        first.map_or("".to_string(), |(t, _)| format!("{:.0}", t * 1e3)),
+                        r.steps,
+                        r.wall_time_s
+                    );
+                }
+                if !velocities.is_empty() {
+                    let path = out.join(format!("{stem}_modes.csv"));
+                    breakwater::output::csv::write_atomic(&path, table.as_bytes())
+                        .with_context(|| path.display().to_string())?;
+                    println!("mode map: {}", path.display());
+                }
             }
         }
         Command::Check { scene } => {

@@ -19,7 +19,7 @@ fn coarse(case: &str) -> PlateRun {
     let opt = PlateOptions {
         plate_diameter: Some(0.08),
         block_particles: Some(200),
-        end: None,
+        ..PlateOptions::default()
     };
     let r = run_plate(s, case, opt).unwrap();
     let c = &r.classification;
@@ -107,4 +107,71 @@ fn plate_impacts_at_1_2_and_3_0_m_s() {
         assert_eq!(c.mode, FailureMode::Mixed, "{} m/s", r.velocity);
         assert!(c.f_cone < 0.3 && c.f_bending < 0.45, "{c:?}");
     }
+}
+
+/// `breakwater plate --velocities`: one run per speed and the mode map's table; the plate's
+/// thickness and reinforcement overrides reach the built plate; bad speeds are refused.
+#[test]
+fn the_mode_map_runs_each_speed_and_writes_its_table() {
+    let out = std::env::temp_dir().join(format!("bw-modes-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let case = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/plate_impact_1.2.toml");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+            .args(["plate", case.to_str().unwrap(), "--plate-diameter", "0.08"])
+            .args([
+                "--block-particles",
+                "200",
+                "--end",
+                "0.002",
+                "--threads",
+                "1",
+            ])
+            .args(["--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--velocities", "0.5,2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = std::fs::read_to_string(out.join("plate_impact_1.2_modes.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    assert_eq!((rows[0][0], rows[1][0]), ("0.5", "2"));
+    // The faster block pushes harder (Hertz: F ~ v^1.2).
+    let force = |r: &Vec<&str>| r[1].parse::<f64>().unwrap();
+    assert!(force(&rows[1]) > 2.0 * force(&rows[0]), "{table}");
+    let json = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(name)).unwrap()).unwrap()
+    };
+    assert_eq!(json("plate_impact_1.2_v2.json")["velocity"], 2.0);
+    assert!(out.join("plate_impact_1.2_v0.5_faces.png").exists());
+    // A thicker plate (5 layers at 0.08 m instead of 3) with bars near both faces: more
+    // particles, two mats of bars instead of one.
+    let base = json("plate_impact_1.2_v0.5.json");
+    let o = run(&[
+        "--velocities",
+        "0.5",
+        "--plate-thickness",
+        "0.3",
+        "--rebar-cover",
+        "0.04",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let thick = json("plate_impact_1.2_v0.5.json");
+    let n = |v: &serde_json::Value, k: &str| v[k].as_u64().unwrap();
+    let layers = |v: &serde_json::Value| n(v, "plate_particles") as f64 / 612.0;
+    assert!((layers(&base) - 3.0).abs() < 0.05 && (layers(&thick) - 5.0).abs() < 0.1);
+    let (bars, bars_thick) = (n(&base, "rebar_bonds"), n(&thick, "rebar_bonds"));
+    assert!(
+        bars_thick.abs_diff(2 * bars) <= bars / 10,
+        "{bars} {bars_thick}"
+    );
+    let o = run(&["--velocities", "1,-2"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--velocities must be positive"));
 }

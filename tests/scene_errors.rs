@@ -225,3 +225,34 @@ fn every_shipped_case_builds() {
     }
     assert!(n >= 6, "{n} cases");
 }
+
+#[test]
+fn reinforcement_cover_outside_the_plate() {
+    const PLATE: &str = r#"
+[[bodies]]
+shape = "plate"
+size = [1.0, 1.0, 0.2]
+diameter = 0.05
+position = [0.0, 0.0, 0.0]
+"#;
+    let m = error_of(&format!(
+        "{PLATE}rebar = {{ spacing = 0.2, cover = 0.1 }}\n"
+    ));
+    assert_has(
+        &m,
+        &[
+            "bodies[0].rebar.cover",
+            "less than half the plate's thickness",
+        ],
+    );
+    let m = error_of(&format!(
+        "{PLATE}rebar = {{ spacing = 0.2, cover = -0.03 }}\n"
+    ));
+    assert_has(&m, &["bodies[0].rebar.cover", "positive"]);
+    let s = scene::parse(
+        &format!("{PLATE}rebar = {{ spacing = 0.2, cover = 0.03 }}\n"),
+        "ok.toml",
+    )
+    .unwrap();
+    scene::build(&s, "ok.toml").unwrap();
+}

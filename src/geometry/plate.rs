@@ -41,15 +41,43 @@ pub fn support_mask(g: &BodyGeometry, size: [f64; 3], edges: Edges, width: f64) 
         .collect()
 }
 
-/// Per bond of `g`: whether it belongs to a reinforcement bar. Bars lie in the mid-thickness
-/// lattice layer (z = 0, where the fill has a layer) along x and y, one through the centre and
-/// the others `spacing` apart. The in-layer bonds of the FCC (001) layer run along the diagonals
-/// with their midpoints on lines (n + 1/2) a/2 apart (a = sqrt(2) d, the cube side); each bar
-/// takes the one midpoint line nearest to it, whose bonds form a zigzag chain across the plate.
-pub fn rebar_bonds(g: &BodyGeometry, spacing: f64) -> Vec<bool> {
+/// The body-z coordinates of the lattice layers that carry a plate's reinforcement, for a plate
+/// of thickness `thickness`: without `cover`, the layer nearest to mid-thickness (the paper's
+/// single layer "on the center of plate"); with `cover` [m], two layers, the one nearest to
+/// `cover` below the front face and the one nearest to `cover` above the back face (the two
+/// mats of a plate reinforced as built). One layer if both picks coincide.
+pub fn rebar_layers(g: &BodyGeometry, thickness: f64, cover: Option<f64>) -> Vec<f64> {
+    let mut layers: Vec<f64> = Vec::new();
+    for p in &g.positions {
+        if !layers.iter().any(|z| (z - p[2]).abs() < 0.25 * g.diameter) {
+            layers.push(p[2]);
+        }
+    }
+    let nearest = |target: f64| {
+        layers
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+            .unwrap_or(0.0)
+    };
+    let mut picked = match cover {
+        None => vec![nearest(0.0)],
+        Some(c) => vec![nearest(-0.5 * thickness + c), nearest(0.5 * thickness - c)],
+    };
+    picked.dedup_by(|a, b| (*a - *b).abs() < 0.25 * g.diameter);
+    picked
+}
+
+/// Per bond of `g`: whether it belongs to a reinforcement bar. Bars lie in the lattice layers at
+/// body z in `layers` (see [`rebar_layers`]) along x and y, one through the centre and the others
+/// `spacing` apart. The in-layer bonds of an FCC (001) layer run along the diagonals with their
+/// midpoints on lines (n + 1/2) a/2 apart (a = sqrt(2) d, the cube side; the same lines in every
+/// layer); each bar takes the one midpoint line nearest to it, whose bonds form a zigzag chain
+/// across the plate.
+pub fn rebar_bonds(g: &BodyGeometry, spacing: f64, layers: &[f64]) -> Vec<bool> {
     let d = g.diameter;
     let half_a = 0.5 * std::f64::consts::SQRT_2 * d;
-    let in_layer = |p: &[f64; 3]| p[2].abs() < 0.25 * d;
+    let in_layer = |p: &[f64; 3], z: f64| (p[2] - z).abs() < 0.25 * d;
     // The midpoint line nearest to the bar nearest to c; c lies on it if within 0.1 d.
     let on_bar = |c: f64| {
         let bar = (c / spacing).round() * spacing;
@@ -60,8 +88,7 @@ pub fn rebar_bonds(g: &BodyGeometry, spacing: f64) -> Vec<bool> {
         .iter()
         .map(|&(i, j)| {
             let (a, b) = (&g.positions[i as usize], &g.positions[j as usize]);
-            in_layer(a)
-                && in_layer(b)
+            layers.iter().any(|&z| in_layer(a, z) && in_layer(b, z))
                 && (on_bar(0.5 * (a[0] + b[0])) || on_bar(0.5 * (a[1] + b[1])))
         })
         .collect()
@@ -74,7 +101,7 @@ mod tests {
     #[test]
     fn rebar_bars_are_connected_chains() {
         let g = plate([1.0, 1.0, 0.2], Some(0.05), 0);
-        let rebar = rebar_bonds(&g, 0.25);
+        let rebar = rebar_bonds(&g, 0.25, &rebar_layers(&g, 0.2, None));
         // The bar along x through the centre (midpoints with |y| < 0.4 d): its bonds must join
         // particles into one chain spanning the plate.
         let mut xs: Vec<f64> = Vec::new();
@@ -95,6 +122,40 @@ mod tests {
         // Five bars each way (0, +-0.25, +-0.5 minus the edge ones that fall outside).
         let n = rebar.iter().filter(|r| **r).count();
         assert!(n > 4 * xs.len() && n < 12 * xs.len(), "{n} rebar bonds");
+    }
+
+    #[test]
+    fn face_rebar_takes_the_layers_nearest_the_cover() {
+        // Layers of a 0.2 m plate at d = 0.05: z = 0, +-0.0354, +-0.0707.
+        let g = plate([1.0, 1.0, 0.2], Some(0.05), 0);
+        let mid = rebar_layers(&g, 0.2, None);
+        assert_eq!(mid.len(), 1);
+        assert!(mid[0].abs() < 1e-9);
+        let faces = rebar_layers(&g, 0.2, Some(0.03));
+        assert_eq!(faces.len(), 2);
+        let h = 0.05 / std::f64::consts::SQRT_2;
+        assert!((faces[0] + 2.0 * h).abs() < 1e-9 && (faces[1] - 2.0 * h).abs() < 1e-9);
+        // A cover of 0.06 m is nearer to the second layer from each face.
+        let deep = rebar_layers(&g, 0.2, Some(0.06));
+        assert!((deep[0] + h).abs() < 1e-9 && (deep[1] - h).abs() < 1e-9);
+        // Both mats are bars: as many bonds in each as in the single middle mat (the in-layer
+        // midpoint lines are the same in every layer), each with both ends in its layer.
+        let n_mid = rebar_bonds(&g, 0.25, &mid).iter().filter(|r| **r).count();
+        let face = rebar_bonds(&g, 0.25, &faces);
+        let mut per_layer = [0usize; 2];
+        for (k, &(i, j)) in g.bonds.iter().enumerate() {
+            if face[k] {
+                let (a, b) = (g.positions[i as usize][2], g.positions[j as usize][2]);
+                assert!((a - b).abs() < 1e-9, "a bar bond leaves its layer");
+                per_layer[usize::from(a > 0.0)] += 1;
+            }
+        }
+        assert!(n_mid > 0);
+        let close = |n: usize| (n as f64 - n_mid as f64).abs() <= 0.1 * n_mid as f64;
+        assert!(
+            close(per_layer[0]) && close(per_layer[1]),
+            "{per_layer:?} vs {n_mid}"
+        );
     }
 
     #[test]

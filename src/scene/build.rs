@@ -6,7 +6,7 @@ use crate::engine::{
     ClumpInit, DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall,
 };
 use crate::geometry::lattice::pairs_within;
-use crate::geometry::plate::{plate, rebar_bonds, support_mask, Edges};
+use crate::geometry::plate::{plate, rebar_bonds, rebar_layers, support_mask, Edges};
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::geometry::BodyGeometry;
 use crate::physics::concrete::Material;
@@ -132,9 +132,11 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             }
             _ => vec![false; n],
         };
-        let rebar = match &b.rebar {
-            Some(r) => rebar_bonds(&geom, r.spacing),
-            None => vec![false; geom.bonds.len()],
+        let rebar = match (&b.rebar, b.size) {
+            (Some(r), Some(size)) => {
+                rebar_bonds(&geom, r.spacing, &rebar_layers(&geom, size[2], r.cover))
+            }
+            _ => vec![false; geom.bonds.len()],
         };
         let rot = rotation_matrix(b.axis, b.angle_deg.to_radians());
         let first = particles.len();

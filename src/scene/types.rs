@@ -201,7 +201,7 @@ pub struct BodySpec {
     /// Particle count override.
     #[serde(default)]
     pub particles: Option<usize>,
-    /// A plate's reinforcement at mid-thickness (plates only).
+    /// A plate's reinforcement (plates only).
     #[serde(default)]
     pub rebar: Option<RebarSpec>,
     /// A plate's edge supports (plates only).
@@ -209,12 +209,13 @@ pub struct BodySpec {
     pub supports: Option<SupportSpec>,
 }
 
-/// Reinforcement of a plate: a grid of bars in the mid-thickness lattice layer (body z = 0),
-/// bars along body x and body y, one through the centre and the others `spacing` apart. The
-/// bonds along a bar (both particles in the layer, the bond's midpoint within 0.4 d of the bar
-/// line, which picks one zigzag chain of the FCC layer) are linear elastic with the concrete's
-/// initial stiffness and never fail. The paper treats the bars as rigid "to accelerate
-/// computation"; a rigid body would also forbid the plate's bending, so we keep the
+/// Reinforcement of a plate: a grid of bars along body x and body y, one through the centre and
+/// the others `spacing` apart, in the mid-thickness lattice layer (the paper) or, with `cover`,
+/// in the two lattice layers nearest to `cover` below each face (a plate reinforced as built).
+/// The bonds along a bar (both particles in the layer, the bond's midpoint within 0.1 d of the
+/// bar line, which picks one zigzag chain of the FCC layer) are linear elastic with the
+/// concrete's initial stiffness and never fail. The paper treats the bars as rigid "to
+/// accelerate computation"; a rigid body would also forbid the plate's bending, so we keep the
 /// reinforcement's defining property (it holds the plate together through cracks) and the
 /// concrete's time step.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -222,6 +223,9 @@ pub struct BodySpec {
 pub struct RebarSpec {
     /// Bar spacing [m].
     pub spacing: f64,
+    /// Depth of the bars below each face [m]; absent: one layer at mid-thickness.
+    #[serde(default)]
+    pub cover: Option<f64>,
 }
 
 /// Which pair of a plate's edges is supported.

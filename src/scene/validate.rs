@@ -247,6 +247,20 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                 }
                 if let Some(r) = &b.rebar {
                     positive(file, &format!("{}.spacing", key("rebar")), r.spacing)?;
+                    if let Some(c) = r.cover {
+                        let field = format!("{}.cover", key("rebar"));
+                        positive(file, &field, c)?;
+                        if c >= 0.5 * size[2] {
+                            return Err(SceneError::new(
+                                file,
+                                field,
+                                format!(
+                                    "the cover {c} m must be less than half the plate's thickness ({} m)",
+                                    0.5 * size[2]
+                                ),
+                            ));
+                        }
+                    }
                     if b.rigid {
                         return Err(SceneError::new(
                             file,

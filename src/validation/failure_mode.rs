@@ -87,6 +87,9 @@ pub struct Classification {
     pub line_fraction: f64,
     /// Direction of that line in the plate's plane [degrees from the first plate axis].
     pub line_angle_deg: f64,
+    /// Fraction of the failed bonds in the back half (w > t/2), in the cone or not: the tension
+    /// side of a plate bending under the load. A diagnostic; the verdict does not use it.
+    pub f_back_half: f64,
 }
 
 /// Whether a failure lies in the punching cone `s <= a + w + d_p`.
@@ -123,6 +126,10 @@ pub fn classify(points: &[FailurePoint], load: &PlateLoad) -> Classification {
     }
     let frac = |k: usize, of: usize| if of == 0 { 0.0 } else { k as f64 / of as f64 };
     let (f_cone, f_bending) = (frac(cone, n), frac(back.len(), n));
+    let back_half = points
+        .iter()
+        .filter(|p| p.depth > 0.5 * load.thickness)
+        .count();
     let line_fraction = frac(best, back.len());
     let mode = if (n as f64) < 0.005 * load.plate_bonds as f64 {
         FailureMode::None
@@ -140,6 +147,7 @@ pub fn classify(points: &[FailurePoint], load: &PlateLoad) -> Classification {
         f_bending,
         line_fraction,
         line_angle_deg: best_angle,
+        f_back_half: frac(back_half, n),
     }
 }
 
@@ -201,5 +209,45 @@ mod tests {
         assert_eq!(classify(&scattered, &LOAD).mode, FailureMode::Mixed);
         // Too few failures: none.
         assert_eq!(classify(&crack[..4], &LOAD).mode, FailureMode::None);
+    }
+
+    /// What the classifier can see on the plate of the cases (2 m span, t = 0.2 m, a = 0.29 m,
+    /// d_p = 0.05 m): the cone's trace on the back face has a radius of 0.54 m, more than half
+    /// the half-span, so a one-way slab's midspan crack is half inside it.
+    #[test]
+    fn a_midspan_crack_on_the_case_plate_is_half_in_the_cone() {
+        let load = PlateLoad {
+            thickness: 0.2,
+            load_radius: 0.29,
+            particle_diameter: 0.05,
+            plate_bonds: 10_000,
+        };
+        // Failures evenly along the vertical midline over the full height (y = -1..1), at
+        // depths from `w0` to the back face.
+        let crack = |w0: f64| -> Vec<FailurePoint> {
+            let mut v = Vec::new();
+            for i in 0..=40 {
+                for j in 0..=200 {
+                    let w = w0 + (0.2 - w0) * i as f64 / 40.0;
+                    v.push(pt(w, 0.0, -1.0 + 0.01 * j as f64));
+                }
+            }
+            v
+        };
+        // In the back half only (a crack up to the neutral axis): bending, only just.
+        let back = classify(&crack(0.1001), &load);
+        assert_eq!(back.mode, FailureMode::Bending);
+        assert_eq!(back.f_back_half, 1.0);
+        assert!((back.f_cone - 0.49).abs() < 0.01, "{}", back.f_cone);
+        assert!((back.line_angle_deg - 90.0).abs() < 0.5);
+        // Through the whole thickness: 44 % in the cone, 25 % in the back half outside it: mixed.
+        let through = classify(&crack(0.0), &load);
+        assert_eq!(through.mode, FailureMode::Mixed);
+        assert!((through.f_cone - 0.44).abs() < 0.01, "{}", through.f_cone);
+        assert!(
+            (through.f_bending - 0.25).abs() < 0.01,
+            "{}",
+            through.f_bending
+        );
     }
 }

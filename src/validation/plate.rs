@@ -19,11 +19,18 @@ use serde::Serialize;
 /// Interval of the classifier's history during a run [s].
 pub const HISTORY_INTERVAL: f64 = 1e-3;
 
-/// Resolution overrides (the coarse CI runs).
+/// Overrides of a plate case: resolution (the coarse CI runs) and the plate's unknowns (the
+/// sensitivity studies in VALIDATION.md).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PlateOptions {
     /// Particle diameter of the plate [m].
     pub plate_diameter: Option<f64>,
+    /// Plate thickness [m] instead of the case's.
+    pub thickness: Option<f64>,
+    /// Reinforcement in two layers at this depth below each face [m] instead of the case's.
+    pub rebar_cover: Option<f64>,
+    /// Impact speed [m/s] instead of the case's, in the case's direction (a mode map).
+    pub speed: Option<f64>,
     /// Particles of the block.
     pub block_particles: Option<usize>,
     /// End time [s] instead of the case's.
@@ -206,6 +213,29 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         .ok_or(format!("{file}: bodies: a plate case needs a tetrapod"))?;
     if let Some(d) = opt.plate_diameter {
         s.bodies[plate_k].diameter = Some(d);
+    }
+    if let (Some(t), Some(size)) = (opt.thickness, s.bodies[plate_k].size.as_mut()) {
+        size[2] = t;
+    }
+    if let Some(v) = opt.speed {
+        let b = &mut s.bodies[block_k];
+        let old = dot(b.velocity, b.velocity).sqrt();
+        if !(v.is_finite() && v > 0.0) || old == 0.0 {
+            return Err(format!(
+                "{file}: bodies[{block_k}].velocity: a speed override needs a moving block and a positive speed (got {v} m/s)"
+            ));
+        }
+        b.velocity = b.velocity.map(|c| c * v / old);
+    }
+    if let Some(c) = opt.rebar_cover {
+        match s.bodies[plate_k].rebar.as_mut() {
+            Some(r) => r.cover = Some(c),
+            None => {
+                return Err(format!(
+                    "{file}: bodies[{plate_k}].rebar: the plate has no reinforcement to move to a cover"
+                ))
+            }
+        }
     }
     if let Some(n) = opt.block_particles {
         s.bodies[block_k].particles = Some(n);
