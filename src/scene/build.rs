@@ -75,8 +75,8 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         let target = b.particles.unwrap_or(s.resolution.particles_per_block);
         let d = b.diameter.or(s.resolution.diameter);
         let key = format!(
-            "{:?} {:?} {:?} {:?} {d:?} {target}",
-            b.shape, b.block_type, b.dimensions_mm, b.size
+            "{:?} {:?} {:?} {:?} {d:?} {target} {}",
+            b.shape, b.block_type, b.dimensions_mm, b.size, b.lattice_angle_deg
         );
         let cached = fills
             .iter()
@@ -101,7 +101,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             }
             Shape::Plate => {
                 let size = b.size.expect("validated");
-                let g = cached.unwrap_or_else(|| plate(size, d, target));
+                let g = cached.unwrap_or_else(|| plate(size, d, target, b.lattice_angle_deg));
                 (
                     g,
                     format!("plate {}x{}x{} m", size[0], size[1], size[2]),

@@ -204,6 +204,11 @@ pub struct BodySpec {
     /// A plate's reinforcement (plates only).
     #[serde(default)]
     pub rebar: Option<RebarSpec>,
+    /// Turn of a plate's FCC lattice about its normal (body z) [degrees] (plates only). Default
+    /// 0: the in-plane bonds of each layer run along the plate's diagonals; 45: along its edges.
+    /// With rebar only 0 or 45 (the bars follow lattice bond chains).
+    #[serde(default)]
+    pub lattice_angle_deg: f64,
     /// A plate's edge supports (plates only).
     #[serde(default)]
     pub supports: Option<SupportSpec>,
@@ -272,6 +277,7 @@ impl BodySpec {
             diameter: None,
             particles: None,
             rebar: None,
+            lattice_angle_deg: 0.0,
             supports: None,
         }
     }

@@ -226,6 +226,13 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         "only a plate has rebar or supports",
                     ));
                 }
+                if b.lattice_angle_deg != 0.0 {
+                    return Err(SceneError::new(
+                        file,
+                        key("lattice_angle_deg"),
+                        "only a plate's lattice can be turned",
+                    ));
+                }
             }
             Shape::Plate => {
                 let Some(size) = b.size else {
@@ -243,6 +250,21 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         file,
                         key("type"),
                         "a plate has no block type or dimensions_mm",
+                    ));
+                }
+                let angle = b.lattice_angle_deg;
+                if !angle.is_finite() {
+                    return Err(SceneError::new(
+                        file,
+                        key("lattice_angle_deg"),
+                        format!("must be a finite angle in degrees, got {angle}"),
+                    ));
+                }
+                if b.rebar.is_some() && angle.rem_euclid(45.0) != 0.0 {
+                    return Err(SceneError::new(
+                        file,
+                        key("lattice_angle_deg"),
+                        format!("a plate with rebar needs a lattice angle of 0 or 45 degrees (the bars follow the lattice's bond chains), got {angle}"),
                     ));
                 }
                 if let Some(r) = &b.rebar {
