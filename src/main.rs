@@ -95,6 +95,10 @@ enum Command {
         /// (a sensitivity study; the paper's is one layer at mid-thickness).
         #[arg(long)]
         rebar_cover: Option<f64>,
+        /// Turn of the plate's lattice about its normal [degrees] instead of the case's (0: the
+        /// in-plane bonds along the plate's diagonals; 45: along its edges).
+        #[arg(long)]
+        lattice_angle: Option<f64>,
         /// A mode map: one run per impact speed [m/s] (comma-separated) in the case's direction;
         /// outputs <case>_v<speed>.* and the table <case>_modes.csv.
         #[arg(long, value_delimiter = ',')]
@@ -455,6 +459,7 @@ fn real_main() -> Result<()> {
             block_particles,
             plate_thickness,
             rebar_cover,
+            lattice_angle,
             velocities,
             end,
             threads,
@@ -507,6 +512,7 @@ fn real_main() -> Result<()> {
                         thickness: plate_thickness,
                         rebar_cover,
                         speed,
+                        lattice_angle_deg: lattice_angle,
                         block_particles,
                         end,
                     };

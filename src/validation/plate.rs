@@ -31,6 +31,8 @@ pub struct PlateOptions {
     pub rebar_cover: Option<f64>,
     /// Impact speed [m/s] instead of the case's, in the case's direction (a mode map).
     pub speed: Option<f64>,
+    /// Turn of the plate's lattice about its normal [degrees] instead of the case's.
+    pub lattice_angle_deg: Option<f64>,
     /// Particles of the block.
     pub block_particles: Option<usize>,
     /// End time [s] instead of the case's.
@@ -216,6 +218,9 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     }
     if let (Some(t), Some(size)) = (opt.thickness, s.bodies[plate_k].size.as_mut()) {
         size[2] = t;
+    }
+    if let Some(a) = opt.lattice_angle_deg {
+        s.bodies[plate_k].lattice_angle_deg = a;
     }
     if let Some(v) = opt.speed {
         let b = &mut s.bodies[block_k];
