@@ -56,7 +56,7 @@ pub struct FreefallResult {
     /// DetermineDt. On the GPU: the batched total split in the proportions of a stage-by-stage
     /// synchronised profile.
     pub stage_seconds: Vec<(String, f64)>,
-    /// Total [s].
+    /// Total \[s\].
     pub total_seconds: f64,
     /// Particle-steps per second.
     pub particle_steps_per_s: f64,

@@ -62,9 +62,9 @@ pub enum EngineError {
         "fixed time step {dt:.3e} s is above the elastic stability limit sqrt(m/k) = {limit:.3e} s"
     )]
     FixedDtUnstable {
-        /// The requested step [s].
+        /// The requested step \[s\].
         dt: f64,
-        /// The limit [s].
+        /// The limit \[s\].
         limit: f64,
     },
 }
@@ -91,9 +91,9 @@ pub enum DtLimit {
 pub struct RunStats {
     /// Steps taken.
     pub steps: u64,
-    /// Smallest and largest time step taken [s].
+    /// Smallest and largest time step taken \[s\].
     pub dt_min: f64,
-    /// Largest time step taken [s].
+    /// Largest time step taken \[s\].
     pub dt_max: f64,
     /// Steps limited by each condition.
     pub limited_by: std::collections::BTreeMap<String, u64>,
@@ -103,10 +103,10 @@ pub struct RunStats {
     pub grid_rebuilds: u64,
 }
 
-/// Energy terms at one instant [J].
+/// Energy terms at one instant \[J\].
 #[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Energy {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// Kinetic energy, translational and rotational (leapfrog-synchronised).
     pub kinetic: f64,
@@ -258,12 +258,12 @@ impl<T: Real> Engine<T> {
         Ok(e)
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
 
-    /// The last time step taken [s] (0 before the first step) and what limited it.
+    /// The last time step taken \[s\] (0 before the first step) and what limited it.
     pub fn last_dt(&self) -> (f64, DtLimit) {
         (self.dt_last, self.dt_limit)
     }
@@ -284,14 +284,14 @@ impl<T: Real> Engine<T> {
         }
     }
 
-    /// External forces per particle [N], applied from the next step on until changed (e.g.
+    /// External forces per particle \[N\], applied from the next step on until changed (e.g.
     /// wave pressure times exposed area, set by a load or a co-simulation partner).
     pub fn external_forces_mut(&mut self) -> &mut [V3<T>] {
         self.external_forces_set = true;
         &mut self.p.f_ext
     }
 
-    /// The external forces currently set [N].
+    /// The external forces currently set \[N\].
     pub fn external_forces(&self) -> &[V3<T>] {
         &self.p.f_ext
     }
@@ -479,7 +479,7 @@ impl<T: Real> Engine<T> {
         (failed, broken)
     }
 
-    /// The force every wall takes from the particles now [N] (the reaction of the contact forces
+    /// The force every wall takes from the particles now \[N\] (the reaction of the contact forces
     /// of the last ForceParticles pass, re-evaluated from the stored tangential springs).
     pub fn wall_forces(&self) -> Vec<[f64; 3]> {
         forces::wall_forces(self)

@@ -31,7 +31,7 @@ pub struct Effects {
 /// Time step control.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DtControl {
-    /// A fixed step [s] (checked against the elastic limit at start).
+    /// A fixed step \[s\] (checked against the elastic limit at start).
     Fixed(f64),
     /// Adaptive: dt = min(elastic_safety sqrt(m/k), tensile_fraction q_t / v_rel,
     /// contact_fraction t_Hertz(v_max), dt_max).
@@ -42,7 +42,7 @@ pub enum DtControl {
         tensile_fraction: f64,
         /// Largest fraction of the Hertz contact duration at the current largest speed.
         contact_fraction: f64,
-        /// Upper bound [s].
+        /// Upper bound \[s\].
         dt_max: f64,
     },
 }
@@ -50,15 +50,15 @@ pub enum DtControl {
 /// One particle's initial state.
 #[derive(Clone, Copy, Debug)]
 pub struct ParticleInit {
-    /// Position [m].
+    /// Position \[m\].
     pub x: [f64; 3],
     /// Velocity [m/s].
     pub v: [f64; 3],
     /// Angular velocity [rad/s].
     pub w: [f64; 3],
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// Body index.
     pub body: u32,
@@ -71,7 +71,7 @@ pub struct ParticleInit {
 /// An infinite plane: particles stay on the side its normal points to.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wall<T> {
-    /// A point on the plane [m].
+    /// A point on the plane \[m\].
     pub point: V3<T>,
     /// Unit normal pointing into the domain.
     pub normal: V3<T>,

@@ -39,7 +39,7 @@ pub struct Snapshot<T> {
     clump_q: Vec<[T; 4]>,
     clump_l: Vec<V3<T>>,
     clump_w: Vec<V3<T>>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     dt_drift: T,
     dt_last: f64,

@@ -5,21 +5,21 @@ use crate::real::{conv, cross, m3_inverse, m3_min_eigenvalue, Quat, Real, M3, V3
 
 /// Particle state.
 pub struct Particles<T> {
-    /// Position x_n [m].
+    /// Position x_n \[m\].
     pub x: Vec<V3<T>>,
     /// Velocity at the half step v_{n-1/2} [m/s].
     pub v: Vec<V3<T>>,
     /// Angular velocity at the half step [rad/s].
     pub w: Vec<V3<T>>,
-    /// Force gathered by ForceParticles [N].
+    /// Force gathered by ForceParticles \[N\].
     pub force: Vec<V3<T>>,
     /// Torque gathered by ForceParticles [N m].
     pub torque: Vec<V3<T>>,
-    /// External force set by the driver [N].
+    /// External force set by the driver \[N\].
     pub f_ext: Vec<V3<T>>,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Vec<T>,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: Vec<T>,
     /// 1 / mass (0 for fixed particles).
     pub inv_mass: Vec<T>,
@@ -129,11 +129,11 @@ pub struct Clumps<T> {
     pub first: Vec<u32>,
     /// Member count.
     pub count: Vec<u32>,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: Vec<T>,
     /// Inverse inertia tensor about the centre of mass in the body frame [1/(kg m^2)].
     pub inv_inertia: Vec<M3<T>>,
-    /// Centre of mass x_n [m].
+    /// Centre of mass x_n \[m\].
     pub x: Vec<V3<T>>,
     /// Velocity at the half step [m/s].
     pub v: Vec<V3<T>>,
@@ -234,11 +234,11 @@ impl<T: Real> Clumps<T> {
 /// Mutable state of one bond.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BondState<T> {
-    /// Elastic shear spring displacement (j relative to i) [m].
+    /// Elastic shear spring displacement (j relative to i) \[m\].
     pub q_e: V3<T>,
-    /// Accumulated plastic shear slip q_sp [m] (eq 12).
+    /// Accumulated plastic shear slip q_sp \[m\] (eq 12).
     pub q_sp: T,
-    /// Shear displacement at first yield q_sy [m].
+    /// Shear displacement at first yield q_sy \[m\].
     pub q_sy: T,
     /// Status bits (`physics::bond::status`).
     pub status: u8,
@@ -293,19 +293,19 @@ impl<T: Real> Bonds<T> {
 
 /// Read-only view of the engine state for outputs and co-simulation partners.
 pub struct StateView<'a, T> {
-    /// Positions [m].
+    /// Positions \[m\].
     pub x: &'a [V3<T>],
     /// Velocities (half step) [m/s].
     pub v: &'a [V3<T>],
     /// Angular velocities [rad/s].
     pub w: &'a [V3<T>],
-    /// Radii [m].
+    /// Radii \[m\].
     pub radius: &'a [T],
-    /// Masses [kg].
+    /// Masses \[kg\].
     pub mass: &'a [T],
     /// Body index per particle.
     pub body: &'a [u32],
-    /// Last gathered force per particle [N].
+    /// Last gathered force per particle \[N\].
     pub force: &'a [V3<T>],
     /// Bond first particles.
     pub bond_i: &'a [u32],

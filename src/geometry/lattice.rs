@@ -5,9 +5,9 @@ use std::collections::HashMap;
 /// A body's particles in its own frame (origin at the body's reference point), before placement.
 #[derive(Clone, Debug)]
 pub struct BodyGeometry {
-    /// Particle centres in the body frame [m].
+    /// Particle centres in the body frame \[m\].
     pub positions: Vec<[f64; 3]>,
-    /// Particle diameter = lattice nearest-neighbour distance [m].
+    /// Particle diameter = lattice nearest-neighbour distance \[m\].
     pub diameter: f64,
     /// Bonded pairs (i < j), indices into `positions`.
     pub bonds: Vec<(u32, u32)>,

@@ -2,7 +2,7 @@
 
 use super::lattice::{spacing_for_count, BodyGeometry};
 
-/// A box of size `size` [m] centred at the origin, filled at spacing `d`, or at the spacing that
+/// A box of size `size` \[m\] centred at the origin, filled at spacing `d`, or at the spacing that
 /// gives about `target` particles, with the FCC lattice turned by `lattice_angle_deg` about the
 /// body z axis (the plate's normal). At 0 the in-plane bonds of each (001) layer run along the
 /// plate's diagonals (+-45 degrees); at 45 along its edges.
@@ -41,9 +41,9 @@ pub fn plate(
 /// Which pairs of edges [`support_mask`] holds: body x edges, body y edges.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Edges {
-    /// The edges at x = +-size[0]/2.
+    /// The edges at x = +-size\[0\]/2.
     pub x: bool,
-    /// The edges at y = +-size[1]/2.
+    /// The edges at y = +-size\[1\]/2.
     pub y: bool,
 }
 
@@ -67,7 +67,7 @@ pub fn support_mask(g: &BodyGeometry, size: [f64; 3], edges: Edges, width: f64) 
 
 /// The body-z coordinates of the lattice layers that carry a plate's reinforcement, for a plate
 /// of thickness `thickness`: without `cover`, the layer nearest to mid-thickness (the paper's
-/// single layer "on the center of plate"); with `cover` [m], two layers, the one nearest to
+/// single layer "on the center of plate"); with `cover` \[m\], two layers, the one nearest to
 /// `cover` below the front face and the one nearest to `cover` above the back face (the two
 /// mats of a plate reinforced as built). One layer if both picks coincide.
 pub fn rebar_layers(g: &BodyGeometry, thickness: f64, cover: Option<f64>) -> Vec<f64> {

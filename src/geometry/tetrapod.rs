@@ -9,25 +9,25 @@
 //!
 //! Mass: the three sizes are geometrically similar and one frustum model cannot give all three
 //! nominal masses. We keep the paper's dimensions and the 2.30 t/m^3 density and report the
-//! geometric mass beside the nominal one (see [`TetrapodDims::report`]); a scene may override the
-//! density if it wants the nominal mass.
+//! geometric mass beside the nominal one (`TetrapodDims::nominal_mass`, in the body report); a
+//! scene may override the density if it wants the nominal mass.
 
 use super::lattice::{grid_volume, spacing_for_count, BodyGeometry};
 
 /// Tetrapod dimensions in metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TetrapodDims {
-    /// Table value d [m] (kept for reference).
+    /// Table value d \[m\] (kept for reference).
     pub d: f64,
-    /// Table value S [m] (kept for reference).
+    /// Table value S \[m\] (kept for reference).
     pub s: f64,
-    /// Standing height h [m].
+    /// Standing height h \[m\].
     pub h: f64,
-    /// Tip radius r1 [m].
+    /// Tip radius r1 \[m\].
     pub r1: f64,
-    /// Leg radius at the centre r2 [m].
+    /// Leg radius at the centre r2 \[m\].
     pub r2: f64,
-    /// Nominal mass [kg] of the type, if it is a catalogue type.
+    /// Nominal mass \[kg\] of the type, if it is a catalogue type.
     pub nominal_mass: Option<f64>,
 }
 

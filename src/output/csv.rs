@@ -8,20 +8,20 @@ use std::path::{Path, PathBuf};
 /// One row of the time series.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Row {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
-    /// Kinetic energy [J].
+    /// Kinetic energy \[J\].
     pub kinetic: f64,
-    /// Gravitational potential energy [J].
+    /// Gravitational potential energy \[J\].
     pub gravity: f64,
-    /// Bond elastic energy [J] (`None`: not computed by this backend; the CSV field is left
+    /// Bond elastic energy \[J\] (`None`: not computed by this backend; the CSV field is left
     /// empty, as is the total).
     pub bond_elastic: Option<f64>,
-    /// Contact elastic energy [J] (`None`: not computed).
+    /// Contact elastic energy \[J\] (`None`: not computed).
     pub contact_elastic: Option<f64>,
-    /// Work of external forces [J].
+    /// Work of external forces \[J\].
     pub external_work: f64,
     /// Failed bonds.
     pub failed: usize,
@@ -29,7 +29,7 @@ pub struct Row {
     pub broken: usize,
     /// Largest particle speed [m/s].
     pub max_speed: f64,
-    /// Mass-weighted mean height [m].
+    /// Mass-weighted mean height \[m\].
     pub mean_z: f64,
 }
 

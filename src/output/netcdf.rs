@@ -47,7 +47,7 @@ pub struct NcHeader {
     pub walls: Vec<String>,
     /// Block index per particle.
     pub block_id: Vec<u32>,
-    /// Particle radius [m].
+    /// Particle radius \[m\].
     pub radius: Vec<f64>,
     /// Store particle frames in single precision (halves the file; series stay double).
     pub frames_f32: bool,
@@ -55,9 +55,9 @@ pub struct NcHeader {
 
 /// One particle frame.
 pub struct Frame<'a> {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// Positions, flat xyz [m].
+    /// Positions, flat xyz \[m\].
     pub x: &'a [f64],
     /// Velocities, flat xyz [m/s].
     pub v: &'a [f64],
@@ -71,17 +71,17 @@ pub struct Frame<'a> {
 
 /// One time-series record.
 pub struct SeriesRecord {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
-    /// Kinetic, gravity, bond elastic, contact elastic energy, external work, dissipated [J].
+    /// Kinetic, gravity, bond elastic, contact elastic energy, external work, dissipated \[J\].
     pub energy: [f64; 6],
-    /// Sum of external forces [N].
+    /// Sum of external forces \[N\].
     pub external_force: [f64; 3],
-    /// Force on each wall [N].
+    /// Force on each wall \[N\].
     pub wall_force: Vec<[f64; 3]>,
-    /// Per block: centroid [m], velocity [m/s], kinetic energy [J], failed and broken bonds.
+    /// Per block: centroid \[m\], velocity [m/s], kinetic energy \[J\], failed and broken bonds.
     pub block_centroid: Vec<[f64; 3]>,
     /// Per block mass-weighted velocity.
     pub block_velocity: Vec<[f64; 3]>,

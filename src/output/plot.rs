@@ -99,9 +99,9 @@ pub fn force_velocity_png(
 /// One particle of a plate face image.
 #[derive(Clone, Copy, Debug)]
 pub struct FaceDot {
-    /// In-plane coordinates [m].
+    /// In-plane coordinates \[m\].
     pub at: [f64; 2],
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     /// One of its bonds failed (drawn black).
     pub failed: bool,
@@ -117,12 +117,12 @@ pub struct FacePanel<'a> {
     pub caption: String,
     /// The face layer's particles.
     pub dots: &'a [FaceDot],
-    /// Centre and radius of the cone's trace on this face [m].
+    /// Centre and radius of the cone's trace on this face \[m\].
     pub circle: ([f64; 2], f64),
 }
 
 /// Images of plate faces side by side (the paper's Fig. 8): particles grey, failed ones black,
-/// supported ones blue, the punching cone's trace in red. Axes in plate coordinates [m].
+/// supported ones blue, the punching cone's trace in red. Axes in plate coordinates \[m\].
 pub fn plate_faces_png(path: &Path, panels: &[FacePanel], title: &str) -> Result<(), String> {
     register();
     let side = 620u32;

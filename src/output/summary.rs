@@ -18,7 +18,7 @@ pub struct Summary {
     pub bonds: usize,
     /// Run statistics.
     pub stats: RunStats,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
     /// Energy at the start.
     pub energy_start: Energy,

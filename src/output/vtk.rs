@@ -16,7 +16,7 @@ pub struct VtkSeries {
 
 /// Particle data of one frame (flat xyz arrays).
 pub struct VtkFrame<'a> {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// Positions.
     pub x: &'a [f64],

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 pub struct Material {
     /// Density [kg/m^3]. Default 2300: the value used in Japanese armour-block design.
     pub density: f64,
-    /// Contact Young's modulus E of eq 1 [Pa]. Default 90e9: the paper's calibration against
+    /// Contact Young's modulus E of eq 1 \[Pa\]. Default 90e9: the paper's calibration against
     /// block-wall collision experiments (section 4(1)).
     pub contact_e: f64,
     /// Contact Poisson's ratio nu of eqs 1, 2, 4. Default 0.2, concrete (JSCE Standard
@@ -25,22 +25,22 @@ pub struct Material {
     /// Damping ratio zeta of eq 3, c_n = 2 zeta sqrt(M k_n). Default 1.0: eq 3 as printed
     /// (critical damping).
     pub damping_ratio: f64,
-    /// Concrete Young's modulus [Pa], the initial slope of the bond's Popovics curve.
+    /// Concrete Young's modulus \[Pa\], the initial slope of the bond's Popovics curve.
     /// Default 25e9: JSCE Standard Specifications for f'c = 24 MPa.
     pub young: f64,
     /// Poisson's ratio of the bonds' shear-to-normal stiffness, k_s = k_n / (2 (1 + nu)) as in
     /// eq 2. Default 0.2 (JSCE).
     pub bond_nu: f64,
-    /// Compressive strength f'c [Pa]. Default 24e6: a common design strength of armour-block
+    /// Compressive strength f'c \[Pa\]. Default 24e6: a common design strength of armour-block
     /// concrete in Japan (18-30 MPa).
     pub compressive_strength: f64,
-    /// Tensile strength [Pa]. Default: 0.23 f'c^(2/3) MPa (JSCE), 1.91 MPa for 24 MPa.
+    /// Tensile strength \[Pa\]. Default: 0.23 f'c^(2/3) MPa (JSCE), 1.91 MPa for 24 MPa.
     pub tensile_strength: Option<f64>,
     /// Strain at the compressive peak. Default 0.002 (JSCE parabola's peak strain).
     pub compressive_peak_strain: f64,
     /// Strain at the tensile peak. Default 1e-4 (about f_t / E_c, the usual cracking strain).
     pub tensile_peak_strain: f64,
-    /// Initial cohesion C_0 [Pa]. Default: equal to the tensile strength (cohesion of concrete
+    /// Initial cohesion C_0 \[Pa\]. Default: equal to the tensile strength (cohesion of concrete
     /// is of the order of f_t).
     pub cohesion: Option<f64>,
     /// Initial friction coefficient (tan phi)_0. Default 1.0 (shear-friction coefficient of
@@ -95,13 +95,13 @@ impl Default for Material {
 }
 
 impl Material {
-    /// Tensile strength [Pa]: the given one or JSCE's 0.23 f'c^(2/3) (f'c in MPa).
+    /// Tensile strength \[Pa\]: the given one or JSCE's 0.23 f'c^(2/3) (f'c in MPa).
     pub fn tensile_strength(&self) -> f64 {
         self.tensile_strength
             .unwrap_or_else(|| 0.23 * (self.compressive_strength / 1e6).powf(2.0 / 3.0) * 1e6)
     }
 
-    /// Initial cohesion C_0 [Pa].
+    /// Initial cohesion C_0 \[Pa\].
     pub fn cohesion(&self) -> f64 {
         self.cohesion.unwrap_or_else(|| self.tensile_strength())
     }

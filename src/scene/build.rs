@@ -23,13 +23,13 @@ pub struct BodyReport {
     pub particles: usize,
     /// Bonds.
     pub bonds: usize,
-    /// Particle diameter [m].
+    /// Particle diameter \[m\].
     pub diameter: f64,
     /// Geometric volume [m^3].
     pub volume: f64,
-    /// Mass of the particles [kg] (density times geometric volume).
+    /// Mass of the particles \[kg\] (density times geometric volume).
     pub mass: f64,
-    /// Nominal mass of the type [kg], if any.
+    /// Nominal mass of the type \[kg\], if any.
     pub nominal_mass: Option<f64>,
     /// Index range of its particles.
     pub first_particle: usize,

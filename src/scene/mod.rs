@@ -17,7 +17,7 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 #[error("{file}: {key}: {message}")]
 pub struct SceneError {
-    /// The scene file (or "<built-in>").
+    /// The scene file (or "`<built-in>`").
     pub file: String,
     /// The key, as a dotted path (e.g. `materials.concrete.contact_nu`, `bodies[1].type`).
     pub key: String,

@@ -53,9 +53,9 @@ pub struct OutputSpec {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TimeControl {
-    /// End time [s]. Default 0.1.
+    /// End time \[s\]. Default 0.1.
     pub end: f64,
-    /// A fixed time step [s]; absent: adaptive. Must be below the elastic stability limit.
+    /// A fixed time step \[s\]; absent: adaptive. Must be below the elastic stability limit.
     pub fixed_dt: Option<f64>,
     /// Safety factor on sqrt(m/k) for the adaptive step. Default 0.5 (leapfrog is stable below
     /// about 1.4, see `engine::cpu::timestep`).
@@ -66,11 +66,11 @@ pub struct TimeControl {
     /// Largest fraction of the Hertz contact duration at the current largest speed. Default
     /// 0.02: at least 50 steps per impact (LIGGGHTS warns above 0.1).
     pub contact_fraction: f64,
-    /// Largest time step [s]. Default 1e-3.
+    /// Largest time step \[s\]. Default 1e-3.
     pub dt_max: f64,
-    /// Interval of the time-series output [s]. Default 1e-3.
+    /// Interval of the time-series output \[s\]. Default 1e-3.
     pub output_interval: f64,
-    /// Interval of the particle frames in the NetCDF file [s], rounded to a multiple of
+    /// Interval of the particle frames in the NetCDF file \[s\], rounded to a multiple of
     /// `output_interval`. Default: 10 output intervals.
     pub frame_interval: Option<f64>,
 }
@@ -123,7 +123,7 @@ pub struct Resolution {
     /// Target particle count per block; the lattice spacing is chosen to come closest.
     /// Default 700, the paper's 80t block.
     pub particles_per_block: usize,
-    /// Particle diameter [m]; when given it overrides `particles_per_block`.
+    /// Particle diameter \[m\]; when given it overrides `particles_per_block`.
     pub diameter: Option<f64>,
     /// Neighbour-list skin as a fraction of the largest diameter. Default 0.25 (below the
     /// FCC next-nearest gap of 0.41 d, so intact lattices have no candidate pairs).
@@ -154,7 +154,7 @@ pub enum Shape {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
-    /// Name for reports. Default "body<k>".
+    /// Name for reports. Default "body`<k>`".
     #[serde(default)]
     pub name: Option<String>,
     /// Shape.
@@ -165,17 +165,17 @@ pub struct BodySpec {
     /// Custom tetrapod dimensions [d, S, h, 2r1, 2r2] in mm (the paper's table columns).
     #[serde(default)]
     pub dimensions_mm: Option<[f64; 5]>,
-    /// Plate size [m] (x, y, z).
+    /// Plate size \[m\] (x, y, z).
     #[serde(default)]
     pub size: Option<[f64; 3]>,
     /// Position of the body's reference point (tetrapod: the centre of the legs; plate: its
-    /// centre) [m].
+    /// centre) \[m\].
     #[serde(default)]
     pub position: [f64; 3],
     /// Rotation axis (body frame to world). Default +z.
     #[serde(default = "default_axis")]
     pub axis: [f64; 3],
-    /// Rotation angle about `axis` [degrees]. Default 0 (tetrapod standing, one leg up).
+    /// Rotation angle about `axis` \[degrees\]. Default 0 (tetrapod standing, one leg up).
     #[serde(default)]
     pub angle_deg: f64,
     /// Initial velocity [m/s].
@@ -195,7 +195,7 @@ pub struct BodySpec {
     /// far larger time step (for packing computations). Default false.
     #[serde(default)]
     pub rigid: bool,
-    /// Particle diameter override [m].
+    /// Particle diameter override \[m\].
     #[serde(default)]
     pub diameter: Option<f64>,
     /// Particle count override.
@@ -204,7 +204,7 @@ pub struct BodySpec {
     /// A plate's reinforcement (plates only).
     #[serde(default)]
     pub rebar: Option<RebarSpec>,
-    /// Turn of a plate's FCC lattice about its normal (body z) [degrees] (plates only). Default
+    /// Turn of a plate's FCC lattice about its normal (body z) \[degrees\] (plates only). Default
     /// 0: the in-plane bonds of each layer run along the plate's diagonals; 45: along its edges.
     /// With rebar only 0 or 45 (the bars follow lattice bond chains).
     #[serde(default)]
@@ -226,9 +226,9 @@ pub struct BodySpec {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RebarSpec {
-    /// Bar spacing [m].
+    /// Bar spacing \[m\].
     pub spacing: f64,
-    /// Depth of the bars below each face [m]; absent: one layer at mid-thickness.
+    /// Depth of the bars below each face \[m\]; absent: one layer at mid-thickness.
     #[serde(default)]
     pub cover: Option<f64>,
 }
@@ -237,9 +237,9 @@ pub struct RebarSpec {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum SupportedEdges {
-    /// The two edges at body x = +-size[0]/2 (a one-way slab spanning along x).
+    /// The two edges at body x = +-size\[0\]/2 (a one-way slab spanning along x).
     X,
-    /// The two edges at body y = +-size[1]/2.
+    /// The two edges at body y = +-size\[1\]/2.
     Y,
     /// All four edges.
     Xy,
@@ -253,7 +253,7 @@ pub enum SupportedEdges {
 pub struct SupportSpec {
     /// Supported edges: "x", "y" or "xy".
     pub edges: SupportedEdges,
-    /// Width of the support strip from the edge [m].
+    /// Width of the support strip from the edge \[m\].
     pub width: f64,
 }
 
@@ -301,7 +301,7 @@ pub struct PlaneSpec {
     /// Name for reports.
     #[serde(default)]
     pub name: Option<String>,
-    /// A point on the plane [m].
+    /// A point on the plane \[m\].
     pub point: [f64; 3],
     /// Normal pointing into the domain (normalised on load).
     pub normal: [f64; 3],

@@ -27,20 +27,20 @@ use serde::Serialize;
 /// One failed bond in plate coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FailurePoint {
-    /// Depth below the front (loaded) face [m], 0..t.
+    /// Depth below the front (loaded) face \[m\], 0..t.
     pub depth: f64,
-    /// In-plane offset from the impact point [m] (two plate axes).
+    /// In-plane offset from the impact point \[m\] (two plate axes).
     pub offset: [f64; 2],
 }
 
 /// The plate and load geometry the classifier needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateLoad {
-    /// Plate thickness t [m].
+    /// Plate thickness t \[m\].
     pub thickness: f64,
-    /// Radius of the loaded area a [m] (the tip face of the leg that hits).
+    /// Radius of the loaded area a \[m\] (the tip face of the leg that hits).
     pub load_radius: f64,
-    /// Particle diameter of the plate [m].
+    /// Particle diameter of the plate \[m\].
     pub particle_diameter: f64,
     /// Number of bonds in the plate that can fail.
     pub plate_bonds: usize,

@@ -16,26 +16,26 @@ use crate::real::{mat_vec, rotation_matrix};
 use crate::scene::{self, Scene, Shape};
 use serde::Serialize;
 
-/// Interval of the classifier's history during a run [s].
+/// Interval of the classifier's history during a run \[s\].
 pub const HISTORY_INTERVAL: f64 = 1e-3;
 
 /// Overrides of a plate case: resolution (the coarse CI runs) and the plate's unknowns (the
 /// sensitivity studies in VALIDATION.md).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PlateOptions {
-    /// Particle diameter of the plate [m].
+    /// Particle diameter of the plate \[m\].
     pub plate_diameter: Option<f64>,
-    /// Plate thickness [m] instead of the case's.
+    /// Plate thickness \[m\] instead of the case's.
     pub thickness: Option<f64>,
-    /// Reinforcement in two layers at this depth below each face [m] instead of the case's.
+    /// Reinforcement in two layers at this depth below each face \[m\] instead of the case's.
     pub rebar_cover: Option<f64>,
     /// Impact speed [m/s] instead of the case's, in the case's direction (a mode map).
     pub speed: Option<f64>,
-    /// Turn of the plate's lattice about its normal [degrees] instead of the case's.
+    /// Turn of the plate's lattice about its normal \[degrees\] instead of the case's.
     pub lattice_angle_deg: Option<f64>,
     /// Particles of the block.
     pub block_particles: Option<usize>,
-    /// End time [s] instead of the case's.
+    /// End time \[s\] instead of the case's.
     pub end: Option<f64>,
 }
 
@@ -46,7 +46,7 @@ pub struct PlateRun {
     pub title: String,
     /// Collision velocity [m/s].
     pub velocity: f64,
-    /// Where the block's reference point was placed (1 mm from the plate) [m].
+    /// Where the block's reference point was placed (1 mm from the plate) \[m\].
     pub block_position: [f64; 3],
     /// Plate particles and bonds (all, and the reinforcement's).
     pub plate_particles: usize,
@@ -56,11 +56,11 @@ pub struct PlateRun {
     pub rebar_bonds: usize,
     /// Block particles.
     pub block_particles: usize,
-    /// Plate particle diameter [m].
+    /// Plate particle diameter \[m\].
     pub plate_diameter: f64,
-    /// Largest contact force on the block [N] (the sum of the forces on its particles).
+    /// Largest contact force on the block \[N\] (the sum of the forces on its particles).
     pub peak_force: f64,
-    /// Time from first to last contact [s].
+    /// Time from first to last contact \[s\].
     pub contact_duration: f64,
     /// Block velocity along the plate normal at the end [m/s] (positive: rebounding).
     pub rebound_velocity: f64,
@@ -68,20 +68,20 @@ pub struct PlateRun {
     pub failure_modes: [usize; 4],
     /// The classifier's verdict at the end.
     pub classification: Classification,
-    /// The verdict every [`HISTORY_INTERVAL`] of simulated time: (time [s], verdict).
+    /// The verdict every [`HISTORY_INTERVAL`] of simulated time: (time \[s\], verdict).
     pub history: Vec<(f64, Classification)>,
-    /// Simulated time [s] and steps.
+    /// Simulated time \[s\] and steps.
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
-    /// Wall-clock time of the simulation [s].
+    /// Wall-clock time of the simulation \[s\].
     pub wall_time_s: f64,
-    /// Impact point in plate coordinates [m]: (right, up) as seen from the front, up being
+    /// Impact point in plate coordinates \[m\]: (right, up) as seen from the front, up being
     /// world +z projected onto the plate.
     pub impact_point: [f64; 2],
-    /// Loaded-area radius and plate thickness [m] (for the images).
+    /// Loaded-area radius and plate thickness \[m\] (for the images).
     pub load_radius: f64,
-    /// Plate thickness [m].
+    /// Plate thickness \[m\].
     pub thickness: f64,
     /// Front-face particles.
     #[serde(skip)]
@@ -99,7 +99,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// ("up" is world +z projected onto the plate, or body x if the plate lies flat; "right" is
 /// -n x up, the viewer looking along -n).
 pub struct PlateFrame {
-    /// The plate's centre [m].
+    /// The plate's centre \[m\].
     pub centre: [f64; 3],
     /// Unit normal of the front face.
     pub normal: [f64; 3],
@@ -142,17 +142,17 @@ impl PlateFrame {
         ]
     }
 
-    /// Height of `x` above the mid-plane, along the front normal [m].
+    /// Height of `x` above the mid-plane, along the front normal \[m\].
     pub fn height(&self, x: [f64; 3]) -> f64 {
         dot(self.rel(x), self.normal)
     }
 
-    /// Depth of `x` below the front face of a plate of thickness `t` [m].
+    /// Depth of `x` below the front face of a plate of thickness `t` \[m\].
     pub fn depth(&self, x: [f64; 3], t: f64) -> f64 {
         0.5 * t - self.height(x)
     }
 
-    /// In-plane coordinates (right, up) of `x` [m].
+    /// In-plane coordinates (right, up) of `x` \[m\].
     pub fn in_plane(&self, x: [f64; 3]) -> [f64; 2] {
         let r = self.rel(x);
         [dot(r, self.axes[0]), dot(r, self.axes[1])]

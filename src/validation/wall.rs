@@ -33,11 +33,11 @@ pub struct WallImpact {
     pub orientation: Orientation,
     /// Collision velocity [m/s].
     pub velocity: f64,
-    /// Peak wall force from the DEM [N].
+    /// Peak wall force from the DEM \[N\].
     pub peak_force: f64,
-    /// Hertz estimate for a sphere of the tip radius [N].
+    /// Hertz estimate for a sphere of the tip radius \[N\].
     pub hertz_force: f64,
-    /// Contact duration [s].
+    /// Contact duration \[s\].
     pub duration: f64,
     /// Steps simulated.
     pub steps: u64,

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 pub struct NeighbourList<T> {
     /// Skin as a fraction of the largest diameter.
     pub skin_factor: f64,
-    /// Skin [m] of the current build.
+    /// Skin \[m\] of the current build.
     pub skin: T,
     /// Candidate pairs (i < j), sorted.
     pub pairs: Vec<(u32, u32)>,

@@ -167,13 +167,13 @@ struct Buffers {
 /// Counters and state scalars read back after a batch.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GpuCounters {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
-    /// Last dt [s].
+    /// Last dt \[s\].
     pub dt: f64,
-    /// Smallest and largest dt [s].
+    /// Smallest and largest dt \[s\].
     pub dt_min: f64,
-    /// Largest dt [s].
+    /// Largest dt \[s\].
     pub dt_max: f64,
     /// Steps taken.
     pub steps: u64,
@@ -738,7 +738,7 @@ impl<T: GpuReal> GpuEngine<T> {
         &self.counters
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.counters.time
     }
@@ -776,7 +776,7 @@ impl<T: GpuReal> GpuEngine<T> {
         }
     }
 
-    /// Sets the external force on every particle [N] (uploaded now, applied from the next step).
+    /// Sets the external force on every particle \[N\] (uploaded now, applied from the next step).
     pub fn set_external_forces(&mut self, f: &[[T; 3]]) {
         assert_eq!(f.len(), self.n as usize, "one force per particle");
         self.ctx
