@@ -53,9 +53,11 @@ pub struct Material {
     /// concrete without compression, and still above it at half the compressive peak, so
     /// softening is gradual. Not from the paper, which gives no value.
     pub gamma_sf: f64,
-    /// Bond area as a multiple of the squared lattice spacing. Default 1.0: with a 12-neighbour
-    /// FCC lattice of normal springs the lattice Young's modulus is then 0.94 E (4/(3 sqrt 2));
-    /// shear springs stiffen it a little.
+    /// Bond area as a multiple of the squared lattice spacing. Default 1.0. With normal springs
+    /// alone the 12-neighbour FCC lattice's Young's modulus would then be 0.94 E (4/(3 sqrt 2));
+    /// the shear springs (k_s = k_n / 2.4) make it 1.86 E along a cube axis and 2.12 E along a
+    /// face diagonal (affine elasticity, measured by a tension test: `validation::tension`), and
+    /// the lattice's tensile strength 2.0-2.7 f_t. Not yet recalibrated (VALIDATION.md).
     pub bond_area_factor: f64,
     /// Damping ratio of the bond dash-pots (not in the paper; damps lattice vibrations).
     /// Default 0.05.
