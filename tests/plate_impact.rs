@@ -5,9 +5,10 @@
 //!
 //! The paper finds bending at 1.2 m/s and punching shear at 3.0 m/s. Our classifier (defined in
 //! `validation::failure_mode` before these runs and kept) finds neither at either speed, at this
-//! resolution and at full resolution: the 0.2 m plate's cracking load (~6e4 N) is an order of
-//! magnitude below the impact force (~7e5-1.2e6 N), so bonds fail over the whole plate. The last
-//! assertions pin that recorded disagreement, so a change of the physics that alters it shows.
+//! resolution and at full resolution: the 0.2 m plate's cracking load (1.3e5 N with the model
+//! concrete's measured tensile strength, `validation::tension`) is 5-9 times below the impact
+//! force (~7e5-1.2e6 N), so bonds fail over the whole plate. The last assertions pin that
+//! recorded disagreement, so a change of the physics that alters it shows.
 
 use breakwater::scene;
 use breakwater::validation::failure_mode::FailureMode;
