@@ -4,5 +4,6 @@
 
 pub mod failure_mode;
 pub mod plate;
+pub mod regression;
 pub mod tension;
 pub mod wall;

@@ -6,6 +6,7 @@
 //! carries is a property of the lattice and its normal and shear springs together; this module
 //! measures it.
 
+use super::regression::line_fit;
 use crate::engine::Engine;
 use crate::scene;
 
@@ -129,17 +130,7 @@ pub fn tension_test(
         let st = e.state();
         // The bar pulls the right grip back: the grip's force is minus the bar's tension.
         let stress = -right.iter().map(|&i| st.force[i][0]).sum::<f64>() / area;
-        let n = gauge.len() as f64;
-        let (mx, mu) = gauge.iter().fold((0.0, 0.0), |(a, b), &i| {
-            (a + xs[i] / n, b + (st.x[i][0] - xs[i]) / n)
-        });
-        let (mut sxu, mut sxx) = (0.0, 0.0);
-        for &i in &gauge {
-            let (dx, du) = (xs[i] - mx, st.x[i][0] - xs[i] - mu);
-            sxu += dx * du;
-            sxx += dx * dx;
-        }
-        let strain = sxu / sxx;
+        let strain = line_fit(gauge.iter().map(|&i| (xs[i], st.x[i][0] - xs[i]))).1;
         let modes = e.failure_modes();
         if first_failure.is_none() && modes.iter().take(3).any(|&k| k > 0) {
             first_failure = Some((stress, strain));
@@ -164,18 +155,9 @@ pub fn tension_test(
             window.len()
         ));
     }
-    let n = window.len() as f64;
-    let (me, ms) = window
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
-    let (mut num, mut den) = (0.0, 0.0);
-    for (x, y) in &window {
-        num += (x - me) * (y - ms);
-        den += (x - me) * (x - me);
-    }
     Ok(TensionResult {
         particles: model.particles.len(),
-        modulus: num / den,
+        modulus: line_fit(window.into_iter().copied()).1,
         first_failure,
         peak,
         modes_at_peak,

@@ -141,16 +141,6 @@ pub fn impact(
 
 /// Least-squares fit of F = a v^b to (v, F); returns (a, b).
 pub fn power_law(points: &[(f64, f64)]) -> (f64, f64) {
-    let n = points.len() as f64;
-    let (mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0);
-    for &(v, f) in points {
-        let (x, y) = (v.ln(), f.ln());
-        sx += x;
-        sy += y;
-        sxx += x * x;
-        sxy += x * y;
-    }
-    let b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-    let a = ((sy - b * sx) / n).exp();
-    (a, b)
+    let (ln_a, b) = super::regression::line_fit(points.iter().map(|&(v, f)| (v.ln(), f.ln())));
+    (ln_a.exp(), b)
 }
