@@ -105,7 +105,7 @@ fn pushed_bond_follows_eq5_fails_at_qc_and_breaks_at_threshold() {
 #[test]
 fn eq5_initial_slope_is_the_concrete_modulus() {
     let (p, m) = params();
-    let k = m.young * m.bond_area_factor * 0.4 * 0.4 / 0.4;
+    let k = m.young * m.bond_area_factor() * 0.4 * 0.4 / 0.4;
     for q in [1e-12, -1e-12] {
         assert!(rel(eq5(q, &p) / q, k) < 1e-6);
     }

@@ -28,7 +28,8 @@ fn assert_finite(e: &Engine<f64>) {
 
 /// With elastic bonds the block bounces a few times (the contact dash-pot of eq 3 acts on a
 /// particle's mass, not the block's, so a rigid floor returns much of the energy) and comes to
-/// rest within 1.6 s.
+/// rest within 1.8 s (the last bounce ends near 1.6 s; by 1.8 s the kinetic energy is 2e-10 of
+/// the impact's).
 #[test]
 fn block_dropped_half_a_metre_comes_to_rest() {
     let (_, b) = scene_above_floor(&block("elastic", speed_of_drop(0.5), ""), 1e-3);
@@ -50,7 +51,7 @@ fn block_dropped_half_a_metre_comes_to_rest() {
     }
     eprintln!("largest bond tensile strain in the first 40 ms: {max_strain:.3e} (the concrete's tensile peak strain: 1e-4)");
     assert!(max_strain > 1e-4);
-    e.advance_to(1.6).unwrap();
+    e.advance_to(1.8).unwrap();
     assert_finite(&e);
     let ke = e.step_with_energy().unwrap().kinetic;
     let vmax = e
@@ -59,7 +60,7 @@ fn block_dropped_half_a_metre_comes_to_rest() {
         .iter()
         .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
         .fold(0.0, f64::max);
-    eprintln!("after 1.6 s: kinetic energy {ke:.3e} J (impact {ke0:.3e} J), fastest particle {vmax:.3e} m/s");
+    eprintln!("after 1.8 s: kinetic energy {ke:.3e} J (impact {ke0:.3e} J), fastest particle {vmax:.3e} m/s");
     assert!(ke < 1e-6 * ke0, "still moving: {ke} J");
     assert!(vmax < 1e-3);
 }

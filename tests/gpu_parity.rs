@@ -82,8 +82,11 @@ fn run_both<T: breakwater::engine::gpu::GpuReal>(
     let x0: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
     let rel = compare(&x0, cpu.state().x, &g.x);
     let cs: Vec<u8> = cpu.bond_status().collect();
-    // Same steps: the times agree to the rounding of the dt sequence (f32: a few ulps per dt).
-    let tol = if T::NAME == "f64" { 1e-12 } else { 1e-5 };
+    // Same steps: the times agree to the rounding of the dt sequence. While the elastic limit
+    // binds that is a few ulps per dt; after a landing the tensile limit q_t / |v_rel| binds,
+    // and v_rel is a difference of particle velocities some 1e3 times larger, so its rounding
+    // (and the dt's) is 1e3 ulps: 2.9e-12 (f64) and 3e-4 (f32) here (measured on lavapipe).
+    let tol = if T::NAME == "f64" { 1e-10 } else { 2e-3 };
     assert!(
         (gpu.time() - cpu.time()).abs() <= tol * cpu.time(),
         "time {} vs {}",

@@ -1,28 +1,45 @@
-//! The model concrete's stiffness: a bar of the bonded FCC lattice pulled along a cube axis has
-//! the Young's modulus of the lattice's affine elasticity (exact for a Bravais lattice with pair
-//! forces), computed independently from the bond stiffnesses. `cargo run --release --example
-//! lattice_tension` gives the strength too, and the turned lattice (VALIDATION.md).
+//! The model concrete is the concrete it was given: a bar of the bonded FCC lattice pulled along a
+//! cube axis has the Young's modulus E of the material, which the default bond area gives through
+//! the lattice's affine elasticity (exact for a Bravais lattice with pair forces), and its
+//! tensile and compressive peaks are the material's f_t and f'c, which the default bond factors
+//! give. `cargo run
+//! --release --example lattice_tension` gives compression and the turned lattice (VALIDATION.md).
 
 use breakwater::physics::concrete::Material;
-use breakwater::validation::tension::{fcc_affine_constants, tension_test, young_100};
+use breakwater::physics::lattice::{fcc_affine_constants, young_100};
+use breakwater::validation::uniaxial::uniaxial_test;
 
 #[test]
-fn a_pulled_bar_has_the_lattice_affine_modulus() {
-    let d = 0.05;
-    let p = Material::default().bond_params(d, d, 1.0);
+fn a_pulled_bar_has_the_given_modulus_and_tensile_strength() {
+    let (d, m) = (0.05, Material::default());
+    let p = m.bond_params(d, d, 1.0);
     let (c11, c12, _) = fcc_affine_constants(d, p.k_n0(), p.k_s);
-    let affine = young_100(c11, c12);
-    // To a strain of about 5.5e-5: elastic (the first bond fails near 9.7e-5).
-    let r = tension_test([0.8, 0.3, 0.3], d, 0.0, 0.005, 0.0045).unwrap();
-    assert!(r.first_failure.is_none(), "{r:?}");
+    // The default bond area makes the affine modulus E (to round-off).
+    assert!((young_100(c11, c12) / m.young - 1.0).abs() < 1e-9);
+    let r = uniaxial_test(&m, [0.8, 0.3, 0.3], d, 0.0, 0.005, 0.012).unwrap();
     // Within 1 %: the bar's surface layers and the grips' end effects are outside the gauge.
     assert!(
-        (r.modulus / affine - 1.0).abs() < 0.01,
-        "measured {:.4e} Pa, affine {affine:.4e} Pa",
-        r.modulus
+        (r.modulus / m.young - 1.0).abs() < 0.01,
+        "measured {:.4e} Pa, E {:.4e} Pa",
+        r.modulus,
+        m.young
     );
-    // The bond law's E is not the lattice's: with the shear springs the lattice is 1.86 times
-    // stiffer (a calibration still to make, see physics::concrete::Material::bond_area_factor).
-    let e = Material::default().young;
-    assert!((affine / e - 1.863).abs() < 0.001, "{}", affine / e);
+    // The peak within 3 % of f_t, and past it the bar unloads (the peak is not the run's end).
+    let f_t = m.tensile_strength();
+    assert!(
+        (r.peak.0 / f_t - 1.0).abs() < 0.03,
+        "peak {:.4e} Pa, f_t {f_t:.4e} Pa",
+        r.peak.0
+    );
+    assert!(r.peak.1 < 0.9 * 0.012 * 2.0 * 0.005 / 0.8, "{r:?}");
+    // Pushed: the peak within 3 % of f'c (the default bond compressive factor), reached near a
+    // strain of 1.3e-3, before the run's end at 1.75e-3.
+    let c = uniaxial_test(&m, [0.8, 0.3, 0.3], d, 0.0, -0.02, 0.035).unwrap();
+    let f_c = m.compressive_strength;
+    assert!(
+        (-c.peak.0 / f_c - 1.0).abs() < 0.03,
+        "peak {:.4e} Pa, f'c {f_c:.4e} Pa",
+        c.peak.0
+    );
+    assert!(c.peak.1 > -0.9 * 0.035 * 2.0 * 0.02 / 0.8, "{c:?}");
 }

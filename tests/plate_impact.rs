@@ -5,9 +5,9 @@
 //!
 //! The paper finds bending at 1.2 m/s and punching shear at 3.0 m/s. Our classifier (defined in
 //! `validation::failure_mode` before these runs and kept) finds neither at either speed, at this
-//! resolution and at full resolution: the 0.2 m plate's cracking load (1.3e5 N with the model
-//! concrete's measured tensile strength, `validation::tension`) is 5-9 times below the impact
-//! force (~7e5-1.2e6 N), so bonds fail over the whole plate. The last assertions pin that
+//! resolution and at full resolution: the 0.2 m plate's cracking load (5.6e4 N by hand; the model
+//! concrete's tensile strength is f_t, `validation::uniaxial`) is 7-16 times below the impact
+//! force (~4e5-9e5 N), so bonds fail over the whole plate. The last assertions pin that
 //! recorded disagreement, so a change of the physics that alters it shows.
 
 use breakwater::scene;
@@ -82,10 +82,11 @@ fn plate_impacts_at_1_2_and_3_0_m_s() {
         }
         let _ = std::fs::remove_file(&png);
     }
-    // The faster block does far more damage and keeps more of its speed (it is breaking
-    // through): 6888 vs 3841 failed bonds and -2.41 vs -0.11 m/s at this resolution.
+    // The faster block does more damage and keeps more of its speed (it is breaking through):
+    // 6503 vs 6048 of 7697 bonds failed and -2.82 vs -0.88 m/s at this resolution. The slow
+    // block fails 79 % of the plate's bonds already, so the difference is small.
     assert!(
-        fast.classification.failed as f64 > 1.5 * slow.classification.failed as f64,
+        fast.classification.failed > slow.classification.failed,
         "{} vs {}",
         fast.classification.failed,
         slow.classification.failed
@@ -93,7 +94,7 @@ fn plate_impacts_at_1_2_and_3_0_m_s() {
     assert!(fast.rebound_velocity < -0.5 * fast.velocity);
     assert!(fast.peak_force > slow.peak_force);
     // Failure starts under the load: the first verdict once bonds have failed is punching shear
-    // (1.2 m/s, 2 ms: 69 % of the failures in the cone); it spreads after the force peak.
+    // (1.2 m/s, 2 ms: 53 % of the failures in the cone); it spreads after the force peak.
     let first = slow
         .history
         .iter()

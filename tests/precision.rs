@@ -1,7 +1,7 @@
 //! f32 against f64 on the same cases, with the tolerances f32 can hold.
 //!
 //! f32 has a 6e-8 unit roundoff. Positions of a few metres then resolve about 2e-7 m, which is
-//! 0.5 % of the tensile peak displacement q_t = 4.3e-5 m of an 80t block's bonds: f32 follows
+//! 0.7 % of the tensile peak displacement q_t = 2.9e-5 m of an 80t block's bonds: f32 follows
 //! the rigid motion and the contact response closely but resolves bond strains only to a few
 //! parts in a thousand of q_t, so failure sets differ at the margin. Worse, a drift v dt below
 //! half an ulp of the position is rounded away (or up) every step: f32 cannot follow motions
@@ -123,8 +123,12 @@ fn drop_trajectory_f32_within_1_mm_of_f64() {
     assert!(worst < 1e-3);
 }
 
+/// The failed sets differ at the margin: f32 fails 11 % more bonds than f64 here (9 % with the
+/// start 0.1 micrometre higher, where f64 moves by 0.1 %): its rounding noise in the bond
+/// displacements pushes bonds near the envelope over it. The broken sets agree to
+/// 1 %. Bound: 15 % for failed bonds, 10 % for broken ones.
 #[test]
-fn fracture_drop_f32_failures_within_10_percent_of_f64() {
+fn fracture_drop_f32_failures_within_15_percent_of_f64() {
     let b = drop_scene("fracture");
     let mut a = Engine::<f64>::new(&b.model).unwrap();
     let mut c = Engine::<f32>::new(&b.model).unwrap();
@@ -136,7 +140,7 @@ fn fracture_drop_f32_failures_within_10_percent_of_f64() {
     let d = ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt();
     eprintln!("fracture drop to 10 ms: failed f64 {fa} f32 {fc}, broken f64 {ba} f32 {bc}, centroid difference {d:.3e} m");
     assert!(fa > 0);
-    assert!((fa as f64 - fc as f64).abs() <= 0.1 * fa as f64);
+    assert!((fa as f64 - fc as f64).abs() <= 0.15 * fa as f64);
     assert!((ba as f64 - bc as f64).abs() <= 0.1 * ba.max(10) as f64);
     assert!(d < 1e-3);
 }

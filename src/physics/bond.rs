@@ -135,13 +135,13 @@ pub fn mohr_coulomb_capacity<T: Real>(alpha: T, c0: T, tan_phi0: T, f_n: T) -> T
 pub struct BondParams<T> {
     /// Rest length L0.
     pub l0: T,
-    /// Compressive peak force f_c (compressive strength times bond area).
+    /// Compressive peak force f_c (compressive strength times bond area and the compressive factor).
     pub f_c: T,
     /// Displacement at the compressive peak, q_c = eps_c L0.
     pub q_c: T,
     /// Popovics N in compression.
     pub n_c: T,
-    /// Tensile peak force f_t (tensile strength times bond area).
+    /// Tensile peak force f_t (tensile strength times bond area and the tensile factor).
     pub f_t: T,
     /// Displacement at the tensile peak, q_t = eps_t L0.
     pub q_t: T,

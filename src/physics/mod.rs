@@ -6,3 +6,4 @@
 pub mod bond;
 pub mod concrete;
 pub mod contact;
+pub mod lattice;

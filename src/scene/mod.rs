@@ -10,6 +10,7 @@ mod validate;
 
 pub use build::{build, BodyReport, Built};
 pub use types::*;
+pub use validate::validate_material;
 
 use std::path::Path;
 

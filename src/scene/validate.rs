@@ -85,7 +85,15 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
         ));
     }
     positive(file, &k("gamma_sf"), m.gamma_sf)?;
-    positive(file, &k("bond_area_factor"), m.bond_area_factor)?;
+    if let Some(a) = m.bond_area_factor {
+        positive(file, &k("bond_area_factor"), a)?;
+    }
+    if let Some(s) = m.bond_tensile_factor {
+        positive(file, &k("bond_tensile_factor"), s)?;
+    }
+    if let Some(s) = m.bond_compressive_factor {
+        positive(file, &k("bond_compressive_factor"), s)?;
+    }
     non_negative(file, &k("bond_damping_ratio"), m.bond_damping_ratio)?;
     if !(m.break_ratio > 0.0 && m.break_ratio < 1.0) {
         return Err(SceneError::new(

@@ -1,0 +1,124 @@
+//! The model concrete's own stiffness and strength: a uniaxial tension or compression test of a
+//! lattice bar, to check against the affine elasticity of the bonded FCC lattice
+//! (`physics::lattice`) and the strengths the concrete was given.
+//!
+//! The bond law is given material values (E, f_t, ...) through a bond area and two strength
+//! factors (see `physics::concrete::Material::bond_params`), but what a block or a plate of the
+//! lattice carries is a property of the lattice and its normal and shear springs together; this
+//! module measures it.
+
+use super::regression::line_fit;
+use crate::engine::Engine;
+use crate::physics::concrete::Material;
+use crate::scene;
+
+/// What a uniaxial test gives. Stresses and strains are signed, positive in tension.
+#[derive(Clone, Copy, Debug)]
+pub struct UniaxialResult {
+    /// Particles of the bar.
+    pub particles: usize,
+    /// Modulus \[Pa\]: the slope of stress against strain, fitted over strain magnitudes 1e-5 to
+    /// 5e-5 before the first bond failed.
+    pub modulus: f64,
+    /// Stress and strain at the first failed bond (any failure bit), if one failed.
+    pub first_failure: Option<(f64, f64)>,
+    /// The stress of largest magnitude \[Pa\] and the strain there.
+    pub peak: (f64, f64),
+    /// Bonds by failure bit (tension, compression, shear, broken) at the peak.
+    pub modes_at_peak: [usize; 4],
+}
+
+/// Pulls (`v0` > 0) or pushes (`v0` < 0) a bar of `material`, `size` \[m\] along x, of
+/// particles `d` \[m\] with the lattice turned by `lattice_angle_deg` about z, by its end layers
+/// (particles within 0.6 d of either end, kinematic, moving at |`v0`| \[m/s\] each way) until
+/// `t_end` \[s\]. Stress: the force on one grip over the bar's cross-section. Strain: the slope of
+/// the x displacement against x of the particles at least 2 d from the grips. The grips hold
+/// their particles' lateral positions, as a test machine's platens do.
+pub fn uniaxial_test(
+    material: &Material,
+    size: [f64; 3],
+    d: f64,
+    lattice_angle_deg: f64,
+    v0: f64,
+    t_end: f64,
+) -> Result<UniaxialResult, String> {
+    let text = format!(
+        "title = \"tension bar\"\n[time]\nend = 1.0\n[effects]\ngravity = false\n[[bodies]]\n\
+         name = \"bar\"\nshape = \"plate\"\nsize = [{}, {}, {}]\ndiameter = {d}\n\
+         position = [0.0, 0.0, 0.0]\nlattice_angle_deg = {lattice_angle_deg}\n",
+        size[0], size[1], size[2]
+    );
+    let mut s = scene::parse(&text, "tension bar").map_err(|e| e.to_string())?;
+    scene::validate_material(material, "tension bar", "concrete").map_err(|e| e.to_string())?;
+    s.materials.insert("concrete".into(), material.clone());
+    let mut model = scene::build(&s, "tension bar")
+        .map_err(|e| e.to_string())?
+        .model;
+    let xs: Vec<f64> = model.particles.iter().map(|p| p.x[0]).collect();
+    let (x_lo, x_hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let mut right = Vec::new();
+    for (i, p) in model.particles.iter_mut().enumerate() {
+        if p.x[0] < x_lo + 0.6 * d {
+            p.fixed = true;
+            p.v = [-v0, 0.0, 0.0];
+        } else if p.x[0] > x_hi - 0.6 * d {
+            p.fixed = true;
+            p.v = [v0, 0.0, 0.0];
+            right.push(i);
+        }
+    }
+    let gauge: Vec<usize> = (0..xs.len())
+        .filter(|&i| xs[i] > x_lo + 2.0 * d && xs[i] < x_hi - 2.0 * d)
+        .collect();
+    let area = size[1] * size[2];
+    let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let (mut peak, mut modes_at_peak) = ((0.0_f64, 0.0_f64), [0usize; 4]);
+    let mut first_failure = None;
+    let mut t_next = 0.0;
+    while e.time() < t_end {
+        e.step().map_err(|e| e.to_string())?;
+        if e.time() < t_next {
+            continue;
+        }
+        t_next += 2e-5;
+        let st = e.state();
+        // The bar pulls the right grip back: the grip's force is minus the bar's tension.
+        let stress = -right.iter().map(|&i| st.force[i][0]).sum::<f64>() / area;
+        let strain = line_fit(gauge.iter().map(|&i| (xs[i], st.x[i][0] - xs[i]))).1;
+        let modes = e.failure_modes();
+        if first_failure.is_none() && modes.iter().take(3).any(|&k| k > 0) {
+            first_failure = Some((stress, strain));
+        }
+        // The modulus from the loading before any bond failed (after it, the bar unloads).
+        if first_failure.is_none() {
+            samples.push((strain, stress));
+        }
+        if stress.abs() > peak.0.abs() {
+            peak = (stress, strain);
+            modes_at_peak = modes;
+        }
+    }
+    // Least-squares slope of stress on strain over the elastic window.
+    let window: Vec<&(f64, f64)> = samples
+        .iter()
+        .filter(|(eps, _)| (1e-5..=5e-5).contains(&eps.abs()))
+        .collect();
+    if window.len() < 5 {
+        return Err(format!(
+            "uniaxial test: only {} samples between strains 1e-5 and 5e-5; run longer",
+            window.len()
+        ));
+    }
+    Ok(UniaxialResult {
+        particles: model.particles.len(),
+        modulus: line_fit(window.into_iter().copied()).1,
+        first_failure,
+        peak,
+        modes_at_peak,
+    })
+}
