@@ -1,8 +1,9 @@
 //! The model concrete's own stiffness and strength: uniaxial tension and compression tests of a
 //! bar of the default concrete (`validation::uniaxial`), beside the affine elasticity of the
-//! bonded lattice (`physics::lattice`) and the E, f_t and f'c the concrete was given. It also
-//! prints the bond tensile and compressive factors that would make the peaks exactly f_t and
-//! f'c (`Material::bond_tensile_factor`), from runs with the factors set to 1.
+//! bonded lattice (`physics::lattice`) and the E, f_t and f'c the concrete was given. Along a
+//! cube axis it checks the bond tensile and compressive factors (`Material::bond_tensile_factor`)
+//! and, where a peak is more than 0.5 % off, iterates them until the peaks are f_t and f'c: the
+//! way the defaults were found (from factors of 1: peaks of 1.466 f_t and 2.943 f'c).
 //!
 //! A bar 0.8 x 0.3 x 0.3 m (FCC, d = 0.05 m) is pulled along x by its end layers (kinematic,
 //! 0.005 m/s each way: a strain rate of 0.0125 /s, so the bar's axial period, under 1 ms, is
@@ -19,7 +20,7 @@ use breakwater::validation::uniaxial::{uniaxial_test, UniaxialResult};
 fn print(label: &str, r: &UniaxialResult, m: &Material, strength: f64) {
     let (fs, fe) = r.first_failure.unwrap_or((f64::NAN, f64::NAN));
     println!(
-        "  {label} ({} particles): modulus {:.3e} Pa ({:.3} E); first failed bond at {:.3e} Pa ({:.2} of the strength), strain {:.2e}; peak {:.3e} Pa ({:.3} of the strength) at strain {:.2e}; bonds at the peak (tension, compression, shear, broken) {:?}",
+        "  {label} ({} particles): modulus {:.3e} Pa ({:.3} E); first failed bond at {:.3e} Pa ({:.2} of the strength), strain {:.2e}; peak {:.3e} Pa ({:.3} of the strength) at strain {:.2e}; bonds at the peak (tension, compression, shear, broken) {:?}; work of the grips {:.3e} J/m^2, final stress {:.3e} Pa",
         r.particles,
         r.modulus,
         r.modulus / m.young,
@@ -29,7 +30,9 @@ fn print(label: &str, r: &UniaxialResult, m: &Material, strength: f64) {
         r.peak.0,
         r.peak.0 / strength,
         r.peak.1,
-        r.modes_at_peak
+        r.modes_at_peak,
+        r.work_per_area,
+        r.final_stress
     );
 }
 
@@ -66,29 +69,45 @@ fn main() {
     );
     for angle in angles {
         println!("lattice turned {angle} deg:");
-        let r = uniaxial_test(&m, [0.8, 0.3, 0.3], d, angle, 0.005, 0.03).expect("tension test");
-        print("tension", &r, &m, f_t);
-        let r = uniaxial_test(&m, [0.8, 0.3, 0.3], d, angle, -0.02, 0.1).expect("compression test");
-        print("compression", &r, &m, -f_c);
+        let t = uniaxial_test(&m, [0.8, 0.3, 0.3], d, angle, 0.005, 0.06).expect("tension test");
+        print("tension", &t, &m, f_t);
+        let c = uniaxial_test(&m, [0.8, 0.3, 0.3], d, angle, -0.02, 0.1).expect("compression test");
+        print("compression", &c, &m, -f_c);
         if angle == 0.0 {
-            // With a factor of 1 the lattice's strengths are the bonds' ones: the factors that
-            // make them f_t and f'c are the ratios.
-            let unit = Material {
-                bond_tensile_factor: Some(1.0),
-                bond_compressive_factor: Some(1.0),
-                ..m.clone()
-            };
-            let t =
-                uniaxial_test(&unit, [0.8, 0.3, 0.3], d, angle, 0.005, 0.03).expect("tension test");
-            print("tension, bond factors 1", &t, &unit, f_t);
-            let c = uniaxial_test(&unit, [0.8, 0.3, 0.3], d, angle, -0.02, 0.1)
-                .expect("compression test");
-            print("compression, bond factors 1", &c, &unit, -f_c);
-            println!(
-                "  the bond factors for peaks of f_t and f'c: tensile {:.4}, compressive {:.4}",
-                f_t / t.peak.0,
-                -f_c / c.peak.0
-            );
+            calibrate(&m, d, t.peak.0, c.peak.0);
         }
     }
+}
+
+/// The bond factors that make the lattice's peaks along a cube axis f_t and f'c: a fixed-point
+/// iteration s <- s (target / peak) from the material's factors (the peak is close to, but not
+/// exactly, proportional to the factor: the shear softening distance and the other law's
+/// failures do not scale), until both peaks are within 0.5 %.
+fn calibrate(m: &Material, d: f64, mut tension: f64, mut compression: f64) {
+    let (f_t, f_c) = (m.tensile_strength(), m.compressive_strength);
+    let mut cal = m.clone();
+    for round in 0..5 {
+        let (et, ec) = (tension / f_t - 1.0, -compression / f_c - 1.0);
+        println!(
+            "  calibration round {round}: tensile factor {:.4} (peak {:+.2} % from f_t), compressive factor {:.4} (peak {:+.2} % from f'c)",
+            cal.bond_tensile_factor(),
+            100.0 * et,
+            cal.bond_compressive_factor(),
+            100.0 * ec
+        );
+        if et.abs() < 0.005 && ec.abs() < 0.005 {
+            return;
+        }
+        cal.bond_tensile_factor = Some(cal.bond_tensile_factor() * f_t / tension);
+        cal.bond_compressive_factor = Some(cal.bond_compressive_factor() * -f_c / compression);
+        tension = uniaxial_test(&cal, [0.8, 0.3, 0.3], d, 0.0, 0.005, 0.03)
+            .expect("tension test")
+            .peak
+            .0;
+        compression = uniaxial_test(&cal, [0.8, 0.3, 0.3], d, 0.0, -0.02, 0.1)
+            .expect("compression test")
+            .peak
+            .0;
+    }
+    println!("  not converged in 5 rounds");
 }

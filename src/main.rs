@@ -47,7 +47,7 @@ enum Command {
         /// Continue from a checkpoint (its folder is the output folder).
         #[arg(long)]
         restart: Option<PathBuf>,
-        /// End time \[s\], overriding the scene's (e.g. to extend a restarted run).
+        /// End time (s), overriding the scene's (e.g. to extend a restarted run).
         #[arg(long)]
         end: Option<f64>,
     },
@@ -82,20 +82,20 @@ enum Command {
         /// Plate case files (e.g. cases/plate_impact_1.2.toml).
         #[arg(required = true)]
         cases: Vec<PathBuf>,
-        /// Plate particle diameter \[m\] instead of the case's (a coarse run).
+        /// Plate particle diameter (m) instead of the case's (a coarse run).
         #[arg(long)]
         plate_diameter: Option<f64>,
         /// Block particles instead of the case's.
         #[arg(long)]
         block_particles: Option<usize>,
-        /// Plate thickness \[m\] instead of the case's (a sensitivity study).
+        /// Plate thickness (m) instead of the case's (a sensitivity study).
         #[arg(long)]
         plate_thickness: Option<f64>,
-        /// Reinforcement in two layers, this depth \[m\] below each face, instead of the case's
+        /// Reinforcement in two layers, this depth (m) below each face, instead of the case's
         /// (a sensitivity study; the paper's is one layer at mid-thickness).
         #[arg(long)]
         rebar_cover: Option<f64>,
-        /// Turn of the plate's lattice about its normal \[degrees\] instead of the case's (0: the
+        /// Turn of the plate's lattice about its normal (degrees) instead of the case's (0: the
         /// in-plane bonds along the plate's diagonals; 45: along its edges).
         #[arg(long)]
         lattice_angle: Option<f64>,
@@ -103,7 +103,7 @@ enum Command {
         /// outputs <case>_v<speed>.* and the table <case>_modes.csv.
         #[arg(long, value_delimiter = ',')]
         velocities: Vec<f64>,
-        /// End time \[s\] instead of the case's.
+        /// End time (s) instead of the case's.
         #[arg(long)]
         end: Option<f64>,
         /// Worker threads (default: all cores).

@@ -63,6 +63,20 @@ fn negative_or_zero_young_modulus() {
 }
 
 #[test]
+fn zero_or_negative_lattice_calibration_factors() {
+    for key in [
+        "bond_area_factor",
+        "bond_tensile_factor",
+        "bond_compressive_factor",
+    ] {
+        for v in ["0.0", "-0.5"] {
+            let m = error_of(&format!("[materials.concrete]\n{key} = {v}\n{BLOCK}"));
+            assert_has(&m, &[&format!("materials.concrete.{key}"), "positive"]);
+        }
+    }
+}
+
+#[test]
 fn zero_or_negative_mass_through_density() {
     let m = error_of(&format!("[materials.concrete]\ndensity = 0.0\n{BLOCK}"));
     assert_has(&m, &["materials.concrete.density", "positive"]);

@@ -26,6 +26,12 @@ pub struct UniaxialResult {
     pub peak: (f64, f64),
     /// Bonds by failure bit (tension, compression, shear, broken) at the peak.
     pub modes_at_peak: [usize; 4],
+    /// Work done by the grips over the whole test per unit section area \[J/m^2\]: once a pulled
+    /// bar has separated (`final_stress` near zero) it is the fracture energy G_f of the crack
+    /// (of each crack, if there is one; the stored elastic energy is released by then).
+    pub work_per_area: f64,
+    /// Stress \[Pa\] at the end of the test.
+    pub final_stress: f64,
 }
 
 /// Pulls (`v0` > 0) or pushes (`v0` < 0) a bar of `material`, `size` \[m\] along x, of
@@ -80,15 +86,21 @@ pub fn uniaxial_test(
     let (mut peak, mut modes_at_peak) = ((0.0_f64, 0.0_f64), [0usize; 4]);
     let mut first_failure = None;
     let mut t_next = 0.0;
+    let (mut work, mut final_stress, mut t_last) = (0.0, 0.0, 0.0);
+    let sample = 2e-5;
     while e.time() < t_end {
         e.step().map_err(|e| e.to_string())?;
         if e.time() < t_next {
             continue;
         }
-        t_next += 2e-5;
+        t_next += sample;
         let st = e.state();
         // The bar pulls the right grip back: the grip's force is minus the bar's tension.
         let stress = -right.iter().map(|&i| st.force[i][0]).sum::<f64>() / area;
+        // The grips move apart (or together) at 2 |v0|: work = force x elongation.
+        work += stress * area * 2.0 * v0 * (e.time() - t_last);
+        t_last = e.time();
+        final_stress = stress;
         let strain = line_fit(gauge.iter().map(|&i| (xs[i], st.x[i][0] - xs[i]))).1;
         let modes = e.failure_modes();
         if first_failure.is_none() && modes.iter().take(3).any(|&k| k > 0) {
@@ -120,5 +132,7 @@ pub fn uniaxial_test(
         first_failure,
         peak,
         modes_at_peak,
+        work_per_area: work / area,
+        final_stress,
     })
 }
