@@ -532,7 +532,9 @@ fn real_main() -> Result<()> {
                     });
                     table += &format!(
                         "{},{:.6e},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{},{:.1}\n",
-                        r.velocity,
+                        // The speed as given (the run's, recomputed from the block's velocity,
+                        // carries round-off: 0.10500000000000001).
+                        speed.unwrap_or(r.velocity),
                         r.peak_force,
                         c.failed,
                         r.plate_bonds,
