@@ -1,6 +1,6 @@
 //! How far the plate cases overload the plate: runs a plate case with elastic (never failing)
 //! bonds and reports, over the impact, the largest tensile strain of every plate bond against
-//! the concrete's tensile peak strain (eq 5's q_t / L0), by region (the classifier's punching
+//! the bonds' tensile peak strain (eq 5's q_t / L0), by region (the classifier's punching
 //! cone, the back half outside it, the front half outside it).
 //!
 //!     cargo run --release --example plate_elastic_demand -- cases/plate_impact_1.2.toml [d_plate] [block_particles]
@@ -39,7 +39,14 @@ fn main() {
     let built = scene::build(&s, case).expect("builds");
     let m = &built.model;
     let t = s.bodies[plate_k].size.unwrap()[2];
-    let eps_t = breakwater::physics::concrete::Material::default().tensile_peak_strain;
+    // The bonds' tensile peak strain, q_t / L0 of eq 5 (the material's times the lattice
+    // calibration's tensile factor; every fracture class of one material has the same).
+    let eps_t = m
+        .bond_classes
+        .iter()
+        .find(|c| c.fracture)
+        .map(|c| c.q_t / c.l0)
+        .expect("a fracture bond class");
     let tip = TetrapodDims::of_type(s.bodies[block_k].block_type.as_deref().unwrap())
         .expect("a catalogue block")
         .r1;

@@ -69,7 +69,7 @@ pub struct Material {
     /// k_n = E A / L0 (and k_s through `bond_nu`) and, with the two bond factors below, the bond
     /// strengths. Default (absent): the area that gives the bonded FCC lattice the Young's
     /// modulus `young` along a cube axis (affine elasticity,
-    /// [`crate::physics::lattice::young_100_per_bond_modulus`]): 0.5368 for bond_nu = 0.2, since
+    /// [`crate::physics::lattice::young_100_per_bond_modulus`]): 0.5369 for bond_nu = 0.2, since
     /// with an area of d^2 the shear springs make the lattice 1.863 times stiffer than E (a
     /// tension test measures 1.855, `validation::uniaxial`).
     pub bond_area_factor: Option<f64>,
