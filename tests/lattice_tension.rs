@@ -43,3 +43,17 @@ fn a_pulled_bar_has_the_given_modulus_and_tensile_strength() {
     );
     assert!(c.peak.1 > -0.9 * 0.035 * 2.0 * 0.02 / 0.8, "{c:?}");
 }
+
+/// Every length of the bond law scales with the particle size and every force with its square,
+/// so the calibration holds at any size: the same bar at twice the size, of 0.1 m particles,
+/// pulled at twice the speed (the same strain rate), has the same modulus and tensile peak.
+#[test]
+fn the_calibration_holds_at_another_particle_size() {
+    let m = Material::default();
+    let r = uniaxial_test(&m, [1.6, 0.6, 0.6], 0.1, 0.0, 0.01, 0.015).unwrap();
+    assert!((r.modulus / m.young - 1.0).abs() < 0.01, "{r:?}");
+    assert!(
+        (r.peak.0 / m.tensile_strength() - 1.0).abs() < 0.03,
+        "{r:?}"
+    );
+}
