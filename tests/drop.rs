@@ -28,8 +28,8 @@ fn assert_finite(e: &Engine<f64>) {
 
 /// With elastic bonds the block bounces a few times (the contact dash-pot of eq 3 acts on a
 /// particle's mass, not the block's, so a rigid floor returns much of the energy) and comes to
-/// rest within 1.8 s (the last bounce ends near 1.6 s; by 1.8 s the kinetic energy is 2e-10 of
-/// the impact's).
+/// rest within 1.8 s (the last bounce ends near 1.6 s; at 1.8 s the kinetic energy is 9e-9 of
+/// the impact's and the fastest particle moves at 0.5 mm/s).
 #[test]
 fn block_dropped_half_a_metre_comes_to_rest() {
     let (_, b) = scene_above_floor(&block("elastic", speed_of_drop(0.5), ""), 1e-3);
@@ -49,8 +49,11 @@ fn block_dropped_half_a_metre_comes_to_rest() {
             max_strain = max_strain.max((d - l0) / l0);
         }
     }
-    eprintln!("largest bond tensile strain in the first 40 ms: {max_strain:.3e} (the concrete's tensile peak strain: 1e-4)");
-    assert!(max_strain > 1e-4);
+    // The bonds' tensile peak strain, q_t / L0 (the calibrated one, 6.8e-5 by default).
+    let c = b.model.bond_classes.iter().find(|c| c.fracture).unwrap();
+    let eps_t = c.q_t / c.l0;
+    eprintln!("largest bond tensile strain in the first 40 ms: {max_strain:.3e} (the bonds' tensile peak strain: {eps_t:.2e})");
+    assert!(max_strain > eps_t);
     e.advance_to(1.8).unwrap();
     assert_finite(&e);
     let ke = e.step_with_energy().unwrap().kinetic;
