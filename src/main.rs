@@ -549,12 +549,13 @@ fn real_main() -> Result<()> {
                         r.steps,
                         r.wall_time_s
                     );
-                }
-                if !velocities.is_empty() {
-                    let path = out.join(format!("{stem}_modes.csv"));
-                    breakwater::output::csv::write_atomic(&path, table.as_bytes())
-                        .with_context(|| path.display().to_string())?;
-                    println!("mode map: {}", path.display());
+                    // Rewritten after every run, so a map stopped part-way keeps its rows.
+                    if !velocities.is_empty() {
+                        let path = out.join(format!("{stem}_modes.csv"));
+                        breakwater::output::csv::write_atomic(&path, table.as_bytes())
+                            .with_context(|| path.display().to_string())?;
+                        println!("mode map: {}", path.display());
+                    }
                 }
             }
         }
