@@ -1,16 +1,8 @@
-//! Development aid: energy (kinetic + gravity) of CPU and GPU runs of a scene side by side.
-use breakwater::engine::gpu::GpuEngine;
-use breakwater::engine::Engine;
-fn energy(m: &breakwater::engine::Model, x: &[[f64; 3]], v: &[[f64; 3]], w: &[[f64; 3]]) -> f64 {
-    let mut e = 0.0;
-    for (i, p) in m.particles.iter().enumerate() {
-        let i_s = 0.4 * p.mass * p.radius * p.radius;
-        e += 0.5 * p.mass * (v[i][0].powi(2) + v[i][1].powi(2) + v[i][2].powi(2))
-            + 0.5 * i_s * (w[i][0].powi(2) + w[i][1].powi(2) + w[i][2].powi(2))
-            + p.mass * 9.81 * x[i][2];
-    }
-    e
-}
+//! Development aid: the energy terms of CPU and GPU runs of a scene side by side, read through
+//! the one engine interface (`Simulator::energy`, which does not advance either engine).
+//!
+//!     cargo run --release --example gpu_energy -- SCENE.toml [STEPS]
+use breakwater::engine::{self, Backend};
 fn main() {
     let path = std::env::args().nth(1).expect("scene");
     let steps: u64 = std::env::args()
@@ -19,23 +11,25 @@ fn main() {
         .unwrap_or(2000);
     let s = breakwater::scene::load(std::path::Path::new(&path)).unwrap();
     let m = breakwater::scene::build(&s, &path).unwrap().model;
-    let mut c = Engine::<f64>::new(&m).unwrap();
-    let mut g = GpuEngine::<f64>::new(&m).unwrap();
+    let mut sims = [
+        engine::build::<f64>(&m, Backend::Cpu).unwrap(),
+        engine::build::<f64>(&m, Backend::Gpu).unwrap(),
+    ];
     for k in 0..20 {
-        for _ in 0..steps / 20 {
-            c.step().unwrap();
+        for sim in sims.iter_mut() {
+            for _ in 0..steps / 20 {
+                sim.step().unwrap();
+            }
         }
-        g.steps(steps / 20).unwrap();
-        let st = c.state();
-        let gs = g.read_state();
+        let e: Vec<_> = sims.iter().map(|s| s.energy().unwrap()).collect();
         println!(
             "{k:>3} t {:.4e}/{:.4e}  E cpu {:.6e} gpu {:.6e}  bonds {:?} {:?}",
-            c.time(),
-            g.time(),
-            energy(&m, st.x, st.v, st.w),
-            energy(&m, &gs.x, &gs.v, &gs.w),
-            c.bond_counts(),
-            g.bond_counts()
+            sims[0].time(),
+            sims[1].time(),
+            e[0].total(),
+            e[1].total(),
+            sims[0].bond_counts(),
+            sims[1].bond_counts()
         );
     }
 }

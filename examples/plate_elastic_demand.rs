@@ -5,6 +5,7 @@
 //!
 //!     cargo run --release --example plate_elastic_demand -- cases/plate_impact_1.2.toml [d_plate] [block_particles]
 
+use breakwater::engine::Simulator;
 use breakwater::engine::{BondMode, Engine};
 use breakwater::geometry::tetrapod::TetrapodDims;
 use breakwater::scene;

@@ -7,11 +7,12 @@
 //! -> the CLI.
 
 pub mod bench;
+pub mod driver;
 pub mod engine;
 pub mod geometry;
+pub mod loads;
 pub mod output;
 pub mod physics;
 pub mod real;
-pub mod run;
 pub mod scene;
 pub mod validation;

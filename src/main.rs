@@ -1,8 +1,9 @@
 //! The `breakwater` command line.
 
 use anyhow::{bail, Context, Result};
-use breakwater::bench::freefall::{run_freefall, Backend, FreefallResult};
-use breakwater::run::{run, Precision, RunOptions};
+use breakwater::bench::freefall::{run_freefall, FreefallResult};
+use breakwater::driver::{run, RunOptions};
+use breakwater::engine::Backend;
 use breakwater::scene;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
@@ -31,7 +32,7 @@ enum Command {
         default: bool,
         /// Floating-point precision.
         #[arg(long, value_enum, default_value = "f64")]
-        precision: Precision,
+        precision: PrecisionArg,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -40,8 +41,8 @@ enum Command {
         out: PathBuf,
         /// Backend (overrides the scene's `backend`).
         #[arg(long, value_enum)]
-        backend: Option<Backend>,
-        /// Write DIR/checkpoint.json every this many simulated seconds (CPU backend).
+        backend: Option<BackendArg>,
+        /// Write DIR/checkpoint.json every this many simulated seconds.
         #[arg(long)]
         checkpoint_every: Option<f64>,
         /// Continue from a checkpoint (its folder is the output folder).
@@ -71,7 +72,7 @@ enum Command {
         /// Impact orientations, comma separated: tip (a leg's tip face first; the Hertz
         /// comparison and the fit) and side (the block's flank first). The first is fitted.
         #[arg(long, value_enum, value_delimiter = ',', default_value = "tip,side")]
-        orientations: Vec<breakwater::validation::wall::Orientation>,
+        orientations: Vec<OrientationArg>,
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -120,6 +121,60 @@ enum Command {
     },
 }
 
+/// Backend choices on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum BackendArg {
+    /// rayon on the CPU cores.
+    Cpu,
+    /// wgpu compute kernels (Vulkan).
+    Gpu,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Cpu => Backend::Cpu,
+            BackendArg::Gpu => Backend::Gpu,
+        }
+    }
+}
+
+/// Precision choices on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum PrecisionArg {
+    /// Double precision (the paper's choice).
+    F64,
+    /// Single precision.
+    F32,
+}
+
+impl From<PrecisionArg> for breakwater::driver::Precision {
+    fn from(p: PrecisionArg) -> Self {
+        match p {
+            PrecisionArg::F64 => Self::F64,
+            PrecisionArg::F32 => Self::F32,
+        }
+    }
+}
+
+/// Which part of the block meets the wall (`sweep`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum OrientationArg {
+    /// One leg pointing at the wall: its flat tip face hits.
+    Tip,
+    /// The standing block meets the wall with its flank.
+    Side,
+}
+
+impl From<OrientationArg> for breakwater::validation::wall::Orientation {
+    fn from(o: OrientationArg) -> Self {
+        match o {
+            OrientationArg::Tip => Self::Tip,
+            OrientationArg::Side => Self::Side,
+        }
+    }
+}
+
 /// Bond law choices on the command line.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum BondModeArg {
@@ -142,17 +197,21 @@ enum Bench {
         threads: Vec<usize>,
         /// Precisions, comma separated.
         #[arg(long, value_enum, value_delimiter = ',', default_value = "f64")]
-        precision: Vec<Precision>,
+        precision: Vec<PrecisionArg>,
         /// Particles per block.
         #[arg(long, default_value_t = 700)]
         particles: usize,
         /// Backends, comma separated; with both, the acceleration rate CPU / GPU is printed
         /// per stage and in total (the paper's Fig. 4).
         #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu")]
-        backend: Vec<Backend>,
-        /// Repetitions per measurement; the median is reported.
+        backend: Vec<BackendArg>,
+        /// Repetitions per measurement; the median is reported with the smallest and largest.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
+        /// Evaluate a wave load (a pressure profile on the blocks' faces seen from upstream,
+        /// periodic in time) in every step, to price the load mechanism.
+        #[arg(long)]
+        load: bool,
         /// Print JSON lines instead of a table.
         #[arg(long)]
         json: bool,
@@ -295,6 +354,8 @@ fn real_main() -> Result<()> {
             restart,
             end,
         } => {
+            let precision = precision.into();
+            let mut backend: Option<Backend> = backend.map(Into::into);
             let (mut s, text, file, precision) = match (scene, default, &restart) {
                 (Some(p), false, None) => {
                     let (s, text) = scene::load_with_text(&p)?;
@@ -310,9 +371,24 @@ fn real_main() -> Result<()> {
                     )
                 }
                 (None, false, Some(ck)) => {
-                    let (text, file, prec) =
-                        breakwater::run::checkpoint_header(ck).map_err(anyhow::Error::msg)?;
-                    (scene::parse(&text, &file)?, text, file, prec)
+                    let h =
+                        breakwater::driver::checkpoint_header(ck).map_err(anyhow::Error::msg)?;
+                    if let Some(b) = backend {
+                        if b != h.backend {
+                            bail!(
+                                "{}: the checkpoint is of the {} backend; a restart continues on it (leave out --backend)",
+                                ck.display(),
+                                h.backend.name()
+                            );
+                        }
+                    }
+                    backend = Some(h.backend);
+                    (
+                        scene::parse(&h.scene_text, &h.scene_file)?,
+                        h.scene_text,
+                        h.scene_file,
+                        h.precision,
+                    )
                 }
                 _ => bail!("give one of: a scene file, --default, or --restart CHECKPOINT"),
             };
@@ -353,7 +429,7 @@ fn real_main() -> Result<()> {
                 scene_file: file,
             };
             let result = match &restart {
-                Some(ck) => breakwater::run::restart(&s, &b, &opts, ck),
+                Some(ck) => breakwater::driver::restart(&s, &b, &opts, ck),
                 None => run(&s, &b, &opts),
             };
             match result {
@@ -364,7 +440,7 @@ fn real_main() -> Result<()> {
                         out.display()
                     );
                 }
-                Err(e @ breakwater::run::RunError::Interrupted { .. }) => {
+                Err(e @ breakwater::driver::RunError::Interrupted { .. }) => {
                     eprintln!("{e}");
                     std::process::exit(130);
                 }
@@ -402,6 +478,7 @@ fn real_main() -> Result<()> {
             );
             let mut fits = String::new();
             for &o in &orientations {
+                let o: Orientation = o.into();
                 let name = match o {
                     Orientation::Tip => "tip",
                     Orientation::Side => "side",
@@ -575,15 +652,19 @@ fn real_main() -> Result<()> {
                     backend,
                     repeat,
                     json,
+                    load,
                 } => {
+                    let backend: Vec<Backend> = backend.into_iter().map(Into::into).collect();
                     if !json {
                         println!(
-                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>12}",
-                        "be", "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "p-steps/s", "b-steps/s", "b-st/s/thr"
+                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>21} {:>12} {:>12} {:>12}",
+                        "be", "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "wall[s]", "(min..max)", "p-steps/s", "b-steps/s", "b-st/s/thr"
                     );
+                        println!("(b-steps count the intact bonds of each step; wall is the median total over the repeats)");
                     }
                     let mut all: Vec<FreefallResult> = Vec::new();
                     for &p in &precision {
+                        let p = p.into();
                         for &n in &blocks {
                             for &be in &backend {
                                 let thread_list: Vec<usize> = if be == Backend::Gpu {
@@ -592,13 +673,14 @@ fn real_main() -> Result<()> {
                                     threads.clone()
                                 };
                                 for &t in &thread_list {
-                                    let r = run_freefall(be, n, particles, steps, t, p, repeat)?;
+                                    let r =
+                                        run_freefall(be, n, particles, steps, t, p, repeat, load)?;
                                     if json {
                                         println!("{}", serde_json::to_string(&r)?);
                                     } else {
                                         println!(
-                                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>12.4e} {:>12.4e} {:>12.4e}",
-                                        format!("{:?}", r.backend).to_lowercase(),
+                                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>21} {:>12.4e} {:>12.4e} {:>12.4e}",
+                                        r.backend.name(),
                                         r.blocks,
                                         r.particles,
                                         r.bonds,
@@ -608,6 +690,8 @@ fn real_main() -> Result<()> {
                                         r.stage_seconds[1].1,
                                         r.stage_seconds[2].1,
                                         r.stage_seconds[3].1,
+                                        r.total_seconds,
+                                        format!("({:.4}..{:.4})", r.total_min_max.0, r.total_min_max.1),
                                         r.particle_steps_per_s,
                                         r.bond_steps_per_s,
                                         r.bond_steps_per_s_per_thread

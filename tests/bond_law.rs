@@ -3,6 +3,7 @@
 
 mod common;
 use breakwater::engine::Engine;
+use breakwater::engine::Simulator;
 use breakwater::physics::bond::{bond_force, status, BondParams};
 use breakwater::physics::concrete::Material;
 use common::*;

@@ -3,6 +3,7 @@
 
 mod common;
 use breakwater::engine::Engine;
+use breakwater::engine::Simulator;
 use common::{scene, scene_above_floor};
 
 /// A 5t tetrapod of about 150 particles with every dissipation switched off: elastic bonds
@@ -57,7 +58,11 @@ fn undamped_elastic_block_bouncing_keeps_energy_within_0_1_percent_over_10k_step
         max_contact = max_contact.max(en.contact_elastic);
         let s = e.state();
         let vz: f64 =
-            s.v.iter().zip(s.mass).map(|(v, m)| v[2] * m).sum::<f64>() / s.mass.iter().sum::<f64>();
+            s.v.iter()
+                .zip(s.mass.iter())
+                .map(|(v, m)| v[2] * m)
+                .sum::<f64>()
+                / s.mass.iter().sum::<f64>();
         min_vz = min_vz.max(vz);
     }
     assert_eq!(e.stats().steps, 10_001);

@@ -5,6 +5,7 @@
 
 mod common;
 use breakwater::engine::Engine;
+use breakwater::engine::Simulator;
 use breakwater::physics::bond::status;
 use common::scene_above_floor;
 
@@ -21,8 +22,8 @@ fn assert_finite(e: &Engine<f64>) {
     assert!(s
         .x
         .iter()
-        .chain(s.v)
-        .chain(s.w)
+        .chain(s.v.iter())
+        .chain(s.w.iter())
         .all(|v| v.iter().all(|c| c.is_finite())));
 }
 
@@ -43,7 +44,7 @@ fn block_dropped_half_a_metre_comes_to_rest() {
     for k in 1..=400 {
         e.advance_to(k as f64 * 1e-4).unwrap();
         let s = e.state();
-        for (i, j) in s.bond_i.iter().zip(s.bond_j) {
+        for (i, j) in s.bond_i.iter().zip(s.bond_j.iter()) {
             let (a, c) = (s.x[*i as usize], s.x[*j as usize]);
             let d = ((a[0] - c[0]).powi(2) + (a[1] - c[1]).powi(2) + (a[2] - c[2]).powi(2)).sqrt();
             max_strain = max_strain.max((d - l0) / l0);
@@ -177,4 +178,21 @@ fn block_dropped_twenty_metres_breaks_bonds_near_the_impact_leg() {
     e.advance_to(0.004).unwrap();
     assert_finite(&e);
     report(&e);
+}
+
+#[test]
+fn the_default_scene_starts_5_mm_above_the_floor_and_lands_at_the_speed_of_its_drop() {
+    // The scene comment's promise, checked on the built particles: the lowest particle surface
+    // is 5 mm above the floor (it was 57 mm when the shape, not the particles, was placed).
+    let s = breakwater::scene::parse(breakwater::scene::DEFAULT_SCENE, "default").unwrap();
+    let b = breakwater::scene::build(&s, "default").unwrap();
+    let gap = common::lowest_surface(&b);
+    assert!(
+        (gap - 0.005).abs() < 1e-9,
+        "lowest particle surface {gap} m above the floor"
+    );
+    // Free fall over the gap: impact at sqrt(v0^2 + 2 g gap), the speed of a 0.505 m drop.
+    let v0 = 3.132f64;
+    let v_impact = (v0 * v0 + 2.0 * 9.81 * gap).sqrt();
+    assert!((v_impact - 3.1476).abs() < 1e-3, "{v_impact}");
 }

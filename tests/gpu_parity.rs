@@ -9,8 +9,10 @@
 //! (set by .ci/run), where they fail.
 
 mod common;
-use breakwater::engine::gpu::{GpuContext, GpuEngine, GpuError};
+use breakwater::engine::gpu::{GpuContext, GpuEngine};
 use breakwater::engine::Engine;
+use breakwater::engine::EngineError;
+use breakwater::engine::Simulator;
 use breakwater::physics::bond::status;
 use common::scene_above_floor;
 
@@ -78,9 +80,9 @@ fn run_both<T: breakwater::engine::gpu::GpuReal>(
     }
     let mut gpu = GpuEngine::<T>::new(m).unwrap();
     gpu.steps(steps).unwrap();
-    let g = gpu.read_state();
+    let g = gpu.state();
     let x0: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
-    let rel = compare(&x0, cpu.state().x, &g.x);
+    let rel = compare(&x0, &cpu.state().x, &g.x);
     let cs: Vec<u8> = cpu.bond_status().collect();
     // Same steps: the times agree to the rounding of the dt sequence. While the elastic limit
     // binds that is a few ulps per dt; after a landing the tensile limit q_t / |v_rel| binds,
@@ -93,7 +95,8 @@ fn run_both<T: breakwater::engine::gpu::GpuReal>(
         gpu.time(),
         cpu.time()
     );
-    (rel, cs, g.bond_status, cpu.bond_counts(), gpu.bond_counts())
+    let gs: Vec<u8> = g.bond_state.iter().map(|b| b.status).collect();
+    (rel, cs, gs, cpu.bond_counts(), gpu.bond_counts())
 }
 
 #[test]
@@ -208,7 +211,7 @@ fn gpu_f32_matches_cpu_f32_and_stays_near_f64() {
     let mut gpu = GpuEngine::<f32>::new(&m).unwrap();
     gpu.steps(300).unwrap();
     let x0: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
-    let rel64 = compare(&x0, cpu64.state().x, &gpu.read_state().x);
+    let rel64 = compare(&x0, &cpu64.state().x, &gpu.state().x);
     eprintln!("GPU f32, 300 steps: {rel32:.3e} of the displacement from CPU f32, {rel64:.3e} from CPU f64; bonds cpu {cc:?} gpu {gc:?}");
     // f32 positions of ~2 m resolve 2.4e-7 m; the displacement here is a few mm, so a few
     // ulps of difference are ~1e-4 of it, and GPU pow/FMA rounding differs from the CPU's.
@@ -237,7 +240,7 @@ fn clumps_get_a_clear_unsupported_error() {
     }
     let m = drop_model(1.0, "rigid = true");
     match GpuEngine::<f32>::new(&m) {
-        Err(GpuError::Unsupported(what)) => assert!(what.contains("clumps")),
+        Err(EngineError::Unsupported(what)) => assert!(what.contains("clumps")),
         Err(e) => panic!("unexpected error {e}"),
         Ok(_) => panic!("clumps must be refused"),
     }

@@ -2,6 +2,7 @@
 //! with eq 3 damping against an independent RK4 integration of the same law.
 
 mod common;
+use breakwater::engine::Simulator;
 use breakwater::engine::{BondMode, DtControl, Effects, Engine};
 use breakwater::physics::contact::{hertz_kn, normal_damping, ContactLaw};
 use common::*;

@@ -1,9 +1,11 @@
 //! Outputs: NetCDF read back against the engine, CF attributes by ncdump, reading as a user
-//! would (Python netCDF4), VTK frames by a VTK reader, restart bit for bit, SIGINT.
+//! would (Python netCDF4), VTK frames by a VTK reader, restart bit for bit, SIGINT. The run
+//! loop is the one driver for both backends: the frame, reader and restart tests run on each
+//! (the GPU on lavapipe in CI; they skip without a Vulkan driver unless BREAKWATER_REQUIRE_GPU=1).
 
 mod common;
-use breakwater::engine::Engine;
-use breakwater::run::{run, Precision, RunOptions};
+use breakwater::driver::{run, Precision, RunOptions};
+use breakwater::engine::{self, Backend, Simulator};
 use std::path::{Path, PathBuf};
 
 const SCENE: &str = r#"
@@ -43,13 +45,13 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-fn opts(out: &Path, every: Option<f64>) -> RunOptions {
+fn opts(out: &Path, every: Option<f64>, backend: Backend) -> RunOptions {
     RunOptions {
         precision: Precision::F64,
         threads: 2,
         out: Some(out.to_path_buf()),
         progress: false,
-        backend: breakwater::engine::Backend::Cpu,
+        backend,
         checkpoint_every: every,
         stop: None,
         scene_text: SCENE.to_string(),
@@ -57,28 +59,40 @@ fn opts(out: &Path, every: Option<f64>) -> RunOptions {
     }
 }
 
-fn run_scene(out: &Path, every: Option<f64>) {
+fn run_scene(out: &Path, every: Option<f64>, backend: Backend) {
     let (s, b) = common::scene(SCENE);
-    run(&s, &b, &opts(out, every)).unwrap();
+    run(&s, &b, &opts(out, every, backend)).unwrap();
 }
 
 #[test]
 fn netcdf_frames_equal_the_engine_state() {
+    netcdf_frames_equal_the_engine_state_on(Backend::Cpu);
+}
+
+#[test]
+fn netcdf_frames_equal_the_engine_state_gpu() {
+    if common::gpu_available(true) {
+        netcdf_frames_equal_the_engine_state_on(Backend::Gpu);
+    }
+}
+
+fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
     let _turn = hdf5_turn();
-    let out = tmp("nc");
-    run_scene(&out, None);
-    // The same output loop by hand: advance to each output time, frame every 4th, one step.
+    let out = tmp(&format!("nc-{}", backend.name()));
+    run_scene(&out, None, backend);
+    // The same output loop by hand: advance to each output time, frame every 4th. The energy
+    // read between windows does not step, so an engine that never reads it matches bit for bit.
     let (s, b) = common::scene(SCENE);
-    let mut e = Engine::<f64>::new(&b.model).unwrap();
+    let mut e = engine::build::<f64>(&b.model, backend).unwrap();
     let mut frames: Vec<Vec<f64>> = Vec::new();
     let n_out = (s.time.end / s.time.output_interval).ceil() as u64;
     for k in 0..=n_out {
         let t = (k as f64 * s.time.output_interval).min(s.time.end);
         e.advance_to(t).unwrap();
+        assert!((e.time() - t).abs() <= 1e-12 * t, "{} for {t}", e.time());
         if k % 4 == 0 || t >= s.time.end {
             frames.push(e.state().x.iter().flatten().copied().collect());
         }
-        e.step_with_energy().unwrap();
     }
     let f = netcdf::open(out.join("run.nc")).unwrap();
     let pos = f.variable("position").unwrap();
@@ -108,7 +122,7 @@ fn netcdf_frames_equal_the_engine_state() {
 fn ncdump_shows_the_cf_attributes() {
     let _turn = hdf5_turn();
     let out = tmp("cf");
-    run_scene(&out, None);
+    run_scene(&out, None, Backend::Cpu);
     let o = std::process::Command::new("ncdump")
         .arg("-h")
         .arg(out.join("run.nc"))
@@ -132,9 +146,20 @@ fn ncdump_shows_the_cf_attributes() {
 
 #[test]
 fn python_netcdf4_reads_the_file_like_a_user() {
+    python_netcdf4_reads_the_file_like_a_user_on(Backend::Cpu);
+}
+
+#[test]
+fn python_netcdf4_reads_the_gpu_file_like_a_user() {
+    if common::gpu_available(true) {
+        python_netcdf4_reads_the_file_like_a_user_on(Backend::Gpu);
+    }
+}
+
+fn python_netcdf4_reads_the_file_like_a_user_on(backend: Backend) {
     let _turn = hdf5_turn();
-    let out = tmp("py");
-    run_scene(&out, None);
+    let out = tmp(&format!("py-{}", backend.name()));
+    run_scene(&out, None, backend);
     let script = format!(
         r#"
 import netCDF4
@@ -144,9 +169,15 @@ assert x.shape[1:] == (120, 3) or x.shape[2] == 3, x.shape
 assert d["time"].units == "s" and d.Conventions == "CF-1.8"
 ke = d["kinetic_energy"][:]
 assert ke[0] > 0
+assert d.backend == "{}", d.backend
+import numpy as np
+for v in ("bond_elastic_energy", "contact_elastic_energy", "external_work", "wall_force", "block_centroid"):
+    assert np.all(np.isfinite(np.ma.filled(d[v][:], np.nan))), v
+assert float(np.ma.filled(d["bond_elastic_energy"][:], 0).max()) > 0
 print("ok", x.shape, len(d["series_time"][:]), float(ke[-1]))
 "#,
-        out.join("run.nc").display()
+        out.join("run.nc").display(),
+        backend.name()
     );
     python(&script);
 }
@@ -155,7 +186,7 @@ print("ok", x.shape, len(d["series_time"][:]), float(ke[-1]))
 fn vtk_reader_opens_the_pvd_series() {
     let _turn = hdf5_turn();
     let out = tmp("vtk");
-    run_scene(&out, None);
+    run_scene(&out, None, Backend::Cpu);
     let script = format!(
         r#"
 import xml.etree.ElementTree as ET, os, vtk
@@ -209,14 +240,25 @@ fn read_all(path: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn restart_from_a_checkpoint_continues_bit_for_bit() {
+    restart_from_a_checkpoint_continues_bit_for_bit_on(Backend::Cpu);
+}
+
+#[test]
+fn restart_from_a_gpu_checkpoint_continues_bit_for_bit() {
+    if common::gpu_available(true) {
+        restart_from_a_checkpoint_continues_bit_for_bit_on(Backend::Gpu);
+    }
+}
+
+fn restart_from_a_checkpoint_continues_bit_for_bit_on(backend: Backend) {
     let _turn = hdf5_turn();
     // A: uninterrupted to t1 = 0.006 s, checkpoint at t0 = 0.0025 s.
-    let a = tmp("restart-a");
-    run_scene(&a, Some(0.0025));
+    let a = tmp(&format!("restart-a-{}", backend.name()));
+    run_scene(&a, Some(0.0025), backend);
     let ck = a.join("checkpoint.json");
     assert!(ck.exists());
     // B: A's folder as it stood at t0 - its records after the checkpoint spoiled - restarted.
-    let bdir = tmp("restart-b");
+    let bdir = tmp(&format!("restart-b-{}", backend.name()));
     for f in ["checkpoint.json", "run.nc"] {
         std::fs::copy(a.join(f), bdir.join(f)).unwrap();
     }
@@ -237,10 +279,10 @@ fn restart_from_a_checkpoint_continues_bit_for_bit() {
             .unwrap();
     }
     let (s, b) = common::scene(SCENE);
-    breakwater::run::restart(
+    breakwater::driver::restart(
         &s,
         &b,
-        &opts(&bdir, Some(0.0025)),
+        &opts(&bdir, Some(0.0025), backend),
         &bdir.join("checkpoint.json"),
     )
     .unwrap();
@@ -340,7 +382,7 @@ position = [0.0, 0.0, 0.0]
 angular_velocity = [0.0, 0.0, 20.0]
 "#;
     let (s, b) = common::scene(text);
-    let mut o = opts(&out, None);
+    let mut o = opts(&out, None, Backend::Cpu);
     o.scene_text = text.into();
     run(&s, &b, &o).unwrap();
     let f = netcdf::open(out.join("run.nc")).unwrap();
@@ -385,5 +427,37 @@ fn an_unwritable_output_folder_is_a_clear_error() {
     assert!(
         err.contains("/proc/breakwater-cannot-write-here") && !err.contains("panicked"),
         "{err}"
+    );
+}
+
+#[test]
+fn a_run_with_output_intervals_below_dt_ends_at_its_end_time() {
+    // Found as a new user: with the adaptive step, an output_interval below dt and end 0.0012 s
+    // the run went on to 0.0127 s. The cause: the energy of each record was read by taking one
+    // more step. Now the energy is read without stepping and every record lands on its time.
+    let _turn = hdf5_turn();
+    let out = tmp("short-interval");
+    let text = SCENE
+        .replace("end = 0.006", "end = 0.0012")
+        .replace("output_interval = 0.0005", "output_interval = 2e-6")
+        .replace("frame_interval = 0.002", "frame_interval = 0.0012");
+    let (s, b) = common::scene(&text);
+    let summary = run(&s, &b, &opts(&out, None, Backend::Cpu)).unwrap();
+    assert_eq!(summary.simulated_time, 0.0012);
+    let f = netcdf::open(out.join("run.nc")).unwrap();
+    let t: Vec<f64> = f.variable("series_time").unwrap().get_values(..).unwrap();
+    assert_eq!(t.len(), 601);
+    for (k, tk) in t.iter().enumerate() {
+        let want = (k as f64 * 2e-6).min(0.0012);
+        assert!(
+            (tk - want).abs() <= 1e-12 * want.max(1e-9),
+            "record {k} at {tk}, want {want}"
+        );
+    }
+    // Every record is a landing: more steps than records, each at most the record spacing.
+    assert!(
+        summary.stats.dt_max <= 2e-6 * (1.0 + 1e-9),
+        "{}",
+        summary.stats.dt_max
     );
 }

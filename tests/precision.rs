@@ -8,6 +8,7 @@
 //! slower than about ulp(x) / dt. The bond test shows both regimes.
 
 mod common;
+use breakwater::engine::Simulator;
 use breakwater::engine::{BondMode, DtControl, Effects, Engine, Model};
 use breakwater::physics::bond::BondParams;
 use breakwater::physics::contact::ContactLaw;

@@ -2,10 +2,11 @@
 //! straight row, falling onto a floor at the same time. Reports per-stage time, particle-steps/s
 //! and bond-steps/s.
 
-use crate::engine::gpu::{GpuEngine, GpuError, GpuReal};
-use crate::engine::{Engine, StageTimers};
+use crate::driver::Precision;
+use crate::engine::gpu::{GpuEngine, GpuReal};
+use crate::engine::{Engine, EngineError, Simulator, StageTimers};
+use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::real::Real;
-use crate::run::Precision;
 use crate::scene::{self, BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
@@ -56,18 +57,57 @@ pub struct FreefallResult {
     /// DetermineDt. On the GPU: the batched total split in the proportions of a stage-by-stage
     /// synchronised profile.
     pub stage_seconds: Vec<(String, f64)>,
-    /// Total \[s\].
+    /// Total wall-clock time of the timed steps \[s\] (the median run).
     pub total_seconds: f64,
+    /// Smallest and largest total over the repeats \[s\].
+    pub total_min_max: (f64, f64),
+    /// Repeats.
+    pub repeats: usize,
+    /// Sum of the four stage timers \[s\] (CPU; less than the total by the bookkeeping between
+    /// stages).
+    pub stage_sum_seconds: f64,
+    /// Mean number of intact bonds per timed step (the bonds the kernels evaluate).
+    pub intact_bonds: f64,
+    /// Whether a wave load (a pressure profile on the blocks' exposed faces) was evaluated
+    /// every step.
+    pub load: bool,
     /// Particle-steps per second.
     pub particle_steps_per_s: f64,
-    /// Bond-steps per second.
+    /// Intact-bond-steps per second.
     pub bond_steps_per_s: f64,
     /// Bond-steps per second per thread (CPU) or per device (GPU).
     pub bond_steps_per_s_per_thread: f64,
 }
 
+/// A wave-like load for the benchmark: a pressure falling linearly from 1e5 Pa at z = 0 to 0 at
+/// z = 10 m, pushing along +x on the blocks' faces seen from upstream, with a 1 s / 4 s
+/// periodic schedule (the breakwater case's shape, not its values).
+pub fn bench_load(model: &crate::engine::Model) -> SurfaceLoad {
+    let x: Vec<[f64; 3]> = model.particles.iter().map(|p| p.x).collect();
+    let r: Vec<f64> = model.particles.iter().map(|p| p.radius).collect();
+    let cell = 0.25 * r.iter().cloned().fold(f64::INFINITY, f64::min);
+    SurfaceLoad {
+        name: "bench wave".into(),
+        direction: [1.0, 0.0, 0.0],
+        profile: Table {
+            x: vec![0.0, 10.0],
+            y: vec![1e5, 0.0],
+        },
+        schedule: Schedule {
+            table: Table {
+                x: vec![0.0, 0.5, 1.0, 5.0],
+                y: vec![0.0, 1.0, 0.0, 0.0],
+            },
+            period: Some(5.0),
+        },
+        area: shadow_areas(&x, &r, &vec![true; x.len()], [1.0, 0.0, 0.0], cell),
+    }
+}
+
 /// Runs the free-fall benchmark `repeat` times (each from the start: 10 untimed steps, then
-/// `steps` timed ones) and returns the run with the median total time.
+/// `steps` timed ones) and returns the run with the median total time, with the smallest and
+/// largest total. With `load`, [`bench_load`] is evaluated every step.
+#[allow(clippy::too_many_arguments)]
 pub fn run_freefall(
     backend: Backend,
     blocks: usize,
@@ -76,10 +116,12 @@ pub fn run_freefall(
     threads: usize,
     precision: Precision,
     repeat: usize,
-) -> Result<FreefallResult, GpuError> {
+    load: bool,
+) -> Result<FreefallResult, EngineError> {
     // Lowest points 2 mm above the floor at 3 m/s: the timed window contains the impact.
     let scene = freefall_scene(blocks, particles, 0.002, 3.0);
     let built = scene::build(&scene, "<freefall>").expect("benchmark scene builds");
+    let load = load.then(|| bench_load(&built.model));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -88,23 +130,27 @@ pub fn run_freefall(
     for _ in 0..repeat.max(1) {
         let r = match (backend, precision) {
             (Backend::Cpu, Precision::F64) => {
-                pool.install(|| timed_cpu::<f64>(&built.model, blocks, steps, threads))
+                pool.install(|| timed_cpu::<f64>(&built.model, &load, blocks, steps, threads))?
             }
             (Backend::Cpu, Precision::F32) => {
-                pool.install(|| timed_cpu::<f32>(&built.model, blocks, steps, threads))
+                pool.install(|| timed_cpu::<f32>(&built.model, &load, blocks, steps, threads))?
             }
             (Backend::Gpu, Precision::F64) => {
-                pool.install(|| timed_gpu::<f64>(&built.model, blocks, steps))?
+                pool.install(|| timed_gpu::<f64>(&built.model, &load, blocks, steps))?
             }
             (Backend::Gpu, Precision::F32) => {
-                pool.install(|| timed_gpu::<f32>(&built.model, blocks, steps))?
+                pool.install(|| timed_gpu::<f32>(&built.model, &load, blocks, steps))?
             }
         };
         runs.push(r);
     }
     runs.sort_by(|a, b| a.total_seconds.total_cmp(&b.total_seconds));
-    let mid = runs.len() / 2;
-    Ok(runs.swap_remove(mid))
+    let range = (runs[0].total_seconds, runs[runs.len() - 1].total_seconds);
+    let n = runs.len();
+    let mut median = runs.swap_remove(n / 2);
+    median.total_min_max = range;
+    median.repeats = n;
+    Ok(median)
 }
 
 fn stages(t: &StageTimers) -> Vec<(String, f64)> {
@@ -131,8 +177,11 @@ fn result(
     steps: u64,
     stage_seconds: Vec<(String, f64)>,
     total: f64,
+    intact_bonds: f64,
+    load: bool,
 ) -> FreefallResult {
-    let bsps = nb as f64 * steps as f64 / total;
+    let bsps = intact_bonds * steps as f64 / total;
+    let stage_sum_seconds = stage_seconds.iter().map(|(_, t)| t).sum();
     FreefallResult {
         backend,
         device,
@@ -144,6 +193,11 @@ fn result(
         steps,
         stage_seconds,
         total_seconds: total,
+        total_min_max: (total, total),
+        repeats: 1,
+        stage_sum_seconds,
+        intact_bonds,
+        load,
         particle_steps_per_s: np as f64 * steps as f64 / total,
         bond_steps_per_s: bsps,
         bond_steps_per_s_per_thread: bsps / threads.max(1) as f64,
@@ -152,28 +206,36 @@ fn result(
 
 fn timed_cpu<T: Real>(
     model: &crate::engine::Model,
+    load: &Option<SurfaceLoad>,
     blocks: usize,
     steps: u64,
     threads: usize,
-) -> FreefallResult {
-    let mut e = Engine::<T>::new(model).expect("benchmark model is valid");
+) -> Result<FreefallResult, EngineError> {
+    let mut e = Engine::<T>::new(model)?;
+    if let Some(l) = load {
+        e.add_load(l.clone())?;
+    }
     for _ in 0..10 {
-        e.step().expect("stable");
+        e.step()?;
     }
-    let before = *e.timers();
+    let before = e.timers();
+    let mut intact = 0usize;
+    let t0 = std::time::Instant::now();
     for _ in 0..steps {
-        e.step().expect("stable");
+        intact += e.n_intact_bonds();
+        e.step()?;
     }
-    let after = *e.timers();
+    let total = t0.elapsed().as_secs_f64();
+    let after = e.timers();
     let diff = StageTimers {
         update_grid: after.update_grid - before.update_grid,
         force_particles: after.force_particles - before.force_particles,
         move_particles: after.move_particles - before.move_particles,
         determine_dt: after.determine_dt - before.determine_dt,
+        wall: after.wall - before.wall,
         steps,
     };
-    let total = diff.total().as_secs_f64();
-    result(
+    Ok(result(
         Backend::Cpu,
         format!("CPU, {threads} thread(s)"),
         blocks,
@@ -184,19 +246,32 @@ fn timed_cpu<T: Real>(
         steps,
         stages(&diff),
         total,
-    )
+        intact as f64 / steps.max(1) as f64,
+        load.is_some(),
+    ))
 }
 
 fn timed_gpu<T: GpuReal>(
     model: &crate::engine::Model,
+    load: &Option<SurfaceLoad>,
     blocks: usize,
     steps: u64,
-) -> Result<FreefallResult, GpuError> {
+) -> Result<FreefallResult, EngineError> {
     let mut g = GpuEngine::<T>::new(model)?;
+    if let Some(l) = load {
+        g.add_load(l.clone())?;
+    }
     g.steps(10)?;
-    // Batched rate: all steps in few command buffers, no synchronisation between stages.
+    // Batched rate: all steps in few command buffers, no synchronisation between stages; the
+    // intact bonds are counted per batch (the counters are read back after each).
     let t0 = std::time::Instant::now();
-    g.steps(steps)?;
+    let (mut left, mut intact) = (steps, 0usize);
+    while left > 0 {
+        let k = left.min(g.batch as u64);
+        intact += g.n_intact_bonds() * k as usize;
+        g.steps(k)?;
+        left -= k;
+    }
     let total = t0.elapsed().as_secs_f64();
     // Stage proportions from a synchronised profile of a few steps.
     let prof = g.stage_profile(steps.clamp(1, 20))?;
@@ -216,5 +291,7 @@ fn timed_gpu<T: GpuReal>(
         steps,
         split,
         total,
+        intact as f64 / steps.max(1) as f64,
+        load.is_some(),
     ))
 }

@@ -26,6 +26,7 @@ pub struct Snapshot<T> {
     v: Vec<V3<T>>,
     w: Vec<V3<T>>,
     f_ext: Vec<V3<T>>,
+    loads: Vec<crate::loads::SurfaceLoad>,
     bonds: BondSnap<T>,
     grid_pairs: Vec<(u32, u32)>,
     grid_xi: Vec<V3<T>>,
@@ -54,8 +55,8 @@ pub struct Snapshot<T> {
 }
 
 impl<T: Real> Engine<T> {
-    /// The complete mutable state.
-    pub fn snapshot(&self) -> Snapshot<T> {
+    /// The complete mutable state (the loads included).
+    pub(crate) fn cpu_snapshot(&self) -> Snapshot<T> {
         let b = &self.bonds.state;
         let g = &self.grid;
         let c = &self.clumps;
@@ -65,6 +66,7 @@ impl<T: Real> Engine<T> {
             v: self.p.v.clone(),
             w: self.p.w.clone(),
             f_ext: self.p.f_ext.clone(),
+            loads: self.loads.clone(),
             bonds: BondSnap {
                 q_e: b.iter().map(|s| s.q_e).collect(),
                 q_sp: b.iter().map(|s| s.q_sp).collect(),
@@ -98,7 +100,7 @@ impl<T: Real> Engine<T> {
     }
 
     /// Restores a snapshot taken from an engine built from the same model.
-    pub fn restore(&mut self, s: Snapshot<T>) -> Result<(), String> {
+    pub(crate) fn cpu_restore(&mut self, s: Snapshot<T>) -> Result<(), String> {
         if s.precision != T::NAME {
             return Err(format!(
                 "the checkpoint is {}, the engine {}",
@@ -119,6 +121,9 @@ impl<T: Real> Engine<T> {
         self.p.v = s.v;
         self.p.w = s.w;
         self.p.f_ext = s.f_ext;
+        self.loads = s.loads;
+        // The applied force is recomputed every step when loads exist, else it is f_ext.
+        self.p.f_app = self.p.f_ext.clone();
         for (k, st) in self.bonds.state.iter_mut().enumerate() {
             *st = BondState {
                 q_e: s.bonds.q_e[k],

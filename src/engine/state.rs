@@ -2,8 +2,10 @@
 
 use super::model::Model;
 use crate::real::{conv, cross, m3_inverse, m3_min_eigenvalue, Quat, Real, M3, V3};
+use std::borrow::Cow;
 
 /// Particle state.
+#[derive(Clone)]
 pub struct Particles<T> {
     /// Position x_n \[m\].
     pub x: Vec<V3<T>>,
@@ -17,6 +19,9 @@ pub struct Particles<T> {
     pub torque: Vec<V3<T>>,
     /// External force set by the driver \[N\].
     pub f_ext: Vec<V3<T>>,
+    /// External force applied this step: `f_ext` plus the loads at x_n \[N\] (zero while
+    /// there are neither).
+    pub f_app: Vec<V3<T>>,
     /// Radius \[m\].
     pub radius: Vec<T>,
     /// Mass \[kg\].
@@ -50,6 +55,7 @@ impl<T: Real> Particles<T> {
             force: vec![[T::zero(); 3]; n],
             torque: vec![[T::zero(); 3]; n],
             f_ext: vec![[T::zero(); 3]; n],
+            f_app: vec![[T::zero(); 3]; n],
             radius: ps.iter().map(|p| T::c(p.radius)).collect(),
             mass: ps.iter().map(|p| T::c(p.mass)).collect(),
             inv_mass: ps
@@ -124,6 +130,7 @@ pub const NO_CLUMP: u32 = u32::MAX;
 
 /// Rigid bodies (clumps), one entry per clump. The body frame is the world frame at the start,
 /// with its origin at the centre of mass.
+#[derive(Clone)]
 pub struct Clumps<T> {
     /// First member particle.
     pub first: Vec<u32>,
@@ -246,6 +253,7 @@ pub struct BondState<T> {
 
 /// Bonds: endpoints and class (fixed), state (mutable), per-bond force output, and the
 /// per-particle adjacency used to gather forces without atomics.
+#[derive(Clone)]
 pub struct Bonds<T> {
     /// First particle.
     pub i: Vec<u32>,
@@ -291,26 +299,27 @@ impl<T: Real> Bonds<T> {
     }
 }
 
-/// Read-only view of the engine state for outputs and co-simulation partners.
-pub struct StateView<'a, T> {
-    /// Positions \[m\].
-    pub x: &'a [V3<T>],
+/// Read-only view of the engine state for outputs and co-simulation partners: borrowed from
+/// the CPU engine's arrays, or owned after a read-back from the GPU.
+pub struct StateView<'a, T: Clone> {
+    /// Positions x(t) \[m\].
+    pub x: Cow<'a, [V3<T>]>,
     /// Velocities (half step) [m/s].
-    pub v: &'a [V3<T>],
-    /// Angular velocities [rad/s].
-    pub w: &'a [V3<T>],
+    pub v: Cow<'a, [V3<T>]>,
+    /// Angular velocities (half step) [rad/s].
+    pub w: Cow<'a, [V3<T>]>,
     /// Radii \[m\].
-    pub radius: &'a [T],
+    pub radius: Cow<'a, [T]>,
     /// Masses \[kg\].
-    pub mass: &'a [T],
+    pub mass: Cow<'a, [T]>,
     /// Body index per particle.
-    pub body: &'a [u32],
+    pub body: Cow<'a, [u32]>,
     /// Last gathered force per particle \[N\].
-    pub force: &'a [V3<T>],
+    pub force: Cow<'a, [V3<T>]>,
     /// Bond first particles.
-    pub bond_i: &'a [u32],
+    pub bond_i: Cow<'a, [u32]>,
     /// Bond second particles.
-    pub bond_j: &'a [u32],
+    pub bond_j: Cow<'a, [u32]>,
     /// Bond states.
-    pub bond_state: &'a [BondState<T>],
+    pub bond_state: Cow<'a, [BondState<T>]>,
 }

@@ -13,6 +13,9 @@ pub struct StageTimers {
     pub move_particles: Duration,
     /// DetermineDt: the next time step.
     pub determine_dt: Duration,
+    /// Wall-clock time of the steps, bookkeeping between the stages included (on the GPU: of
+    /// the batches of steps, where the stages are not timed one by one).
+    pub wall: Duration,
     /// Steps timed.
     pub steps: u64,
 }

@@ -32,12 +32,15 @@ pub struct Summary {
     pub failure_modes: [usize; 4],
     /// Wall-clock seconds per stage.
     pub stage_seconds: Vec<(String, f64)>,
-    /// Bond-steps per second of wall-clock time.
+    /// Wall-clock seconds of the steps (on the GPU the batches; the stages are not split there).
+    pub wall_seconds: f64,
+    /// Bond-steps per second of wall-clock time (all bonds, broken ones included: the run's
+    /// size, not the kernels' work; `bench freefall` counts the intact ones).
     pub bond_steps_per_s: f64,
     /// Particle-steps per second.
     pub particle_steps_per_s: f64,
-    /// Whether the elastic energy terms were computed (the GPU backend does not yet).
-    pub elastic_computed: bool,
+    /// Backend ("cpu" or "gpu").
+    pub backend: String,
 }
 
 impl Summary {
@@ -56,9 +59,9 @@ impl Summary {
         counts: (usize, usize),
         failure_modes: [usize; 4],
         timers: &StageTimers,
-        elastic_computed: bool,
+        backend: &str,
     ) -> Self {
-        let wall = timers.total().as_secs_f64().max(1e-12);
+        let wall = timers.wall.as_secs_f64().max(1e-12);
         Summary {
             title: title.to_string(),
             precision: precision.to_string(),
@@ -77,9 +80,10 @@ impl Summary {
                 .iter()
                 .map(|(n, s)| (n.to_string(), *s))
                 .collect(),
+            wall_seconds: timers.wall.as_secs_f64(),
             bond_steps_per_s: bonds as f64 * stats.steps as f64 / wall,
             particle_steps_per_s: particles as f64 * stats.steps as f64 / wall,
-            elastic_computed,
+            backend: backend.to_string(),
         }
     }
 
@@ -111,15 +115,10 @@ impl Summary {
                 s.fixed_dt_violations
             );
         }
-        if self.elastic_computed {
+        {
             out += &format!(
                 "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  bond elastic{:>12.5e} {:>12.5e}\n  contact el. {:>12.5e} {:>12.5e}\n  total       {:>12.5e} {:>12.5e}\n  external work since start {:.5e}\n  dissipated (damping, friction, plastic slip, breaking; the balance) {:.5e}\n",
                 e0.kinetic, e1.kinetic, e0.gravity, e1.gravity, e0.bond_elastic, e1.bond_elastic, e0.contact_elastic, e1.contact_elastic, e0.total(), e1.total(), e1.external_work, balance
-            );
-        } else {
-            out += &format!(
-                "energy [J]      start          end\n  kinetic     {:>12.5e} {:>12.5e}\n  gravity     {:>12.5e} {:>12.5e}\n  (elastic energy and the balance are not computed on the GPU backend)\n",
-                e0.kinetic, e1.kinetic, e0.gravity, e1.gravity
             );
         }
         let fm = self.failure_modes;
@@ -132,10 +131,14 @@ impl Summary {
             .iter()
             .map(|(n, t)| format!("{n} {t:.3} s"))
             .collect();
-        if self.elastic_computed {
-            out += &format!("stages: {}\n", stages.join(", "));
+        if self.backend == "cpu" {
+            out += &format!(
+                "stages: {}; wall time of the steps {:.3} s\n",
+                stages.join(", "),
+                self.wall_seconds
+            );
         } else {
-            out += &format!("GPU wall time {:.3} s (batched; `bench freefall --backend gpu` splits it by stage)\n", self.stage_seconds[1].1);
+            out += &format!("GPU wall time of the steps {:.3} s (batched; `bench freefall --backend gpu` splits it by stage)\n", self.wall_seconds);
         }
         out += &format!(
             "throughput: {:.3e} bond-steps/s, {:.3e} particle-steps/s\n",

@@ -140,13 +140,25 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         };
         let rot = rotation_matrix(b.axis, b.angle_deg.to_radians());
         let first = particles.len();
+        let mut origin = b.position;
+        if let Some(z) = b.lowest_surface {
+            if !z.is_finite() {
+                return Err(SceneError::new(
+                    file,
+                    format!("bodies[{k}].lowest_surface"),
+                    format!("must be a finite height in metres, got {z}"),
+                ));
+            }
+            let low = geom
+                .positions
+                .iter()
+                .map(|q| mat_vec(&rot, *q)[2])
+                .fold(f64::INFINITY, f64::min);
+            origin[2] = z - (low - 0.5 * geom.diameter);
+        }
         for (q, &held) in geom.positions.iter().zip(&supported) {
             let r = mat_vec(&rot, *q);
-            let x = [
-                b.position[0] + r[0],
-                b.position[1] + r[1],
-                b.position[2] + r[2],
-            ];
+            let x = [origin[0] + r[0], origin[1] + r[1], origin[2] + r[2]];
             let w = b.angular_velocity;
             // Rigid-body velocity field v + w x r.
             let v = [

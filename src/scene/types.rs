@@ -172,6 +172,12 @@ pub struct BodySpec {
     /// centre) \[m\].
     #[serde(default)]
     pub position: [f64; 3],
+    /// Places the body at the height where its lowest particle's surface is at this z \[m\],
+    /// replacing `position`'s z. (The particle lattice fills the shape from inside, so the
+    /// lowest particle surface lies above the shape's lowest point, by up to one particle
+    /// radius: placing the shape itself misses a gap to the floor by that much.)
+    #[serde(default)]
+    pub lowest_surface: Option<f64>,
     /// Rotation axis (body frame to world). Default +z.
     #[serde(default = "default_axis")]
     pub axis: [f64; 3],
@@ -267,6 +273,7 @@ impl BodySpec {
             dimensions_mm: None,
             size: None,
             position,
+            lowest_surface: None,
             axis: default_axis(),
             angle_deg: 0.0,
             velocity: [0.0; 3],

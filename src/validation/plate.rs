@@ -9,6 +9,7 @@
 
 use super::failure_mode::{classify, Classification, FailurePoint, PlateLoad};
 use crate::engine::Engine;
+use crate::engine::Simulator;
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::output::plot::{plate_faces_png, FaceDot, FacePanel};
 use crate::physics::bond::status;

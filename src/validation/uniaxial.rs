@@ -9,6 +9,7 @@
 
 use super::regression::line_fit;
 use crate::engine::Engine;
+use crate::engine::Simulator;
 use crate::physics::concrete::Material;
 use crate::scene;
 

@@ -7,14 +7,14 @@
 //! [`Orientation`]), its nearest particle 1 mm away. The peak force is the largest wall
 //! force over the impact, sampled every step, until the block has left the wall.
 
-use crate::engine::Engine;
+use crate::engine::{Engine, Simulator};
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::physics::concrete::Material;
 use crate::scene::{self, BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
 /// Which part of the block meets the wall.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Orientation {
     /// One leg pointing at the wall: its flat tip face hits (the Hertz comparison).

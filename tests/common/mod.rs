@@ -113,3 +113,18 @@ pub fn drop_80t_template(bonds: &str, speed: f64, body_extra: &str) -> String {
         "[effects]\nbonds = \"{bonds}\"\n[[bodies]]\nshape = \"tetrapod\"\ntype = \"80t\"\nposition = [0.0, 0.0, {{z}}]\nvelocity = [0.0, 0.0, -{speed}]\n{body_extra}\n[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n"
     )
 }
+
+/// Whether a Vulkan adapter (with f64 if asked) is there; without one the GPU tests print why
+/// and pass, unless BREAKWATER_REQUIRE_GPU=1 (set by .ci/run), where they fail.
+pub fn gpu_available(f64_needed: bool) -> bool {
+    match breakwater::engine::gpu::GpuContext::open(f64_needed) {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var("BREAKWATER_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GPU required but not available: {e}");
+            }
+            eprintln!("skipping GPU test: {e}");
+            false
+        }
+    }
+}

@@ -234,7 +234,7 @@ fn accumulate<T: Real>(fs: &mut V3<T>, ts: &mut V3<T>, a: u32, o: &[V3<T>; 2], r
 /// on the particle, its torque and the tangent stiffness; resets the spring when apart.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn wall_contact<T: Real>(
+pub(crate) fn wall_contact<T: Real>(
     law: &ContactLaw<T>,
     wall: &Wall<T>,
     gap: T,
@@ -282,14 +282,14 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
     let gravity = e.gravity;
     let dt = e.dt_drift;
     let p = &mut e.p;
-    let (x, v, w, radius, inv_mass, material, f_ext) = (
+    let (x, v, w, radius, inv_mass, material, f_app) = (
         &p.x,
         &p.v,
         &p.w,
         &p.radius,
         &p.inv_mass,
         &p.material,
-        &p.f_ext,
+        &p.f_app,
     );
     let mass = &p.mass;
     let wall_xi = &mut e.wall_xi;
@@ -310,7 +310,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
         .enumerate()
         .with_min_len(128)
         .map(|(i, (((f, t), kc), wxi))| {
-            let mut fs = f_ext[i];
+            let mut fs = f_app[i];
             if inv_mass[i] != T::zero() {
                 fs = add(fs, scale(gravity, mass[i]));
             }
@@ -472,11 +472,23 @@ fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture
     }
     let (i, j) = (e.bonds.i[b] as usize, e.bonds.j[b] as usize);
     let prm = &e.classes[e.bonds.class[b] as usize];
-    let q_n = prm.l0 - norm(sub(e.p.x[j], e.p.x[i]));
+    bond_elastic_energy(prm, e.p.x[i], e.p.x[j], st.q_e, fracture)
+}
+
+/// Elastic energy of an intact bond between particles at `xi` and `xj` with shear spring `q_e`:
+/// eq 5 integrated plus the shear spring under the fracture law, else the linear springs.
+pub(crate) fn bond_elastic_energy<T: Real>(
+    prm: &BondParams<T>,
+    xi: V3<T>,
+    xj: V3<T>,
+    q_e: V3<T>,
+    fracture: bool,
+) -> f64 {
+    let q_n = prm.l0 - norm(sub(xj, xi));
     if fracture && prm.fracture {
-        bond_energy(prm, q_n, st.q_e)
+        bond_energy(prm, q_n, q_e)
     } else {
-        let (q, qe) = (q_n.f64(), norm(st.q_e).f64());
+        let (q, qe) = (q_n.f64(), norm(q_e).f64());
         0.5 * prm.k_n0().f64() * q * q + 0.5 * prm.k_s.f64() * qe * qe
     }
 }

@@ -10,6 +10,7 @@ use crate::real::{Real, V3};
 use rayon::prelude::*;
 
 /// Candidate contact pairs with their history and per-step outputs.
+#[derive(Clone)]
 pub struct NeighbourList<T> {
     /// Skin as a fraction of the largest diameter.
     pub skin_factor: f64,

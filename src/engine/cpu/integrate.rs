@@ -18,7 +18,7 @@ pub struct Moved<T> {
     pub non_finite: Option<usize>,
     /// Kinetic energy at t_n as (1/2) m v_{n-1/2} . v_{n+1/2} (when asked for).
     pub kinetic_sync: f64,
-    /// Work of external forces over this step, f_ext . v_{n+1/2} dt.
+    /// Work of the applied external forces (plain forces and loads) over this step, f_app . v_{n+1/2} dt.
     pub external_work: f64,
 }
 
@@ -41,14 +41,14 @@ pub fn move_particles<T: Real>(
     want_energy: bool,
     external: bool,
 ) -> Moved<T> {
-    let (force, torque, inv_mass, inv_inertia, mass, radius, f_ext) = (
+    let (force, torque, inv_mass, inv_inertia, mass, radius, f_app) = (
         &p.force,
         &p.torque,
         &p.inv_mass,
         &p.inv_inertia,
         &p.mass,
         &p.radius,
-        &p.f_ext,
+        &p.f_app,
     );
     let parts: Vec<Partial> =
         p.x.par_chunks_mut(SUM_CHUNK)
@@ -96,7 +96,7 @@ pub fn move_particles<T: Real>(
                             0.5 * (mass[i] * dot(v_old, v_new) + inertia * dot(w_old, w_new)).f64();
                     }
                     if external {
-                        acc.work += (dot(f_ext[i], v_new) * dt).f64();
+                        acc.work += (dot(f_app[i], v_new) * dt).f64();
                     }
                     if !x_ref.is_empty() {
                         let d = sub(x_new, x_ref[i]);

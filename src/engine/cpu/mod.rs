@@ -4,9 +4,13 @@
 //! a max (exact in any order) or a sum over fixed chunks added in order, so results are bitwise
 //! identical for any number of threads.
 
+mod engine;
 pub mod forces;
 pub mod grid;
 pub mod integrate;
+pub mod loads;
+pub(crate) use engine::reached;
+pub use engine::Engine;
 pub mod rigid;
 pub mod timestep;
 

@@ -47,7 +47,7 @@ pub fn move_clumps<T: Real>(
     }
     // Per clump: sum forces and torques, integrate. Clumps are few and large: parallel over
     // clumps, sequential over members.
-    let (force, torque, f_ext) = (&p.force, &p.torque, &p.f_ext);
+    let (force, torque, f_app) = (&p.force, &p.torque, &p.f_app);
     let x_old: &[V3<T>] = &p.x;
     let stepped: Vec<Stepped<T>> = (0..c.len())
         .into_par_iter()
@@ -125,7 +125,7 @@ pub fn move_clumps<T: Real>(
                 *x = add(cx[k], arm);
                 *v = add(cv[k], cross(cw[k], arm));
                 *w = cw[k];
-                let work = (dot(f_ext[i], *v) * dt).f64();
+                let work = (dot(f_app[i], *v) * dt).f64();
                 let disp2 = if x_ref.is_empty() {
                     0.0
                 } else {

@@ -56,27 +56,6 @@ pub fn damping_factor(zeta: f64) -> f64 {
     (1.0 + zeta * zeta).sqrt() - zeta
 }
 
-/// The elastic limit sqrt(m/K) times `safety` from the particles' bond stiffness alone (used
-/// before the first step, when no contact exists yet).
-pub fn elastic_limit_from_bonds<T: Real>(e: &Engine<T>, safety: f64) -> f64 {
-    if e.effects.bonds == BondMode::None {
-        return f64::INFINITY;
-    }
-    let gb2 = T::c(e.damping_factors.0 * e.damping_factors.0);
-    let p = &e.p;
-    let min_ratio = (0..p.len())
-        .into_par_iter()
-        .map(|i| {
-            if p.inv_mass[i] == T::zero() || p.k_bond[i] == T::zero() {
-                f64::INFINITY
-            } else {
-                (p.mass[i] * gb2 / p.k_bond[i]).f64()
-            }
-        })
-        .reduce(|| f64::INFINITY, f64::min);
-    safety * min_ratio.sqrt()
-}
-
 /// The constant C of t_c = C v^(-1/5) (see the module docs), from the lightest effective mass,
 /// the smallest radius and the stiffest contact law.
 pub fn hertz_time_constant<T: Real>(p: &Particles<T>, laws: &[ContactLaw<T>]) -> f64 {

@@ -8,51 +8,8 @@
 //
 // Layout: every vector quantity is a flat array of 3 n reals (x0 y0 z0 x1 ...), as on the host.
 
-// ---- parameters -------------------------------------------------------------------------------
-// pr: 0 skin, 1 inv_cell, 2-4 gravity, 5 elastic_safety, 6 tensile_fraction, 7 contact_fraction,
-//     8 dt_max, 9 fixed_dt (> 0: fixed), 10 hertz_time (<= 0: none), 11 gb2, 12 gc2
-// pu: 0 n, 1 bonds, 2 buckets (power of two), 3 walls, 4 materials, 5 bond mode (0 none,
-//     1 elastic, 2 fracture), 6 contacts, 7 slots per particle K
-@group(0) @binding(0) var<storage, read> pr: array<real>;
-@group(0) @binding(1) var<storage, read> pu: array<u32>;
-// sim: 0 time, 1 time_lo, 2 t_end, 3 dt, 4 kick, 5 dt_drift, 6 dt_min, 7 dt_max_seen
-@group(0) @binding(2) var<storage, read_write> sim: array<real>;
-// simu: 0 halted, 1 steps, 2 failed, 3 broken, 4 flags (1 contact near, 2 non-finite,
-//       4 slot overflow), 5 last limit, 6-11 steps per limit (elastic, tensile, contact,
-//       maximum, fixed, landing), 12 fixed-dt violations, 13 first non-finite particle,
-//       14 halt pending
-@group(0) @binding(3) var<storage, read_write> simu: array<atomic<u32>>;
-@group(0) @binding(4) var<storage, read_write> pos: array<real>;
-@group(0) @binding(5) var<storage, read_write> vel: array<real>;
-@group(0) @binding(6) var<storage, read_write> omg: array<real>;
-@group(0) @binding(7) var<storage, read_write> frc: array<real>;
-@group(0) @binding(8) var<storage, read_write> trq: array<real>;
-@group(0) @binding(9) var<storage, read> fext: array<real>;
-// pprop: radius, mass, inv_mass, inv_inertia per particle
-@group(0) @binding(10) var<storage, read> pprop: array<real>;
-@group(0) @binding(11) var<storage, read> pmat: array<u32>;
-// bij: i, j, class per bond; bst: q_e (3), q_sp, q_sy; bout: force on i (3), n x f scaled (3)
-@group(0) @binding(12) var<storage, read> bij: array<u32>;
-@group(0) @binding(13) var<storage, read_write> bst: array<real>;
-@group(0) @binding(14) var<storage, read_write> bstat: array<u32>;
-@group(0) @binding(15) var<storage, read_write> bout: array<real>;
-// badj: n + 1 offsets, then bond * 2 + side entries
-@group(0) @binding(16) var<storage, read> badj: array<u32>;
-// classes: 18 reals per class, the fields of physics::bond::BondParams in order (fracture as 0/1)
-@group(0) @binding(17) var<storage, read> cls: array<real>;
-// laws: e, nu, mu, zeta per material pair; walls: point (3), normal (3)
-@group(0) @binding(18) var<storage, read> laws: array<real>;
-@group(0) @binding(19) var<storage, read> walls: array<real>;
-@group(0) @binding(20) var<storage, read_write> wall_xi: array<real>;
-@group(0) @binding(21) var<storage, read_write> gcount: array<atomic<u32>>;
-@group(0) @binding(22) var<storage, read_write> gstart: array<u32>;
-@group(0) @binding(23) var<storage, read_write> gitems: array<u32>;
-// contact slots, double-buffered by step parity: partner id, tangential spring, count
-@group(0) @binding(24) var<storage, read_write> sid: array<u32>;
-@group(0) @binding(25) var<storage, read_write> sxi: array<real>;
-@group(0) @binding(26) var<storage, read_write> scount: array<u32>;
-// red: m / K per particle (n), speed^2 per particle (n), (|v_rel| / q_t)^2 per bond (m)
-@group(0) @binding(27) var<storage, read_write> red: array<real>;
+// The bindings and the slots of pr, pu, sim and simu are declared in front of this file from
+// engine/gpu/layout.rs (the one table the host uses too).
 
 const WG: u32 = 256u;
 const BROKEN: u32 = 8u;
@@ -118,7 +75,7 @@ fn norm3(a: vec3<real>) -> real {
     return sqrt(dot3(a, a));
 }
 fn halted() -> bool {
-    return atomicLoad(&simu[0]) != 0u;
+    return atomicLoad(&simu[SIMU_HALTED]) != 0u;
 }
 
 // physics::contact::rotate_spring
@@ -207,25 +164,25 @@ fn mc_capacity(alpha: real, c0: real, tan_phi0: real, f_n: real) -> real {
 
 // ---- UpdateGrid ----------------------------------------------------------------------------------
 fn cell_of(x: vec3<real>) -> vec3<i32> {
-    let s = pr[1];
+    let s = pr[PR_INV_CELL];
     return vec3<i32>(i32(floor(x.x * s)), i32(floor(x.y * s)), i32(floor(x.z * s)));
 }
 fn bucket_of(c: vec3<i32>) -> u32 {
     let h = (c.x * 73856093) ^ (c.y * 19349663) ^ (c.z * 83492791);
-    return bitcast<u32>(h) & (pu[2] - 1u);
+    return bitcast<u32>(h) & (pu[PU_BUCKETS] - 1u);
 }
 
 @compute @workgroup_size(1)
 fn begin_step() {
-    if (atomicLoad(&simu[14]) != 0u) {
-        atomicStore(&simu[0], 1u);
+    if (atomicLoad(&simu[SIMU_HALT_PENDING]) != 0u) {
+        atomicStore(&simu[SIMU_HALTED], 1u);
     }
 }
 
 // The counts double as fill counters in grid_fill, so they are cleared first.
 @compute @workgroup_size(WG)
 fn grid_clear(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= pu[2] || halted()) {
+    if (gid.x >= pu[PU_BUCKETS] || halted()) {
         return;
     }
     atomicStore(&gcount[gid.x], 0u);
@@ -234,7 +191,7 @@ fn grid_clear(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(WG)
 fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= pu[0] || halted()) {
+    if (i >= pu[PU_N] || halted()) {
         return;
     }
     let x = vec3<real>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
@@ -251,7 +208,7 @@ fn grid_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
     if (halted()) {
         return;
     }
-    let nb = pu[2];
+    let nb = pu[PU_BUCKETS];
     let chunk = (nb + WG - 1u) / WG;
     let lo = min(lid.x * chunk, nb);
     let hi = min(lo + chunk, nb);
@@ -285,7 +242,7 @@ fn grid_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
 @compute @workgroup_size(WG)
 fn grid_fill(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= pu[0] || halted()) {
+    if (i >= pu[PU_N] || halted()) {
         return;
     }
     let x = vec3<real>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
@@ -333,7 +290,7 @@ fn bond_pass(b: u32, fracture: bool) {
         if ((st0 & JUST_BROKEN) != 0u) {
             bstat[b] = st0 & ~JUST_BROKEN;
         }
-        red[2u * pu[0] + b] = real(0.0);
+        red[2u * pu[PU_N] + b] = real(0.0);
         return;
     }
     let i = bij[3u * b];
@@ -343,7 +300,7 @@ fn bond_pass(b: u32, fracture: bool) {
     let rj = pprop[4u * j];
     let share = ri / (ri + rj);
     let kin = kinematics(i, j, share, true, real(0.0));
-    let dt = sim[5];
+    let dt = sim[SIM_DT_DRIFT];
     var q_e = rotate_spring(vec3<real>(bst[5u * b], bst[5u * b + 1u], bst[5u * b + 2u]), kin.n) + kin.v_t * dt;
     var q_sp = bst[5u * b + 3u];
     var q_sy = bst[5u * b + 4u];
@@ -393,10 +350,10 @@ fn bond_pass(b: u32, fracture: bool) {
         let q_t = cl(c, QT);
         rate2 = (kin.v_n * kin.v_n + dot3(kin.v_t, kin.v_t)) / (q_t * q_t);
         if ((st0 & FAILED) == 0u && (status & FAILED) != 0u) {
-            atomicAdd(&simu[2], 1u);
+            atomicAdd(&simu[SIMU_FAILED], 1u);
         }
         if ((status & BROKEN) != 0u) {
-            atomicAdd(&simu[3], 1u);
+            atomicAdd(&simu[SIMU_BROKEN], 1u);
         }
     } else {
         f_n = k_n0(c) * q_n - cl(c, CN) * kin.v_n;
@@ -416,12 +373,12 @@ fn bond_pass(b: u32, fracture: bool) {
     bout[6u * b + 3u] = m.x;
     bout[6u * b + 4u] = m.y;
     bout[6u * b + 5u] = m.z;
-    red[2u * pu[0] + b] = rate2;
+    red[2u * pu[PU_N] + b] = rate2;
 }
 
 @compute @workgroup_size(WG)
 fn bonds_elastic(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= pu[1] || halted()) {
+    if (gid.x >= pu[PU_BONDS] || halted()) {
         return;
     }
     bond_pass(gid.x, false);
@@ -429,7 +386,7 @@ fn bonds_elastic(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 @compute @workgroup_size(WG)
 fn bonds_fracture(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= pu[1] || halted()) {
+    if (gid.x >= pu[PU_BONDS] || halted()) {
         return;
     }
     bond_pass(gid.x, true);
@@ -439,16 +396,16 @@ fn bonds_fracture(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(WG)
 fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    let n = pu[0];
+    let n = pu[PU_N];
     if (i >= n || halted()) {
         return;
     }
     let r = pprop[4u * i];
     let mass = pprop[4u * i + 1u];
     let inv_m = pprop[4u * i + 2u];
-    var fs = vec3<real>(fext[3u * i], fext[3u * i + 1u], fext[3u * i + 2u]);
+    var fs = vec3<real>(fapp[3u * i], fapp[3u * i + 1u], fapp[3u * i + 2u]);
     if (inv_m != real(0.0)) {
-        fs = fs + vec3<real>(pr[2], pr[3], pr[4]) * mass;
+        fs = fs + vec3<real>(pr[PR_GRAVITY], pr[PR_GRAVITY + 1u], pr[PR_GRAVITY + 2u]) * mass;
     }
     var ts = vec3<real>(real(0.0));
     var k_bond = real(0.0);
@@ -488,16 +445,16 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var k_sum = real(0.0);
     var near = false;
-    let K = pu[7];
-    let par = atomicLoad(&simu[1]) & 1u;
+    let K = pu[PU_SLOTS_K];
+    let par = atomicLoad(&simu[SIMU_STEPS]) & 1u;
     let old_base = (1u - par) * n * K + i * K;
     let new_base = par * n * K + i * K;
     let old_count = scount[(1u - par) * n + i];
     var n_new = 0u;
-    if (pu[6] != 0u) {
+    if (pu[PU_CONTACTS] != 0u) {
         let xi = pos3(i);
         let ci = cell_of(xi);
-        let half_skin = real(0.5) * pr[0];
+        let half_skin = real(0.5) * pr[PR_SKIN];
         var cand: array<u32, 32>;
         var n_cand = 0u;
         for (var dz = -1; dz <= 1; dz++) {
@@ -551,7 +508,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                                 cand[n_cand] = j;
                                 n_cand++;
                             } else {
-                                atomicOr(&simu[4], 4u);
+                                atomicOr(&simu[SIMU_FLAGS], 4u);
                             }
                         }
                     }
@@ -568,7 +525,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             cand[q] = key;
         }
-        let dt = sim[5];
+        let dt = sim[SIM_DT_DRIFT];
         for (var p = 0u; p < n_cand; p++) {
             let j = cand[p];
             let rj = pprop[4u * j];
@@ -583,7 +540,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
             }
             let xi_rot = rotate_spring(xi_old, kin.n) + kin.v_t * dt;
-            let law = pmat[i] * pu[4] + pmat[j];
+            let law = pmat[i] * pu[PU_MATERIALS] + pmat[j];
             let m_eff = real(1.0) / (inv_m + pprop[4u * j + 2u]);
             let r_eff = (real(2.0) * r) * (real(2.0) * rj) / (real(2.0) * (real(2.0) * r + real(2.0) * rj));
             let cf = contact_force(law, delta, r_eff, m_eff, -kin.v_n, kin.v_t, xi_rot);
@@ -599,15 +556,15 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                 sxi[o + 2u] = cf.xi.z;
                 n_new++;
             } else {
-                atomicOr(&simu[4], 4u);
+                atomicOr(&simu[SIMU_FLAGS], 4u);
             }
         }
     }
     scount[par * n + i] = n_new;
     var near_wall = false;
-    let nw = pu[3];
-    if (pu[6] != 0u && inv_m != real(0.0)) {
-        let law = pmat[i] * pu[4] + pmat[i];
+    let nw = pu[PU_WALLS];
+    if (pu[PU_CONTACTS] != 0u && inv_m != real(0.0)) {
+        let law = pmat[i] * pu[PU_MATERIALS] + pmat[i];
         let slots = max(nw, 1u);
         for (var wk = 0u; wk < nw; wk++) {
             let wp = vec3<real>(walls[6u * wk], walls[6u * wk + 1u], walls[6u * wk + 2u]);
@@ -615,7 +572,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             let x = pos3(i);
             let gap = dot3(x - wp, wn);
             let o = 3u * (i * slots + wk);
-            near_wall = near_wall || gap < r + pr[0];
+            near_wall = near_wall || gap < r + pr[PR_SKIN];
             if (gap >= r) {
                 wall_xi[o] = real(0.0);
                 wall_xi[o + 1u] = real(0.0);
@@ -629,7 +586,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             let v_rel = vc * (-real(1.0));
             let v_n = dot3(v_rel, nn);
             let v_t = v_rel - nn * v_n;
-            let xi = rotate_spring(vec3<real>(wall_xi[o], wall_xi[o + 1u], wall_xi[o + 2u]), nn) + v_t * sim[5];
+            let xi = rotate_spring(vec3<real>(wall_xi[o], wall_xi[o + 1u], wall_xi[o + 2u]), nn) + v_t * sim[SIM_DT_DRIFT];
             let cf = contact_force(law, delta, (real(2.0) * r) * real(0.5), real(1.0) / inv_m, -v_n, v_t, xi);
             wall_xi[o] = cf.xi.x;
             wall_xi[o + 1u] = cf.xi.y;
@@ -642,14 +599,14 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     frc_set(i, fs);
     trq_set(i, ts);
-    if (pu[6] != 0u && (near || near_wall)) {
-        atomicOr(&simu[4], 1u);
+    if (pu[PU_CONTACTS] != 0u && (near || near_wall)) {
+        atomicOr(&simu[SIMU_FLAGS], 1u);
     }
     var ratio = real(INF);
     if (inv_m != real(0.0)) {
-        var k = k_sum / pr[12];
-        if (pu[5] != 0u) {
-            k += k_bond / pr[11];
+        var k = k_sum / pr[PR_GC2];
+        if (pu[PU_BOND_MODE] != 0u) {
+            k += k_bond / pr[PR_GB2];
         }
         if (k != real(0.0)) {
             ratio = real(1.0) / (inv_m * k);
@@ -668,8 +625,8 @@ fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
     if (halted()) {
         return;
     }
-    let n = pu[0];
-    let m = pu[1];
+    let n = pu[PU_N];
+    let m = pu[PU_BONDS];
     var lo_ratio = real(INF);
     var hi_speed = real(0.0);
     var hi_rate = real(0.0);
@@ -677,7 +634,7 @@ fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
         lo_ratio = min(lo_ratio, red[k]);
         hi_speed = max(hi_speed, red[n + k]);
     }
-    if (pu[5] == 2u) {
+    if (pu[PU_BOND_MODE] == 2u) {
         for (var k = lid.x; k < m; k += WG) {
             hi_rate = max(hi_rate, red[2u * n + k]);
         }
@@ -699,32 +656,32 @@ fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
     }
     let elastic = sqrt(red_a[0]);
     let v_max = sqrt(red_b[0]);
-    let near = (atomicAnd(&simu[4], ~1u) & 1u) != 0u;
+    let near = (atomicAnd(&simu[SIMU_FLAGS], ~1u) & 1u) != 0u;
     var dt: real;
     var limit: u32;
-    if (pr[9] > real(0.0)) {
-        dt = pr[9];
+    if (pr[PR_FIXED_DT] > real(0.0)) {
+        dt = pr[PR_FIXED_DT];
         limit = 4u;
         if (dt > elastic) {
-            atomicAdd(&simu[12], 1u);
+            atomicAdd(&simu[SIMU_FIXED_VIOLATIONS], 1u);
         }
     } else {
-        dt = pr[8];
+        dt = pr[PR_DT_MAX];
         limit = 3u;
-        if (near && v_max > real(0.0) && pr[10] > real(0.0)) {
-            let dt_c = pr[7] * pr[10] * powr(real(2.0) * v_max, real(-0.2));
+        if (near && v_max > real(0.0) && pr[PR_HERTZ_TIME] > real(0.0)) {
+            let dt_c = pr[PR_CONTACT_FRACTION] * pr[PR_HERTZ_TIME] * powr(real(2.0) * v_max, real(-0.2));
             if (dt_c < dt) {
                 dt = dt_c;
                 limit = 2u;
             }
         }
-        let dt_e = pr[5] * elastic;
+        let dt_e = pr[PR_ELASTIC_SAFETY] * elastic;
         if (dt_e < dt) {
             dt = dt_e;
             limit = 0u;
         }
-        if (pu[5] == 2u && red_c[0] > real(0.0)) {
-            let dt_t = pr[6] / sqrt(red_c[0]);
+        if (pu[PU_BOND_MODE] == 2u && red_c[0] > real(0.0)) {
+            let dt_t = pr[PR_TENSILE_FRACTION] / sqrt(red_c[0]);
             if (dt_t < dt) {
                 dt = dt_t;
                 limit = 1u;
@@ -735,29 +692,29 @@ fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
     if (rest <= dt) {
         dt = rest;
         limit = 5u;
-        atomicStore(&simu[14], 1u);
+        atomicStore(&simu[SIMU_HALT_PENDING], 1u);
     }
-    sim[3] = dt;
-    sim[4] = real(0.5) * (sim[5] + dt);
-    sim[5] = dt;
+    sim[SIM_DT] = dt;
+    sim[SIM_KICK] = real(0.5) * (sim[SIM_DT_DRIFT] + dt);
+    sim[SIM_DT_DRIFT] = dt;
     time_advance(dt);
-    sim[6] = min(sim[6], dt);
-    sim[7] = max(sim[7], dt);
-    atomicAdd(&simu[1], 1u);
-    atomicStore(&simu[5], limit);
-    atomicAdd(&simu[6u + limit], 1u);
+    sim[SIM_DT_MIN] = min(sim[SIM_DT_MIN], dt);
+    sim[SIM_DT_MAX_SEEN] = max(sim[SIM_DT_MAX_SEEN], dt);
+    atomicAdd(&simu[SIMU_STEPS], 1u);
+    atomicStore(&simu[SIMU_LAST_LIMIT], limit);
+    atomicAdd(&simu[SIMU_LIMITED + limit], 1u);
 }
 
 // ---- MoveParticles ------------------------------------------------------------------------------------
 @compute @workgroup_size(WG)
 fn move_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    let n = pu[0];
+    let n = pu[PU_N];
     if (i >= n || halted()) {
         return;
     }
-    let dt = sim[3];
-    let kick = sim[4];
+    let dt = sim[SIM_DT];
+    let kick = sim[SIM_KICK];
     let im = pprop[4u * i + 2u];
     if (im == real(0.0)) {
         pos_set(i, pos3(i) + vel3(i) * dt);
@@ -769,11 +726,69 @@ fn move_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let x_new = pos3(i) + v_new * dt;
     let bad = !(all(abs(x_new) <= vec3<real>(real(MAXR))) && all(abs(v_new) <= vec3<real>(real(MAXR))) && all(abs(w_new) <= vec3<real>(real(MAXR))));
     if (bad) {
-        atomicOr(&simu[4], 2u);
-        atomicMin(&simu[13], i);
+        atomicOr(&simu[SIMU_FLAGS], 2u);
+        atomicMin(&simu[SIMU_FIRST_BAD], i);
+    }
+    if (pu[PU_EXTERNAL] != 0u) {
+        // The CPU's f_app . v_{n+1/2} dt, kept per particle (summed on the host).
+        let f = vec3<real>(fapp[3u * i], fapp[3u * i + 1u], fapp[3u * i + 2u]);
+        wext[i] = wext[i] + dot3(f, v_new) * dt;
     }
     pos_set(i, x_new);
     vel_set(i, v_new);
     omg_set(i, w_new);
     red[n + i] = dot3(v_new, v_new);
+}
+
+// ---- Loads (crate::loads): the applied external force, fext plus every load ------------------------
+// loads::table_eval: xs at ldat[base .. base + n], ys at ldat[base + n .. base + 2 n].
+fn table_eval(base: u32, n: u32, s: real) -> real {
+    if (s <= ldat[base]) {
+        return ldat[base + n];
+    }
+    if (s >= ldat[base + n - 1u]) {
+        return ldat[base + 2u * n - 1u];
+    }
+    var k = 1u;
+    while (ldat[base + k] < s) {
+        k++;
+    }
+    let w = (s - ldat[base + k - 1u]) / (ldat[base + k] - ldat[base + k - 1u]);
+    return ldat[base + n + k - 1u] + w * (ldat[base + n + k] - ldat[base + n + k - 1u]);
+}
+
+// loads::schedule_time
+fn schedule_time(t: real, period: real) -> real {
+    if (period > real(0.0)) {
+        return t - floor(t / period) * period;
+    }
+    return t;
+}
+
+@compute @workgroup_size(WG)
+fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let n = pu[PU_N];
+    if (i >= n || halted()) {
+        return;
+    }
+    let t = time_now();
+    let z = pos[3u * i + 2u];
+    var f = vec3<real>(fext[3u * i], fext[3u * i + 1u], fext[3u * i + 2u]);
+    for (var l = 0u; l < pu[PU_LOADS]; l++) {
+        let o = u32(ldat[1u + l]);
+        let np = u32(ldat[o + 3u]);
+        let ns = u32(ldat[o + 4u]);
+        let prof = o + 6u;
+        let sched = prof + 2u * np;
+        let a = ldat[sched + 2u * ns + i];
+        if (a > real(0.0)) {
+            let factor = table_eval(sched, ns, schedule_time(t, ldat[o + 5u]));
+            let mag = factor * table_eval(prof, np, z) * a;
+            f = f + vec3<real>(ldat[o], ldat[o + 1u], ldat[o + 2u]) * mag;
+        }
+    }
+    fapp[3u * i] = f.x;
+    fapp[3u * i + 1u] = f.y;
+    fapp[3u * i + 2u] = f.z;
 }

@@ -1,28 +1,37 @@
 //! The GPU backend: the four stages as WGSL compute kernels on wgpu (Vulkan), f64 and f32 from
-//! one kernel source.
+//! one kernel source. A peer of the CPU [`Engine`](super::Engine): both start from the same
+//! [`Prepared`] model and implement [`Simulator`].
 //!
 //! The state lives on the GPU between steps. A batch of steps is recorded into one command
 //! buffer; the host reads back a few counters after each batch (to know whether the run landed
 //! on its end time, or hit a non-finite value or a full contact table), and the full state only
-//! when asked for it (output frames, tests). Nothing is read back per step: the time step is
-//! reduced and applied on the GPU.
+//! when asked for it (output frames, energy, snapshots, tests). Nothing is read back per step:
+//! the time step is reduced and applied on the GPU, and loads are evaluated there.
 //!
 //! Kernels per step (`kernels.wgsl`): `begin_step`; UpdateGrid = `grid_count`, `grid_scan`,
-//! `grid_fill` after `grid_clear` (a hashed cell grid sorted by counting sort with u32 atomics, rebuilt every step
-//! as in the paper); ForceParticles = `bonds_elastic` or `bonds_fracture` (one thread per bond,
-//! writing its force; no float atomics) and `particle_forces` (one thread per particle: gathers
-//! its bonds, searches the 27 cells for contacts, keeps tangential history in per-particle
-//! slots); DetermineDt = `determine_dt` (one workgroup reduces the per-particle and per-bond
-//! limits and sets dt); MoveParticles = `move_particles`.
+//! `grid_fill` after `grid_clear` (a hashed cell grid sorted by counting sort with u32 atomics,
+//! rebuilt every step as in the paper); ForceParticles = `apply_loads` (when loads exist),
+//! `bonds_elastic` or `bonds_fracture` (one thread per bond, writing its force; no float
+//! atomics) and `particle_forces` (one thread per particle: gathers its bonds, searches the 27
+//! cells for contacts, keeps tangential history in per-particle slots); DetermineDt =
+//! `determine_dt` (one workgroup reduces the per-particle and per-bond limits and sets dt);
+//! MoveParticles = `move_particles`. Buffers and parameter slots: [`layout`].
 //!
-//! The model is first built as a CPU [`Engine`] (same derived constants: bond classes, pair
-//! laws, damping factors, Hertz time constant), then uploaded. Rigid clumps are not on the GPU
-//! yet: such a model gets [`GpuError::Unsupported`].
+//! Rigid clumps are not on the GPU yet: such a model gets [`EngineError::Unsupported`].
+
+mod energy;
+pub mod layout;
 
 use super::model::{BondMode, DtControl};
-use super::{Engine, StageTimers};
-use crate::engine::Model;
-use crate::real::Real;
+use super::prepared::Prepared;
+use super::simulator::{Backend, SimSnapshot, Simulator};
+use super::state::{BondState, StateView};
+use super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers};
+use crate::loads::SurfaceLoad;
+use crate::real::{Real, V3};
+use layout::*;
+use std::borrow::Cow;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
@@ -44,37 +53,6 @@ impl GpuReal for f32 {
     const NEEDS_F64: bool = false;
 }
 
-/// Why the GPU backend cannot run.
-#[derive(Debug, thiserror::Error)]
-pub enum GpuError {
-    /// No Vulkan adapter.
-    #[error("no GPU adapter found through Vulkan ({0}); install a Vulkan driver (on Debian: libvulkan1 and mesa-vulkan-drivers give lavapipe, a CPU implementation) or run with --backend cpu")]
-    NoAdapter(String),
-    /// f64 asked for on an adapter without it.
-    #[error("the GPU adapter \"{0}\" does not support double precision in shaders (wgpu Features::SHADER_F64); run with --precision f32, or --backend cpu")]
-    NoF64(String),
-    /// The device could not be created or a kernel failed to compile.
-    #[error("GPU device error: {0}")]
-    Device(String),
-    /// A model feature the GPU backend does not have.
-    #[error("the GPU backend does not support {0} yet; run with --backend cpu")]
-    Unsupported(String),
-    /// A position or velocity became non-finite.
-    #[error("numerical instability on the GPU near t = {time:.6e} s: particle {particle} has a non-finite position or velocity; lower the time step safety factor")]
-    NonFinite {
-        /// Time of the batch end.
-        time: f64,
-        /// First bad particle.
-        particle: usize,
-    },
-    /// More contacts at one particle than the contact table holds.
-    #[error("more than {0} contacts at one particle: the GPU contact table is full (equal spheres touch at most 12; check for overlapping bodies)")]
-    SlotOverflow(usize),
-    /// A model check failed.
-    #[error(transparent)]
-    Engine(#[from] super::EngineError),
-}
-
 /// An open GPU device.
 pub struct GpuContext {
     /// The device.
@@ -88,7 +66,7 @@ pub struct GpuContext {
 impl GpuContext {
     /// Opens the first Vulkan adapter (high performance preferred); `f64` requires
     /// `SHADER_F64`.
-    pub fn open(f64_needed: bool) -> Result<Self, GpuError> {
+    pub fn open(f64_needed: bool) -> Result<Self, EngineError> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = wgpu::Backends::VULKAN;
         let instance = wgpu::Instance::new(desc);
@@ -96,7 +74,7 @@ impl GpuContext {
             power_preference: wgpu::PowerPreference::HighPerformance,
             ..Default::default()
         }))
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let mut offered = adapter.features();
         // A diagnostic switch: pretend the adapter lacks f64 (to see the message, and test it).
@@ -109,11 +87,13 @@ impl GpuContext {
         } else {
             wgpu::Features::empty()
         };
-        // Take the adapter's limits: the kernels bind 28 storage buffers (WebGPU's default is 8).
+        // Take the adapter's limits: the kernels bind more storage buffers than WebGPU's
+        // default of 8.
         let limits = adapter.limits();
-        if limits.max_storage_buffers_per_shader_stage < 28 {
-            return Err(GpuError::Device(format!(
-                "adapter \"{}\" allows {} storage buffers per shader stage; the kernels need 28",
+        let need = layout::BINDINGS.len() as u32;
+        if limits.max_storage_buffers_per_shader_stage < need {
+            return Err(EngineError::Device(format!(
+                "adapter \"{}\" allows {} storage buffers per shader stage; the kernels need {need}",
                 info.name, limits.max_storage_buffers_per_shader_stage
             )));
         }
@@ -123,7 +103,7 @@ impl GpuContext {
             required_limits: limits,
             ..Default::default()
         }))
-        .map_err(|e| GpuError::Device(e.to_string()))?;
+        .map_err(|e| EngineError::Device(e.to_string()))?;
         Ok(GpuContext {
             device,
             queue,
@@ -133,9 +113,13 @@ impl GpuContext {
 }
 
 /// Refuses f64 on an adapter that does not offer `SHADER_F64`, with the message users see.
-pub fn check_f64(adapter: &str, offered: wgpu::Features, f64_needed: bool) -> Result<(), GpuError> {
+pub fn check_f64(
+    adapter: &str,
+    offered: wgpu::Features,
+    f64_needed: bool,
+) -> Result<(), EngineError> {
     if f64_needed && !offered.contains(wgpu::Features::SHADER_F64) {
-        return Err(GpuError::NoF64(adapter.to_string()));
+        return Err(EngineError::NoF64(adapter.to_string()));
     }
     Ok(())
 }
@@ -146,22 +130,11 @@ struct Pipelines {
     grid_count: wgpu::ComputePipeline,
     grid_scan: wgpu::ComputePipeline,
     grid_fill: wgpu::ComputePipeline,
+    loads: wgpu::ComputePipeline,
     bonds: Option<wgpu::ComputePipeline>,
     particles: wgpu::ComputePipeline,
     dt: wgpu::ComputePipeline,
     moves: wgpu::ComputePipeline,
-}
-
-/// Buffers read back or rewritten by the host.
-struct Buffers {
-    sim: wgpu::Buffer,
-    simu: wgpu::Buffer,
-    pos: wgpu::Buffer,
-    vel: wgpu::Buffer,
-    omg: wgpu::Buffer,
-    frc: wgpu::Buffer,
-    fext: wgpu::Buffer,
-    bstat: wgpu::Buffer,
 }
 
 /// Counters and state scalars read back after a batch.
@@ -171,7 +144,7 @@ pub struct GpuCounters {
     pub time: f64,
     /// Last dt \[s\].
     pub dt: f64,
-    /// Smallest and largest dt \[s\].
+    /// Smallest dt \[s\].
     pub dt_min: f64,
     /// Largest dt \[s\].
     pub dt_max: f64,
@@ -183,6 +156,8 @@ pub struct GpuCounters {
     pub broken: usize,
     /// Steps per limit: elastic, tensile, contact, maximum, fixed, landing.
     pub limited_by: [u64; 6],
+    /// What limited the last step (index into `limited_by`).
+    pub last_limit: usize,
     /// Fixed-dt violations.
     pub fixed_dt_violations: u64,
     halted: bool,
@@ -190,36 +165,49 @@ pub struct GpuCounters {
     first_bad: u32,
 }
 
-/// Particle and bond state read back from the GPU.
-#[derive(Clone, Debug)]
-pub struct GpuState<T> {
-    /// Positions.
-    pub x: Vec<[T; 3]>,
-    /// Velocities (half step).
-    pub v: Vec<[T; 3]>,
-    /// Angular velocities.
-    pub w: Vec<[T; 3]>,
-    /// Last gathered forces.
-    pub force: Vec<[T; 3]>,
-    /// Bond status bits.
-    pub bond_status: Vec<u8>,
+/// The GPU engine's complete mutable state: every read-write buffer as raw words, and the
+/// host's settings (loads, whether plain external forces were set).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct GpuSnapshot {
+    /// Precision name, checked on restore.
+    pub precision: String,
+    buffers: Vec<(String, Vec<u32>)>,
+    loads: Vec<SurfaceLoad>,
+    external_set: bool,
 }
+
+/// Limits in the order of the kernels' `SIMU_LIMITED` slots.
+const LIMITS: [DtLimit; 6] = [
+    DtLimit::Elastic,
+    DtLimit::Tensile,
+    DtLimit::Contact,
+    DtLimit::Maximum,
+    DtLimit::Fixed,
+    DtLimit::Landing,
+];
 
 /// The DEM engine on a GPU.
 pub struct GpuEngine<T: GpuReal> {
     ctx: GpuContext,
     pipes: Pipelines,
+    bgl: wgpu::BindGroupLayout,
     bind: wgpu::BindGroup,
-    buf: Buffers,
+    /// One buffer per entry of [`layout::BINDINGS`].
+    bufs: Vec<wgpu::Buffer>,
+    /// The model's constant arrays (radii, masses, bonds, classes, laws, walls) on the host, for
+    /// the state view and the host-side energy and wall-force sums.
+    host: Prepared<T>,
+    pu: Vec<u32>,
     n: u32,
     m: u32,
     n_buckets: u32,
     contacts: bool,
+    loads: Vec<SurfaceLoad>,
+    external_set: bool,
     counters: GpuCounters,
     timers: StageTimers,
     /// Steps recorded per command buffer.
     pub batch: u32,
-    _t: std::marker::PhantomData<T>,
 }
 
 fn groups(n: u32) -> u32 {
@@ -230,9 +218,39 @@ fn flat3<T: Copy>(v: &[[T; 3]]) -> Vec<T> {
     v.iter().flat_map(|a| a.iter().copied()).collect()
 }
 
+fn unflat3<T: Copy>(v: &[T]) -> Vec<[T; 3]> {
+    v.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+/// The `ldat` buffer's contents for a list of loads over `n` particles (see [`layout`]).
+fn load_data<T: GpuReal>(loads: &[SurfaceLoad], n: usize) -> Result<Vec<T>, EngineError> {
+    let mut d: Vec<f64> = vec![loads.len() as f64];
+    d.extend(std::iter::repeat_n(0.0, loads.len()));
+    for (k, l) in loads.iter().enumerate() {
+        d[1 + k] = d.len() as f64;
+        d.extend_from_slice(&l.direction);
+        d.push(l.profile.x.len() as f64);
+        d.push(l.schedule.table.x.len() as f64);
+        d.push(l.schedule.period.unwrap_or(0.0));
+        for t in [&l.profile, &l.schedule.table] {
+            d.extend_from_slice(&t.x);
+            d.extend_from_slice(&t.y);
+        }
+        d.extend_from_slice(&l.area[..n]);
+    }
+    // Offsets and sizes are stored as reals: exact below 2^24 in f32.
+    if d.len() as f64 >= 16_777_216.0 {
+        return Err(EngineError::Load(format!(
+            "the loads need {} reals on the GPU; at most 2^24 are addressable",
+            d.len()
+        )));
+    }
+    Ok(d.into_iter().map(T::c).collect())
+}
+
 impl<T: GpuReal> GpuEngine<T> {
     /// Opens the default adapter and uploads the model.
-    pub fn new(model: &Model) -> Result<Self, GpuError> {
+    pub fn new(model: &Model) -> Result<Self, EngineError> {
         let ctx = GpuContext::open(T::NEEDS_F64)?;
         Self::with_context(ctx, model)
     }
@@ -243,19 +261,17 @@ impl<T: GpuReal> GpuEngine<T> {
     }
 
     /// Uploads the model to an open device.
-    pub fn with_context(ctx: GpuContext, model: &Model) -> Result<Self, GpuError> {
+    pub fn with_context(ctx: GpuContext, model: &Model) -> Result<Self, EngineError> {
         if !model.clumps.is_empty() {
-            return Err(GpuError::Unsupported("rigid blocks (clumps)".into()));
+            return Err(EngineError::Unsupported("rigid blocks (clumps)".into()));
         }
-        let host = Engine::<T>::new(model)?;
+        let host = Prepared::<T>::new(model)?;
         let p = &host.p;
         let n = p.len() as u32;
         let m = host.bonds.len() as u32;
-        let dev = &ctx.device;
         let c = T::c;
         let r_max = p.radius.iter().fold(T::zero(), |a, &b| a.max(b));
-        let skin = c(model.skin_factor) * c(2.0) * r_max;
-        let inv_cell = T::one() / (c(2.0) * r_max + skin);
+        let skin = c(host.skin_factor) * c(2.0) * r_max;
         let (dt_fixed, safety, tensile, contact, dt_max) = match host.dt_control {
             DtControl::Fixed(dt) => (dt, 0.5, 0.05, 0.02, dt),
             DtControl::Adaptive {
@@ -272,26 +288,22 @@ impl<T: GpuReal> GpuEngine<T> {
             ),
         };
         let (gb, gc) = host.damping_factors;
-        let hertz = if host.hertz_time.is_finite() {
+        let mut pr = vec![T::zero(); PR_LEN];
+        pr[PR_SKIN] = skin;
+        pr[PR_INV_CELL] = T::one() / (c(2.0) * r_max + skin);
+        pr[PR_GRAVITY..PR_GRAVITY + 3].copy_from_slice(&host.gravity);
+        pr[PR_ELASTIC_SAFETY] = c(safety);
+        pr[PR_TENSILE_FRACTION] = c(tensile);
+        pr[PR_CONTACT_FRACTION] = c(contact);
+        pr[PR_DT_MAX] = c(dt_max);
+        pr[PR_FIXED_DT] = c(dt_fixed);
+        pr[PR_HERTZ_TIME] = c(if host.hertz_time.is_finite() {
             host.hertz_time
         } else {
             0.0
-        };
-        let pr: Vec<T> = vec![
-            skin,
-            inv_cell,
-            host.gravity[0],
-            host.gravity[1],
-            host.gravity[2],
-            c(safety),
-            c(tensile),
-            c(contact),
-            c(dt_max),
-            c(dt_fixed),
-            c(hertz),
-            c(gb * gb),
-            c(gc * gc),
-        ];
+        });
+        pr[PR_GB2] = c(gb * gb);
+        pr[PR_GC2] = c(gc * gc);
         let n_buckets = (2 * n).max(2).next_power_of_two();
         let slots_k = 24u32;
         let bond_mode = match host.effects.bonds {
@@ -300,32 +312,21 @@ impl<T: GpuReal> GpuEngine<T> {
             BondMode::Fracture => 2,
         };
         let contacts = host.effects.contacts;
-        let pu: Vec<u32> = vec![
-            n,
-            m,
-            n_buckets,
-            host.walls.len() as u32,
-            host.n_materials as u32,
-            bond_mode,
-            contacts as u32,
-            slots_k,
-        ];
-        let big = if T::NEEDS_F64 { 1e300 } else { 3.0e38 };
-        let sim: Vec<T> = vec![
-            c(0.0),
-            c(0.0),
-            c(big),
-            c(0.0),
-            c(0.0),
-            c(0.0),
-            c(big),
-            c(0.0),
-        ];
-        let simu: Vec<u32> = {
-            let mut v = vec![0u32; 16];
-            v[13] = u32::MAX;
-            v
-        };
+        let mut pu = vec![0u32; PU_LEN];
+        pu[PU_N] = n;
+        pu[PU_BONDS] = m;
+        pu[PU_BUCKETS] = n_buckets;
+        pu[PU_WALLS] = host.walls.len() as u32;
+        pu[PU_MATERIALS] = host.n_materials as u32;
+        pu[PU_BOND_MODE] = bond_mode;
+        pu[PU_CONTACTS] = contacts as u32;
+        pu[PU_SLOTS_K] = slots_k;
+        let big = c(if T::NEEDS_F64 { 1e300 } else { 3.0e38 });
+        let mut sim = vec![T::zero(); SIM_LEN];
+        sim[SIM_T_END] = big;
+        sim[SIM_DT_MIN] = big;
+        let mut simu = vec![0u32; SIMU_LEN];
+        simu[SIMU_FIRST_BAD] = u32::MAX;
         let pprop: Vec<T> = (0..p.len())
             .flat_map(|i| [p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i]])
             .collect();
@@ -339,7 +340,7 @@ impl<T: GpuReal> GpuEngine<T> {
             .classes
             .iter()
             .flat_map(|q| {
-                [
+                let f: [T; CLS_FIELDS] = [
                     q.l0,
                     q.f_c,
                     q.q_c,
@@ -358,7 +359,8 @@ impl<T: GpuReal> GpuEngine<T> {
                     q.c_s,
                     q.zeta,
                     if q.fracture { T::one() } else { T::zero() },
-                ]
+                ];
+                f
             })
             .collect();
         let laws: Vec<T> = host
@@ -369,77 +371,65 @@ impl<T: GpuReal> GpuEngine<T> {
         let walls: Vec<T> = host
             .walls
             .iter()
-            .flat_map(|w| {
-                [
-                    w.point[0],
-                    w.point[1],
-                    w.point[2],
-                    w.normal[0],
-                    w.normal[1],
-                    w.normal[2],
-                ]
-            })
+            .flat_map(|w| [w.point, w.normal].concat())
             .collect();
         let nw = host.walls.len().max(1);
-        let mut red: Vec<T> = vec![T::zero(); 2 * p.len() + b.len()];
+        let np = p.len();
+        let mut red: Vec<T> = vec![T::zero(); 2 * np + b.len()];
         for (i, v) in p.v.iter().enumerate() {
-            red[p.len() + i] = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            red[np + i] = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
         }
-        let zeros_t = |len: usize| vec![T::zero(); len.max(4)];
-        let zeros_u = |len: usize| vec![0u32; len.max(4)];
-        let storage = |label: &str, bytes: &[u8]| {
-            let mut v = bytes.to_vec();
-            while v.len() < 16 {
-                v.push(0);
+        let tb = |v: &[T]| bytemuck::cast_slice::<T, u8>(v).to_vec();
+        let ub = |v: &[u32]| bytemuck::cast_slice::<u32, u8>(v).to_vec();
+        let zt = |len: usize| tb(&vec![T::zero(); len]);
+        let zu = |len: usize| ub(&vec![0u32; len]);
+        let contents = |name: &str| -> Vec<u8> {
+            match name {
+                "pr" => tb(&pr),
+                "pu" => ub(&pu),
+                "sim" => tb(&sim),
+                "simu" => ub(&simu),
+                "pos" => tb(&flat3(&p.x)),
+                "vel" => tb(&flat3(&p.v)),
+                "omg" => tb(&flat3(&p.w)),
+                "frc" | "trq" | "fext" | "fapp" => zt(3 * np),
+                "wext" => zt(np),
+                "ldat" => zt(1),
+                "pprop" => tb(&pprop),
+                "pmat" => ub(&p.material),
+                "bij" => ub(&bij),
+                "bst" => zt(5 * b.len()),
+                "bstat" => zu(b.len()),
+                "bout" => zt(6 * b.len()),
+                "badj" => ub(&badj),
+                "cls" => tb(&cls),
+                "laws" => tb(&laws),
+                "walls" => tb(&walls),
+                "wall_xi" => zt(3 * np * nw),
+                "gcount" => zu(n_buckets as usize),
+                "gstart" => zu(n_buckets as usize + 1),
+                "gitems" => zu(np),
+                "sid" => zu(2 * np * slots_k as usize),
+                "sxi" => zt(6 * np * slots_k as usize),
+                "scount" => zu(2 * np),
+                "red" => tb(&red),
+                other => unreachable!("binding {other} has no initial contents"),
             }
-            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: &v,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
-            })
         };
-        let bytes = |v: &[T]| bytemuck::cast_slice::<T, u8>(v).to_vec();
-        let ubytes = |v: &[u32]| bytemuck::cast_slice::<u32, u8>(v).to_vec();
-        let bufs: Vec<wgpu::Buffer> = vec![
-            storage("pr", &bytes(&pr)),
-            storage("pu", &ubytes(&pu)),
-            storage("sim", &bytes(&sim)),
-            storage("simu", &ubytes(&simu)),
-            storage("pos", &bytes(&flat3(&p.x))),
-            storage("vel", &bytes(&flat3(&p.v))),
-            storage("omg", &bytes(&flat3(&p.w))),
-            storage("frc", &bytes(&zeros_t(3 * p.len()))),
-            storage("trq", &bytes(&zeros_t(3 * p.len()))),
-            storage("fext", &bytes(&flat3(&p.f_ext))),
-            storage("pprop", &bytes(&pprop)),
-            storage("pmat", &ubytes(&p.material)),
-            storage("bij", &ubytes(&bij)),
-            storage("bst", &bytes(&zeros_t(5 * b.len()))),
-            storage("bstat", &ubytes(&zeros_u(b.len()))),
-            storage("bout", &bytes(&zeros_t(6 * b.len()))),
-            storage("badj", &ubytes(&badj)),
-            storage("cls", &bytes(&cls)),
-            storage("laws", &bytes(&laws)),
-            storage("walls", &bytes(&walls)),
-            storage("wall_xi", &bytes(&zeros_t(3 * p.len() * nw))),
-            storage("gcount", &ubytes(&zeros_u(n_buckets as usize))),
-            storage("gstart", &ubytes(&zeros_u(n_buckets as usize + 1))),
-            storage("gitems", &ubytes(&zeros_u(p.len()))),
-            storage("sid", &ubytes(&zeros_u(2 * p.len() * slots_k as usize))),
-            storage("sxi", &bytes(&zeros_t(6 * p.len() * slots_k as usize))),
-            storage("scount", &ubytes(&zeros_u(2 * p.len()))),
-            storage("red", &bytes(&red)),
-        ];
-        let read_only = [0usize, 1, 9, 10, 11, 12, 16, 17, 18, 19];
-        let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = (0..bufs.len())
-            .map(|k| wgpu::BindGroupLayoutEntry {
+        let dev = &ctx.device;
+        let bufs: Vec<wgpu::Buffer> = BINDINGS
+            .iter()
+            .map(|bd| storage(dev, bd.name, contents(bd.name)))
+            .collect();
+        let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = BINDINGS
+            .iter()
+            .enumerate()
+            .map(|(k, bd)| wgpu::BindGroupLayoutEntry {
                 binding: k as u32,
                 visibility: wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Storage {
-                        read_only: read_only.contains(&k),
+                        read_only: bd.read_only,
                     },
                     has_dynamic_offset: false,
                     min_binding_size: None,
@@ -451,24 +441,18 @@ impl<T: GpuReal> GpuEngine<T> {
             label: Some("breakwater"),
             entries: &layout_entries,
         });
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("breakwater"),
-            layout: &bgl,
-            entries: &bufs
-                .iter()
-                .enumerate()
-                .map(|(k, b)| wgpu::BindGroupEntry {
-                    binding: k as u32,
-                    resource: b.as_entire_binding(),
-                })
-                .collect::<Vec<_>>(),
-        });
-        let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let bind = bind_group(dev, &bgl, &bufs);
+        let pipeline_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("breakwater"),
             bind_group_layouts: &[Some(&bgl)],
             immediate_size: 0,
         });
-        let source = format!("{}\n{}", T::PRELUDE, include_str!("kernels.wgsl"));
+        let source = format!(
+            "{}\n{}\n{}",
+            T::PRELUDE,
+            wgsl_declarations(),
+            include_str!("kernels.wgsl")
+        );
         let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("breakwater kernels"),
@@ -477,7 +461,7 @@ impl<T: GpuReal> GpuEngine<T> {
         let pipe = |entry: &str| {
             dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
-                layout: Some(&layout),
+                layout: Some(&pipeline_layout),
                 module: &module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
@@ -490,6 +474,7 @@ impl<T: GpuReal> GpuEngine<T> {
             grid_count: pipe("grid_count"),
             grid_scan: pipe("grid_scan"),
             grid_fill: pipe("grid_fill"),
+            loads: pipe("apply_loads"),
             bonds: match bond_mode {
                 1 => Some(pipe("bonds_elastic")),
                 2 => Some(pipe("bonds_fracture")),
@@ -500,42 +485,30 @@ impl<T: GpuReal> GpuEngine<T> {
             moves: pipe("move_particles"),
         };
         if let Some(err) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(format!("kernel compilation: {err}")));
+            return Err(EngineError::Device(format!("kernel compilation: {err}")));
         }
-        let mut it = bufs.into_iter();
-        let mut take = |k: usize| it.nth(k).expect("buffer");
-        // Buffer order above: 2 sim, 3 simu, 4 pos, 5 vel, 6 omg, 7 frc, 9 fext, 14 bstat.
-        let sim_b = take(2);
-        let simu_b = take(0);
-        let pos_b = take(0);
-        let vel_b = take(0);
-        let omg_b = take(0);
-        let frc_b = take(0);
-        let fext_b = take(1);
-        let bstat_b = take(4);
         Ok(GpuEngine {
             ctx,
             pipes,
+            bgl,
             bind,
-            buf: Buffers {
-                sim: sim_b,
-                simu: simu_b,
-                pos: pos_b,
-                vel: vel_b,
-                omg: omg_b,
-                frc: frc_b,
-                fext: fext_b,
-                bstat: bstat_b,
-            },
+            bufs,
+            host,
+            pu,
             n,
             m,
             n_buckets,
             contacts,
+            loads: Vec::new(),
+            external_set: false,
             counters: GpuCounters::default(),
             timers: StageTimers::default(),
             batch: 200,
-            _t: std::marker::PhantomData,
         })
+    }
+
+    fn buf(&self, name: &str) -> &wgpu::Buffer {
+        &self.bufs[binding(name)]
     }
 
     fn record_stage(&self, pass: &mut wgpu::ComputePass<'_>, stage: usize) {
@@ -556,6 +529,10 @@ impl<T: GpuReal> GpuEngine<T> {
                 }
             }
             1 => {
+                if !self.loads.is_empty() {
+                    pass.set_pipeline(&self.pipes.loads);
+                    pass.dispatch_workgroups(groups(self.n), 1, 1);
+                }
                 if let Some(b) = &self.pipes.bonds {
                     pass.set_pipeline(b);
                     pass.dispatch_workgroups(groups(self.m), 1, 1);
@@ -616,78 +593,69 @@ impl<T: GpuReal> GpuEngine<T> {
         data
     }
 
-    fn read<U: bytemuck::Pod>(&self, buf: &wgpu::Buffer, count: usize) -> Vec<U> {
-        let bytes = self.read_bytes(buf, (count * std::mem::size_of::<U>()) as u64);
+    fn read<U: bytemuck::Pod>(&self, name: &str, count: usize) -> Vec<U> {
+        let bytes = self.read_bytes(self.buf(name), (count * std::mem::size_of::<U>()) as u64);
         bytemuck::pod_collect_to_vec::<u8, U>(&bytes)[..count].to_vec()
     }
 
-    fn refresh_counters(&mut self) -> Result<(), GpuError> {
-        let sim: Vec<T> = self.read(&self.buf.sim, 8);
-        let u: Vec<u32> = self.read(&self.buf.simu, 16);
+    fn read3(&self, name: &str) -> Vec<[T; 3]> {
+        unflat3(&self.read::<T>(name, 3 * self.n as usize))
+    }
+
+    fn refresh_counters(&mut self) -> Result<(), EngineError> {
+        let sim: Vec<T> = self.read("sim", SIM_LEN);
+        let u: Vec<u32> = self.read("simu", SIMU_LEN);
         let c = &mut self.counters;
-        c.time = sim[0].f64() + sim[1].f64();
-        c.dt = sim[3].f64();
-        c.dt_min = sim[6].f64();
-        c.dt_max = sim[7].f64();
-        c.halted = u[0] != 0;
-        c.steps = u[1] as u64;
-        c.failed = u[2] as usize;
-        c.broken = u[3] as usize;
-        c.flags = u[4];
+        c.time = sim[SIM_TIME].f64() + sim[SIM_TIME_LO].f64();
+        c.dt = sim[SIM_DT].f64();
+        c.dt_min = sim[SIM_DT_MIN].f64();
+        c.dt_max = sim[SIM_DT_MAX_SEEN].f64();
+        c.halted = u[SIMU_HALTED] != 0;
+        c.steps = u[SIMU_STEPS] as u64;
+        c.failed = u[SIMU_FAILED] as usize;
+        c.broken = u[SIMU_BROKEN] as usize;
+        c.flags = u[SIMU_FLAGS];
+        c.last_limit = (u[SIMU_LAST_LIMIT] as usize).min(5);
         for k in 0..6 {
-            c.limited_by[k] = u[6 + k] as u64;
+            c.limited_by[k] = u[SIMU_LIMITED + k] as u64;
         }
-        c.fixed_dt_violations = u[12] as u64;
-        c.first_bad = u[13];
+        c.fixed_dt_violations = u[SIMU_FIXED_VIOLATIONS] as u64;
+        c.first_bad = u[SIMU_FIRST_BAD];
         if c.flags & 2 != 0 {
-            return Err(GpuError::NonFinite {
+            return Err(EngineError::NonFinite {
                 time: c.time,
+                step: c.steps,
                 particle: c.first_bad as usize,
             });
         }
         if c.flags & 4 != 0 {
-            return Err(GpuError::SlotOverflow(24));
+            return Err(EngineError::SlotOverflow(self.pu[PU_SLOTS_K] as usize));
         }
         Ok(())
     }
 
     /// Sets the end time and clears the halt flags.
     fn set_end(&mut self, t_end: f64) {
+        let size = std::mem::size_of::<T>() as u64;
         let t: [T; 1] = [T::c(t_end)];
-        self.ctx.queue.write_buffer(
-            &self.buf.sim,
-            2 * std::mem::size_of::<T>() as u64,
+        let q = &self.ctx.queue;
+        q.write_buffer(
+            self.buf("sim"),
+            SIM_T_END as u64 * size,
             bytemuck::cast_slice(&t),
         );
         let zero = [0u32];
-        self.ctx
-            .queue
-            .write_buffer(&self.buf.simu, 0, bytemuck::cast_slice(&zero));
-        self.ctx
-            .queue
-            .write_buffer(&self.buf.simu, 14 * 4, bytemuck::cast_slice(&zero));
-    }
-
-    /// Advances to time `t_end` exactly (the last step is shortened on the GPU).
-    pub fn advance_to(&mut self, t_end: f64) -> Result<(), GpuError> {
-        if t_end - self.counters.time <= 1e-12 * t_end.abs().max(1e-300) {
-            return Ok(());
+        for slot in [SIMU_HALTED, SIMU_HALT_PENDING] {
+            q.write_buffer(
+                self.buf("simu"),
+                slot as u64 * 4,
+                bytemuck::cast_slice(&zero),
+            );
         }
-        self.set_end(t_end);
-        let t0 = Instant::now();
-        loop {
-            self.submit_steps(self.batch);
-            self.refresh_counters()?;
-            if self.counters.halted {
-                break;
-            }
-        }
-        self.add_batched_time(t0);
-        Ok(())
     }
 
     /// Takes `steps` steps (no end time).
-    pub fn steps(&mut self, steps: u64) -> Result<(), GpuError> {
+    pub fn steps(&mut self, steps: u64) -> Result<(), EngineError> {
         self.set_end(f64::MAX);
         let t0 = Instant::now();
         let mut left = steps;
@@ -697,25 +665,26 @@ impl<T: GpuReal> GpuEngine<T> {
             left -= k as u64;
             self.refresh_counters()?;
         }
-        self.add_batched_time(t0);
+        self.book(t0);
         Ok(())
     }
 
-    fn add_batched_time(&mut self, t0: Instant) {
-        // Batched steps cannot be split by stage without synchronising; they are booked as a
-        // whole under ForceParticles-free "total" by `stage_profile`, here under the sum only.
-        let dt = t0.elapsed();
-        self.timers.force_particles += dt;
+    /// Books a batch's wall time (the stages are not timed one by one in a batch: see
+    /// [`GpuEngine::stage_profile`]).
+    fn book(&mut self, t0: Instant) {
+        self.timers.wall += t0.elapsed();
+        self.timers.steps = self.counters.steps;
     }
 
     /// Takes `steps` steps, each stage submitted and waited for on its own, and returns the
     /// per-stage wall-clock times (UpdateGrid, ForceParticles, DetermineDt, MoveParticles).
     /// Synchronising after every stage costs a little; the batched rate is in `steps`.
-    pub fn stage_profile(&mut self, steps: u64) -> Result<StageTimers, GpuError> {
+    pub fn stage_profile(&mut self, steps: u64) -> Result<StageTimers, EngineError> {
         self.set_end(f64::MAX);
         let mut t = StageTimers::default();
         for _ in 0..steps {
             let mut times = [std::time::Duration::ZERO; 4];
+            let t_step = Instant::now();
             for (stage, slot) in times.iter_mut().enumerate() {
                 let t0 = Instant::now();
                 let mut enc = self.ctx.device.create_command_encoder(&Default::default());
@@ -728,6 +697,7 @@ impl<T: GpuReal> GpuEngine<T> {
                 *slot = t0.elapsed();
             }
             t.add(times[0], times[1], times[3], times[2]);
+            t.wall += t_step.elapsed();
         }
         self.refresh_counters()?;
         Ok(t)
@@ -738,55 +708,405 @@ impl<T: GpuReal> GpuEngine<T> {
         &self.counters
     }
 
-    /// Simulated time \[s\].
-    pub fn time(&self) -> f64 {
+    /// Bonds not broken (the bonds a step evaluates).
+    pub fn n_intact_bonds(&self) -> usize {
+        self.m as usize - self.counters.broken
+    }
+
+    /// Rewrites the parameter words (loads and external forces switch kernels on and off).
+    fn write_pu(&self) {
+        self.ctx
+            .queue
+            .write_buffer(self.buf("pu"), 0, bytemuck::cast_slice(&self.pu));
+    }
+
+    /// Uploads the loads and rebinds (their buffer changes size with them).
+    fn upload_loads(&mut self) -> Result<(), EngineError> {
+        let data = load_data::<T>(&self.loads, self.n as usize)?;
+        let k = binding("ldat");
+        self.bufs[k] = storage(
+            &self.ctx.device,
+            "ldat",
+            bytemuck::cast_slice::<T, u8>(&data).to_vec(),
+        );
+        self.bind = bind_group(&self.ctx.device, &self.bgl, &self.bufs);
+        self.pu[PU_LOADS] = self.loads.len() as u32;
+        self.pu[PU_EXTERNAL] = (self.external_set || !self.loads.is_empty()) as u32;
+        self.write_pu();
+        if self.loads.is_empty() {
+            // Without loads `apply_loads` does not run: the applied force is the plain one.
+            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+            let size = self.buf("fext").size();
+            enc.copy_buffer_to_buffer(self.buf("fext"), 0, self.buf("fapp"), 0, size);
+            self.ctx.queue.submit([enc.finish()]);
+        }
+        Ok(())
+    }
+
+    /// Copies every read-write buffer into a new one (on the device).
+    fn backup(&self) -> Vec<(usize, wgpu::Buffer)> {
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        let copies: Vec<(usize, wgpu::Buffer)> = BINDINGS
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !b.read_only)
+            .map(|(k, b)| {
+                let size = self.bufs[k].size();
+                let copy = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(b.name),
+                    size,
+                    usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                enc.copy_buffer_to_buffer(&self.bufs[k], 0, &copy, 0, size);
+                (k, copy)
+            })
+            .collect();
+        self.ctx.queue.submit([enc.finish()]);
+        copies
+    }
+
+    fn put_back(&self, copies: &[(usize, wgpu::Buffer)]) {
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        for (k, copy) in copies {
+            enc.copy_buffer_to_buffer(copy, 0, &self.bufs[*k], 0, copy.size());
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        self.wait();
+    }
+
+    fn bond_states(&self) -> Vec<BondState<T>> {
+        let m = self.m as usize;
+        let bst: Vec<T> = self.read("bst", 5 * m);
+        let stat: Vec<u32> = self.read("bstat", m);
+        (0..m)
+            .map(|b| BondState {
+                q_e: [bst[5 * b], bst[5 * b + 1], bst[5 * b + 2]],
+                q_sp: bst[5 * b + 3],
+                q_sy: bst[5 * b + 4],
+                // Bit 16 (JUST_BROKEN) is the kernels' bookkeeping, not a status.
+                status: (stat[b] & 0x0F) as u8,
+            })
+            .collect()
+    }
+}
+
+fn storage(dev: &wgpu::Device, label: &str, mut bytes: Vec<u8>) -> wgpu::Buffer {
+    while bytes.len() < 16 {
+        bytes.push(0);
+    }
+    dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: &bytes,
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST,
+    })
+}
+
+fn bind_group(
+    dev: &wgpu::Device,
+    bgl: &wgpu::BindGroupLayout,
+    bufs: &[wgpu::Buffer],
+) -> wgpu::BindGroup {
+    dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("breakwater"),
+        layout: bgl,
+        entries: &bufs
+            .iter()
+            .enumerate()
+            .map(|(k, b)| wgpu::BindGroupEntry {
+                binding: k as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect::<Vec<_>>(),
+    })
+}
+
+impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
+    fn backend(&self) -> Backend {
+        Backend::Gpu
+    }
+
+    fn device(&self) -> String {
+        format!("{} ({:?})", self.ctx.info.name, self.ctx.info.device_type)
+    }
+
+    fn time(&self) -> f64 {
         self.counters.time
     }
 
-    /// Failed and broken bond counts.
-    pub fn bond_counts(&self) -> (usize, usize) {
-        (self.counters.failed, self.counters.broken)
+    fn last_dt(&self) -> (f64, DtLimit) {
+        (self.counters.dt, LIMITS[self.counters.last_limit])
     }
 
-    /// Number of particles.
-    pub fn n_particles(&self) -> usize {
-        self.n as usize
+    fn step(&mut self) -> Result<(), EngineError> {
+        self.steps(1)
     }
 
-    /// Number of bonds.
-    pub fn n_bonds(&self) -> usize {
-        self.m as usize
-    }
-
-    /// Reads the particle and bond state back.
-    pub fn read_state(&self) -> GpuState<T> {
-        let n = self.n as usize;
-        let v3 = |b: &wgpu::Buffer| -> Vec<[T; 3]> {
-            let flat: Vec<T> = self.read(b, 3 * n);
-            flat.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+    fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
+        if super::cpu::reached(self.counters.time, t) {
+            return Ok(true);
+        }
+        self.set_end(t);
+        let t0 = Instant::now();
+        // A stop is honoured between batches: the GPU halts only at a batch's end.
+        let done = loop {
+            if stop.load(Ordering::Relaxed) {
+                break false;
+            }
+            self.submit_steps(self.batch);
+            self.refresh_counters()?;
+            if self.counters.halted {
+                break true;
+            }
         };
-        let status: Vec<u32> = self.read(&self.buf.bstat, self.m as usize);
-        GpuState {
-            x: v3(&self.buf.pos),
-            v: v3(&self.buf.vel),
-            w: v3(&self.buf.omg),
-            force: v3(&self.buf.frc),
-            // Bit 16 (JUST_BROKEN) is the kernels' bookkeeping, not a status.
-            bond_status: status.iter().map(|s| (*s & 0x0F) as u8).collect(),
+        self.book(t0);
+        Ok(done)
+    }
+
+    fn state(&self) -> StateView<'_, T> {
+        let h = &self.host;
+        StateView {
+            x: Cow::Owned(self.read3("pos")),
+            v: Cow::Owned(self.read3("vel")),
+            w: Cow::Owned(self.read3("omg")),
+            radius: Cow::Borrowed(&h.p.radius),
+            mass: Cow::Borrowed(&h.p.mass),
+            body: Cow::Borrowed(&h.p.body),
+            force: Cow::Owned(self.read3("frc")),
+            bond_i: Cow::Borrowed(&h.bonds.i),
+            bond_j: Cow::Borrowed(&h.bonds.j),
+            bond_state: Cow::Owned(self.bond_states()),
         }
     }
 
-    /// Sets the external force on every particle \[N\] (uploaded now, applied from the next step).
-    pub fn set_external_forces(&mut self, f: &[[T; 3]]) {
-        assert_eq!(f.len(), self.n as usize, "one force per particle");
-        self.ctx
-            .queue
-            .write_buffer(&self.buf.fext, 0, bytemuck::cast_slice(&flat3(f)));
+    fn energy(&self) -> Result<Energy, EngineError> {
+        // The probe step runs on the live buffers, which are copied aside first and put back
+        // after; `&self` is kept because the host-side state does not change.
+        let copies = self.backup();
+        let n = self.n as usize;
+        let before = energy::Before {
+            x: self.read3("pos"),
+            v: self.read3("vel"),
+            w: self.read3("omg"),
+            wext: self.read("wext", n),
+        };
+        let size = std::mem::size_of::<T>() as u64;
+        let q = &self.ctx.queue;
+        q.write_buffer(
+            self.buf("sim"),
+            SIM_T_END as u64 * size,
+            bytemuck::cast_slice(&[T::c(f64::MAX)]),
+        );
+        for slot in [SIMU_HALTED, SIMU_HALT_PENDING] {
+            q.write_buffer(
+                self.buf("simu"),
+                slot as u64 * 4,
+                bytemuck::cast_slice(&[0u32]),
+            );
+        }
+        self.submit_steps(1);
+        let k = self.pu[PU_SLOTS_K] as usize;
+        let nw = self.host.walls.len().max(1);
+        let after = energy::After {
+            v: self.read3("vel"),
+            w: self.read3("omg"),
+            bonds: self.bond_states(),
+            sid: self.read("sid", 2 * n * k),
+            sxi: unflat3(&self.read::<T>("sxi", 6 * n * k)),
+            scount: self.read("scount", 2 * n),
+            wall_xi: unflat3(&self.read::<T>("wall_xi", 3 * n * nw)),
+            parity: (self.counters.steps & 1) as usize,
+            slots: k,
+        };
+        self.put_back(&copies);
+        Ok(energy::energy(
+            &self.host,
+            &before,
+            &after,
+            self.counters.time,
+        ))
     }
 
-    /// Wall-clock time spent in batched steps so far (booked under ForceParticles; use
-    /// [`GpuEngine::stage_profile`] for the split).
-    pub fn timers(&self) -> &StageTimers {
-        &self.timers
+    fn bond_counts(&self) -> (usize, usize) {
+        (self.counters.failed, self.counters.broken)
+    }
+
+    fn failure_modes(&self) -> [usize; 4] {
+        let mut c = [0; 4];
+        for st in self.bond_states() {
+            crate::physics::bond::status::count(&mut c, st.status);
+        }
+        c
+    }
+
+    fn n_particles(&self) -> usize {
+        self.n as usize
+    }
+
+    fn n_bonds(&self) -> usize {
+        self.m as usize
+    }
+
+    fn wall_forces(&self) -> Vec<[f64; 3]> {
+        if !self.contacts || self.host.walls.is_empty() {
+            return vec![[0.0; 3]; self.host.walls.len()];
+        }
+        let nw = self.host.walls.len();
+        let wall_xi = unflat3(&self.read::<T>("wall_xi", 3 * self.n as usize * nw));
+        energy::wall_forces(
+            &self.host,
+            &self.read3("pos"),
+            &self.read3("vel"),
+            &self.read3("omg"),
+            &wall_xi,
+        )
+    }
+
+    fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError> {
+        if f.len() != self.n as usize {
+            return Err(EngineError::Load(format!(
+                "{} external forces for {} particles",
+                f.len(),
+                self.n
+            )));
+        }
+        if let Some(i) = f.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+            return Err(EngineError::Load(format!(
+                "external force on particle {i} is not finite"
+            )));
+        }
+        let flat = flat3(f);
+        let q = &self.ctx.queue;
+        q.write_buffer(self.buf("fext"), 0, bytemuck::cast_slice(&flat));
+        if self.loads.is_empty() {
+            q.write_buffer(self.buf("fapp"), 0, bytemuck::cast_slice(&flat));
+        }
+        self.external_set = true;
+        self.pu[PU_EXTERNAL] = 1;
+        self.write_pu();
+        Ok(())
+    }
+
+    fn add_load(&mut self, load: SurfaceLoad) -> Result<(), EngineError> {
+        load.check(self.n as usize, &load.name)
+            .map_err(EngineError::Load)?;
+        self.loads.push(load);
+        self.upload_loads()
+    }
+
+    fn clear_loads(&mut self) {
+        self.loads.clear();
+        self.upload_loads()
+            .expect("an empty load table always fits");
+    }
+
+    fn applied_forces(&self) -> Vec<V3<f64>> {
+        let f_ext = self.read3("fext");
+        let x = self.read3("pos");
+        let t = self.counters.time;
+        (0..self.n as usize)
+            .map(|i| {
+                let mut f = f_ext[i].map(|c| c.f64());
+                for l in &self.loads {
+                    let g = l.force(t, x[i][2].f64(), l.area[i]);
+                    for k in 0..3 {
+                        f[k] += g[k];
+                    }
+                }
+                f
+            })
+            .collect()
+    }
+
+    fn snapshot(&self) -> SimSnapshot<T> {
+        let buffers = BINDINGS
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !b.read_only)
+            .map(|(k, b)| {
+                let words = (self.bufs[k].size() / 4) as usize;
+                (b.name.to_string(), self.read::<u32>(b.name, words))
+            })
+            .collect();
+        SimSnapshot::Gpu(GpuSnapshot {
+            precision: T::NAME.into(),
+            buffers,
+            loads: self.loads.clone(),
+            external_set: self.external_set,
+        })
+    }
+
+    fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError> {
+        let s = match s {
+            SimSnapshot::Gpu(s) => s,
+            SimSnapshot::Cpu(_) => {
+                return Err(EngineError::Restore(
+                    "the snapshot is of the CPU backend, this engine runs on the GPU".into(),
+                ))
+            }
+        };
+        if s.precision != T::NAME {
+            return Err(EngineError::Restore(format!(
+                "the snapshot is {}, the engine {}",
+                s.precision,
+                T::NAME
+            )));
+        }
+        for (name, words) in &s.buffers {
+            let k = BINDINGS
+                .iter()
+                .position(|b| b.name == name && !b.read_only)
+                .ok_or_else(|| EngineError::Restore(format!("unknown GPU buffer {name}")))?;
+            if words.len() as u64 * 4 != self.bufs[k].size() {
+                return Err(EngineError::Restore(format!(
+                    "GPU buffer {name} has {} words, this model's {} (the snapshot is of another model)",
+                    words.len(),
+                    self.bufs[k].size() / 4
+                )));
+            }
+        }
+        for (name, words) in &s.buffers {
+            self.ctx
+                .queue
+                .write_buffer(self.buf(name), 0, bytemuck::cast_slice(words));
+        }
+        self.loads = s.loads;
+        self.external_set = s.external_set;
+        let data = load_data::<T>(&self.loads, self.n as usize)?;
+        let k = binding("ldat");
+        self.bufs[k] = storage(
+            &self.ctx.device,
+            "ldat",
+            bytemuck::cast_slice::<T, u8>(&data).to_vec(),
+        );
+        self.bind = bind_group(&self.ctx.device, &self.bgl, &self.bufs);
+        self.pu[PU_LOADS] = self.loads.len() as u32;
+        self.pu[PU_EXTERNAL] = (self.external_set || !self.loads.is_empty()) as u32;
+        self.write_pu();
+        self.refresh_counters()
+    }
+
+    fn stats(&self) -> RunStats {
+        let c = &self.counters;
+        RunStats {
+            steps: c.steps,
+            dt_min: c.dt_min,
+            dt_max: c.dt_max,
+            limited_by: LIMITS
+                .iter()
+                .zip(c.limited_by)
+                .filter(|(_, v)| *v > 0)
+                .map(|(l, v)| (format!("{l:?}"), v))
+                .collect(),
+            fixed_dt_violations: c.fixed_dt_violations,
+            // The GPU rebuilds its cell grid every step.
+            grid_rebuilds: c.steps,
+        }
+    }
+
+    fn timers(&self) -> StageTimers {
+        self.timers
     }
 }

@@ -12,13 +12,17 @@ fn powr(x: f32, n: f32) -> f32 {
 }
 
 fn time_rest() -> f32 {
-    return (sim[2] - sim[0]) - sim[1];
+    return (sim[SIM_T_END] - sim[SIM_TIME]) - sim[SIM_TIME_LO];
 }
 
 fn time_advance(dt: f32) {
-    let s = sim[0] + dt;
-    let bp = s - sim[0];
-    let err = (sim[0] - (s - bp)) + (dt - bp);
-    sim[0] = s;
-    sim[1] = sim[1] + err;
+    let s = sim[SIM_TIME] + dt;
+    let bp = s - sim[SIM_TIME];
+    let err = (sim[SIM_TIME] - (s - bp)) + (dt - bp);
+    sim[SIM_TIME] = s;
+    sim[SIM_TIME_LO] = sim[SIM_TIME_LO] + err;
+}
+
+fn time_now() -> f32 {
+    return sim[SIM_TIME] + sim[SIM_TIME_LO];
 }

@@ -46,9 +46,13 @@ fn powr(x: f64, n: f64) -> f64 {
 }
 
 fn time_rest() -> f64 {
-    return sim[2] - sim[0];
+    return sim[SIM_T_END] - sim[SIM_TIME];
 }
 
 fn time_advance(dt: f64) {
-    sim[0] = sim[0] + dt;
+    sim[SIM_TIME] = sim[SIM_TIME] + dt;
+}
+
+fn time_now() -> f64 {
+    return sim[SIM_TIME];
 }

@@ -1,7 +1,9 @@
-//! Running a scene to its end time: the driver behind `breakwater run`.
+//! The one run loop behind `breakwater run` and everything that runs a scene to its end:
+//! outputs (NetCDF, VTK, CSV, summary), checkpoint/restart, progress bar and interruption,
+//! written once against [`Simulator`] and working on both backends.
 
-use crate::engine::gpu::{GpuEngine, GpuError, GpuReal};
-use crate::engine::{Backend, Energy, Engine, EngineError, RunStats};
+use crate::engine::gpu::GpuReal;
+use crate::engine::{self, Backend, BlockFrame, Energy, EngineError, SimSnapshot, Simulator};
 use crate::output::csv::{CsvSeries, Row};
 use crate::output::netcdf::{Frame, NcHeader, NcWriter, SeriesRecord};
 use crate::output::summary::Summary;
@@ -11,7 +13,7 @@ use crate::scene::{Built, Scene};
 use std::path::PathBuf;
 
 /// Floating-point precision of a run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Precision {
     /// Double precision (the paper's choice).
     F64,
@@ -32,7 +34,7 @@ pub struct RunOptions {
     pub progress: bool,
     /// Backend.
     pub backend: Backend,
-    /// Write a checkpoint every this many simulated seconds (CPU backend).
+    /// Write a checkpoint every this many simulated seconds.
     pub checkpoint_every: Option<f64>,
     /// Set by a signal handler: write a checkpoint, flush outputs and stop.
     pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
@@ -48,6 +50,10 @@ pub struct RunOptions {
 pub struct Checkpoint<T> {
     /// Format version.
     pub version: u32,
+    /// The backend the snapshot is of (a checkpoint restarts on the same backend).
+    pub backend: Backend,
+    /// Precision of the snapshot ("f64", "f32").
+    pub precision: String,
     /// The scene file's text.
     pub scene_text: String,
     /// The scene file's name.
@@ -67,11 +73,27 @@ pub struct Checkpoint<T> {
     /// VTK frames written.
     pub vtk: VtkSeries,
     /// Engine state.
-    pub snapshot: crate::engine::snapshot::Snapshot<T>,
+    pub snapshot: SimSnapshot<T>,
 }
 
-/// Reads a checkpoint's scene text and precision (to build the scene before the typed load).
-pub fn checkpoint_header(path: &std::path::Path) -> Result<(String, String, Precision), String> {
+/// The checkpoint format this version writes and reads.
+pub const CHECKPOINT_VERSION: u32 = 2;
+
+/// What a checkpoint says about itself: the scene text and file name, precision and backend
+/// (read before the typed load, to build the scene and the engine it needs).
+pub struct CheckpointHeader {
+    /// The scene file's text.
+    pub scene_text: String,
+    /// The scene file's name.
+    pub scene_file: String,
+    /// Precision.
+    pub precision: Precision,
+    /// Backend.
+    pub backend: Backend,
+}
+
+/// Reads a checkpoint's header.
+pub fn checkpoint_header(path: &std::path::Path) -> Result<CheckpointHeader, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read checkpoint: {e}", path.display()))?;
     let v: serde_json::Value = serde_json::from_str(&text)
@@ -79,18 +101,40 @@ pub fn checkpoint_header(path: &std::path::Path) -> Result<(String, String, Prec
     let scene = v["scene_text"]
         .as_str()
         .ok_or_else(|| format!("{}: checkpoint has no scene_text", path.display()))?;
+    if v["version"].as_u64() != Some(CHECKPOINT_VERSION as u64) {
+        return Err(format!(
+            "{}: checkpoint version {} cannot be read by this breakwater (it reads version {CHECKPOINT_VERSION})",
+            path.display(),
+            v["version"]
+        ));
+    }
     let file = v["scene_file"].as_str().unwrap_or("<checkpoint>");
-    let prec = match v["snapshot"]["precision"].as_str() {
+    let precision = match v["precision"].as_str() {
         Some("f64") => Precision::F64,
         Some("f32") => Precision::F32,
         other => {
             return Err(format!(
-                "{}: checkpoint precision {other:?} unknown",
+                "{}: field precision: {other:?} is not one of \"f64\", \"f32\"",
                 path.display()
             ))
         }
     };
-    Ok((scene.to_string(), file.to_string(), prec))
+    let backend = match v["backend"].as_str() {
+        Some("cpu") => Backend::Cpu,
+        Some("gpu") => Backend::Gpu,
+        other => {
+            return Err(format!(
+                "{}: field backend: {other:?} is not one of \"cpu\", \"gpu\"",
+                path.display()
+            ))
+        }
+    };
+    Ok(CheckpointHeader {
+        scene_text: scene.to_string(),
+        scene_file: file.to_string(),
+        precision,
+        backend,
+    })
 }
 
 /// Errors of a run.
@@ -99,9 +143,6 @@ pub enum RunError {
     /// The engine stopped.
     #[error(transparent)]
     Engine(#[from] EngineError),
-    /// The GPU backend stopped or could not start.
-    #[error(transparent)]
-    Gpu(#[from] GpuError),
     /// Interrupted by a signal; the checkpoint to restart from.
     #[error("interrupted at t = {time:.6e} s; outputs flushed, checkpoint written to {checkpoint}; continue with: breakwater run --restart {checkpoint}")]
     Interrupted {
@@ -132,15 +173,13 @@ pub fn run(scene: &Scene, built: &Built, opts: &RunOptions) -> Result<Summary, R
         .num_threads(opts.threads)
         .build()
         .expect("thread pool");
-    pool.install(|| match (opts.backend, opts.precision) {
-        (Backend::Cpu, Precision::F64) => run_typed::<f64>(scene, built, opts, None),
-        (Backend::Cpu, Precision::F32) => run_typed::<f32>(scene, built, opts, None),
-        (Backend::Gpu, Precision::F64) => run_gpu::<f64>(scene, built, opts),
-        (Backend::Gpu, Precision::F32) => run_gpu::<f32>(scene, built, opts),
+    pool.install(|| match opts.precision {
+        Precision::F64 => run_typed::<f64>(scene, built, opts, None),
+        Precision::F32 => run_typed::<f32>(scene, built, opts, None),
     })
 }
 
-/// Continues a run from a checkpoint (CPU backend).
+/// Continues a run from a checkpoint, on the backend and in the precision it was written with.
 pub fn restart(
     scene: &Scene,
     built: &Built,
@@ -167,80 +206,23 @@ pub fn restart(
     })
 }
 
-/// A block's particle indices, their initial offsets from its initial centre of mass, and
-/// their masses (for the best-fit orientation).
-type BlockOffsets = (Vec<usize>, Vec<[f64; 3]>, Vec<f64>);
-
-/// [`BlockOffsets`] of every block.
-fn initial_offsets(built: &Built) -> Vec<BlockOffsets> {
-    let mut out: Vec<BlockOffsets> = vec![(vec![], vec![], vec![]); built.bodies.len()];
-    for (i, p) in built.model.particles.iter().enumerate() {
-        let b = &mut out[p.body as usize];
-        b.0.push(i);
-        b.1.push(p.x);
-        b.2.push(p.mass);
-    }
-    for b in out.iter_mut() {
-        let m: f64 = b.2.iter().sum();
-        let mut c = [0.0; 3];
-        for (x, mi) in b.1.iter().zip(&b.2) {
-            for k in 0..3 {
-                c[k] += mi * x[k] / m;
-            }
-        }
-        for x in b.1.iter_mut() {
-            for k in 0..3 {
-                x[k] -= c[k];
-            }
-        }
-    }
-    out
-}
-
 /// Per-block and whole-structure series values from the current state.
 fn series_record<T: Real>(
-    dissipated: f64,
-    e: &Engine<T>,
-    built: &Built,
+    sim: &dyn Simulator<T>,
+    frame: &BlockFrame,
     en: &Energy,
-    offsets: &[BlockOffsets],
+    dissipated: f64,
 ) -> SeriesRecord {
-    let s = e.state();
-    let nb = built.bodies.len();
-    let mut m = vec![0.0; nb];
-    let mut c = vec![[0.0; 3]; nb];
-    let mut p = vec![[0.0; 3]; nb];
-    let mut ke = vec![0.0; nb];
+    let blocks = sim.blocks(frame);
     let mut f_ext = [0.0; 3];
-    let ext = e.external_forces();
-    #[allow(clippy::needless_range_loop)]
-    for i in 0..s.x.len() {
-        let b = s.body[i] as usize;
-        let mi = s.mass[i].f64();
-        m[b] += mi;
-        let r = s.radius[i].f64();
-        let mut v2 = 0.0;
-        let mut w2 = 0.0;
+    for f in sim.applied_forces() {
         for k in 0..3 {
-            c[b][k] += mi * s.x[i][k].f64();
-            p[b][k] += mi * s.v[i][k].f64();
-            v2 += s.v[i][k].f64().powi(2);
-            w2 += s.w[i][k].f64().powi(2);
-            f_ext[k] += ext[i][k].f64();
+            f_ext[k] += f[k];
         }
-        ke[b] += 0.5 * mi * v2 + 0.5 * 0.4 * mi * r * r * w2;
-    }
-    let mut failed = vec![0u32; nb];
-    let mut broken = vec![0u32; nb];
-    for k in 0..s.bond_i.len() {
-        let b = s.body[s.bond_i[k] as usize] as usize;
-        let st = s.bond_state[k].status;
-        failed[b] += (st & crate::physics::bond::status::FAILED != 0) as u32;
-        broken[b] += (st & crate::physics::bond::status::BROKEN != 0) as u32;
     }
     SeriesRecord {
         time: en.time,
-        dt: e.last_dt().0,
+        dt: sim.last_dt().0,
         energy: [
             en.kinetic,
             en.gravity,
@@ -250,55 +232,38 @@ fn series_record<T: Real>(
             dissipated,
         ],
         external_force: f_ext,
-        wall_force: e.wall_forces(),
-        block_centroid: (0..nb).map(|b| c[b].map(|x| x / m[b])).collect(),
-        block_velocity: (0..nb).map(|b| p[b].map(|x| x / m[b])).collect(),
-        block_orientation: offsets
-            .iter()
-            .enumerate()
-            .map(|(b, (idx, a, w))| {
-                let cb = c[b].map(|x| x / m[b]);
-                let now: Vec<[f64; 3]> = idx
-                    .iter()
-                    .map(|&i| {
-                        [
-                            s.x[i][0].f64() - cb[0],
-                            s.x[i][1].f64() - cb[1],
-                            s.x[i][2].f64() - cb[2],
-                        ]
-                    })
-                    .collect();
-                crate::geometry::fit::best_rotation(a, &now, w)
-            })
-            .collect(),
-        block_kinetic: ke,
-        block_failed: failed,
-        block_broken: broken,
+        wall_force: sim.wall_forces(),
+        block_centroid: blocks.iter().map(|b| b.centroid).collect(),
+        block_velocity: blocks.iter().map(|b| b.velocity).collect(),
+        block_orientation: blocks.iter().map(|b| b.orientation).collect(),
+        block_kinetic: blocks.iter().map(|b| b.kinetic).collect(),
+        block_failed: blocks.iter().map(|b| b.failed).collect(),
+        block_broken: blocks.iter().map(|b| b.broken).collect(),
     }
 }
 
 fn frame_of<T: Real>(
-    e: &Engine<T>,
+    sim: &dyn Simulator<T>,
     w: &mut NcWriter,
     vtk: &mut VtkSeries,
     built: &Built,
 ) -> Result<(), RunError> {
-    let s = e.state();
+    let s = sim.state();
     let flat = |a: &[[T; 3]]| -> Vec<f64> { a.iter().flat_map(|v| v.map(|c| c.f64())).collect() };
-    let (failed, broken) = e.particle_damage();
-    let (x, v) = (flat(s.x), flat(s.v));
+    let (failed, broken) = engine::blocks::particle_damage(&s);
+    let (x, v) = (flat(&s.x), flat(&s.v));
     w.frame(&Frame {
-        time: e.time(),
+        time: sim.time(),
         x: &x,
         v: &v,
-        w: &flat(s.w),
+        w: &flat(&s.w),
         failed: &failed,
         broken: &broken,
     })?;
     let radius: Vec<f64> = built.model.particles.iter().map(|p| p.radius).collect();
     let block: Vec<u32> = built.model.particles.iter().map(|p| p.body).collect();
     vtk.write(&VtkFrame {
-        time: e.time(),
+        time: sim.time(),
         x: &x,
         v: &v,
         radius: &radius,
@@ -314,8 +279,8 @@ fn frame_of<T: Real>(
 }
 
 /// One row of the time series from the engine and its synchronised energy.
-pub fn row_of<T: Real>(e: &Engine<T>, en: &Energy) -> Row {
-    let s = e.state();
+pub fn row_of<T: Real>(sim: &dyn Simulator<T>, en: &Energy) -> Row {
+    let s = sim.state();
     let mut max_speed = 0.0f64;
     let (mut mz, mut m) = (0.0, 0.0);
     for i in 0..s.x.len() {
@@ -323,10 +288,10 @@ pub fn row_of<T: Real>(e: &Engine<T>, en: &Energy) -> Row {
         mz += s.mass[i].f64() * s.x[i][2].f64();
         m += s.mass[i].f64();
     }
-    let (failed, broken) = e.bond_counts();
+    let (failed, broken) = sim.bond_counts();
     Row {
         time: en.time,
-        dt: e.last_dt().0,
+        dt: sim.last_dt().0,
         kinetic: en.kinetic,
         gravity: en.gravity,
         bond_elastic: Some(en.bond_elastic),
@@ -339,20 +304,30 @@ pub fn row_of<T: Real>(e: &Engine<T>, en: &Energy) -> Row {
     }
 }
 
-fn run_typed<T: Real>(
+/// The output times of a scene: every `output_interval` from 0, and the end time (the last
+/// interval may be shorter).
+pub fn output_times(end: f64, interval: f64) -> Vec<f64> {
+    let n = (end / interval).ceil() as u64;
+    (0..=n).map(|k| (k as f64 * interval).min(end)).collect()
+}
+
+fn run_typed<T: GpuReal>(
     scene: &Scene,
     built: &Built,
     opts: &RunOptions,
     resume: Option<Checkpoint<T>>,
 ) -> Result<Summary, RunError> {
-    let mut engine = Engine::<T>::new(&built.model)?;
+    let mut sim = engine::build::<T>(&built.model, opts.backend)?;
+    if opts.backend == Backend::Gpu {
+        eprintln!("GPU adapter: {}", sim.device());
+    }
     let mut csv = open_outputs(opts)?;
     let end = scene.time.end;
     let interval = scene.time.output_interval;
-    let n_out = (end / interval).ceil() as u64;
+    let times = output_times(end, interval);
     let frame_every = (scene.time.frame_interval.unwrap_or(10.0 * interval) / interval)
         .round()
-        .max(1.0) as u64;
+        .max(1.0) as usize;
     let nc_path = opts.out.as_ref().map(|d| d.join("run.nc"));
     let ck_path = opts.out.as_ref().map(|d| d.join("checkpoint.json"));
     let mut k0 = 0;
@@ -366,7 +341,7 @@ fn run_typed<T: Real>(
                 title: scene.title.clone(),
                 scene_text: opts.scene_text.clone(),
                 seed: scene.seed,
-                backend: "cpu".into(),
+                backend: opts.backend.name().into(),
                 precision: T::NAME.into(),
                 blocks: built.bodies.iter().map(|b| b.name.clone()).collect(),
                 walls: scene
@@ -390,9 +365,16 @@ fn run_typed<T: Real>(
         None => VtkSeries::default(),
     };
     if let Some(c) = resume {
-        engine.restore(c.snapshot).map_err(RunError::Checkpoint)?;
+        if c.backend != opts.backend {
+            return Err(RunError::Checkpoint(format!(
+                "the checkpoint is of the {} backend; restart it with --backend {}",
+                c.backend.name(),
+                c.backend.name()
+            )));
+        }
+        sim.restore(c.snapshot)?;
         vtk.frames = c.vtk.frames;
-        k0 = c.next_output;
+        k0 = c.next_output as usize;
         e_start = c.e_start;
         next_checkpoint = c.next_checkpoint.unwrap_or(f64::INFINITY);
         if let (Some(dir), Some(_)) = (&opts.out, &csv) {
@@ -400,7 +382,7 @@ fn run_typed<T: Real>(
         }
     }
     let bar = if opts.progress {
-        let b = indicatif::ProgressBar::new(n_out);
+        let b = indicatif::ProgressBar::new(times.len() as u64 - 1);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} records  t = {msg}  ({elapsed} elapsed, eta {eta})",
@@ -411,12 +393,12 @@ fn run_typed<T: Real>(
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let offsets = initial_offsets(built);
+    let frame = BlockFrame::new(&built.model, built.bodies.len());
     let never = std::sync::atomic::AtomicBool::new(false);
     let stop = opts.stop.as_deref().unwrap_or(&never);
     let mut e_last = Energy::default();
-    let checkpoint = |engine: &Engine<T>,
-                      next_output: u64,
+    let checkpoint = |sim: &dyn Simulator<T>,
+                      next_output: usize,
                       nc: &Option<NcWriter>,
                       csv: &Option<CsvSeries>,
                       vtk: &VtkSeries,
@@ -425,10 +407,12 @@ fn run_typed<T: Real>(
      -> Result<(), RunError> {
         let Some(path) = &ck_path else { return Ok(()) };
         let c = Checkpoint {
-            version: 1,
+            version: CHECKPOINT_VERSION,
+            backend: sim.backend(),
+            precision: T::NAME.into(),
             scene_text: opts.scene_text.clone(),
             scene_file: opts.scene_file.clone(),
-            next_output,
+            next_output: next_output as u64,
             nc_frames: nc.as_ref().map_or(0, |w| w.frames),
             nc_records: nc.as_ref().map_or(0, |w| w.records),
             csv_text: csv
@@ -438,7 +422,7 @@ fn run_typed<T: Real>(
             e_start,
             next_checkpoint: next_checkpoint.is_finite().then_some(next_checkpoint),
             vtk: vtk.clone(),
-            snapshot: engine.snapshot(),
+            snapshot: sim.snapshot(),
         };
         let json = serde_json::to_vec(&c).expect("checkpoint serialises");
         crate::output::csv::write_atomic(path, &json).map_err(|source| RunError::Output {
@@ -446,63 +430,69 @@ fn run_typed<T: Real>(
             source,
         })
     };
-    for k in k0..=n_out {
-        let t = (k as f64 * interval).min(end);
-        if !engine.advance_to_or_stop(t, stop)? {
-            checkpoint(&engine, k, &nc, &csv, &vtk, e_start, next_checkpoint)?;
+    for (k, &t) in times.iter().enumerate().skip(k0) {
+        if !sim.advance_to_or_stop(t, stop)? {
+            checkpoint(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint)?;
             bar.finish_and_clear();
             return Err(RunError::Interrupted {
-                time: engine.time(),
+                time: sim.time(),
                 checkpoint: ck_path
                     .as_ref()
                     .map(|p| p.display().to_string())
                     .unwrap_or_else(|| "(no output folder)".into()),
             });
         }
+        let last = k + 1 == times.len();
         if let Some(w) = nc.as_mut() {
-            if k % frame_every == 0 || t >= end {
-                frame_of(&engine, w, &mut vtk, built)?;
+            if k % frame_every == 0 || last {
+                frame_of(&*sim, w, &mut vtk, built)?;
             }
         }
-        let en = engine.step_with_energy()?;
+        // The energy is read without stepping: the engine stays at t.
+        let en = sim.energy()?;
         e_start.get_or_insert(en);
         e_last = en;
         if let Some(w) = nc.as_mut() {
             let e0 = e_start.expect("set above");
             let dissipated = e0.total() + en.external_work - en.total();
-            w.series(&series_record(dissipated, &engine, built, &en, &offsets))?;
+            w.series(&series_record(&*sim, &frame, &en, dissipated))?;
         }
         if let Some(c) = csv.as_mut() {
-            c.push(&row_of(&engine, &en));
+            c.push(&row_of(&*sim, &en));
             flush_csv(c, opts)?;
         }
-        if t >= next_checkpoint && t < end {
+        if t >= next_checkpoint && !last {
             while next_checkpoint <= t {
                 next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
             }
-            checkpoint(&engine, k + 1, &nc, &csv, &vtk, e_start, next_checkpoint)?;
+            checkpoint(&*sim, k + 1, &nc, &csv, &vtk, e_start, next_checkpoint)?;
         }
-        bar.set_position(k);
+        bar.set_position(k as u64);
         bar.set_message(format!("{t:.4} s"));
-        if t >= end {
-            break;
-        }
     }
     bar.finish_and_clear();
+    let precision = match opts.backend {
+        Backend::Cpu => T::NAME.to_string(),
+        Backend::Gpu => format!("{} on GPU", T::NAME),
+    };
     let summary = Summary::new(
         &scene.title,
-        T::NAME,
-        opts.threads,
-        engine.n_particles(),
-        engine.n_bonds(),
-        engine.stats(),
-        e_last.time,
+        &precision,
+        if opts.backend == Backend::Cpu {
+            opts.threads
+        } else {
+            1
+        },
+        sim.n_particles(),
+        sim.n_bonds(),
+        &sim.stats(),
+        sim.time(),
         e_start.unwrap_or_default(),
         e_last,
-        engine.bond_counts(),
-        engine.failure_modes(),
-        engine.timers(),
-        true,
+        sim.bond_counts(),
+        sim.failure_modes(),
+        &sim.timers(),
+        opts.backend.name(),
     );
     write_summary(opts, &summary)?;
     Ok(summary)
@@ -532,135 +522,6 @@ fn open_outputs(opts: &RunOptions) -> Result<Option<CsvSeries>, RunError> {
         }
         None => Ok(None),
     }
-}
-
-/// A time-series row from state read back from the GPU: kinetic energy from the half-step
-/// velocities, gravity; the elastic terms are not computed on the GPU (left empty).
-fn gpu_row<T: GpuReal>(built: &Built, g: &GpuEngine<T>, gravity: [f64; 3]) -> (Row, Energy) {
-    let s = g.read_state();
-    let (mut ke, mut pe, mut mz, mut m, mut vmax) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
-    for (i, p) in built.model.particles.iter().enumerate() {
-        let x = s.x[i].map(|c| c.f64());
-        let v = s.v[i].map(|c| c.f64());
-        let w = s.w[i].map(|c| c.f64());
-        let speed2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-        vmax = vmax.max(speed2.sqrt());
-        mz += p.mass * x[2];
-        m += p.mass;
-        if !p.fixed {
-            let inertia = 0.4 * p.mass * p.radius * p.radius;
-            ke += 0.5 * p.mass * speed2 + 0.5 * inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-            pe -= p.mass * (gravity[0] * x[0] + gravity[1] * x[1] + gravity[2] * x[2]);
-        }
-    }
-    let c = g.counters();
-    let row = Row {
-        time: c.time,
-        dt: c.dt,
-        kinetic: ke,
-        gravity: pe,
-        bond_elastic: None,
-        contact_elastic: None,
-        external_work: 0.0,
-        failed: c.failed,
-        broken: c.broken,
-        max_speed: vmax,
-        mean_z: mz / m,
-    };
-    let en = Energy {
-        time: c.time,
-        kinetic: ke,
-        gravity: pe,
-        ..Default::default()
-    };
-    (row, en)
-}
-
-fn run_gpu<T: GpuReal>(
-    scene: &Scene,
-    built: &Built,
-    opts: &RunOptions,
-) -> Result<Summary, RunError> {
-    let mut g = GpuEngine::<T>::new(&built.model)?;
-    eprintln!(
-        "GPU adapter: {} ({:?})",
-        g.adapter().name,
-        g.adapter().device_type
-    );
-    let mut csv = open_outputs(opts)?;
-    let gravity = if built.model.effects.gravity {
-        built.model.gravity
-    } else {
-        [0.0; 3]
-    };
-    let end = scene.time.end;
-    let interval = scene.time.output_interval;
-    let n_out = (end / interval).ceil() as u64;
-    let t0 = std::time::Instant::now();
-    let mut e_start = None;
-    let mut e_last = Energy::default();
-    for k in 0..=n_out {
-        let t = (k as f64 * interval).min(end);
-        g.advance_to(t)?;
-        let (row, en) = gpu_row(built, &g, gravity);
-        e_start.get_or_insert(en);
-        e_last = en;
-        if let Some(c) = csv.as_mut() {
-            c.push(&row);
-            flush_csv(c, opts)?;
-        }
-        if t >= end {
-            break;
-        }
-    }
-    let c = g.counters();
-    let names = [
-        "Elastic", "Tensile", "Contact", "Maximum", "Fixed", "Landing",
-    ];
-    let stats = RunStats {
-        steps: c.steps,
-        dt_min: c.dt_min,
-        dt_max: c.dt_max,
-        limited_by: names
-            .iter()
-            .zip(c.limited_by)
-            .filter(|(_, v)| *v > 0)
-            .map(|(n, v)| (n.to_string(), v))
-            .collect(),
-        fixed_dt_violations: c.fixed_dt_violations,
-        grid_rebuilds: c.steps,
-    };
-    let timers = crate::engine::StageTimers {
-        force_particles: t0.elapsed(),
-        steps: c.steps,
-        ..Default::default()
-    };
-    let status: Vec<u8> = g.read_state().bond_status;
-    let mut modes = [0usize; 4];
-    for st in status {
-        for (k, bit) in [1u8, 2, 4, 8].iter().enumerate() {
-            if st & bit != 0 {
-                modes[k] += 1;
-            }
-        }
-    }
-    let summary = Summary::new(
-        &scene.title,
-        &format!("{} on GPU", T::NAME),
-        1,
-        g.n_particles(),
-        g.n_bonds(),
-        &stats,
-        e_last.time,
-        e_start.unwrap_or_default(),
-        e_last,
-        g.bond_counts(),
-        modes,
-        &timers,
-        false,
-    );
-    write_summary(opts, &summary)?;
-    Ok(summary)
 }
 
 fn write_summary(opts: &RunOptions, summary: &Summary) -> Result<(), RunError> {

@@ -1,0 +1,150 @@
+//! Host-side sums over state read back from the GPU: the energy terms and the wall forces,
+//! with the same pure laws the CPU backend uses (`physics`, `cpu::forces`).
+
+use super::super::model::BondMode;
+use super::super::prepared::Prepared;
+use super::super::state::BondState;
+use super::super::Energy;
+use crate::engine::cpu::forces::{bond_elastic_energy, wall_contact};
+use crate::physics::bond::status;
+use crate::physics::contact::{contact_energy, pair_radius, wall_radius};
+use crate::real::{dot, norm, sub, Real, V3};
+
+/// The state at t_n, before the probe step.
+pub(super) struct Before<T> {
+    pub x: Vec<V3<T>>,
+    pub v: Vec<V3<T>>,
+    pub w: Vec<V3<T>>,
+    pub wext: Vec<T>,
+}
+
+/// What the probe step's ForceParticles and MoveParticles wrote.
+pub(super) struct After<T> {
+    /// v_{n+1/2}.
+    pub v: Vec<V3<T>>,
+    pub w: Vec<V3<T>>,
+    /// Bond states evaluated at x_n.
+    pub bonds: Vec<BondState<T>>,
+    /// Contact slots (both parities) and their springs.
+    pub sid: Vec<u32>,
+    pub sxi: Vec<V3<T>>,
+    pub scount: Vec<u32>,
+    pub wall_xi: Vec<V3<T>>,
+    /// The parity the probe step wrote its contact slots in.
+    pub parity: usize,
+    /// Slots per particle.
+    pub slots: usize,
+}
+
+/// The energy terms at t_n, as the CPU's `step_with_energy` defines them.
+pub(super) fn energy<T: Real>(h: &Prepared<T>, b: &Before<T>, a: &After<T>, time: f64) -> Energy {
+    let p = &h.p;
+    let n = p.len();
+    let (mut kinetic, mut gravity, mut external_work) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        external_work += b.wext[i].f64();
+        if p.inv_mass[i] == T::zero() {
+            continue;
+        }
+        let inertia = T::c(0.4) * p.mass[i] * p.radius[i] * p.radius[i];
+        kinetic += 0.5 * (p.mass[i] * dot(b.v[i], a.v[i]) + inertia * dot(b.w[i], a.w[i])).f64();
+        gravity -= p.mass[i].f64() * dot(h.gravity, b.x[i]).f64();
+    }
+    let mut bond_elastic = 0.0;
+    if h.effects.bonds != BondMode::None {
+        let fracture = h.effects.bonds == BondMode::Fracture;
+        for (k, st) in a.bonds.iter().enumerate() {
+            if st.status & status::BROKEN != 0 {
+                continue;
+            }
+            let (i, j) = (h.bonds.i[k] as usize, h.bonds.j[k] as usize);
+            let prm = &h.classes[h.bonds.class[k] as usize];
+            bond_elastic += bond_elastic_energy(prm, b.x[i], b.x[j], st.q_e, fracture);
+        }
+    }
+    let mut contact_elastic = 0.0;
+    if h.effects.contacts {
+        let base = a.parity * n * a.slots;
+        for i in 0..n {
+            for q in 0..a.scount[a.parity * n + i] as usize {
+                let slot = base + i * a.slots + q;
+                let j = a.sid[slot] as usize;
+                // Each pair is stored at both particles; count it at the lower index, whose
+                // spring has the CPU pair list's orientation.
+                if j < i {
+                    continue;
+                }
+                let delta = p.radius[i] + p.radius[j] - norm(sub(b.x[j], b.x[i]));
+                if delta > T::zero() {
+                    let law = &h.laws[h.law_index(p.material[i], p.material[j])];
+                    let r_eff = pair_radius(T::c(2.0) * p.radius[i], T::c(2.0) * p.radius[j]);
+                    contact_elastic += contact_energy(law, delta, r_eff, a.sxi[slot]).f64();
+                }
+            }
+        }
+        let nw = h.walls.len();
+        for i in 0..n {
+            for (wk, wall) in h.walls.iter().enumerate() {
+                let delta = p.radius[i] - dot(sub(b.x[i], wall.point), wall.normal);
+                if delta > T::zero() {
+                    let law = &h.laws[h.law_index(p.material[i], p.material[i])];
+                    contact_elastic += contact_energy(
+                        law,
+                        delta,
+                        wall_radius(T::c(2.0) * p.radius[i]),
+                        a.wall_xi[i * nw.max(1) + wk],
+                    )
+                    .f64();
+                }
+            }
+        }
+    }
+    Energy {
+        time,
+        kinetic,
+        gravity,
+        bond_elastic,
+        contact_elastic,
+        external_work,
+    }
+}
+
+/// The force every wall takes from the particles at the state read back (the CPU's
+/// `forces::wall_forces`).
+pub(super) fn wall_forces<T: Real>(
+    h: &Prepared<T>,
+    x: &[V3<T>],
+    v: &[V3<T>],
+    w: &[V3<T>],
+    wall_xi: &[V3<T>],
+) -> Vec<[f64; 3]> {
+    let p = &h.p;
+    let nw = h.walls.len();
+    let mut out = vec![[0.0; 3]; nw];
+    for i in 0..p.len() {
+        if p.inv_mass[i] == T::zero() {
+            continue;
+        }
+        let law = &h.laws[h.law_index(p.material[i], p.material[i])];
+        for (wk, wall) in h.walls.iter().enumerate() {
+            let gap = dot(sub(x[i], wall.point), wall.normal);
+            let mut xi = wall_xi[i * nw.max(1) + wk];
+            if let Some((f_i, _, _)) = wall_contact(
+                law,
+                wall,
+                gap,
+                v[i],
+                w[i],
+                p.radius[i],
+                p.inv_mass[i],
+                &mut xi,
+                T::zero(),
+            ) {
+                for k in 0..3 {
+                    out[wk][k] -= f_i[k].f64();
+                }
+            }
+        }
+    }
+    out
+}

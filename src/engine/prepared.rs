@@ -1,0 +1,123 @@
+//! A [`Model`] prepared for a backend in precision `T`: the particle and bond arrays and every
+//! constant derived from the model (bond classes, pair laws, damping factors, the Hertz time
+//! constant, the bonds' stiffness per particle). Both backends start from it, so they run
+//! the same numbers: the CPU engine keeps it as its state, the GPU engine uploads it.
+
+use super::cpu::timestep;
+use super::model::{self, BondMode, DtControl, Effects, Model, Wall};
+use super::state::{Bonds, Clumps, Particles};
+use super::EngineError;
+use crate::physics::bond::BondParams;
+use crate::physics::contact::ContactLaw;
+use crate::real::{conv, Real, V3};
+
+/// The model's arrays and derived constants in precision `T`.
+#[derive(Clone)]
+pub struct Prepared<T: Real> {
+    /// Particle state and properties.
+    pub p: Particles<T>,
+    /// Bonds.
+    pub bonds: Bonds<T>,
+    /// Bond parameter classes.
+    pub classes: Vec<BondParams<T>>,
+    /// Rigid clumps.
+    pub clumps: Clumps<T>,
+    /// k_n0 + k_s of each bond class (a particle's bond stiffness for DetermineDt).
+    pub class_stiffness: Vec<T>,
+    /// Walls.
+    pub walls: Vec<Wall<T>>,
+    /// Contact law of each material pair (row-major, `n_materials` squared).
+    pub laws: Vec<ContactLaw<T>>,
+    /// Number of materials.
+    pub n_materials: usize,
+    /// The effects the step is built from.
+    pub effects: Effects,
+    /// Time step control.
+    pub dt_control: DtControl,
+    /// Gravity (zero when the model has none) [m/s^2].
+    pub gravity: V3<T>,
+    /// Stability factors sqrt(1 + zeta^2) - zeta of the bond and contact dash-pots.
+    pub damping_factors: (f64, f64),
+    /// Hertz constant for the contact-duration limit: t_c = hertz_time * v^(-1/5) (see
+    /// `cpu::timestep::hertz_time_constant`); infinite without contacts.
+    pub hertz_time: f64,
+    /// Neighbour skin as a fraction of the largest particle diameter.
+    pub skin_factor: f64,
+}
+
+impl<T: Real> Prepared<T> {
+    /// Checks the model and derives everything a backend needs from it.
+    pub fn new(model: &Model) -> Result<Self, EngineError> {
+        model.check().map_err(EngineError::Invalid)?;
+        let mut p = Particles::from_model(model);
+        let clumps = Clumps::from_model(model, &mut p);
+        let classes: Vec<BondParams<T>> = model.bond_classes.iter().map(|c| c.cast()).collect();
+        let bonds = Bonds::from_model(model, p.len());
+        let laws = model::pair_laws(&model.contact_laws)
+            .into_iter()
+            .map(|l| ContactLaw {
+                e: T::c(l.e),
+                nu: T::c(l.nu),
+                mu: T::c(l.mu),
+                zeta: T::c(l.zeta),
+            })
+            .collect();
+        let max_zeta = |z: &mut dyn Iterator<Item = f64>| z.fold(0.0, f64::max);
+        let damping_factors = (
+            timestep::damping_factor(max_zeta(&mut model.bond_classes.iter().map(|c| c.zeta))),
+            timestep::damping_factor(max_zeta(&mut model.contact_laws.iter().map(|l| l.zeta))),
+        );
+        p.k_bond = timestep::bond_stiffness(&p, &bonds, &classes);
+        let class_stiffness = classes.iter().map(|c| c.k_n0() + c.k_s).collect();
+        let mut prep = Prepared {
+            p,
+            bonds,
+            classes,
+            clumps,
+            class_stiffness,
+            walls: model.walls.iter().map(|w| w.cast()).collect(),
+            laws,
+            n_materials: model.contact_laws.len(),
+            effects: model.effects,
+            dt_control: model.dt,
+            gravity: if model.effects.gravity {
+                conv(model.gravity)
+            } else {
+                [T::zero(); 3]
+            },
+            damping_factors,
+            hertz_time: f64::INFINITY,
+            skin_factor: model.skin_factor,
+        };
+        if prep.effects.contacts {
+            prep.hertz_time = timestep::hertz_time_constant(&prep.p, &prep.laws);
+        }
+        if let DtControl::Fixed(dt) = prep.dt_control {
+            let limit = prep.elastic_limit_from_bonds(1.0);
+            if dt > limit {
+                return Err(EngineError::FixedDtUnstable { dt, limit });
+            }
+        }
+        Ok(prep)
+    }
+
+    /// The elastic limit sqrt(m/K) times `safety` from the particles' bond stiffness alone (the
+    /// check of a fixed dt before the first step, when no contact exists yet).
+    pub fn elastic_limit_from_bonds(&self, safety: f64) -> f64 {
+        if self.effects.bonds == BondMode::None {
+            return f64::INFINITY;
+        }
+        let gb2 = T::c(self.damping_factors.0 * self.damping_factors.0);
+        let p = &self.p;
+        let min_ratio = (0..p.len())
+            .filter(|&i| p.inv_mass[i] != T::zero() && p.k_bond[i] != T::zero())
+            .map(|i| (p.mass[i] * gb2 / p.k_bond[i]).f64())
+            .fold(f64::INFINITY, f64::min);
+        safety * min_ratio.sqrt()
+    }
+
+    /// Index of the contact law between materials `a` and `b`.
+    pub fn law_index(&self, a: u32, b: u32) -> usize {
+        a as usize * self.n_materials + b as usize
+    }
+}

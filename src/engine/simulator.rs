@@ -1,0 +1,132 @@
+//! The one interface both backends implement: a driver (the run loop, a co-simulation master,
+//! a test) builds a [`Simulator`] from a [`Model`](super::Model) and drives it window by
+//! window without knowing which backend runs it.
+
+use super::blocks::{self, BlockFrame, BlockState};
+use super::snapshot::Snapshot;
+use super::state::StateView;
+use super::{DtLimit, Energy, EngineError, RunStats, StageTimers};
+use crate::loads::SurfaceLoad;
+use crate::real::{Real, V3};
+use std::sync::atomic::AtomicBool;
+
+/// Which backend runs the engine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// rayon on the CPU cores ([`Engine`](super::Engine)).
+    Cpu,
+    /// wgpu compute kernels ([`GpuEngine`](super::gpu::GpuEngine)).
+    Gpu,
+}
+
+impl Backend {
+    /// "cpu" or "gpu".
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+        }
+    }
+}
+
+/// The complete mutable state of either backend, for checkpoints. A snapshot restores only
+/// into an engine of the same backend and precision built from the same model, and then
+/// continues bit for bit.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub enum SimSnapshot<T> {
+    /// The CPU engine's state.
+    Cpu(Snapshot<T>),
+    /// The GPU engine's buffers.
+    Gpu(super::gpu::GpuSnapshot),
+}
+
+/// A DEM engine, on either backend, in precision `T`.
+///
+/// Time: the engine stands at [`Simulator::time`] with positions x(t); velocities are the
+/// leapfrog's half-step ones. Reads ([`Simulator::state`], [`Simulator::energy`], the block
+/// reductions) never advance it.
+pub trait Simulator<T: Real> {
+    /// Which backend this is.
+    fn backend(&self) -> Backend;
+
+    /// The device in words (CPU threads, or the GPU adapter).
+    fn device(&self) -> String;
+
+    /// Simulated time \[s\].
+    fn time(&self) -> f64;
+
+    /// The last time step \[s\] (0 before the first) and the condition that limited it.
+    fn last_dt(&self) -> (f64, DtLimit);
+
+    /// Takes one step of the step size DetermineDt chooses.
+    fn step(&mut self) -> Result<(), EngineError>;
+
+    /// Advances to time `t` exactly (the last step is shortened to land on it); returns
+    /// `Ok(false)` at the first step boundary after `stop` is set (an interrupt), leaving a
+    /// state that a snapshot continues exactly.
+    fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError>;
+
+    /// Advances to time `t` exactly.
+    fn advance_to(&mut self, t: f64) -> Result<(), EngineError> {
+        self.advance_to_or_stop(t, &AtomicBool::new(false))
+            .map(|_| ())
+    }
+
+    /// A read-only view of the state. On the CPU it borrows the engine's arrays; on the GPU
+    /// it is a copy read back now (positions, velocities, spins, forces, bond states: about
+    /// 13 reals per particle and 5 per bond over the bus, plus a device wait).
+    fn state(&self) -> StateView<'_, T>;
+
+    /// The energy terms now, without stepping: the next step's ForceParticles (and its
+    /// DetermineDt, for the kinetic energy synchronised as (1/2) m v_{n-1/2} . v_{n+1/2}) are
+    /// evaluated on a copy of the state, which is then dropped. Costs one step and one copy of
+    /// the state; the engine stays exactly where it was.
+    fn energy(&self) -> Result<Energy, EngineError>;
+
+    /// Failed bonds (past peak, broken ones included) and broken bonds.
+    fn bond_counts(&self) -> (usize, usize);
+
+    /// Bonds with each failure bit set: [tension, compression, shear, broken].
+    fn failure_modes(&self) -> [usize; 4];
+
+    /// Number of particles.
+    fn n_particles(&self) -> usize;
+
+    /// Number of bonds, broken ones included.
+    fn n_bonds(&self) -> usize;
+
+    /// The force every wall takes from the particles now \[N\].
+    fn wall_forces(&self) -> Vec<[f64; 3]>;
+
+    /// Sets a plain external force per particle \[N\], applied from the next step on until
+    /// set again (loads come on top).
+    fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError>;
+
+    /// Adds a load the engine evaluates at every step.
+    fn add_load(&mut self, load: SurfaceLoad) -> Result<(), EngineError>;
+
+    /// Removes every load.
+    fn clear_loads(&mut self);
+
+    /// The total external force (plain forces and loads) on each particle at the current
+    /// positions and time \[N\].
+    fn applied_forces(&self) -> Vec<V3<f64>>;
+
+    /// The complete mutable state.
+    fn snapshot(&self) -> SimSnapshot<T>;
+
+    /// Restores a snapshot of this backend and precision, taken from the same model.
+    fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError>;
+
+    /// Run statistics so far.
+    fn stats(&self) -> RunStats;
+
+    /// Per-stage and total wall-clock time so far.
+    fn timers(&self) -> StageTimers;
+
+    /// Per-block reductions of the current state against the blocks' initial frames.
+    fn blocks(&self, frame: &BlockFrame) -> Vec<BlockState> {
+        blocks::reduce(&self.state(), frame)
+    }
+}

@@ -1,0 +1,320 @@
+//! External loads the engine evaluates inside its step loop, at every step, from the time and
+//! the particles' current positions (not held per window by the driver).
+//!
+//! A [`SurfaceLoad`] is a pressure p(z) times a time factor s(t), acting along a fixed
+//! direction on a tributary area per particle: f_i = s(t) p(z_i) A_i d. The areas say which
+//! particles the load reaches and how much: [`shadow_areas`] gives each particle the part of the
+//! structure's silhouette (seen from upstream, against `d`) where it is the first particle hit,
+//! so particles shielded by others get nothing. A constant force on a body is the same load
+//! with a constant "pressure" |F| and areas that are the particles' mass shares
+//! ([`SurfaceLoad::constant_force`]). The CPU backend evaluates [`SurfaceLoad::force`]; the GPU
+//! kernel `apply_loads` evaluates the same piecewise-linear tables operation by operation.
+//!
+//! The areas are fixed when the load is made: a block that turns far from its start keeps the
+//! exposure of its start. A driver that needs the exposure of the current positions makes the
+//! load again from the state and replaces it between windows.
+
+/// A piecewise-linear function of one coordinate, constant beyond its first and last points.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Table {
+    /// Abscissae, strictly increasing.
+    pub x: Vec<f64>,
+    /// Values.
+    pub y: Vec<f64>,
+}
+
+impl Table {
+    /// A constant.
+    pub fn constant(v: f64) -> Self {
+        Table {
+            x: vec![0.0],
+            y: vec![v],
+        }
+    }
+
+    /// Checks the table: at least one point, as many values as abscissae, all finite, the
+    /// abscissae strictly increasing. `what` names the table in the message.
+    pub fn check(&self, what: &str) -> Result<(), String> {
+        if self.x.is_empty() || self.x.len() != self.y.len() {
+            return Err(format!(
+                "{what}: needs at least one point and as many values as abscissae (got {} and {})",
+                self.x.len(),
+                self.y.len()
+            ));
+        }
+        if self.x.iter().chain(&self.y).any(|v| !v.is_finite()) {
+            return Err(format!("{what}: every point must be finite"));
+        }
+        if self.x.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(format!("{what}: abscissae must increase strictly"));
+        }
+        Ok(())
+    }
+
+    /// The value at `s`.
+    pub fn eval(&self, s: f64) -> f64 {
+        table_eval(&self.x, &self.y, s)
+    }
+}
+
+/// Piecewise-linear interpolation in (xs, ys), constant beyond the ends. The GPU kernel's
+/// `table_eval` is this function operation by operation.
+pub fn table_eval(xs: &[f64], ys: &[f64], s: f64) -> f64 {
+    let n = xs.len();
+    if s <= xs[0] {
+        return ys[0];
+    }
+    if s >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    let mut k = 1;
+    while xs[k] < s {
+        k += 1;
+    }
+    let w = (s - xs[k - 1]) / (xs[k] - xs[k - 1]);
+    ys[k - 1] + w * (ys[k] - ys[k - 1])
+}
+
+/// A time factor s(t): a table over time, repeated with `period` when it is given (t taken
+/// modulo the period).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Schedule {
+    /// The factor over time.
+    pub table: Table,
+    /// Repeat period \[s\] (None: not repeated).
+    pub period: Option<f64>,
+}
+
+impl Schedule {
+    /// A factor of one at all times.
+    pub fn steady() -> Self {
+        Schedule {
+            table: Table::constant(1.0),
+            period: None,
+        }
+    }
+
+    /// The factor at time `t`.
+    pub fn eval(&self, t: f64) -> f64 {
+        self.table
+            .eval(schedule_time(t, self.period.unwrap_or(0.0)))
+    }
+}
+
+/// The time at which a schedule of `period` is read (t mod period; t itself for period 0).
+pub fn schedule_time(t: f64, period: f64) -> f64 {
+    if period > 0.0 {
+        t - (t / period).floor() * period
+    } else {
+        t
+    }
+}
+
+/// A pressure profile over height, scaled in time, acting along a direction on tributary areas.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SurfaceLoad {
+    /// A name for reports.
+    pub name: String,
+    /// The direction the load pushes (unit vector).
+    pub direction: [f64; 3],
+    /// Pressure \[Pa\] over height z \[m\].
+    pub profile: Table,
+    /// Time factor.
+    pub schedule: Schedule,
+    /// Tributary area per particle \[m^2\] (0: not reached by the load).
+    pub area: Vec<f64>,
+}
+
+impl SurfaceLoad {
+    /// A constant force `force` \[N\] on the particles with positive `weight`, shared in
+    /// proportion to it (a body's masses give a uniform acceleration F / M).
+    pub fn constant_force(name: &str, force: [f64; 3], weight: &[f64]) -> Self {
+        let mag = (force[0] * force[0] + force[1] * force[1] + force[2] * force[2]).sqrt();
+        let total: f64 = weight.iter().filter(|w| **w > 0.0).sum();
+        let direction = if mag > 0.0 {
+            force.map(|f| f / mag)
+        } else {
+            [0.0, 0.0, 1.0]
+        };
+        SurfaceLoad {
+            name: name.into(),
+            direction,
+            profile: Table::constant(mag),
+            schedule: Schedule::steady(),
+            area: weight
+                .iter()
+                .map(|&w| {
+                    if w > 0.0 && total > 0.0 {
+                        w / total
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// Checks the load against a model of `n` particles; `what` names it in the message.
+    pub fn check(&self, n: usize, what: &str) -> Result<(), String> {
+        if self.area.len() != n {
+            return Err(format!(
+                "{what}: {} areas for {n} particles (one per particle needed)",
+                self.area.len()
+            ));
+        }
+        if self.area.iter().any(|a| !a.is_finite() || *a < 0.0) {
+            return Err(format!("{what}: areas must be finite and not negative"));
+        }
+        let d = self.direction;
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !len.is_finite() || (len - 1.0).abs() > 1e-9 {
+            return Err(format!(
+                "{what}: direction must be a unit vector (length {len})"
+            ));
+        }
+        self.profile.check(&format!("{what}: profile"))?;
+        self.schedule.table.check(&format!("{what}: schedule"))?;
+        if let Some(p) = self.schedule.period {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(format!(
+                    "{what}: schedule period must be positive (got {p})"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The force \[N\] on a particle of tributary area `area` at height `z` at time `t`.
+    pub fn force(&self, t: f64, z: f64, area: f64) -> [f64; 3] {
+        let p = self.schedule.eval(t) * self.profile.eval(z) * area;
+        self.direction.map(|d| d * p)
+    }
+}
+
+/// Tributary areas of a pressure arriving along `direction` (unit vector): the plane
+/// perpendicular to it is divided into square cells of side `cell`; each cell whose centre lies
+/// inside a particle's projected disc goes to the particle whose surface it meets first coming
+/// from upstream (smallest x . d - sqrt(r^2 - rho^2)), and adds cell^2 to that particle's area if
+/// `loaded` says the load reaches it. Particles behind others, and unloaded particles that
+/// shield loaded ones, take nothing. The areas add up to the silhouette of all particles (loaded
+/// ones' share), to within the cells cut by its outline.
+pub fn shadow_areas(
+    x: &[[f64; 3]],
+    radius: &[f64],
+    loaded: &[bool],
+    direction: [f64; 3],
+    cell: f64,
+) -> Vec<f64> {
+    let d = direction;
+    // An orthonormal frame (e1, e2) of the plane perpendicular to d.
+    let a = if d[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let e1 = normalise(crate::real::cross(d, a));
+    let e2 = crate::real::cross(d, e1);
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let mut first: std::collections::HashMap<(i64, i64), (f64, usize)> = Default::default();
+    for (i, (&xi, &r)) in x.iter().zip(radius).enumerate() {
+        let (u, v, s) = (dot(xi, e1), dot(xi, e2), dot(xi, d));
+        let (u0, u1) = (
+            ((u - r) / cell).floor() as i64,
+            ((u + r) / cell).ceil() as i64,
+        );
+        let (v0, v1) = (
+            ((v - r) / cell).floor() as i64,
+            ((v + r) / cell).ceil() as i64,
+        );
+        for cu in u0..=u1 {
+            for cv in v0..=v1 {
+                let (pu, pv) = ((cu as f64 + 0.5) * cell - u, (cv as f64 + 0.5) * cell - v);
+                let rho2 = pu * pu + pv * pv;
+                if rho2 >= r * r {
+                    continue;
+                }
+                let depth = s - (r * r - rho2).sqrt();
+                let e = first.entry((cu, cv)).or_insert((f64::INFINITY, usize::MAX));
+                // Ties go to the lower index, so the result never depends on hash order.
+                if depth < e.0 || (depth == e.0 && i < e.1) {
+                    *e = (depth, i);
+                }
+            }
+        }
+    }
+    let mut area = vec![0.0; x.len()];
+    for (_, (_, i)) in first {
+        if loaded[i] {
+            area[i] += cell * cell;
+        }
+    }
+    area
+}
+
+fn normalise(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|c| c / l)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_interpolates_and_holds_its_ends() {
+        let t = Table {
+            x: vec![0.0, 1.0, 3.0],
+            y: vec![2.0, 4.0, 0.0],
+        };
+        assert_eq!(t.eval(-1.0), 2.0);
+        assert_eq!(t.eval(0.5), 3.0);
+        assert_eq!(t.eval(2.0), 2.0);
+        assert_eq!(t.eval(9.0), 0.0);
+        assert!(t.check("t").is_ok());
+        let bad = Table {
+            x: vec![0.0, 0.0],
+            y: vec![1.0, 2.0],
+        };
+        assert!(bad.check("t").unwrap_err().contains("increase"));
+    }
+
+    #[test]
+    fn periodic_schedule_repeats() {
+        let s = Schedule {
+            table: Table {
+                x: vec![0.0, 1.0, 5.0],
+                y: vec![0.0, 1.0, 0.0],
+            },
+            period: Some(5.0),
+        };
+        assert_eq!(s.eval(0.5), 0.5);
+        assert!((s.eval(10.5) - 0.5).abs() < 1e-12);
+        assert!((s.eval(8.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_particle_behind_another_is_shielded() {
+        // Two equal spheres in a row along x, the load pushing along +x: the front one (smaller
+        // x) takes the whole disc, the one behind nothing; a third beside them takes its own.
+        let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 3.0, 0.0]];
+        let r = [0.5; 3];
+        let a = shadow_areas(&x, &r, &[true; 3], [1.0, 0.0, 0.0], 0.01);
+        let disc = std::f64::consts::PI * 0.25;
+        assert!((a[0] - disc).abs() < 0.01 * disc, "{a:?}");
+        assert_eq!(a[1], 0.0);
+        assert!((a[2] - disc).abs() < 0.01 * disc, "{a:?}");
+        // An unloaded particle still shields.
+        let a = shadow_areas(&x, &r, &[false, true, true], [1.0, 0.0, 0.0], 0.01);
+        assert_eq!(a[0], 0.0);
+        assert_eq!(a[1], 0.0);
+    }
+
+    #[test]
+    fn constant_force_shares_by_weight() {
+        let l = SurfaceLoad::constant_force("f", [3.0, 0.0, 4.0], &[1.0, 3.0, 0.0]);
+        assert!(l.check(3, "f").is_ok());
+        let f = l.force(7.0, -2.0, l.area[1]);
+        assert!((f[0] - 2.25).abs() < 1e-12 && (f[2] - 3.0).abs() < 1e-12);
+        assert_eq!(l.area[2], 0.0);
+    }
+}

@@ -1,0 +1,372 @@
+//! The engine interface, on both backends: reads that do not step, and loads evaluated every
+//! step checked against analytic results. The GPU runs on lavapipe in CI; without a Vulkan
+//! driver its cases print why and pass, unless BREAKWATER_REQUIRE_GPU=1.
+
+mod common;
+use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model, Simulator};
+use breakwater::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
+use breakwater::physics::concrete::Material;
+
+fn backends() -> Vec<Backend> {
+    let mut b = vec![Backend::Cpu];
+    if common::gpu_available(true) {
+        b.push(Backend::Gpu);
+    }
+    b
+}
+
+/// A 5t block of 150 particles falling onto the floor at 2 m/s, 1 mm above it.
+fn drop_model() -> Model {
+    let t = common::drop_80t_template("fracture", 2.0, "").replace("80t", "5t");
+    let t = t.replace(
+        "[[bodies]]",
+        "[resolution]\nparticles_per_block = 150\n[[bodies]]",
+    );
+    common::scene_above_floor(&t, 1e-3).1.model
+}
+
+#[test]
+fn advance_to_then_energy_leaves_the_engine_exactly_at_t() {
+    let m = drop_model();
+    for be in backends() {
+        let mut a = engine::build::<f64>(&m, be).unwrap();
+        let mut b = engine::build::<f64>(&m, be).unwrap();
+        // A reads the energy after every window, B never: they must stay identical.
+        for k in 1..=6 {
+            let t = k as f64 * 2.5e-4;
+            a.advance_to(t).unwrap();
+            b.advance_to(t).unwrap();
+            let (steps, time) = (a.stats().steps, a.time());
+            assert!(
+                (time - t).abs() <= 1e-12 * t,
+                "{be:?}: at {time}, asked {t}"
+            );
+            let e1 = a.energy().unwrap();
+            let e2 = a.energy().unwrap();
+            assert_eq!(
+                a.time().to_bits(),
+                time.to_bits(),
+                "{be:?}: energy moved time"
+            );
+            assert_eq!(a.stats().steps, steps, "{be:?}: energy took a step");
+            assert_eq!(e1.time.to_bits(), time.to_bits());
+            assert_eq!(
+                e1.total().to_bits(),
+                e2.total().to_bits(),
+                "{be:?}: two reads differ"
+            );
+            assert!(e1.kinetic > 0.0 && e1.gravity.is_finite());
+        }
+        let (xa, xb) = (a.state().x.to_vec(), b.state().x.to_vec());
+        assert!(
+            xa.iter()
+                .flatten()
+                .zip(xb.iter().flatten())
+                .all(|(p, q)| p.to_bits() == q.to_bits()),
+            "{be:?}: reading the energy changed the run"
+        );
+        assert_eq!(a.bond_counts(), b.bond_counts());
+        assert!(a.bond_counts().0 > 0 || a.energy().unwrap().contact_elastic > 0.0);
+    }
+}
+
+#[test]
+fn energy_terms_agree_between_backends() {
+    // Same model, same steps: the GPU's host-side sums over its read-back state give the
+    // CPU's energy terms to the rounding of the two runs (f64; positions agree to ~1e-12 of
+    // the displacement, see gpu_parity).
+    if !common::gpu_available(true) {
+        return;
+    }
+    let m = drop_model();
+    let mut cpu = engine::build::<f64>(&m, Backend::Cpu).unwrap();
+    let mut gpu = engine::build::<f64>(&m, Backend::Gpu).unwrap();
+    for sim in [&mut cpu, &mut gpu] {
+        sim.advance_to(1.5e-3).unwrap();
+    }
+    let (c, g) = (cpu.energy().unwrap(), gpu.energy().unwrap());
+    eprintln!("cpu {c:?}\ngpu {g:?}");
+    let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
+    let scale = c.total().abs();
+    assert!(c.contact_elastic > 0.0, "the block must touch the floor");
+    for (what, a, b) in [
+        ("kinetic", c.kinetic, g.kinetic),
+        ("gravity", c.gravity, g.gravity),
+        ("bond elastic", c.bond_elastic, g.bond_elastic),
+        ("contact elastic", c.contact_elastic, g.contact_elastic),
+    ] {
+        assert!(rel(a, b, scale) < 1e-9, "{what}: cpu {a} gpu {b}");
+    }
+    let (wc, wg) = (cpu.wall_forces(), gpu.wall_forces());
+    assert!(wc[0][2] < 0.0);
+    assert!(
+        rel(wc[0][2], wg[0][2], wc[0][2].abs()) < 1e-6,
+        "{wc:?} {wg:?}"
+    );
+}
+
+/// A bonded cube of 4 x 4 x 4 particles of diameter 0.2 m (simple cubic, bonds to the six
+/// neighbours), elastic bonds, no gravity, no walls, no contacts.
+fn cube(contacts: bool) -> Model {
+    let mat = Material::default();
+    let d = 0.2;
+    let mass = 10.0;
+    let mut ps = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                ps.push(common::particle(
+                    [i as f64 * d, j as f64 * d, 1.0 + k as f64 * d],
+                    [0.0; 3],
+                    0.5 * d,
+                    mass,
+                ));
+            }
+        }
+    }
+    let idx = |i: usize, j: usize, k: usize| (16 * i + 4 * j + k) as u32;
+    let mut bonds = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                if i < 3 {
+                    bonds.push((idx(i, j, k), idx(i + 1, j, k), 0));
+                }
+                if j < 3 {
+                    bonds.push((idx(i, j, k), idx(i, j + 1, k), 0));
+                }
+                if k < 3 {
+                    bonds.push((idx(i, j, k), idx(i, j, k + 1), 0));
+                }
+            }
+        }
+    }
+    let mut m = common::model(
+        ps,
+        mat.contact_law(),
+        Effects {
+            gravity: false,
+            contacts,
+            bonds: BondMode::Elastic,
+        },
+        DtControl::Adaptive {
+            elastic_safety: 0.5,
+            tensile_fraction: 0.05,
+            contact_fraction: 0.02,
+            dt_max: 1e-3,
+        },
+    );
+    m.bonds = bonds;
+    m.bond_classes = vec![mat.bond_params(d, d, mass)];
+    m
+}
+
+#[test]
+fn a_constant_force_gives_f_over_m_and_its_work() {
+    // F on the whole block, shared by mass: every particle accelerates at F / M, the bonds
+    // stay unstrained. Leapfrog moves the centre by exactly a t^2 / 2 for any sequence of dt
+    // (sum of dt_k (t_k + dt_k / 2) = t^2 / 2), and the work is F . dx.
+    let m = cube(false);
+    let total: f64 = m.particles.iter().map(|p| p.mass).sum();
+    let f = [3.0e4, -1.0e4, 2.0e4];
+    let weights: Vec<f64> = m.particles.iter().map(|p| p.mass).collect();
+    let x0 = centre(&m.particles.iter().map(|p| p.x).collect::<Vec<_>>());
+    let t = 2e-3;
+    for be in backends() {
+        let mut sim = engine::build::<f64>(&m, be).unwrap();
+        sim.add_load(SurfaceLoad::constant_force("push", f, &weights))
+            .unwrap();
+        sim.advance_to(t).unwrap();
+        let x = centre(&sim.state().x);
+        let e = sim.energy().unwrap();
+        let mut work = 0.0;
+        for k in 0..3 {
+            let want = 0.5 * f[k] / total * t * t;
+            let got = x[k] - x0[k];
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs().max(1e-12) + 1e-15,
+                "{be:?} axis {k}: moved {got}, a t^2/2 = {want}"
+            );
+            work += f[k] * got;
+        }
+        assert!(
+            (e.external_work - work).abs() <= 1e-9 * work,
+            "{be:?}: work {} against F . dx = {work}",
+            e.external_work
+        );
+        // The bonds carry nothing: all of the work is kinetic energy (the synchronised kinetic
+        // energy's leapfrog error is O(dt / t)).
+        assert!(e.bond_elastic <= 1e-12 * work, "{be:?}: {}", e.bond_elastic);
+        assert!(
+            (e.kinetic - work).abs() <= 1e-3 * work,
+            "{be:?}: kinetic {} work {work}",
+            e.kinetic
+        );
+        let applied: f64 = sim.applied_forces().iter().map(|a| a[0]).sum();
+        assert!((applied - f[0]).abs() <= 1e-9 * f[0]);
+    }
+}
+
+fn centre(x: &[[f64; 3]]) -> [f64; 3] {
+    let n = x.len() as f64;
+    [0, 1, 2].map(|k| x.iter().map(|p| p[k]).sum::<f64>() / n)
+}
+
+#[test]
+fn a_height_dependent_pressure_integrates_over_the_exposed_face() {
+    // p(z) = p0 (1.8 - z) / 0.8 (p0 at the cube's lowest centres z = 1.0, 0 at z = 1.8), pushing
+    // along +x. Seen from upstream the cube's front layer (i = 0) shows 16 discs of radius
+    // r that hide the three layers behind them. A disc's integral of a linear p is its area
+    // times p at its centre, so the analytic force is F = pi r^2 sum over front discs of
+    // p(z_c); the shielded particles get nothing.
+    let m = cube(false);
+    let p0 = 1e5;
+    let r = 0.1;
+    let x: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
+    let radius: Vec<f64> = m.particles.iter().map(|p| p.radius).collect();
+    let area = shadow_areas(&x, &radius, &vec![true; x.len()], [1.0, 0.0, 0.0], r / 40.0);
+    let profile = Table {
+        x: vec![1.0, 1.8],
+        y: vec![p0, 0.0],
+    };
+    let load = SurfaceLoad {
+        name: "wave".into(),
+        direction: [1.0, 0.0, 0.0],
+        profile: profile.clone(),
+        schedule: Schedule::steady(),
+        area,
+    };
+    let front: Vec<usize> = (0..16).collect();
+    let analytic: f64 = front
+        .iter()
+        .map(|&i| std::f64::consts::PI * r * r * profile.eval(x[i][2]))
+        .sum();
+    for be in backends() {
+        let mut sim = engine::build::<f64>(&m, be).unwrap();
+        sim.add_load(load.clone()).unwrap();
+        let f = sim.applied_forces();
+        let fx: f64 = f.iter().map(|a| a[0]).sum();
+        // Raster of r/40 cells: the disc outlines cut cells, 0.2 % here.
+        assert!(
+            (fx - analytic).abs() <= 2e-3 * analytic,
+            "{be:?}: {fx} against {analytic}"
+        );
+        for (i, a) in f.iter().enumerate().skip(16) {
+            assert_eq!(*a, [0.0; 3], "{be:?}: shielded particle {i} loaded");
+        }
+        // The engine applies it every step: the block's momentum grows by F t (the pressure
+        // follows the particles, which stay near their heights over this window).
+        let t = 1e-3;
+        sim.advance_to(t).unwrap();
+        let s = sim.state();
+        let px: f64 = (0..s.x.len()).map(|i| s.mass[i] * s.v[i][0]).sum();
+        let fx_now: f64 = sim.applied_forces().iter().map(|a| a[0]).sum();
+        assert!(
+            (px - fx * t).abs() <= 1e-3 * fx * t,
+            "{be:?}: momentum {px}, F t = {}",
+            fx * t
+        );
+        assert!((fx_now - fx).abs() <= 1e-3 * fx);
+        let e = sim.energy().unwrap();
+        assert!(e.external_work > 0.0);
+    }
+}
+
+#[test]
+fn a_periodic_schedule_switches_the_load_on_and_off_inside_the_window() {
+    // The load acts for the first 1 ms of every 4 ms: one advance over 8 ms (no driver in
+    // between) gives the impulse of 2 ms of force.
+    let m = cube(false);
+    let weights: Vec<f64> = m.particles.iter().map(|p| p.mass).collect();
+    let mut load = SurfaceLoad::constant_force("pulse", [1e4, 0.0, 0.0], &weights);
+    load.schedule = Schedule {
+        table: Table {
+            x: vec![0.0, 1e-3, 1e-3 + 1e-12, 4e-3],
+            y: vec![1.0, 1.0, 0.0, 0.0],
+        },
+        period: Some(4e-3),
+    };
+    for be in backends() {
+        let mut sim = engine::build::<f64>(&m, be).unwrap();
+        sim.add_load(load.clone()).unwrap();
+        sim.advance_to(8e-3).unwrap();
+        let s = sim.state();
+        let px: f64 = (0..s.x.len()).map(|i| s.mass[i] * s.v[i][0]).sum();
+        // The steps straddling the switch-off see the factor of their start: at most one dt
+        // (0.2 ms here) of impulse off.
+        let dt = sim.stats().dt_max;
+        assert!(
+            (px - 2e-3 * 1e4).abs() <= 2.0 * dt * 1e4,
+            "{be:?}: impulse {px} against {}",
+            2e-3 * 1e4
+        );
+    }
+}
+
+#[test]
+fn bad_loads_and_forces_are_clear_errors() {
+    let m = cube(false);
+    let n = m.particles.len();
+    for be in backends() {
+        let mut sim = engine::build::<f64>(&m, be).unwrap();
+        let mut l = SurfaceLoad::constant_force("short", [1.0, 0.0, 0.0], &[1.0; 3]);
+        let e = sim.add_load(l.clone()).unwrap_err().to_string();
+        assert!(
+            e.contains("short") && e.contains(&format!("{n} particles")),
+            "{e}"
+        );
+        l.area = vec![1.0; n];
+        l.direction = [2.0, 0.0, 0.0];
+        let e = sim.add_load(l).unwrap_err().to_string();
+        assert!(e.contains("unit vector"), "{e}");
+        let e = sim
+            .set_external_forces(&vec![[f64::NAN, 0.0, 0.0]; n])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not finite"), "{e}");
+    }
+}
+
+#[test]
+fn plain_external_forces_and_snapshots_work_on_both_backends() {
+    // A force set between calls acts until changed; a snapshot restores into a fresh engine
+    // and continues bit for bit.
+    let m = cube(true);
+    let n = m.particles.len();
+    for be in backends() {
+        let mut a = engine::build::<f64>(&m, be).unwrap();
+        let mut f = vec![[0.0; 3]; n];
+        f[0] = [0.0, 0.0, -5e4];
+        a.set_external_forces(&f).unwrap();
+        a.advance_to(1e-3).unwrap();
+        let snap = a.snapshot();
+        a.advance_to(2e-3).unwrap();
+        let mut b = engine::build::<f64>(&m, be).unwrap();
+        b.restore(snap).unwrap();
+        assert_eq!(b.time().to_bits(), 1e-3f64.to_bits());
+        b.advance_to(2e-3).unwrap();
+        let (xa, xb) = (a.state().x.to_vec(), b.state().x.to_vec());
+        assert!(
+            xa.iter()
+                .flatten()
+                .zip(xb.iter().flatten())
+                .all(|(p, q)| p.to_bits() == q.to_bits()),
+            "{be:?}: restart differs"
+        );
+        assert_eq!(
+            a.energy().unwrap().external_work.to_bits(),
+            b.energy().unwrap().external_work.to_bits()
+        );
+        assert!(a.energy().unwrap().external_work > 0.0);
+        // The other backend's snapshot is refused with a clear error.
+        let other = if be == Backend::Cpu {
+            None
+        } else {
+            Some(engine::build::<f64>(&m, Backend::Cpu).unwrap().snapshot())
+        };
+        if let Some(s) = other {
+            let e = b.restore(s).unwrap_err().to_string();
+            assert!(e.contains("CPU backend"), "{e}");
+        }
+    }
+}
