@@ -165,7 +165,7 @@ fn python_netcdf4_reads_the_file_like_a_user_on(backend: Backend) {
 import netCDF4
 d = netCDF4.Dataset("{}")
 x = d["position"][:]
-assert x.shape[1:] == (120, 3) or x.shape[2] == 3, x.shape
+assert x.shape[1:] == ({}, 3), x.shape
 assert d["time"].units == "s" and d.Conventions == "CF-1.8"
 ke = d["kinetic_energy"][:]
 assert ke[0] > 0
@@ -177,6 +177,7 @@ assert float(np.ma.filled(d["bond_elastic_energy"][:], 0).max()) > 0
 print("ok", x.shape, len(d["series_time"][:]), float(ke[-1]))
 "#,
         out.join("run.nc").display(),
+        common::scene(SCENE).1.model.particles.len(),
         backend.name()
     );
     python(&script);

@@ -259,12 +259,16 @@ fn a_height_dependent_pressure_integrates_over_the_exposed_face() {
         let t = 1e-3;
         sim.advance_to(t).unwrap();
         let s = sim.state();
+        // Leapfrog's velocities are half a step behind: the momentum is F (t - dt_last / 2).
+        // The force itself drifts by a few 1e-6 over the window: the front layer shears (p
+        // differs with height), so the particles' heights, where p is read, move a little.
         let px: f64 = (0..s.x.len()).map(|i| s.mass[i] * s.v[i][0]).sum();
         let fx_now: f64 = sim.applied_forces().iter().map(|a| a[0]).sum();
+        let t_half = t - 0.5 * sim.last_dt().0;
         assert!(
-            (px - fx * t).abs() <= 1e-3 * fx * t,
-            "{be:?}: momentum {px}, F t = {}",
-            fx * t
+            (px - fx * t_half).abs() <= 2e-5 * fx * t,
+            "{be:?}: momentum {px}, F (t - dt/2) = {}",
+            fx * t_half
         );
         assert!((fx_now - fx).abs() <= 1e-3 * fx);
         let e = sim.energy().unwrap();

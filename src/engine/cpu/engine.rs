@@ -213,12 +213,13 @@ impl<T: Real> Engine<T> {
         }
         self.grid.max_disp2 = moved.max_disp2.max(T::c(rigid.max_disp2));
         self.v_max = moved.max_speed2.max(rigid.max_speed2).sqrt();
-        self.external_work += moved.external_work + rigid.external_work;
         if let Some(e) = energy.as_mut() {
             e.kinetic = moved.kinetic_sync + rigid.kinetic_sync;
             e.time = self.time;
+            // The work up to t_n, where the other terms stand (this step's comes after).
             e.external_work = self.external_work;
         }
+        self.external_work += moved.external_work + rigid.external_work;
         self.dt_drift = dt_t;
         self.time += dt;
         self.dt_last = dt;
