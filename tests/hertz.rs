@@ -1,10 +1,14 @@
-//! Two spheres head-on with the eq 1 stiffness: Hertz theory without damping, and the rebound
-//! with eq 3 damping against an independent RK4 integration of the same law.
+//! Hertz impacts with the eq 1 stiffness, on both backends: two spheres head-on, and a sphere
+//! against a rigid wall and against an elastic half-space of another modulus, without damping
+//! against Hertz theory; the damped rebound against an independent RK4 integration in which
+//! eqs 1 and 3 are written out here (not the engine's functions, so a wrong law cannot pass on
+//! both sides). The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and
+//! pass, unless BREAKWATER_REQUIRE_GPU=1.
 
 mod common;
-use breakwater::engine::Simulator;
-use breakwater::engine::{BondMode, DtControl, Effects, Engine};
-use breakwater::physics::contact::{hertz_kn, normal_damping, ContactLaw};
+use breakwater::engine::model::WallKind;
+use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model, Wall};
+use breakwater::physics::contact::ContactLaw;
 use common::*;
 
 const E: f64 = 90e9;
@@ -22,33 +26,34 @@ fn law(zeta: f64) -> ContactLaw<f64> {
     }
 }
 
-/// Hertz: m* = m/2, R* = r/2, E* = E / (2 (1 - nu^2)).
-fn hertz() -> (f64, f64, f64) {
-    let (m_s, r_s, e_s) = (M / 2.0, R / 2.0, E / (2.0 * (1.0 - NU * NU)));
-    let d_max = (15.0 * m_s * V * V / (16.0 * e_s * r_s.sqrt())).powf(0.4);
+fn backends() -> Vec<Backend> {
+    let mut b = vec![Backend::Cpu];
+    if gpu_available(true) {
+        b.push(Backend::Gpu);
+    }
+    b
+}
+
+/// Hertz theory for effective mass m*, radius R* and modulus E*: (largest overlap, peak force,
+/// contact duration).
+fn hertz(m_s: f64, r_s: f64, e_s: f64, v: f64) -> (f64, f64, f64) {
+    let d_max = (15.0 * m_s * v * v / (16.0 * e_s * r_s.sqrt())).powf(0.4);
     let f_max = 4.0 / 3.0 * e_s * r_s.sqrt() * d_max.powf(1.5);
     // t_c = 2 (d_max / v) * integral_0^1 dx / sqrt(1 - x^(5/2)) = 2.94327 d_max / v, the integral
     // being sqrt(pi) Gamma(7/5) / Gamma(9/10) = 1.471636.
-    let t_c = 2.0 * 1.471636 * d_max / V;
+    let t_c = 2.0 * 1.471636 * d_max / v;
     (d_max, f_max, t_c)
 }
 
-/// Runs the collision; returns (peak force, contact duration, rebound speed ratio).
-fn collide(zeta: f64, dt: f64) -> (f64, f64, f64) {
-    let gap = 1e-6;
-    let p0 = particle([-R - gap, 0.0, 0.0], [V / 2.0, 0.0, 0.0], R, M);
-    let p1 = particle([R + gap, 0.0, 0.0], [-V / 2.0, 0.0, 0.0], R, M);
-    let m = model(
-        vec![p0, p1],
-        law(zeta),
-        Effects {
-            gravity: false,
-            contacts: true,
-            bonds: BondMode::None,
-        },
-        DtControl::Fixed(dt),
-    );
-    let mut e = Engine::<f64>::new(&m).unwrap();
+/// Two equal spheres: m* = m/2, R* = r/2, E* = E / (2 (1 - nu^2)).
+fn hertz_pair() -> (f64, f64, f64) {
+    hertz(M / 2.0, R / 2.0, E / (2.0 * (1.0 - NU * NU)), V)
+}
+
+/// Runs a model until its contact ends; returns (peak force on particle 0 along x, contact
+/// duration, final velocity of particle 0 along x).
+fn collide(m: &Model, backend: Backend, dt: f64) -> (f64, f64, f64) {
+    let mut e = engine::build::<f64>(m, backend).unwrap();
     let (mut f_peak, mut steps_in_contact, mut touched) = (0.0f64, 0u64, false);
     for _ in 0..200_000 {
         e.step().unwrap();
@@ -61,30 +66,109 @@ fn collide(zeta: f64, dt: f64) -> (f64, f64, f64) {
             break;
         }
     }
-    assert!(touched, "the spheres never met");
-    let s = e.state();
-    let rebound = (s.v[1][0] - s.v[0][0]) / V;
-    (f_peak, steps_in_contact as f64 * dt, rebound)
+    assert!(touched, "the bodies never met");
+    let _ = dt;
+    (f_peak, steps_in_contact as f64 * dt, e.state().v[0][0])
+}
+
+fn pair_model(zeta: f64, dt: f64) -> Model {
+    let gap = 1e-6;
+    let p0 = particle([-R - gap, 0.0, 0.0], [V / 2.0, 0.0, 0.0], R, M);
+    let p1 = particle([R + gap, 0.0, 0.0], [-V / 2.0, 0.0, 0.0], R, M);
+    model(
+        vec![p0, p1],
+        law(zeta),
+        Effects {
+            gravity: false,
+            contacts: true,
+            bonds: BondMode::None,
+        },
+        DtControl::Fixed(dt),
+    )
+}
+
+/// One sphere moving at V along -x onto a wall at x = 0.
+fn wall_model(kind: WallKind, dt: f64) -> Model {
+    let p = particle([R + 1e-6, 0.0, 0.0], [-V, 0.0, 0.0], R, M);
+    let mut m = model(
+        vec![p],
+        law(0.0),
+        Effects {
+            gravity: false,
+            contacts: true,
+            bonds: BondMode::None,
+        },
+        DtControl::Fixed(dt),
+    );
+    m.walls = vec![Wall {
+        point: [0.0; 3],
+        normal: [1.0, 0.0, 0.0],
+        kind,
+    }];
+    m
 }
 
 #[test]
 fn undamped_head_on_matches_hertz_peak_force_and_duration_within_0_1_percent() {
-    let (_, f_max, t_c) = hertz();
-    let (f, t, e) = collide(0.0, t_c / 4000.0);
-    eprintln!(
-        "peak force {f:.6e} N (Hertz {f_max:.6e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}"
-    );
-    assert!(
-        (f / f_max - 1.0).abs() < 1e-3,
-        "peak force {f} vs Hertz {f_max}"
-    );
-    assert!((t / t_c - 1.0).abs() < 1e-3, "duration {t} vs Hertz {t_c}");
-    // Elastic: they leave as fast as they came.
-    assert!((e - 1.0).abs() < 1e-3, "restitution {e}");
+    let (_, f_max, t_c) = hertz_pair();
+    let dt = t_c / 4000.0;
+    for be in backends() {
+        let (f, t, v0) = collide(&pair_model(0.0, dt), be, dt);
+        let e = -v0 / (V / 2.0);
+        eprintln!("{be:?}: peak force {f:.6e} N (Hertz {f_max:.6e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}");
+        // Measured: the peak to 1e-7, the duration to one step (dt = t_c / 4000).
+        assert!(
+            (f / f_max - 1.0).abs() < 1e-5,
+            "{be:?}: peak force {f} vs Hertz {f_max}"
+        );
+        assert!(
+            (t / t_c - 1.0).abs() < 5e-4,
+            "{be:?}: duration {t} vs Hertz {t_c}"
+        );
+        // Elastic: they leave as fast as they came.
+        assert!((e - 1.0).abs() < 1e-3, "{be:?}: restitution {e}");
+    }
+}
+
+#[test]
+fn a_rigid_wall_and_an_elastic_half_space_match_hertz_with_their_moduli() {
+    // Against a wall the effective mass is the sphere's, R* = r; E* = E / (1 - nu^2) for a
+    // rigid wall, 1 / E* = (1 - nu^2) / E + (1 - nu_w^2) / E_w for an elastic one.
+    let soft = WallKind::Elastic {
+        young: 20e9,
+        poisson: 0.3,
+    };
+    let cases = [
+        (WallKind::Rigid, E / (1.0 - NU * NU)),
+        (soft, 1.0 / ((1.0 - NU * NU) / E + (1.0 - 0.09) / 20e9)),
+        (WallKind::SameMaterial, E / (2.0 * (1.0 - NU * NU))),
+    ];
+    for be in backends() {
+        let mut durations = Vec::new();
+        for (kind, e_star) in cases {
+            let (_, f_max, t_c) = hertz(M, R, e_star, V);
+            let dt = t_c / 4000.0;
+            let (f, t, v) = collide(&wall_model(kind, dt), be, dt);
+            eprintln!("{be:?} {kind:?}: peak {f:.6e} (Hertz {f_max:.6e}), duration {t:.6e} (Hertz {t_c:.6e})");
+            assert!(
+                (f / f_max - 1.0).abs() < 1e-5,
+                "{be:?} {kind:?}: peak {f} vs {f_max}"
+            );
+            assert!(
+                (t / t_c - 1.0).abs() < 5e-4,
+                "{be:?} {kind:?}: duration {t} vs {t_c}"
+            );
+            assert!((v / V - 1.0).abs() < 1e-3, "{be:?} {kind:?}: rebound {v}");
+            durations.push(t);
+        }
+        // The rigid wall is the stiffest: the shortest contact.
+        assert!(durations[0] < durations[2] && durations[2] < durations[1]);
+    }
 }
 
 /// Independent reference: RK4 on m* d'' = -(k_n(d) d + c_n(d) d'), force clamped at zero, from
-/// d = 0, d' = V until d returns to 0; returns the rebound speed ratio.
+/// d = 0, d' = V until d returns to 0; returns the rebound speed ratio. Eq 1 and eq 3 are
+/// written out: k_n = (2/3) E / (1 - nu^2) sqrt(d R*), c_n = 2 zeta sqrt(m* k_n).
 fn rk4_restitution(zeta: f64) -> f64 {
     let m_s = M / 2.0;
     let r_s = R / 2.0;
@@ -92,11 +176,12 @@ fn rk4_restitution(zeta: f64) -> f64 {
         if d <= 0.0 {
             return 0.0;
         }
-        let k = hertz_kn(E, NU, d, r_s);
-        let f = (k * d + normal_damping(zeta, m_s, k) * v).max(0.0);
+        let k = 2.0 / 3.0 * E / (1.0 - NU * NU) * (d * r_s).sqrt();
+        let c = 2.0 * zeta * (m_s * k).sqrt();
+        let f = (k * d + c * v).max(0.0);
         -f / m_s
     };
-    let (_, _, t_c) = hertz();
+    let (_, _, t_c) = hertz_pair();
     let h = t_c / 200_000.0;
     let (mut d, mut v) = (0.0f64, V);
     loop {
@@ -114,17 +199,22 @@ fn rk4_restitution(zeta: f64) -> f64 {
 
 #[test]
 fn damped_rebound_matches_the_damping_ratio() {
-    let (_, _, t_c) = hertz();
-    let mut last = 1.0;
-    for zeta in [0.05, 0.2, 0.5, 1.0] {
-        let (_, _, e) = collide(zeta, t_c / 4000.0);
-        let e_ref = rk4_restitution(zeta);
-        eprintln!("zeta {zeta}: restitution engine {e:.5}, RK4 {e_ref:.5}");
-        assert!(e < last, "restitution must fall as damping rises");
-        last = e;
-        assert!(
-            (e - e_ref).abs() < 0.01 * e_ref.max(0.05),
-            "zeta {zeta}: engine {e}, RK4 {e_ref}"
-        );
+    let (_, _, t_c) = hertz_pair();
+    let dt = t_c / 4000.0;
+    for be in backends() {
+        let mut last = 1.0;
+        for zeta in [0.05, 0.2, 0.5, 1.0] {
+            let (_, _, v0) = collide(&pair_model(zeta, dt), be, dt);
+            let e = -v0 / (V / 2.0);
+            let e_ref = rk4_restitution(zeta);
+            eprintln!("{be:?} zeta {zeta}: restitution engine {e:.5}, RK4 {e_ref:.5}");
+            assert!(e < last, "restitution must fall as damping rises");
+            last = e;
+            // Measured: within 4e-4 of RK4 (the leapfrog's velocity lag in the dash-pot).
+            assert!(
+                (e - e_ref).abs() < 1e-3 * e_ref,
+                "{be:?} zeta {zeta}: engine {e}, RK4 {e_ref}"
+            );
+        }
     }
 }

@@ -5,7 +5,7 @@
 
 mod common;
 use breakwater::driver::{run, Precision, RunOptions};
-use breakwater::engine::{self, Backend, Simulator};
+use breakwater::engine::{self, Backend};
 use std::path::{Path, PathBuf};
 
 const SCENE: &str = r#"

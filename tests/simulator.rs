@@ -3,7 +3,7 @@
 //! driver its cases print why and pass, unless BREAKWATER_REQUIRE_GPU=1.
 
 mod common;
-use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model, Simulator};
+use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model};
 use breakwater::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use breakwater::physics::concrete::Material;
 

@@ -24,11 +24,7 @@ pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene
             ..BodySpec::tetrapod(&format!("block{k}"), "80t", [7.0 * k as f64, 0.0, z])
         })
         .collect();
-    s.planes = vec![PlaneSpec {
-        name: Some("floor".into()),
-        point: [0.0; 3],
-        normal: [0.0, 0.0, 1.0],
-    }];
+    s.planes = vec![PlaneSpec::new(Some("floor"), [0.0; 3], [0.0, 0.0, 1.0])];
     s
 }
 

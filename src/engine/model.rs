@@ -2,7 +2,8 @@
 //! A scene file is turned into a [`Model`] by `scene::build`; tests build models directly.
 
 use crate::physics::bond::BondParams;
-use crate::physics::contact::ContactLaw;
+pub use crate::physics::contact::WallKind;
+use crate::physics::contact::{wall_law, ContactLaw};
 use crate::real::{conv, Real, V3};
 
 /// How bonds behave.
@@ -75,6 +76,8 @@ pub struct Wall<T> {
     pub point: V3<T>,
     /// Unit normal pointing into the domain.
     pub normal: V3<T>,
+    /// How the wall deforms in a contact.
+    pub kind: WallKind,
 }
 
 impl Wall<f64> {
@@ -83,6 +86,7 @@ impl Wall<f64> {
         Wall {
             point: conv(self.point),
             normal: conv(self.normal),
+            kind: self.kind,
         }
     }
 }
@@ -175,9 +179,28 @@ impl Model {
             if (nn - 1.0).abs() > 1e-9 {
                 return Err(format!("wall {k}: normal is not a unit vector"));
             }
+            if let WallKind::Elastic { young, poisson } = w.kind {
+                if !(young.is_finite() && young > 0.0 && -1.0 < poisson && poisson < 0.5) {
+                    return Err(format!(
+                        "wall {k}: an elastic wall needs young > 0 and -1 < poisson < 0.5 (got {young}, {poisson})"
+                    ));
+                }
+            }
         }
         Ok(())
     }
+}
+
+/// The contact law of each (wall, material) pair, row-major: the material's own law against the
+/// wall's kind ([`wall_law`]).
+pub fn wall_laws(laws: &[ContactLaw<f64>], walls: &[Wall<f64>]) -> Vec<ContactLaw<f64>> {
+    let pair = pair_laws(laws);
+    let n = laws.len();
+    walls
+        .iter()
+        .flat_map(|w| (0..n).map(move |m| (w.kind, m)))
+        .map(|(kind, m)| wall_law(&pair[m * n + m], kind))
+        .collect()
 }
 
 /// Contact laws for each (material i, material j) pair, row-major: the mean of the two

@@ -28,6 +28,8 @@ pub struct Prepared<T: Real> {
     pub walls: Vec<Wall<T>>,
     /// Contact law of each material pair (row-major, `n_materials` squared).
     pub laws: Vec<ContactLaw<T>>,
+    /// Contact law of each (wall, material) pair (row-major, walls times `n_materials`).
+    pub wall_laws: Vec<ContactLaw<T>>,
     /// Number of materials.
     pub n_materials: usize,
     /// The effects the step is built from.
@@ -53,14 +55,19 @@ impl<T: Real> Prepared<T> {
         let clumps = Clumps::from_model(model, &mut p);
         let classes: Vec<BondParams<T>> = model.bond_classes.iter().map(|c| c.cast()).collect();
         let bonds = Bonds::from_model(model, p.len());
-        let laws = model::pair_laws(&model.contact_laws)
+        let cast = |l: ContactLaw<f64>| ContactLaw {
+            e: T::c(l.e),
+            nu: T::c(l.nu),
+            mu: T::c(l.mu),
+            zeta: T::c(l.zeta),
+        };
+        let laws: Vec<ContactLaw<T>> = model::pair_laws(&model.contact_laws)
             .into_iter()
-            .map(|l| ContactLaw {
-                e: T::c(l.e),
-                nu: T::c(l.nu),
-                mu: T::c(l.mu),
-                zeta: T::c(l.zeta),
-            })
+            .map(cast)
+            .collect();
+        let wall_laws: Vec<ContactLaw<T>> = model::wall_laws(&model.contact_laws, &model.walls)
+            .into_iter()
+            .map(cast)
             .collect();
         let max_zeta = |z: &mut dyn Iterator<Item = f64>| z.fold(0.0, f64::max);
         let damping_factors = (
@@ -77,6 +84,7 @@ impl<T: Real> Prepared<T> {
             class_stiffness,
             walls: model.walls.iter().map(|w| w.cast()).collect(),
             laws,
+            wall_laws,
             n_materials: model.contact_laws.len(),
             effects: model.effects,
             dt_control: model.dt,
@@ -90,7 +98,10 @@ impl<T: Real> Prepared<T> {
             skin_factor: model.skin_factor,
         };
         if prep.effects.contacts {
-            prep.hertz_time = timestep::hertz_time_constant(&prep.p, &prep.laws);
+            // The stiffest law, walls included (a rigid wall doubles E*).
+            let all: Vec<ContactLaw<T>> =
+                prep.laws.iter().chain(&prep.wall_laws).copied().collect();
+            prep.hertz_time = timestep::hertz_time_constant(&prep.p, &all);
         }
         if let DtControl::Fixed(dt) = prep.dt_control {
             let limit = prep.elastic_limit_from_bonds(1.0);
@@ -119,5 +130,10 @@ impl<T: Real> Prepared<T> {
     /// Index of the contact law between materials `a` and `b`.
     pub fn law_index(&self, a: u32, b: u32) -> usize {
         a as usize * self.n_materials + b as usize
+    }
+
+    /// The contact law of material `m` against wall `wall`.
+    pub fn wall_law(&self, wall: usize, m: u32) -> &ContactLaw<T> {
+        &self.wall_laws[wall * self.n_materials + m as usize]
     }
 }

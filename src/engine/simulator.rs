@@ -36,7 +36,7 @@ impl Backend {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub enum SimSnapshot<T> {
     /// The CPU engine's state.
-    Cpu(Snapshot<T>),
+    Cpu(Box<Snapshot<T>>),
     /// The GPU engine's buffers.
     Gpu(super::gpu::GpuSnapshot),
 }

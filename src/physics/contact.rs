@@ -22,6 +22,45 @@ pub fn wall_radius<T: Real>(d_i: T) -> T {
     d_i * T::c(0.5)
 }
 
+/// How a wall deforms under a particle (eq 1 with d_j -> infinity: the wall's curvature
+/// vanishes, R* = d_i / 2, and only the effective modulus E* depends on the wall).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    /// A rigid wall: only the particle deforms, E* = E / (1 - nu^2).
+    Rigid,
+    /// An elastic half-space of Young's modulus `young` \[Pa\] and Poisson ratio `poisson`:
+    /// 1 / E* = (1 - nu^2) / E + (1 - nu_w^2) / E_w.
+    Elastic {
+        /// The wall's Young's modulus \[Pa\].
+        young: f64,
+        /// The wall's Poisson ratio.
+        poisson: f64,
+    },
+    /// An elastic half-space of each particle's own material (E_w = E, nu_w = nu), so
+    /// E* = E / (2 (1 - nu^2)): eq 1 exactly as for two particles, with d_j -> infinity.
+    SameMaterial,
+}
+
+/// The contact law of a particle of law `particle` against a wall of `kind`: the particle's law
+/// with its modulus replaced by the e for which eq 1's (2/3) e / (1 - nu^2) equals (4/3) E* of
+/// the pair (nu, friction and damping stay the particle's, so eqs 2-4 are unchanged).
+pub fn wall_law(particle: &ContactLaw<f64>, kind: WallKind) -> ContactLaw<f64> {
+    let (e, nu) = (particle.e, particle.nu);
+    let e_eff = match kind {
+        WallKind::SameMaterial => e,
+        WallKind::Rigid => 2.0 * e,
+        WallKind::Elastic { young, poisson } => {
+            let e_star = 1.0 / ((1.0 - nu * nu) / e + (1.0 - poisson * poisson) / young);
+            2.0 * (1.0 - nu * nu) * e_star
+        }
+    };
+    ContactLaw {
+        e: e_eff,
+        ..*particle
+    }
+}
+
 /// Eq 1: Hertz normal spring constant k_n = (2/3) E/(1 - nu^2) sqrt(delta R*), the secant
 /// stiffness F/delta of a Hertz contact with E* = E / (2 (1 - nu^2)) and effective radius R*.
 #[inline(always)]
@@ -155,6 +194,37 @@ mod tests {
         assert!(rel < 1e-14, "{rel}");
         assert!((pair_radius(0.2_f64, 0.2) - 0.05).abs() < 1e-16);
         assert_eq!(wall_radius(0.2), 0.1);
+    }
+
+    #[test]
+    fn wall_laws_give_the_hertz_modulus_of_the_pair() {
+        let law = ContactLaw {
+            e: 30e9,
+            nu: 0.2,
+            mu: 0.5,
+            zeta: 0.1,
+        };
+        // E* = (3/4) k_n / sqrt(delta R*) from eq 1 with the wall law.
+        let e_star = |k: WallKind| {
+            let l = wall_law(&law, k);
+            0.75 * hertz_kn(l.e, l.nu, 1e-4, 0.1) / (1e-4f64 * 0.1).sqrt()
+        };
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        assert!(rel(e_star(WallKind::Rigid), 30e9 / (1.0 - 0.04)) < 1e-12);
+        assert!(rel(e_star(WallKind::SameMaterial), 30e9 / (2.0 * 0.96)) < 1e-12);
+        let soft = WallKind::Elastic {
+            young: 10e9,
+            poisson: 0.3,
+        };
+        let want = 1.0 / (0.96 / 30e9 + 0.91 / 10e9);
+        assert!(rel(e_star(soft), want) < 1e-12);
+        // A half-space of the particle's own material is the same-material wall.
+        let own = WallKind::Elastic {
+            young: 30e9,
+            poisson: 0.2,
+        };
+        assert!(rel(e_star(own), e_star(WallKind::SameMaterial)) < 1e-12);
+        assert_eq!(wall_law(&law, WallKind::Rigid).zeta, 0.1);
     }
 
     #[test]

@@ -215,14 +215,16 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
     let walls: Vec<Wall<f64>> = s
         .planes
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(k, p)| {
             let l = p.normal.iter().map(|c| c * c).sum::<f64>().sqrt();
-            Wall {
+            Ok(Wall {
                 point: p.point,
                 normal: [p.normal[0] / l, p.normal[1] / l, p.normal[2] / l],
-            }
+                kind: super::validate::plane_kind(file, k, p)?,
+            })
         })
-        .collect();
+        .collect::<Result<_, SceneError>>()?;
     check_overlaps(s, file, &particles, &walls, &reports)?;
     let model = Model {
         particles,

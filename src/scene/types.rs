@@ -312,4 +312,33 @@ pub struct PlaneSpec {
     pub point: [f64; 3],
     /// Normal pointing into the domain (normalised on load).
     pub normal: [f64; 3],
+    /// How the plane deforms in a contact: "same_material" (default: an elastic half-space of
+    /// each particle's own E and nu, eq 1 with d_j -> infinity), "rigid" (only the particle
+    /// deforms), or "elastic" with `young` and `poisson`.
+    #[serde(default = "default_plane_contact")]
+    pub contact: String,
+    /// Young's modulus of an "elastic" plane \[Pa\].
+    #[serde(default)]
+    pub young: Option<f64>,
+    /// Poisson ratio of an "elastic" plane.
+    #[serde(default)]
+    pub poisson: Option<f64>,
+}
+
+fn default_plane_contact() -> String {
+    "same_material".to_string()
+}
+
+impl PlaneSpec {
+    /// A plane of the default contact (the particles' own material).
+    pub fn new(name: Option<&str>, point: [f64; 3], normal: [f64; 3]) -> Self {
+        PlaneSpec {
+            name: name.map(str::to_string),
+            point,
+            normal,
+            contact: default_plane_contact(),
+            young: None,
+            poisson: None,
+        }
+    }
 }

@@ -380,6 +380,75 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                 "must be a non-zero vector",
             ));
         }
+        plane_kind(file, k, p)?;
     }
     Ok(())
+}
+
+/// The wall kind a plane's `contact`, `young` and `poisson` keys give, or the error naming the
+/// key.
+pub fn plane_kind(
+    file: &str,
+    k: usize,
+    p: &super::PlaneSpec,
+) -> Result<crate::engine::model::WallKind, SceneError> {
+    use crate::engine::model::WallKind;
+    let only_elastic = |key: &str| {
+        SceneError::new(
+            file,
+            format!("planes[{k}].{key}"),
+            "is only used with contact = \"elastic\"",
+        )
+    };
+    match p.contact.as_str() {
+        "rigid" | "same_material" => {
+            if p.young.is_some() {
+                return Err(only_elastic("young"));
+            }
+            if p.poisson.is_some() {
+                return Err(only_elastic("poisson"));
+            }
+            Ok(if p.contact == "rigid" {
+                WallKind::Rigid
+            } else {
+                WallKind::SameMaterial
+            })
+        }
+        "elastic" => {
+            let young = p.young.ok_or_else(|| {
+                SceneError::new(
+                    file,
+                    format!("planes[{k}].young"),
+                    "an elastic plane needs its Young's modulus in Pa",
+                )
+            })?;
+            let poisson = p.poisson.ok_or_else(|| {
+                SceneError::new(
+                    file,
+                    format!("planes[{k}].poisson"),
+                    "an elastic plane needs its Poisson ratio",
+                )
+            })?;
+            if !(young.is_finite() && young > 0.0) {
+                return Err(SceneError::new(
+                    file,
+                    format!("planes[{k}].young"),
+                    format!("must be a positive modulus in Pa, got {young}"),
+                ));
+            }
+            if !(-1.0 < poisson && poisson < 0.5) {
+                return Err(SceneError::new(
+                    file,
+                    format!("planes[{k}].poisson"),
+                    format!("must lie between -1 and 0.5, got {poisson}"),
+                ));
+            }
+            Ok(WallKind::Elastic { young, poisson })
+        }
+        other => Err(SceneError::new(
+            file,
+            format!("planes[{k}].contact"),
+            format!("\"{other}\" is not one of \"same_material\", \"rigid\", \"elastic\""),
+        )),
+    }
 }

@@ -76,11 +76,7 @@ pub fn wall_scene(
         // Standing (identity): the lower legs at azimuths 120 and 240 degrees lead along -x.
         Orientation::Side => block,
     }];
-    s.planes = vec![PlaneSpec {
-        name: Some("wall".into()),
-        point: [0.0; 3],
-        normal: [1.0, 0.0, 0.0],
-    }];
+    s.planes = vec![PlaneSpec::new(Some("wall"), [0.0; 3], [1.0, 0.0, 0.0])];
     s
 }
 

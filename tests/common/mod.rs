@@ -70,11 +70,12 @@ pub fn bond_pair(v1: [f64; 3], tan_phi: f64) -> (Model, Material) {
     (mdl, mat)
 }
 
-/// A floor plane at z = 0.
+/// A floor plane at z = 0 of the particles' own material (the default wall).
 pub fn floor() -> Wall<f64> {
     Wall {
         point: [0.0; 3],
         normal: [0.0, 0.0, 1.0],
+        kind: breakwater::engine::model::WallKind::SameMaterial,
     }
 }
 

@@ -27,6 +27,7 @@ pub struct Engine<T: Real> {
     pub(crate) walls: Vec<Wall<T>>,
     pub(crate) wall_xi: Vec<V3<T>>,
     pub(crate) laws: Vec<ContactLaw<T>>,
+    pub(crate) wall_laws: Vec<ContactLaw<T>>,
     pub(crate) n_materials: usize,
     pub(crate) effects: Effects,
     pub(crate) dt_control: DtControl,
@@ -76,6 +77,7 @@ impl<T: Real> Engine<T> {
             walls: m.walls,
             wall_xi,
             laws: m.laws,
+            wall_laws: m.wall_laws,
             n_materials: m.n_materials,
             effects: m.effects,
             dt_control: m.dt_control,
@@ -367,12 +369,12 @@ impl<T: Real> Simulator<T> for Engine<T> {
     }
 
     fn snapshot(&self) -> SimSnapshot<T> {
-        SimSnapshot::Cpu(self.cpu_snapshot())
+        SimSnapshot::Cpu(Box::new(self.cpu_snapshot()))
     }
 
     fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError> {
         match s {
-            SimSnapshot::Cpu(s) => self.cpu_restore(s).map_err(EngineError::Restore),
+            SimSnapshot::Cpu(s) => self.cpu_restore(*s).map_err(EngineError::Restore),
             SimSnapshot::Gpu(_) => Err(EngineError::Restore(
                 "the snapshot is of the GPU backend, this engine runs on the CPU".into(),
             )),

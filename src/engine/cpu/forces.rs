@@ -278,7 +278,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
     let walls = &e.walls;
     let nw = walls.len();
     let nm = e.n_materials;
-    let laws = &e.laws;
+    let wall_laws = &e.wall_laws;
     let gravity = e.gravity;
     let dt = e.dt_drift;
     let p = &mut e.p;
@@ -335,8 +335,8 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
                 }
             }
             if contacts && inv_mass[i] != T::zero() {
-                let law = &laws[material[i] as usize * nm + material[i] as usize];
                 for (wk, wall) in walls.iter().enumerate() {
+                    let law = &wall_laws[wk * nm + material[i] as usize];
                     let gap = dot(sub(x[i], wall.point), wall.normal);
                     near_wall |= gap < r + skin;
                     if let Some((f_i, t_i, k)) =
@@ -445,8 +445,7 @@ pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
             for (wk, wall) in e.walls.iter().enumerate() {
                 let delta = p.radius[i] - dot(sub(p.x[i], wall.point), wall.normal);
                 if delta > T::zero() {
-                    let law =
-                        &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
+                    let law = &e.wall_laws[wk * e.n_materials + p.material[i] as usize];
                     contact_elastic += contact_energy(
                         law,
                         delta,
@@ -506,8 +505,8 @@ pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
         if p.inv_mass[i] == T::zero() {
             continue;
         }
-        let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[i] as usize];
         for (wk, wall) in e.walls.iter().enumerate() {
+            let law = &e.wall_laws[wk * e.n_materials + p.material[i] as usize];
             let gap = dot(sub(p.x[i], wall.point), wall.normal);
             let mut xi = e.wall_xi[i * nw.max(1) + wk];
             if let Some((f_i, _, _)) = wall_contact(

@@ -87,7 +87,7 @@ pub(super) fn energy<T: Real>(h: &Prepared<T>, b: &Before<T>, a: &After<T>, time
             for (wk, wall) in h.walls.iter().enumerate() {
                 let delta = p.radius[i] - dot(sub(b.x[i], wall.point), wall.normal);
                 if delta > T::zero() {
-                    let law = &h.laws[h.law_index(p.material[i], p.material[i])];
+                    let law = h.wall_law(wk, p.material[i]);
                     contact_elastic += contact_energy(
                         law,
                         delta,
@@ -125,8 +125,8 @@ pub(super) fn wall_forces<T: Real>(
         if p.inv_mass[i] == T::zero() {
             continue;
         }
-        let law = &h.laws[h.law_index(p.material[i], p.material[i])];
         for (wk, wall) in h.walls.iter().enumerate() {
+            let law = h.wall_law(wk, p.material[i]);
             let gap = dot(sub(x[i], wall.point), wall.normal);
             let mut xi = wall_xi[i * nw.max(1) + wk];
             if let Some((f_i, _, _)) = wall_contact(

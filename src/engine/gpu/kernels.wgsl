@@ -564,9 +564,11 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     var near_wall = false;
     let nw = pu[PU_WALLS];
     if (pu[PU_CONTACTS] != 0u && inv_m != real(0.0)) {
-        let law = pmat[i] * pu[PU_MATERIALS] + pmat[i];
+        let nm = pu[PU_MATERIALS];
         let slots = max(nw, 1u);
         for (var wk = 0u; wk < nw; wk++) {
+            // The (wall, material) laws follow the nm x nm pair laws.
+            let law = nm * nm + wk * nm + pmat[i];
             let wp = vec3<real>(walls[6u * wk], walls[6u * wk + 1u], walls[6u * wk + 2u]);
             let wn = vec3<real>(walls[6u * wk + 3u], walls[6u * wk + 4u], walls[6u * wk + 5u]);
             let x = pos3(i);

@@ -363,9 +363,11 @@ impl<T: GpuReal> GpuEngine<T> {
                 f
             })
             .collect();
+        // The pair laws, then the (wall, material) laws.
         let laws: Vec<T> = host
             .laws
             .iter()
+            .chain(&host.wall_laws)
             .flat_map(|l| [l.e, l.nu, l.mu, l.zeta])
             .collect();
         let walls: Vec<T> = host
