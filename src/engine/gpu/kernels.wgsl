@@ -794,3 +794,55 @@ fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
     fapp[3u * i + 1u] = f.y;
     fapp[3u * i + 2u] = f.z;
 }
+
+// ---- Law probe (tests/gpu_laws.rs): the pure laws on a table of inputs ------------------------------
+// ldat[0] rows; row r is 12 reals at ldat[1 + 12 r]: a kind, then the arguments. Its 8 results
+// go to red[8 r ..]. Kinds: 0 popovics(q_n) of class 0; 1 softening_alpha; 2 mc_capacity;
+// 3 contact_force with law 0 (delta, r_eff, m_eff, v_n, v_t, xi -> f_n, f_t, xi, k_tangent);
+// 4 rotate_spring(xi, n); 5 powr(x, n); 6 table_eval of the table stored after the rows;
+// 7 schedule_time(t, period).
+@compute @workgroup_size(WG)
+fn probe_laws(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let r = gid.x;
+    let rows = u32(ldat[0]);
+    if (r >= rows) {
+        return;
+    }
+    let a = 1u + 12u * r;
+    let kind = u32(ldat[a]);
+    var out = array<real, 8>(real(0.0), real(0.0), real(0.0), real(0.0), real(0.0), real(0.0), real(0.0), real(0.0));
+    let v1 = vec3<real>(ldat[a + 5u], ldat[a + 6u], ldat[a + 7u]);
+    let v2 = vec3<real>(ldat[a + 8u], ldat[a + 9u], ldat[a + 10u]);
+    if (kind == 0u) {
+        out[0] = popovics(ldat[a + 1u], 0u);
+    } else if (kind == 1u) {
+        out[0] = softening_alpha(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u]);
+    } else if (kind == 2u) {
+        out[0] = mc_capacity(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u]);
+    } else if (kind == 3u) {
+        let c = contact_force(0u, ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u], v1, v2);
+        out[0] = c.f_n;
+        out[1] = c.f_t.x;
+        out[2] = c.f_t.y;
+        out[3] = c.f_t.z;
+        out[4] = c.xi.x;
+        out[5] = c.xi.y;
+        out[6] = c.xi.z;
+        out[7] = c.k_tangent;
+    } else if (kind == 4u) {
+        let v = rotate_spring(vec3<real>(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u]), v1);
+        out[0] = v.x;
+        out[1] = v.y;
+        out[2] = v.z;
+    } else if (kind == 5u) {
+        out[0] = powr(ldat[a + 1u], ldat[a + 2u]);
+    } else if (kind == 6u) {
+        let base = 1u + 12u * rows;
+        out[0] = table_eval(base + 1u, u32(ldat[base]), ldat[a + 1u]);
+    } else if (kind == 7u) {
+        out[0] = schedule_time(ldat[a + 1u], ldat[a + 2u]);
+    }
+    for (var k = 0u; k < 8u; k++) {
+        red[8u * r + k] = out[k];
+    }
+}

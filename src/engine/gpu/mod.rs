@@ -131,6 +131,7 @@ struct Pipelines {
     grid_scan: wgpu::ComputePipeline,
     grid_fill: wgpu::ComputePipeline,
     loads: wgpu::ComputePipeline,
+    probe: wgpu::ComputePipeline,
     bonds: Option<wgpu::ComputePipeline>,
     particles: wgpu::ComputePipeline,
     dt: wgpu::ComputePipeline,
@@ -477,6 +478,7 @@ impl<T: GpuReal> GpuEngine<T> {
             grid_scan: pipe("grid_scan"),
             grid_fill: pipe("grid_fill"),
             loads: pipe("apply_loads"),
+            probe: pipe("probe_laws"),
             bonds: match bond_mode {
                 1 => Some(pipe("bonds_elastic")),
                 2 => Some(pipe("bonds_fracture")),
@@ -507,6 +509,44 @@ impl<T: GpuReal> GpuEngine<T> {
             timers: StageTimers::default(),
             batch: 200,
         })
+    }
+
+    /// Evaluates the kernels' pure laws on a table of rows (the `probe_laws` kernel: a kind
+    /// and 11 arguments per row, 8 results; `table` is the piecewise-linear table of kind 6).
+    /// For the parity tests against `physics` and `loads`; it overwrites the load and
+    /// reduction buffers, so the engine must not be stepped afterwards.
+    #[doc(hidden)]
+    pub fn probe_laws(&mut self, rows: &[[f64; 12]], table: (&[f64], &[f64])) -> Vec<[T; 8]> {
+        let mut d: Vec<f64> = vec![rows.len() as f64];
+        d.extend(rows.iter().flatten());
+        d.push(table.0.len() as f64);
+        d.extend_from_slice(table.0);
+        d.extend_from_slice(table.1);
+        let data: Vec<T> = d.into_iter().map(T::c).collect();
+        let k = binding("ldat");
+        self.bufs[k] = storage(
+            &self.ctx.device,
+            "ldat",
+            bytemuck::cast_slice::<T, u8>(&data).to_vec(),
+        );
+        let need = (8 * rows.len() * std::mem::size_of::<T>()) as u64;
+        let r = binding("red");
+        if self.bufs[r].size() < need {
+            self.bufs[r] = storage(&self.ctx.device, "red", vec![0u8; need as usize]);
+        }
+        self.bind = bind_group(&self.ctx.device, &self.bgl, &self.bufs);
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_pipeline(&self.pipes.probe);
+            pass.dispatch_workgroups(groups(rows.len() as u32), 1, 1);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let out: Vec<T> = self.read("red", 8 * rows.len());
+        out.chunks(8)
+            .map(|c| [c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]])
+            .collect()
     }
 
     fn buf(&self, name: &str) -> &wgpu::Buffer {
