@@ -1,10 +1,19 @@
-//! Conservation: an undamped elastic bonded block bouncing off the floor keeps its total energy,
-//! and a spinning block in free flight keeps its linear and angular momentum.
+//! Conservation, on both backends: an undamped elastic bonded block bouncing off the floor keeps
+//! its total energy, and a spinning block in free flight keeps its linear and angular momentum.
+//! The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and pass, unless
+//! BREAKWATER_REQUIRE_GPU=1.
 
 mod common;
-use breakwater::engine::Engine;
-use breakwater::engine::Simulator;
+use breakwater::engine::{self, Backend};
 use common::{scene, scene_above_floor};
+
+fn backends() -> Vec<Backend> {
+    let mut b = vec![Backend::Cpu];
+    if common::gpu_available(true) {
+        b.push(Backend::Gpu);
+    }
+    b
+}
 
 /// A 5t tetrapod of about 150 particles with every dissipation switched off: elastic bonds
 /// without dash-pots, undamped frictionless contacts.
@@ -44,35 +53,35 @@ fn undamped_elastic_block_bouncing_keeps_energy_within_0_1_percent_over_10k_step
         ),
         1e-3,
     );
-    let mut e = Engine::<f64>::new(&b.model).unwrap();
-    let e0 = e.step_with_energy().unwrap();
-    let mut worst = 0.0f64;
-    let mut max_contact = 0.0f64;
-    let mut min_vz = 0.0f64;
-    for _ in 0..100 {
-        for _ in 0..99 {
-            e.step().unwrap();
+    for be in backends() {
+        let mut e = engine::build::<f64>(&b.model, be).unwrap();
+        let e0 = e.energy().unwrap();
+        let mut worst = 0.0f64;
+        let mut max_contact = 0.0f64;
+        let mut min_vz = 0.0f64;
+        for _ in 0..100 {
+            e.steps(100).unwrap();
+            let en = e.energy().unwrap();
+            worst = worst.max((en.total() - e0.total()).abs());
+            max_contact = max_contact.max(en.contact_elastic);
+            let s = e.state();
+            let vz: f64 =
+                s.v.iter()
+                    .zip(s.mass.iter())
+                    .map(|(v, m)| v[2] * m)
+                    .sum::<f64>()
+                    / s.mass.iter().sum::<f64>();
+            min_vz = min_vz.max(vz);
         }
-        let en = e.step_with_energy().unwrap();
-        worst = worst.max((en.total() - e0.total()).abs());
-        max_contact = max_contact.max(en.contact_elastic);
-        let s = e.state();
-        let vz: f64 =
-            s.v.iter()
-                .zip(s.mass.iter())
-                .map(|(v, m)| v[2] * m)
-                .sum::<f64>()
-                / s.mass.iter().sum::<f64>();
-        min_vz = min_vz.max(vz);
+        assert_eq!(e.stats().steps, 10_000);
+        assert!(
+            max_contact > 0.0 && min_vz > 0.0,
+            "{be:?}: the block must hit the floor and bounce"
+        );
+        let rel = worst / e0.kinetic;
+        eprintln!("{be:?}: energy drift over 10^4 steps: {worst:.4e} J = {rel:.3e} of the initial kinetic energy (total {:.4e} J)", e0.total());
+        assert!(rel < 1e-3, "{be:?}: energy drift {rel}");
     }
-    assert_eq!(e.stats().steps, 10_001);
-    assert!(
-        max_contact > 0.0 && min_vz > 0.0,
-        "the block must hit the floor and bounce"
-    );
-    let rel = worst / e0.kinetic;
-    eprintln!("energy drift over 10^4 steps: {worst:.4e} J = {rel:.3e} of the initial kinetic energy (total {:.4e} J)", e0.total());
-    assert!(rel < 1e-3, "energy drift {rel}");
 }
 
 #[test]
@@ -90,16 +99,16 @@ velocity = [1.0, -2.0, 0.5]
 angular_velocity = [0.3, -0.2, 0.5]
 "#;
     let (_, b) = scene(text);
-    let mut e = Engine::<f64>::new(&b.model).unwrap();
-    let (p0, l0) = e.momentum();
-    for _ in 0..10_000 {
-        e.step().unwrap();
+    for be in backends() {
+        let mut e = engine::build::<f64>(&b.model, be).unwrap();
+        let (p0, l0) = e.momentum();
+        e.steps(10_000).unwrap();
+        let (p1, l1) = e.momentum();
+        let n = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let dp = n([p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]]) / n(p0);
+        let dl = n([l1[0] - l0[0], l1[1] - l0[1], l1[2] - l0[2]]) / n(l0);
+        eprintln!("{be:?}: after 10^4 steps: |dP|/|P| = {dp:.3e}, |dL|/|L| = {dl:.3e}");
+        assert!(dp < 1e-12, "{be:?}: linear momentum {dp}");
+        assert!(dl < 1e-12, "{be:?}: angular momentum {dl}");
     }
-    let (p1, l1) = e.momentum();
-    let n = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    let dp = n([p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]]) / n(p0);
-    let dl = n([l1[0] - l0[0], l1[1] - l0[1], l1[2] - l0[2]]) / n(l0);
-    eprintln!("after 10^4 steps: |dP|/|P| = {dp:.3e}, |dL|/|L| = {dl:.3e}");
-    assert!(dp < 1e-12, "linear momentum {dp}");
-    assert!(dl < 1e-12, "angular momentum {dl}");
 }

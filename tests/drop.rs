@@ -74,11 +74,28 @@ fn block_dropped_half_a_metre_comes_to_rest() {
 /// like sqrt(H), and at 1 mm the bending stress at the leg roots stays below f_t.
 #[test]
 fn block_dropped_one_millimetre_keeps_every_bond() {
+    // On both backends (the GPU on lavapipe in CI; without a Vulkan driver it is skipped
+    // unless BREAKWATER_REQUIRE_GPU=1).
     let (_, b) = scene_above_floor(&block("fracture", speed_of_drop(1e-3), ""), 1e-4);
-    let mut e = Engine::<f64>::new(&b.model).unwrap();
-    e.advance_to(0.05).unwrap();
-    assert_finite(&e);
-    assert_eq!(e.bond_counts(), (0, 0), "failed, broken");
+    let mut backends = vec![breakwater::engine::Backend::Cpu];
+    if common::gpu_available(true) {
+        backends.push(breakwater::engine::Backend::Gpu);
+    }
+    for be in backends {
+        let mut e = breakwater::engine::build::<f64>(&b.model, be).unwrap();
+        e.advance_to(0.05).unwrap();
+        let s = e.state();
+        assert!(s
+            .x
+            .iter()
+            .chain(s.v.iter())
+            .all(|v| v.iter().all(|c| c.is_finite())));
+        assert_eq!(e.bond_counts(), (0, 0), "{be:?}: failed, broken");
+        assert!(
+            e.wall_forces()[0][2] < 0.0,
+            "{be:?}: the block rests on the floor"
+        );
+    }
 }
 
 /// Half a metre with the concrete law: the first bonds fail under the contact, at the edge of a
@@ -112,6 +129,7 @@ fn block_dropped_half_a_metre_fails_first_under_the_contact() {
             e.time()
         );
         assert!(z < 1.5 * d, "first failure away from the contact");
+        assert!(e.time() < 1e-3, "first failure only at {} s", e.time());
     }
     e.advance_to(0.05).unwrap();
     assert_finite(&e);
@@ -135,6 +153,15 @@ fn block_dropped_half_a_metre_fails_first_under_the_contact() {
     }
     let (failed, broken) = e.bond_counts();
     eprintln!("after 0.05 s: {failed} failed ({tips} at the contacts, {roots} in the core below the centre), {broken} broken of {} bonds", e.n_bonds());
+    // What the figures say, asserted: the first failure comes within the first millisecond of
+    // contact (measured 0.65 ms); by 50 ms bonds have failed both at the contacts and in the
+    // core below the centre, and every broken bond had failed first. (How much fails - 2932 of
+    // 3407 here, diffuse damage rather than a few cracks - is issue 12's subject and is not
+    // pinned.)
+    assert!(tips > 0 && roots > 0, "tips {tips}, roots {roots}");
+    assert!(broken <= failed && failed <= e.n_bonds());
+    let failed_bits = e.failure_modes();
+    assert_eq!(failed_bits[3], broken, "broken bits against the count");
 }
 
 /// Twenty metres with one leg pointing down: within the first millisecond (before the stress

@@ -1,10 +1,13 @@
 //! GPU backend against the CPU backend, on lavapipe in CI (or any Vulkan adapter).
 //!
-//! Bound: after a few hundred steps GPU f64 positions match CPU f64 to 1e-9 relative (of the
+//! Bound: after a few hundred steps GPU f64 positions match CPU f64 to 1e-11 relative (of the
 //! displacement scale, see `compare`). Both run the same formulas in the same order; they differ
 //! only where the GPU rounds differently: its own x^N (exp/log in software, about 1e-15
 //! relative against libm's pow) and fused multiply-adds the shader compiler may form. Such
-//! last-bit differences grow slowly in a few hundred steps, far below 1e-9.
+//! last-bit differences grow slowly in a few hundred steps. Measured on lavapipe (2026-12-15):
+//! 2.8e-12 for the free fall with landing (the largest: the landing's tensile time-step limit
+//! rounds 1e3 times worse, see `run_both`), 1.4e-13 breaking at 20 m/s, 1.7e-13 loose
+//! particles, 8.4e-14 the plate; the bound 1e-11 leaves a factor 3.5 above the largest.
 //! Without a Vulkan adapter these tests print why and pass, unless BREAKWATER_REQUIRE_GPU=1
 //! (set by .ci/run), where they fail.
 
@@ -107,7 +110,7 @@ fn free_fall_gpu_f64_matches_cpu_f64() {
     let m = drop_model(1.0, "");
     let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 300);
     eprintln!("free fall + landing, 300 steps: max position difference {rel:.3e} of the displacement; bonds cpu {cc:?} gpu {gc:?}");
-    assert!(rel < 1e-9, "{rel}");
+    assert!(rel < 1e-11, "{rel}");
     assert_eq!(cs, gs, "bond status differs");
 }
 
@@ -123,7 +126,7 @@ fn breaking_case_gpu_f64_matches_cpu_f64_with_identical_failed_and_broken_sets()
     assert!(broken > 0, "the case must break bonds");
     assert_eq!(cs, gs, "failed and broken sets differ");
     assert_eq!(cc, gc);
-    assert!(rel < 1e-9, "{rel}");
+    assert!(rel < 1e-11, "{rel}");
 }
 
 /// A small reinforced plate on its edge supports hit hard by a block: fixed support particles,
@@ -168,7 +171,7 @@ velocity = [-8.0, 0.0, 0.0]
         assert_eq!(gs[k], 0, "a rebar bond failed on the GPU");
     }
     assert_eq!(cs, gs, "failed and broken sets differ");
-    assert!(rel < 1e-9, "{rel}");
+    assert!(rel < 1e-11, "{rel}");
 }
 
 /// Loose particles (no bonds) hitting the floor: many particle-particle contacts with history
@@ -194,7 +197,7 @@ normal = [0.0, 0.0, 1.0]
     let m = scene_above_floor(t, 2e-3).1.model;
     let (rel, _, _, _, _) = run_both::<f64>(&m, 2000);
     eprintln!("loose particles onto the floor, 2000 steps: max position difference {rel:.3e} of the displacement");
-    assert!(rel < 1e-9, "{rel}");
+    assert!(rel < 1e-11, "{rel}");
 }
 
 #[test]

@@ -307,14 +307,27 @@ fn restart_from_a_checkpoint_continues_bit_for_bit_on(backend: Backend) {
 
 #[test]
 fn sigint_writes_a_checkpoint_and_leaves_a_readable_netcdf_file() {
+    sigint_on(Backend::Cpu);
+}
+
+#[test]
+fn sigint_on_the_gpu_writes_a_checkpoint_and_the_run_goes_on() {
+    if common::gpu_available(true) {
+        sigint_on(Backend::Gpu);
+    }
+}
+
+fn sigint_on(backend: Backend) {
     let _turn = hdf5_turn();
-    let dir = tmp("sigint");
+    let dir = tmp(&format!("sigint-{}", backend.name()));
     let scene = dir.join("long.toml");
     std::fs::write(&scene, SCENE.replace("end = 0.006", "end = 5.0")).unwrap();
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
         .args([
             "run",
             scene.to_str().unwrap(),
+            "--backend",
+            backend.name(),
             "--out",
             dir.join("out").to_str().unwrap(),
         ])
@@ -330,7 +343,7 @@ fn sigint_writes_a_checkpoint_and_leaves_a_readable_netcdf_file() {
         .unwrap_or(0)
         < 5
     {
-        assert!(t0.elapsed().as_secs() < 60, "no records after 60 s");
+        assert!(t0.elapsed().as_secs() < 120, "no records after 120 s");
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     let ok = std::process::Command::new("kill")

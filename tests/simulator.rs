@@ -374,3 +374,52 @@ fn plain_external_forces_and_snapshots_work_on_both_backends() {
         }
     }
 }
+
+#[test]
+fn contact_forces_between_bodies_are_hertz_and_opposite() {
+    // Two spheres of two bodies pressed together by 10 um, undamped and at rest: each takes
+    // k_n delta (eq 1) from the other, along the line of centres, equal and opposite.
+    let (r, e_mod, nu) = (0.1, 30e9, 0.2);
+    let law = breakwater::physics::contact::ContactLaw {
+        e: e_mod,
+        nu,
+        mu: 0.5,
+        zeta: 0.0,
+    };
+    let mut a = common::particle([0.0; 3], [0.0; 3], r, 10.0);
+    let mut b = common::particle([2.0 * r - 1e-5, 0.0, 0.0], [0.0; 3], r, 10.0);
+    a.body = 0;
+    b.body = 1;
+    let m = common::model(
+        vec![a, b],
+        law,
+        Effects {
+            gravity: false,
+            contacts: true,
+            bonds: BondMode::None,
+        },
+        DtControl::Fixed(1e-8),
+    );
+    for be in backends() {
+        let mut sim = engine::build::<f64>(&m, be).unwrap();
+        sim.step().unwrap();
+        let s = sim.state();
+        let delta = 2.0 * r - (s.x[1][0] - s.x[0][0]);
+        // Eq 1 written out: k_n = (2/3) E / (1 - nu^2) sqrt(delta R*), R* = r / 2.
+        let k_n = 2.0 / 3.0 * e_mod / (1.0 - nu * nu) * (delta * 0.5 * r).sqrt();
+        let c = sim.body_contacts();
+        assert_eq!(c.len(), 1, "{be:?}: {c:?}");
+        assert_eq!((c[0].a, c[0].b), (0, 1));
+        let f = c[0].force_on_a;
+        assert!(
+            (f[0] + k_n * delta).abs() <= 1e-12 * k_n * delta,
+            "{be:?}: {f:?} against -{}",
+            k_n * delta
+        );
+        assert!(f[1] == 0.0 && f[2] == 0.0);
+        let frame = breakwater::engine::BlockFrame::new(&m, 2);
+        let blocks = sim.blocks(&frame);
+        assert_eq!(blocks[0].contact_force[0], f[0]);
+        assert_eq!(blocks[1].contact_force[0], -f[0]);
+    }
+}

@@ -5,7 +5,10 @@ use breakwater::engine::BondMode;
 use breakwater::validation::wall::{impact, power_law, Orientation};
 
 /// With elastic bonds (contact stiffness alone), the peak force follows Hertz's v^(6/5) and the
-/// magnitude of a Hertz sphere of the tip's radius (r1 = 0.135 m) within 30 %.
+/// magnitude of a Hertz sphere of the tip's radius (r1 = 0.135 m). Measured at this resolution
+/// (200 particles, 2026-12-15): ratios 1.016, 0.961, 0.899 at 1, 2, 4 m/s, exponent 1.111. The
+/// bounds hold these to 5 % (ratio 0.85-1.07, exponent 1.2 +- 0.1): the tip is a lattice face,
+/// not one sphere, so the ratio falls with speed as more particles touch (VALIDATION.md).
 #[test]
 fn tip_impact_peak_force_follows_hertz() {
     let pts: Vec<(f64, f64)> = [1.0, 2.0, 4.0]
@@ -18,7 +21,8 @@ fn tip_impact_peak_force_follows_hertz() {
                 r.hertz_force,
                 r.peak_force / r.hertz_force
             );
-            assert!((r.peak_force / r.hertz_force - 1.0).abs() < 0.3);
+            let ratio = r.peak_force / r.hertz_force;
+            assert!((0.85..1.07).contains(&ratio), "v {v}: ratio {ratio}");
             (v, r.peak_force)
         })
         .collect();

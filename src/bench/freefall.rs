@@ -67,6 +67,8 @@ pub struct FreefallResult {
     /// Whether a wave load (a pressure profile on the blocks' exposed faces) was evaluated
     /// every step.
     pub load: bool,
+    /// Particles the load reaches (positive tributary area).
+    pub loaded_particles: usize,
     /// Particle-steps per second.
     pub particle_steps_per_s: f64,
     /// Intact-bond-steps per second.
@@ -76,15 +78,16 @@ pub struct FreefallResult {
 }
 
 /// A wave-like load for the benchmark: a pressure falling linearly from 1e5 Pa at z = 0 to 0 at
-/// z = 10 m, pushing along +x on the blocks' faces seen from upstream, with a 1 s / 4 s
-/// periodic schedule (the breakwater case's shape, not its values).
+/// z = 10 m, pushing along +y (across the row, so every block shows its face) on the faces seen
+/// from upstream, with a 1 s / 5 s periodic schedule (the breakwater case's shape, not its
+/// values).
 pub fn bench_load(model: &crate::engine::Model) -> SurfaceLoad {
     let x: Vec<[f64; 3]> = model.particles.iter().map(|p| p.x).collect();
     let r: Vec<f64> = model.particles.iter().map(|p| p.radius).collect();
     let cell = 0.25 * r.iter().cloned().fold(f64::INFINITY, f64::min);
     SurfaceLoad {
         name: "bench wave".into(),
-        direction: [1.0, 0.0, 0.0],
+        direction: [0.0, 1.0, 0.0],
         profile: Table {
             x: vec![0.0, 10.0],
             y: vec![1e5, 0.0],
@@ -96,7 +99,7 @@ pub fn bench_load(model: &crate::engine::Model) -> SurfaceLoad {
             },
             period: Some(5.0),
         },
-        area: shadow_areas(&x, &r, &vec![true; x.len()], [1.0, 0.0, 0.0], cell),
+        area: shadow_areas(&x, &r, &vec![true; x.len()], [0.0, 1.0, 0.0], cell),
     }
 }
 
@@ -174,7 +177,7 @@ fn result(
     stage_seconds: Vec<(String, f64)>,
     total: f64,
     intact_bonds: f64,
-    load: bool,
+    load: Option<&SurfaceLoad>,
 ) -> FreefallResult {
     let bsps = intact_bonds * steps as f64 / total;
     let stage_sum_seconds = stage_seconds.iter().map(|(_, t)| t).sum();
@@ -193,7 +196,8 @@ fn result(
         repeats: 1,
         stage_sum_seconds,
         intact_bonds,
-        load,
+        load: load.is_some(),
+        loaded_particles: load.map_or(0, |l| l.area.iter().filter(|a| **a > 0.0).count()),
         particle_steps_per_s: np as f64 * steps as f64 / total,
         bond_steps_per_s: bsps,
         bond_steps_per_s_per_thread: bsps / threads.max(1) as f64,
@@ -243,7 +247,7 @@ fn timed_cpu<T: Real>(
         stages(&diff),
         total,
         intact as f64 / steps.max(1) as f64,
-        load.is_some(),
+        load.as_ref(),
     ))
 }
 
@@ -288,6 +292,6 @@ fn timed_gpu<T: GpuReal>(
         split,
         total,
         intact as f64 / steps.max(1) as f64,
-        load.is_some(),
+        load.as_ref(),
     ))
 }

@@ -239,6 +239,7 @@ fn series_record<T: Real>(
         block_kinetic: blocks.iter().map(|b| b.kinetic).collect(),
         block_failed: blocks.iter().map(|b| b.failed).collect(),
         block_broken: blocks.iter().map(|b| b.broken).collect(),
+        block_contact_force: blocks.iter().map(|b| b.contact_force).collect(),
     }
 }
 

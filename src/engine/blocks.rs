@@ -89,6 +89,9 @@ pub struct BlockState {
     pub failed: u32,
     /// Broken bonds.
     pub broken: u32,
+    /// The contact force the block takes from other blocks \[N\] (walls not included: see
+    /// the wall forces).
+    pub contact_force: [f64; 3],
 }
 
 /// Per-block reductions of a state.
@@ -147,4 +150,22 @@ pub fn particle_damage<T: Real>(s: &StateView<'_, T>) -> (Vec<u8>, Vec<u32>) {
         }
     }
     (failed, broken)
+}
+
+/// Linear momentum and angular momentum about the origin of loose or bonded particles (spin
+/// included, solid spheres); rigid clumps need their own (see the CPU engine).
+pub fn momentum<T: Real>(s: &StateView<'_, T>) -> ([f64; 3], [f64; 3]) {
+    let (mut p, mut l) = ([0.0; 3], [0.0; 3]);
+    for i in 0..s.x.len() {
+        let m = s.mass[i].f64();
+        let x = s.x[i].map(|c| c.f64());
+        let mv = s.v[i].map(|c| m * c.f64());
+        let spin = 0.4 * m * s.radius[i].f64().powi(2);
+        let xv = crate::real::cross(x, mv);
+        for k in 0..3 {
+            p[k] += mv[k];
+            l[k] += xv[k] + spin * s.w[i][k].f64();
+        }
+    }
+    (p, l)
 }

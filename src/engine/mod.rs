@@ -29,7 +29,7 @@ pub use blocks::{BlockFrame, BlockState};
 pub use cpu::Engine;
 pub use error::EngineError;
 pub use model::{BondMode, ClumpInit, DtControl, Effects, Model, ParticleInit, Wall};
-pub use simulator::{Backend, SimSnapshot, Simulator};
+pub use simulator::{Backend, BodyContact, SimSnapshot, Simulator};
 pub use state::StateView;
 pub use timers::StageTimers;
 

@@ -41,6 +41,17 @@ pub enum SimSnapshot<T> {
     Gpu(super::gpu::GpuSnapshot),
 }
 
+/// The contact force between two bodies (blocks, plates, walls' supports are bodies too).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyContact {
+    /// The lower-numbered body.
+    pub a: u32,
+    /// The other body.
+    pub b: u32,
+    /// The force on `a` from `b` \[N\] (the force on `b` is its opposite).
+    pub force_on_a: [f64; 3],
+}
+
 /// A DEM engine, on either backend, in precision `T`.
 ///
 /// Time: the engine stands at [`Simulator::time`] with positions x(t); velocities are the
@@ -61,6 +72,14 @@ pub trait Simulator<T: Real> {
 
     /// Takes one step of the step size DetermineDt chooses.
     fn step(&mut self) -> Result<(), EngineError>;
+
+    /// Takes `n` steps (the GPU records them in batches, with no read-back in between).
+    fn steps(&mut self, n: u64) -> Result<(), EngineError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
 
     /// Advances to time `t` exactly (the last step is shortened to land on it); returns
     /// `Ok(false)` at the first step boundary after `stop` is set (an interrupt), leaving a
@@ -96,8 +115,13 @@ pub trait Simulator<T: Real> {
     /// Number of bonds, broken ones included.
     fn n_bonds(&self) -> usize;
 
-    /// The force every wall takes from the particles now \[N\].
+    /// The force every wall takes from the particles now \[N\] (re-evaluated at the current
+    /// state from the stored tangential springs).
     fn wall_forces(&self) -> Vec<[f64; 3]>;
+
+    /// The contact forces between bodies now, one entry per pair of bodies in contact (like
+    /// the wall forces, re-evaluated at the current state from the stored springs).
+    fn body_contacts(&self) -> Vec<BodyContact>;
 
     /// Sets a plain external force per particle \[N\], applied from the next step on until
     /// set again (loads come on top).
@@ -125,8 +149,24 @@ pub trait Simulator<T: Real> {
     /// Per-stage and total wall-clock time so far.
     fn timers(&self) -> StageTimers;
 
+    /// Linear momentum \[kg m/s\] and angular momentum about the origin \[kg m^2/s\], the
+    /// particles' spin included, of the pair (x_n, v_{n-1/2}) that leapfrog conserves exactly.
+    fn momentum(&self) -> ([f64; 3], [f64; 3]) {
+        blocks::momentum(&self.state())
+    }
+
     /// Per-block reductions of the current state against the blocks' initial frames.
     fn blocks(&self, frame: &BlockFrame) -> Vec<BlockState> {
-        blocks::reduce(&self.state(), frame)
+        let mut b = blocks::reduce(&self.state(), frame);
+        for c in self.body_contacts() {
+            for (body, sign) in [(c.a as usize, 1.0), (c.b as usize, -1.0)] {
+                if let Some(s) = b.get_mut(body) {
+                    for k in 0..3 {
+                        s.contact_force[k] += sign * c.force_on_a[k];
+                    }
+                }
+            }
+        }
+        b
     }
 }

@@ -147,8 +147,30 @@ mod tests {
         let g = t.geometry(None, 700);
         let n = g.positions.len();
         assert!((650..=750).contains(&n), "{n}");
-        // Geometric mass against the nominal 80 t: DESIGN.md expects about +14 %.
+        // Geometric mass against the nominal 80 t: DESIGN.md expects about +14 %; the frustum
+        // model gives 90.94 t (+13.7 %). Checked independently: the volume as a count of grid
+        // points inside the shape (a 160^3 grid over the bounding box) within 0.5 %.
         let m = g.shape_volume * 2300.0;
-        assert!(m > 80e3 && m < 80e3 * 1.25, "{m}");
+        assert!((m / 80e3 - 1.137).abs() < 0.001, "{m}");
+        let reach = t.leg_length() + t.r2;
+        let n_grid = 160;
+        let h = 2.0 * reach / n_grid as f64;
+        let mut inside = 0usize;
+        for i in 0..n_grid {
+            for j in 0..n_grid {
+                for k in 0..n_grid {
+                    let c = |q: usize| -reach + (q as f64 + 0.5) * h;
+                    if t.inside([c(i), c(j), c(k)]) {
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        let v_grid = inside as f64 * h * h * h;
+        assert!(
+            (v_grid / g.shape_volume - 1.0).abs() < 5e-3,
+            "grid volume {v_grid} against {}",
+            g.shape_volume
+        );
     }
 }

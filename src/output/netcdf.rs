@@ -5,7 +5,7 @@
 //!   `angular_velocity` (time, particle, spatial), `failed` (any bond of the particle past its
 //!   peak) and `broken_bonds` (time, particle); `block_id` (particle) is static.
 //! - `series_time` (every `time.output_interval`): per block `block_centroid`, `block_velocity`
-//!   (series_time, block, spatial), `block_orientation` (series_time, block, quaternion: the
+//!   and `block_contact_force` (from other blocks) (series_time, block, spatial), `block_orientation` (series_time, block, quaternion: the
 //!   best-fit rotation since the start), `block_kinetic_energy`, `block_failed_bonds`,
 //!   `block_broken_bonds` (series_time, block); for the whole structure the energy terms, `dt`,
 //!   `external_force` (sum of applied forces, e.g. the wave force) and `wall_force` (series_time,
@@ -93,6 +93,8 @@ pub struct SeriesRecord {
     pub block_failed: Vec<u32>,
     /// Per block broken bonds.
     pub block_broken: Vec<u32>,
+    /// Per block contact force from other blocks.
+    pub block_contact_force: Vec<[f64; 3]>,
 }
 
 /// The NetCDF writer.
@@ -213,6 +215,11 @@ impl NcWriter {
                     "block_velocity",
                     "m s-1",
                     "block mass-weighted mean velocity",
+                ),
+                (
+                    "block_contact_force",
+                    "N",
+                    "contact force the block takes from other blocks (walls not included)",
                 ),
             ] {
                 let mut v = f.add_variable::<f64>(name, &["series_time", "block", "spatial"])?;
@@ -369,6 +376,12 @@ impl NcWriter {
         let flat: Vec<f64> = r.block_velocity.iter().flatten().copied().collect();
         self.put(
             "block_velocity",
+            &flat,
+            vec![k.into(), (..).into(), (..).into()],
+        )?;
+        let flat: Vec<f64> = r.block_contact_force.iter().flatten().copied().collect();
+        self.put(
+            "block_contact_force",
             &flat,
             vec![k.into(), (..).into(), (..).into()],
         )?;

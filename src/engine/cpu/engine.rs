@@ -114,12 +114,6 @@ impl<T: Real> Engine<T> {
         Ok(self.step_inner(None, true)?.expect("energy requested"))
     }
 
-    /// Linear momentum [kg m/s] and angular momentum about the origin [kg m^2/s], including the
-    /// particles' spin. With leapfrog the pair (x_{n+1}, v_{n+1/2}) conserves both exactly.
-    pub fn momentum(&self) -> ([f64; 3], [f64; 3]) {
-        integrate::momentum(&self.p, &self.clumps)
-    }
-
     /// Per-bond status bits (see [`status`]).
     pub fn bond_status(&self) -> impl Iterator<Item = u8> + '_ {
         self.bonds.state.iter().map(|s| s.status)
@@ -325,6 +319,10 @@ impl<T: Real> Simulator<T> for Engine<T> {
         forces::wall_forces(self)
     }
 
+    fn body_contacts(&self) -> Vec<crate::engine::BodyContact> {
+        forces::body_contacts(self)
+    }
+
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError> {
         if f.len() != self.p.len() {
             return Err(EngineError::Load(format!(
@@ -383,6 +381,11 @@ impl<T: Real> Simulator<T> for Engine<T> {
 
     fn stats(&self) -> RunStats {
         self.stats.clone()
+    }
+
+    fn momentum(&self) -> ([f64; 3], [f64; 3]) {
+        // Clumps carry their own angular momentum.
+        integrate::momentum(&self.p, &self.clumps)
     }
 
     fn timers(&self) -> StageTimers {

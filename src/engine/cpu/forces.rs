@@ -216,6 +216,102 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
         .reduce(|| false, |a, b| a || b)
 }
 
+/// The contact force on particle i from particle j now, re-evaluated from the stored tangential
+/// spring `xi` (not advanced) at the current positions and velocities: None when apart. Both
+/// backends report contact forces between bodies through it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_force_now<T: Real>(
+    law: &ContactLaw<T>,
+    x: [V3<T>; 2],
+    v: [V3<T>; 2],
+    w: [V3<T>; 2],
+    r: [T; 2],
+    inv_mass: [T; 2],
+    xi: V3<T>,
+) -> Option<V3<T>> {
+    let sum_r = r[0] + r[1];
+    let d = sub(x[1], x[0]);
+    if dot(d, d) >= sum_r * sum_r {
+        return None;
+    }
+    let half_overlap = |dist: T| T::c(0.5) * (sum_r - dist);
+    let kin = pair_kinematics(
+        x[0],
+        x[1],
+        v[0],
+        v[1],
+        w[0],
+        w[1],
+        |dist| r[0] - half_overlap(dist),
+        |dist| r[1] - half_overlap(dist),
+    );
+    let mut xi = xi;
+    let cf = contact_force(
+        law,
+        sum_r - kin.dist,
+        pair_radius(T::c(2.0) * r[0], T::c(2.0) * r[1]),
+        effective_mass(inv_mass[0], inv_mass[1]),
+        -kin.v_n,
+        kin.v_t,
+        &mut xi,
+    );
+    Some(add(scale(kin.n, -cf.f_n), cf.f_t))
+}
+
+/// Sums per-particle-pair contact forces into forces between bodies: `pairs` yields (i, j,
+/// force on i); pairs within one body (fragments of a broken block) are left out.
+pub(crate) fn sum_body_contacts(
+    body: &[u32],
+    pairs: impl Iterator<Item = (usize, usize, [f64; 3])>,
+) -> Vec<super::super::simulator::BodyContact> {
+    let mut map: std::collections::BTreeMap<(u32, u32), [f64; 3]> = Default::default();
+    for (i, j, f) in pairs {
+        let (a, b) = (body[i], body[j]);
+        if a == b {
+            continue;
+        }
+        // Stored as the force on the lower-numbered body.
+        let (key, sign) = if a < b { ((a, b), 1.0) } else { ((b, a), -1.0) };
+        let e = map.entry(key).or_insert([0.0; 3]);
+        for k in 0..3 {
+            e[k] += sign * f[k];
+        }
+    }
+    map.into_iter()
+        .map(|((a, b), f)| super::super::simulator::BodyContact {
+            a,
+            b,
+            force_on_a: f,
+        })
+        .collect()
+}
+
+/// The contact forces between bodies now (see [`pair_force_now`]).
+pub fn body_contacts<T: Real>(e: &Engine<T>) -> Vec<super::super::simulator::BodyContact> {
+    if !e.effects.contacts {
+        return Vec::new();
+    }
+    let p = &e.p;
+    let pairs = e.grid.pairs.iter().enumerate().filter_map(|(c, &(i, j))| {
+        let (i, j) = (i as usize, j as usize);
+        if p.body[i] == p.body[j] {
+            return None;
+        }
+        let law = &e.laws[p.material[i] as usize * e.n_materials + p.material[j] as usize];
+        pair_force_now(
+            law,
+            [p.x[i], p.x[j]],
+            [p.v[i], p.v[j]],
+            [p.w[i], p.w[j]],
+            [p.radius[i], p.radius[j]],
+            [p.inv_mass[i], p.inv_mass[j]],
+            e.grid.xi[c],
+        )
+        .map(|f| (i, j, f.map(|c| c.f64())))
+    });
+    sum_body_contacts(&p.body, pairs)
+}
+
 /// Adds one bond's or pair's output to a particle's force and torque: adjacency entry `a` says
 /// which end the particle is (side 0 takes the force, side 1 its opposite); the torque vector is
 /// the same for both ends, scaled by the particle's radius.

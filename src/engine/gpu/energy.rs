@@ -5,7 +5,9 @@ use super::super::model::BondMode;
 use super::super::prepared::Prepared;
 use super::super::state::BondState;
 use super::super::Energy;
-use crate::engine::cpu::forces::{bond_elastic_energy, wall_contact};
+use crate::engine::cpu::forces::{
+    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_contact,
+};
 use crate::physics::bond::status;
 use crate::physics::contact::{contact_energy, pair_radius, wall_radius};
 use crate::real::{dot, norm, sub, Real, V3};
@@ -147,4 +149,52 @@ pub(super) fn wall_forces<T: Real>(
         }
     }
     out
+}
+
+/// Contact slots read back: partner ids and springs of both parities, counts per particle.
+pub(super) struct Slots<T> {
+    pub sid: Vec<u32>,
+    pub sxi: Vec<V3<T>>,
+    pub scount: Vec<u32>,
+    /// The parity to read.
+    pub parity: usize,
+    /// Slots per particle.
+    pub slots: usize,
+}
+
+/// The contact forces between bodies at the state read back (the CPU's
+/// `forces::body_contacts`, from the slots of the last step; each pair at its lower index).
+pub(super) fn body_contacts<T: Real>(
+    h: &Prepared<T>,
+    x: &[V3<T>],
+    v: &[V3<T>],
+    w: &[V3<T>],
+    s: &Slots<T>,
+) -> Vec<crate::engine::BodyContact> {
+    let p = &h.p;
+    let n = p.len();
+    let base = s.parity * n * s.slots;
+    let mut pairs = Vec::new();
+    for i in 0..n {
+        for q in 0..s.scount[s.parity * n + i] as usize {
+            let slot = base + i * s.slots + q;
+            let j = s.sid[slot] as usize;
+            if j < i || p.body[i] == p.body[j] {
+                continue;
+            }
+            let law = &h.laws[h.law_index(p.material[i], p.material[j])];
+            if let Some(f) = pair_force_now(
+                law,
+                [x[i], x[j]],
+                [v[i], v[j]],
+                [w[i], w[j]],
+                [p.radius[i], p.radius[j]],
+                [p.inv_mass[i], p.inv_mass[j]],
+                s.sxi[slot],
+            ) {
+                pairs.push((i, j, f.map(|c| c.f64())));
+            }
+        }
+    }
+    sum_body_contacts(&p.body, pairs.into_iter())
 }

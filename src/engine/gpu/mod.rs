@@ -696,8 +696,8 @@ impl<T: GpuReal> GpuEngine<T> {
         }
     }
 
-    /// Takes `steps` steps (no end time).
-    pub fn steps(&mut self, steps: u64) -> Result<(), EngineError> {
+    /// Takes `steps` steps (no end time), in batches of [`GpuEngine::batch`].
+    fn run_steps(&mut self, steps: u64) -> Result<(), EngineError> {
         self.set_end(f64::MAX);
         let t0 = Instant::now();
         let mut left = steps;
@@ -883,7 +883,11 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
     }
 
     fn step(&mut self) -> Result<(), EngineError> {
-        self.steps(1)
+        self.run_steps(1)
+    }
+
+    fn steps(&mut self, n: u64) -> Result<(), EngineError> {
+        self.run_steps(n)
     }
 
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
@@ -1003,6 +1007,29 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
             &self.read3("vel"),
             &self.read3("omg"),
             &wall_xi,
+        )
+    }
+
+    fn body_contacts(&self) -> Vec<crate::engine::BodyContact> {
+        if !self.contacts || self.counters.steps == 0 {
+            return Vec::new();
+        }
+        let n = self.n as usize;
+        let k = self.pu[PU_SLOTS_K] as usize;
+        let slots = energy::Slots {
+            sid: self.read("sid", 2 * n * k),
+            sxi: unflat3(&self.read::<T>("sxi", 6 * n * k)),
+            scount: self.read("scount", 2 * n),
+            // The parity the last step wrote.
+            parity: ((self.counters.steps - 1) & 1) as usize,
+            slots: k,
+        };
+        energy::body_contacts(
+            &self.host,
+            &self.read3("pos"),
+            &self.read3("vel"),
+            &self.read3("omg"),
+            &slots,
         )
     }
 
