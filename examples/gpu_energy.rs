@@ -10,7 +10,7 @@ fn main() {
         .map(|s| s.parse().unwrap())
         .unwrap_or(2000);
     let s = breakwater::scene::load(std::path::Path::new(&path)).unwrap();
-    let m = breakwater::scene::build(&s, &path).unwrap().model;
+    let m = breakwater::setup::build(&s, &path).unwrap().model;
     let mut sims = [
         engine::build::<f64>(&m, Backend::Cpu).unwrap(),
         engine::build::<f64>(&m, Backend::Gpu).unwrap(),

@@ -37,7 +37,7 @@ fn main() {
     }
     place_block(&mut s, case, plate_k, block_k).expect("block placed");
     let frame = PlateFrame::of(&s.bodies[plate_k]);
-    let built = scene::build(&s, case).expect("builds");
+    let built = breakwater::setup::build(&s, case).expect("builds");
     let m = &built.model;
     let t = s.bodies[plate_k].size.unwrap()[2];
     // The bonds' tensile peak strain, q_t / L0 of eq 5 (the material's times the lattice

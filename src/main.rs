@@ -1,12 +1,10 @@
-//! The `breakwater` command line.
+//! The `breakwater` command line: parses the arguments (clap) and dispatches to `breakwater::cli`,
+//! where the sub-commands' work lives.
 
-use anyhow::{bail, Context, Result};
-use breakwater::bench::freefall::{run_freefall, FreefallResult};
-use breakwater::driver::{run, RunOptions};
-use breakwater::engine::Backend;
-use breakwater::scene;
+use anyhow::Result;
+use breakwater::cli;
+use breakwater::engine::{Backend, BondMode};
 use clap::{Parser, Subcommand};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -76,6 +74,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Backend (the peak force is sampled every step: on the GPU a read-back per step).
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
     },
     /// Block against a concrete plate (the paper's Figs. 7-8): runs plate cases, classifies the
     /// plate's failure (bending / punching shear) and draws its faces.
@@ -113,6 +114,9 @@ enum Command {
         /// Output folder (per case: <name>.json and <name>_faces.png).
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Backend (the run reads the state every step: on the GPU a read-back per step).
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
     },
     /// Benchmarks.
     Bench {
@@ -219,128 +223,16 @@ enum Bench {
 }
 
 fn main() {
-    if let Err(e) = real_main() {
-        eprintln!("error: {e:#}");
-        std::process::exit(2);
-    }
-}
-
-/// The --threads value: all cores when absent; at least 1.
-fn worker_threads(threads: Option<usize>) -> Result<usize> {
-    let n = threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
-    if n == 0 {
-        bail!("--threads must be at least 1");
-    }
-    Ok(n)
-}
-
-fn load(path: &std::path::Path) -> Result<(scene::Scene, scene::Built)> {
-    let s = scene::load(path)?;
-    let b = scene::build(&s, &path.display().to_string())?;
-    Ok((s, b))
-}
-
-/// Prints a plate run: set-up, contact, failures, the verdict and its history.
-fn print_plate_run(r: &breakwater::validation::plate::PlateRun) {
-    let c = &r.classification;
-    println!("{} (impact at {} m/s)", r.title, r.velocity);
-    println!(
-        "  plate {} particles (d {:.3} m), {} bonds + {} rebar; block {} particles",
-        r.plate_particles, r.plate_diameter, r.plate_bonds, r.rebar_bonds, r.block_particles
-    );
-    println!(
-        "  block placed at {:.4?} m (1 mm from the plate)",
-        r.block_position
-    );
-    println!(
-        "  peak force {:.4e} N, contact {:.4e} s, rebound {:.3} m/s; {} steps to {:.4} s in {:.1} s",
-        r.peak_force, r.contact_duration, r.rebound_velocity, r.steps, r.time, r.wall_time_s
-    );
-    println!(
-        "  failed bonds {} (tension {}, compression {}, shear {}; broken {})",
-        c.failed, r.failure_modes[0], r.failure_modes[1], r.failure_modes[2], r.failure_modes[3]
-    );
-    println!(
-        "  failure mode: {} (in the cone {:.1} %, back half outside it {:.1} %, of those on a line at {:.0} deg {:.1} %; in the back half {:.1} %)",
-        c.mode,
-        100.0 * c.f_cone,
-        100.0 * c.f_bending,
-        c.line_angle_deg,
-        100.0 * c.line_fraction,
-        100.0 * c.f_back_half
-    );
-    let hist: Vec<String> = r
-        .history
-        .iter()
-        .map(|(t, h)| {
-            format!(
-                "{:.0} ms {} ({:.0}/{:.0}/{:.0} %)",
-                t * 1e3,
-                h.mode,
-                100.0 * h.f_cone,
-                100.0 * h.f_bending,
-                100.0 * h.line_fraction
-            )
-        })
-        .collect();
-    println!("  history (cone/back/line): {}", hist.join(", "));
-}
-
-/// Writes a plate run's face images and its JSON result as `<name>*` in `out`.
-fn write_plate_run(
-    r: &breakwater::validation::plate::PlateRun,
-    out: &std::path::Path,
-    name: &str,
-) -> Result<()> {
-    let png = out.join(format!("{name}_faces.png"));
-    r.write_faces(&png, false)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
-    let png_broken = out.join(format!("{name}_faces_broken.png"));
-    r.write_faces(&png_broken, true)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", png_broken.display()))?;
-    let json = out.join(format!("{name}.json"));
-    breakwater::output::csv::write_atomic(&json, serde_json::to_string_pretty(r)?.as_bytes())
-        .with_context(|| json.display().to_string())?;
-    println!(
-        "  images: {}, {}  result: {}",
-        png.display(),
-        png_broken.display(),
-        json.display()
-    );
-    Ok(())
-}
-
-fn print_bodies(b: &scene::Built) {
-    for r in &b.bodies {
-        let nominal = r
-            .nominal_mass
-            .map(|m| {
-                format!(
-                    " (nominal {:.1} t, {:+.1} %)",
-                    m / 1e3,
-                    100.0 * (r.mass / m - 1.0)
-                )
-            })
-            .unwrap_or_default();
-        let mut extra = String::new();
-        if r.supported_particles > 0 {
-            extra += &format!("  supported {}", r.supported_particles);
+    match real_main() {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(2);
         }
-        if r.rebar_bonds > 0 {
-            extra += &format!("  rebar bonds {}", r.rebar_bonds);
-        }
-        println!(
-            "  {:<12} {:<16} particles {:>6}  bonds {:>7}  d {:.4} m  volume {:.3} m^3  mass {:.2} t{}{}",
-            r.name, r.kind, r.particles, r.bonds, r.diameter, r.volume, r.mass / 1e3, nominal, extra
-        );
     }
 }
 
-fn real_main() -> Result<()> {
+fn real_main() -> Result<i32> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
@@ -353,183 +245,37 @@ fn real_main() -> Result<()> {
             checkpoint_every,
             restart,
             end,
-        } => {
-            let precision = precision.into();
-            let mut backend: Option<Backend> = backend.map(Into::into);
-            let (mut s, text, file, precision) = match (scene, default, &restart) {
-                (Some(p), false, None) => {
-                    let (s, text) = scene::load_with_text(&p)?;
-                    (s, text, p.display().to_string(), precision)
-                }
-                (None, true, None) => {
-                    let s = scene::parse(scene::DEFAULT_SCENE, "<built-in default>")?;
-                    (
-                        s,
-                        scene::DEFAULT_SCENE.to_string(),
-                        "<built-in default>".to_string(),
-                        precision,
-                    )
-                }
-                (None, false, Some(ck)) => {
-                    let h =
-                        breakwater::driver::checkpoint_header(ck).map_err(anyhow::Error::msg)?;
-                    if let Some(b) = backend {
-                        if b != h.backend {
-                            bail!(
-                                "{}: the checkpoint is of the {} backend; a restart continues on it (leave out --backend)",
-                                ck.display(),
-                                h.backend.name()
-                            );
-                        }
-                    }
-                    backend = Some(h.backend);
-                    (
-                        scene::parse(&h.scene_text, &h.scene_file)?,
-                        h.scene_text,
-                        h.scene_file,
-                        h.precision,
-                    )
-                }
-                _ => bail!("give one of: a scene file, --default, or --restart CHECKPOINT"),
-            };
-            if let Some(t) = end {
-                if !(t.is_finite() && t > 0.0) {
-                    bail!("--end must be a positive time in seconds, got {t}");
-                }
-                s.time.end = t;
-            }
-            if let Some(c) = checkpoint_every {
-                if !(c.is_finite() && c > 0.0) {
-                    bail!("--checkpoint-every must be a positive time in seconds, got {c}");
-                }
-            }
-            let b = scene::build(&s, &file)?;
-            let threads = worker_threads(threads)?;
-            // SIGINT / SIGTERM: finish the current step, write a checkpoint, flush, exit 130.
-            let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-            for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-                signal_hook::flag::register(sig, stop.clone())
-                    .context("installing the signal handler")?;
-            }
-            println!("{}", s.title);
-            print_bodies(&b);
-            let out = restart
-                .as_ref()
-                .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))
-                .unwrap_or(out);
-            let opts = RunOptions {
-                precision,
-                threads,
-                out: Some(out.clone()),
-                progress: std::io::stderr().is_terminal(),
-                backend: backend.unwrap_or(s.backend),
-                checkpoint_every,
-                stop: Some(stop),
-                scene_text: text,
-                scene_file: file,
-            };
-            let result = match &restart {
-                Some(ck) => breakwater::driver::restart(&s, &b, &opts, ck),
-                None => run(&s, &b, &opts),
-            };
-            match result {
-                Ok(summary) => {
-                    print!("{}", summary.text());
-                    println!(
-                        "outputs: {} (run.nc, timeseries.csv, summary.json)",
-                        out.display()
-                    );
-                }
-                Err(e @ breakwater::driver::RunError::Interrupted { .. }) => {
-                    eprintln!("{e}");
-                    std::process::exit(130);
-                }
-                Err(e) => return Err(anyhow::Error::new(e).context("run failed")),
-            }
-        }
+        } => cli::run::execute(cli::run::RunArgs {
+            scene,
+            default,
+            precision: precision.into(),
+            threads,
+            out,
+            backend: backend.map(Into::into),
+            checkpoint_every,
+            restart,
+            end,
+        }),
+        Command::Check { scene } => cli::check(&scene).map(|_| 0),
         Command::Sweep {
             velocities,
             particles,
             bonds,
             orientations,
             out,
-        } => {
-            let bonds = match bonds {
-                BondModeArg::Fracture => breakwater::engine::BondMode::Fracture,
-                BondModeArg::Elastic => breakwater::engine::BondMode::Elastic,
-            };
-            if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                bail!("--velocities must be positive speeds in m/s");
-            }
-            std::fs::create_dir_all(&out)
-                .with_context(|| format!("output folder {}", out.display()))?;
-            use breakwater::validation::wall::{impact, power_law, Orientation};
-            if orientations.is_empty() {
-                bail!("--orientations needs at least one of tip, side");
-            }
-            println!(
-                "{:>6} {:>8} {:>14} {:>14} {:>10} {:>12}",
-                "first", "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
-            );
-            let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-            let mut hertz = Vec::new();
-            let mut csv = String::from(
-                "orientation,velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
-            );
-            let mut fits = String::new();
-            for &o in &orientations {
-                let o: Orientation = o.into();
-                let name = match o {
-                    Orientation::Tip => "tip",
-                    Orientation::Side => "side",
-                };
-                let mut rows = Vec::new();
-                for &v in &velocities {
-                    let r = impact(v, particles, bonds, o);
-                    println!(
-                        "{:>6} {:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
-                        name,
-                        r.velocity,
-                        r.peak_force,
-                        r.hertz_force,
-                        r.peak_force / r.hertz_force,
-                        r.duration
-                    );
-                    csv += &format!(
-                        "{name},{},{:.9e},{:.9e},{:.9e},{}\n",
-                        r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
-                    );
-                    rows.push((v, r.peak_force));
-                    if hertz.len() < velocities.len() {
-                        hertz.push((v, r.hertz_force));
-                    }
-                }
-                if rows.len() >= 2 {
-                    let (a, b) = power_law(&rows);
-                    println!("{name} first: power law fitted to the DEM points: F = {a:.4e} v^{b:.4} (Hertz: exponent 6/5 = 1.2)");
-                    fits += &format!("# {name} first: fit F = a v^b: a = {a:.6e}, b = {b:.6}\n");
-                }
-                series.push((format!("{name} first"), rows));
-            }
-            csv += &fits;
-            if series[0].1.len() >= 2 {
-                let fit = power_law(&series[0].1);
-                let png = out.join("wall_sweep.png");
-                breakwater::output::plot::force_velocity_png(
-                    &png,
-                    &series,
-                    &hertz,
-                    fit,
-                    "0.5t tetrapod against a rigid wall (Fig. 6)",
-                )
-                .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
-                println!("plot: {}", png.display());
-            }
-            let path = out.join("wall_sweep.csv");
-            breakwater::output::csv::write_atomic(&path, csv.as_bytes())
-                .with_context(|| path.display().to_string())?;
-            println!("table: {}", path.display());
-        }
+            backend,
+        } => cli::sweep::execute(cli::sweep::SweepArgs {
+            velocities,
+            particles,
+            bonds: match bonds {
+                BondModeArg::Fracture => BondMode::Fracture,
+                BondModeArg::Elastic => BondMode::Elastic,
+            },
+            orientations: orientations.into_iter().map(Into::into).collect(),
+            out,
+            backend: backend.into(),
+        })
+        .map(|_| 0),
         Command::Plate {
             cases,
             plate_diameter,
@@ -541,108 +287,23 @@ fn real_main() -> Result<()> {
             end,
             threads,
             out,
-        } => {
-            use breakwater::validation::plate::{run_plate, PlateOptions};
-            if plate_diameter.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
-                bail!("--plate-diameter must be a positive length in m");
-            }
-            if block_particles == Some(0) {
-                bail!("--block-particles must be at least 1");
-            }
-            if plate_thickness.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
-                bail!("--plate-thickness must be a positive length in m");
-            }
-            if rebar_cover.is_some_and(|c| !(c.is_finite() && c > 0.0)) {
-                bail!("--rebar-cover must be a positive length in m");
-            }
-            if end.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
-                bail!("--end must be a positive time in s");
-            }
-            let threads = worker_threads(threads)?;
-            std::fs::create_dir_all(&out)
-                .with_context(|| format!("output folder {}", out.display()))?;
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .context("thread pool")?;
-            if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                bail!("--velocities must be positive speeds in m/s");
-            }
-            for case in &cases {
-                let stem = case
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().to_string())
-                    .unwrap_or_else(|| "plate".into());
-                // One run at the case's speed, or one per speed of the mode map.
-                let speeds: Vec<Option<f64>> = if velocities.is_empty() {
-                    vec![None]
-                } else {
-                    velocities.iter().map(|v| Some(*v)).collect()
-                };
-                let mut table = String::from(
-                    "velocity_m_s,peak_force_n,failed,plate_bonds,broken,f_cone,f_bending,line_fraction,f_back_half,mode,first_mode,first_mode_ms,steps,wall_time_s\n",
-                );
-                for speed in speeds {
-                    let s = scene::load(case)?;
-                    let opt = PlateOptions {
-                        plate_diameter,
-                        thickness: plate_thickness,
-                        rebar_cover,
-                        speed,
-                        lattice_angle_deg: lattice_angle,
-                        block_particles,
-                        end,
-                    };
-                    let file = case.display().to_string();
-                    let r = pool
-                        .install(|| run_plate(s, &file, opt))
-                        .map_err(|e| anyhow::anyhow!(e))?;
-                    print_plate_run(&r);
-                    let name = match speed {
-                        None => stem.clone(),
-                        Some(v) => format!("{stem}_v{v}"),
-                    };
-                    write_plate_run(&r, &out, &name)?;
-                    let c = &r.classification;
-                    let first = r.history.iter().find(|(_, h)| {
-                        h.mode != breakwater::validation::failure_mode::FailureMode::None
-                    });
-                    table += &format!(
-                        "{},{:.6e},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{},{:.1}\n",
-                        // The speed as given (the run's, recomputed from the block's velocity,
-                        // carries round-off: 0.10500000000000001).
-                        speed.unwrap_or(r.velocity),
-                        r.peak_force,
-                        c.failed,
-                        r.plate_bonds,
-                        r.failure_modes[3],
-                        c.f_cone,
-                        c.f_bending,
-                        c.line_fraction,
-                        c.f_back_half,
-                        c.mode,
-                        first.map_or("none".to_string(), |(_, h)| h.mode.to_string()),
-                        first.map_or("".to_string(), |(t, _)| format!("{:.0}", t * 1e3)),
-                        r.steps,
-                        r.wall_time_s
-                    );
-                    // Rewritten after every run, so a map stopped part-way keeps its rows.
-                    if !velocities.is_empty() {
-                        let path = out.join(format!("{stem}_modes.csv"));
-                        breakwater::output::csv::write_atomic(&path, table.as_bytes())
-                            .with_context(|| path.display().to_string())?;
-                        println!("mode map: {}", path.display());
-                    }
-                }
-            }
-        }
-        Command::Check { scene } => {
-            let (s, b) = load(&scene)?;
-            println!("{}: ok ({})", scene.display(), s.title);
-            print_bodies(&b);
-        }
-        Command::Bench { which } => {
-            match which {
+            backend,
+        } => cli::plate::execute(cli::plate::PlateArgs {
+            cases,
+            plate_diameter,
+            block_particles,
+            plate_thickness,
+            rebar_cover,
+            lattice_angle,
+            velocities,
+            end,
+            threads,
+            out,
+            backend: backend.into(),
+        })
+        .map(|_| 0),
+        Command::Bench {
+            which:
                 Bench::Freefall {
                     blocks,
                     steps,
@@ -653,95 +314,18 @@ fn real_main() -> Result<()> {
                     repeat,
                     json,
                     load,
-                } => {
-                    let backend: Vec<Backend> = backend.into_iter().map(Into::into).collect();
-                    if !json {
-                        println!(
-                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>21} {:>12} {:>12} {:>12}",
-                        "be", "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "wall[s]", "(min..max)", "p-steps/s", "b-steps/s", "b-st/s/thr"
-                    );
-                        println!("(b-steps count the intact bonds of each step; wall is the median total over the repeats)");
-                    }
-                    let mut all: Vec<FreefallResult> = Vec::new();
-                    for &p in &precision {
-                        let p = p.into();
-                        for &n in &blocks {
-                            for &be in &backend {
-                                let thread_list: Vec<usize> = if be == Backend::Gpu {
-                                    vec![1]
-                                } else {
-                                    threads.clone()
-                                };
-                                for &t in &thread_list {
-                                    let r =
-                                        run_freefall(be, n, particles, steps, t, p, repeat, load)?;
-                                    if json {
-                                        println!("{}", serde_json::to_string(&r)?);
-                                    } else {
-                                        println!(
-                                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>21} {:>12.4e} {:>12.4e} {:>12.4e}",
-                                        r.backend.name(),
-                                        r.blocks,
-                                        r.particles,
-                                        r.bonds,
-                                        r.threads,
-                                        r.precision,
-                                        r.stage_seconds[0].1,
-                                        r.stage_seconds[1].1,
-                                        r.stage_seconds[2].1,
-                                        r.stage_seconds[3].1,
-                                        r.total_seconds,
-                                        format!("({:.4}..{:.4})", r.total_min_max.0, r.total_min_max.1),
-                                        r.particle_steps_per_s,
-                                        r.bond_steps_per_s,
-                                        r.bond_steps_per_s_per_thread
-                                    );
-                                    }
-                                    all.push(r);
-                                }
-                            }
-                        }
-                    }
-                    if backend.contains(&Backend::Cpu) && backend.contains(&Backend::Gpu) && !json {
-                        println!("\nacceleration rate (CPU time / GPU time, CPU with {} thread(s)); GPU: {}", threads[0], all.iter().find(|r| r.backend == Backend::Gpu).map(|r| r.device.clone()).unwrap_or_default());
-                        println!(
-                            "{:>6} {:>5} {:>11} {:>15} {:>14} {:>12} {:>8}",
-                            "blocks",
-                            "prec",
-                            "UpdateGrid",
-                            "ForceParticles",
-                            "MoveParticles",
-                            "DetermineDt",
-                            "total"
-                        );
-                        for c in all
-                            .iter()
-                            .filter(|r| r.backend == Backend::Cpu && r.threads == threads[0])
-                        {
-                            if let Some(g) = all.iter().find(|r| {
-                                r.backend == Backend::Gpu
-                                    && r.blocks == c.blocks
-                                    && r.precision == c.precision
-                            }) {
-                                let rate = |k: usize| {
-                                    c.stage_seconds[k].1 / g.stage_seconds[k].1.max(1e-12)
-                                };
-                                println!(
-                                    "{:>6} {:>5} {:>11.2} {:>15.2} {:>14.2} {:>12.2} {:>8.2}",
-                                    c.blocks,
-                                    c.precision,
-                                    rate(0),
-                                    rate(1),
-                                    rate(2),
-                                    rate(3),
-                                    c.total_seconds / g.total_seconds
-                                );
-                            }
-                        }
-                    }
-                }
-            }
-        }
+                },
+        } => cli::bench::freefall(cli::bench::FreefallArgs {
+            blocks,
+            steps,
+            threads,
+            precision: precision.into_iter().map(Into::into).collect(),
+            particles,
+            backend: backend.into_iter().map(Into::into).collect(),
+            repeat,
+            json,
+            load,
+        })
+        .map(|_| 0),
     }
-    Ok(())
 }

@@ -212,7 +212,7 @@ fn the_default_scene_starts_5_mm_above_the_floor_and_lands_at_the_speed_of_its_d
     // The scene comment's promise, checked on the built particles: the lowest particle surface
     // is 5 mm above the floor (it was 57 mm when the shape, not the particles, was placed).
     let s = breakwater::scene::parse(breakwater::scene::DEFAULT_SCENE, "default").unwrap();
-    let b = breakwater::scene::build(&s, "default").unwrap();
+    let b = breakwater::setup::build(&s, "default").unwrap();
     let gap = common::lowest_surface(&b);
     assert!(
         (gap - 0.005).abs() < 1e-9,

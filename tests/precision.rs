@@ -100,7 +100,7 @@ fn bond_law_f32_within_5_percent_of_f_t_when_steps_span_many_ulps() {
     assert!(slow > fast, "sub-ulp drifts are where f32 fails");
 }
 
-fn drop_scene(bonds: &str) -> breakwater::scene::Built {
+fn drop_scene(bonds: &str) -> breakwater::setup::Built {
     scene_above_floor(&drop_80t_template(bonds, 3.132, ""), 1e-3).1
 }
 

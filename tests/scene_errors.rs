@@ -12,7 +12,9 @@ position = [0.0, 0.0, 2.0]
 
 /// Parses and builds `text` as "bad.toml" and returns the error text.
 fn error_of(text: &str) -> String {
-    match scene::parse(text, "bad.toml").and_then(|s| scene::build(&s, "bad.toml").map(|_| ())) {
+    match scene::parse(text, "bad.toml")
+        .and_then(|s| breakwater::setup::build(&s, "bad.toml").map(|_| ()))
+    {
         Ok(()) => panic!("expected an error for:\n{text}"),
         Err(e) => {
             let msg = e.to_string();
@@ -34,9 +36,9 @@ fn assert_has(msg: &str, parts: &[&str]) {
 #[test]
 fn a_good_scene_builds() {
     let s = scene::parse(BLOCK, "good.toml").unwrap();
-    scene::build(&s, "good.toml").unwrap();
+    breakwater::setup::build(&s, "good.toml").unwrap();
     let s = scene::parse(scene::DEFAULT_SCENE, "default").unwrap();
-    scene::build(&s, "default").unwrap();
+    breakwater::setup::build(&s, "default").unwrap();
 }
 
 #[test]
@@ -130,7 +132,7 @@ fn fixed_dt_above_the_stability_limit() {
     );
     // A stable one is accepted.
     let s = scene::parse(&format!("[time]\nfixed_dt = 1e-7\n{BLOCK}"), "ok.toml").unwrap();
-    scene::build(&s, "ok.toml").unwrap();
+    breakwater::setup::build(&s, "ok.toml").unwrap();
 }
 
 #[test]
@@ -233,7 +235,8 @@ fn every_shipped_case_builds() {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) == Some("toml") {
             let s = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-            scene::build(&s, &path.display().to_string()).unwrap_or_else(|e| panic!("{e}"));
+            breakwater::setup::build(&s, &path.display().to_string())
+                .unwrap_or_else(|e| panic!("{e}"));
             n += 1;
         }
     }
@@ -268,5 +271,5 @@ position = [0.0, 0.0, 0.0]
         "ok.toml",
     )
     .unwrap();
-    scene::build(&s, "ok.toml").unwrap();
+    breakwater::setup::build(&s, "ok.toml").unwrap();
 }

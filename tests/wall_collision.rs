@@ -37,7 +37,7 @@ fn tip_impact_peak_force_follows_hertz() {
 fn side_first_meets_the_wall_with_two_legs() {
     let s =
         breakwater::validation::wall::wall_scene(1.0, 700, BondMode::Elastic, Orientation::Side);
-    let b = breakwater::scene::build(&s, "<side>").unwrap();
+    let b = breakwater::setup::build(&s, "<side>").unwrap();
     let ps = &b.model.particles;
     let lead = ps
         .iter()

@@ -7,7 +7,7 @@ use crate::engine::gpu::{GpuEngine, GpuReal};
 use crate::engine::{Engine, EngineError, Simulator, StageTimers};
 use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::real::Real;
-use crate::scene::{self, BodySpec, PlaneSpec, Scene};
+use crate::scene::{BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
 /// A free-fall scene of `n` 80t blocks in a row along x, 7 m apart, standing, their lowest
@@ -119,7 +119,7 @@ pub fn run_freefall(
 ) -> Result<FreefallResult, EngineError> {
     // Lowest points 2 mm above the floor at 3 m/s: the timed window contains the impact.
     let scene = freefall_scene(blocks, particles, 0.002, 3.0);
-    let built = scene::build(&scene, "<freefall>").expect("benchmark scene builds");
+    let built = crate::setup::build(&scene, "<freefall>").expect("benchmark scene builds");
     let load = load.then(|| bench_load(&built.model));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

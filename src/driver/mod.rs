@@ -9,7 +9,8 @@ use crate::output::netcdf::{Frame, NcHeader, NcWriter, SeriesRecord};
 use crate::output::summary::Summary;
 use crate::output::vtk::{VtkFrame, VtkSeries};
 use crate::real::{dot, Real};
-use crate::scene::{Built, Scene};
+use crate::scene::Scene;
+use crate::setup::Built;
 use std::path::PathBuf;
 
 /// Floating-point precision of a run.

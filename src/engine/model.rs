@@ -1,5 +1,5 @@
 //! What an engine is built from: particles, bonds, walls, laws and the declared effects.
-//! A scene file is turned into a [`Model`] by `scene::build`; tests build models directly.
+//! A scene file is turned into a [`Model`] by `setup::build`; tests build models directly.
 
 use crate::physics::bond::BondParams;
 pub use crate::physics::contact::WallKind;

@@ -11,10 +11,11 @@ use crate::real::{Real, V3};
 use std::sync::atomic::AtomicBool;
 
 /// Which backend runs the engine.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// rayon on the CPU cores ([`Engine`](super::Engine)).
+    #[default]
     Cpu,
     /// wgpu compute kernels ([`GpuEngine`](super::gpu::GpuEngine)).
     Gpu,

@@ -1,16 +1,14 @@
 //! The scene file (TOML): what is simulated, with which materials, effects and time control.
 //!
-//! Every table rejects unknown keys. [`load`] parses and validates a file, [`build`] turns a
-//! scene into the engine's [`Model`](crate::engine::Model). Errors name the file, the key and
-//! what is allowed.
+//! Data only: every table rejects unknown keys; [`load`] parses and validates a file; errors name
+//! the file, the key and what is allowed. `crate::setup::build` turns a scene into the
+//! engine's [`Model`](crate::engine::Model).
 
-mod build;
 mod types;
 mod validate;
 
-pub use build::{build, BodyReport, Built};
 pub use types::*;
-pub use validate::validate_material;
+pub use validate::{plane_kind, validate_material};
 
 use std::path::Path;
 

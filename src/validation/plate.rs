@@ -8,13 +8,12 @@
 //! case file's position is only the side it starts on), so the run spends no time in flight.
 
 use super::failure_mode::{classify, Classification, FailurePoint, PlateLoad};
-use crate::engine::Engine;
 use crate::engine::Simulator;
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::output::plot::{plate_faces_png, FaceDot, FacePanel};
 use crate::physics::bond::status;
 use crate::real::{mat_vec, rotation_matrix};
-use crate::scene::{self, Scene, Shape};
+use crate::scene::{Scene, Shape};
 use serde::Serialize;
 
 /// Interval of the classifier's history during a run \[s\].
@@ -38,6 +37,9 @@ pub struct PlateOptions {
     pub block_particles: Option<usize>,
     /// End time \[s\] instead of the case's.
     pub end: Option<f64>,
+    /// The backend that runs it (the run reads the state every step: on the GPU that is a
+    /// read-back per step).
+    pub backend: crate::engine::Backend,
 }
 
 /// What a plate run gives.
@@ -180,7 +182,7 @@ pub fn place_block(
     for (x, n) in s.bodies[block_k].position.iter_mut().zip(frame.normal) {
         *x += clear * n;
     }
-    let built = scene::build(s, file).map_err(|e| e.to_string())?;
+    let built = crate::setup::build(s, file).map_err(|e| e.to_string())?;
     let ps = &built.model.particles;
     let front = ps
         .iter()
@@ -253,7 +255,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     let frame = PlateFrame::of(&s.bodies[plate_k]);
     let size = s.bodies[plate_k].size.expect("validated plate");
     place_block(&mut s, file, plate_k, block_k)?;
-    let built = scene::build(&s, file).map_err(|e| e.to_string())?;
+    let built = crate::setup::build(&s, file).map_err(|e| e.to_string())?;
     let model = &built.model;
     let bv = s.bodies[block_k].velocity;
     let velocity = -dot(bv, frame.normal);
@@ -326,8 +328,8 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         particle_diameter: d_p,
         plate_bonds,
     };
-    let failed_points = |e: &Engine<f64>| -> Vec<FailurePoint> {
-        let st: Vec<u8> = e.bond_status().collect();
+    let failed_points = |e: &dyn Simulator<f64>| -> Vec<FailurePoint> {
+        let st: Vec<u8> = e.state().bond_state.iter().map(|b| b.status).collect();
         plate_bond_points
             .iter()
             .filter(|(b, _)| st[*b] & status::FAILED != 0)
@@ -335,7 +337,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
             .collect()
     };
 
-    let mut e = Engine::<f64>::new(model).map_err(|e| e.to_string())?;
+    let mut e = crate::engine::build::<f64>(model, opt.backend).map_err(|e| e.to_string())?;
     let started = std::time::Instant::now();
     let (mut peak, mut t_on, mut t_off) = (0.0f64, f64::NAN, f64::NAN);
     let mut history = Vec::new();
@@ -343,7 +345,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     while e.time() < s.time.end {
         e.step().map_err(|e| e.to_string())?;
         if e.time() >= next_record {
-            history.push((e.time(), classify(&failed_points(&e), &load)));
+            history.push((e.time(), classify(&failed_points(&*e), &load)));
             next_record += HISTORY_INTERVAL;
         }
         let st = e.state();
@@ -374,11 +376,11 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     }
     let rebound_velocity = dot(p_block, frame.normal) / block_mass;
 
-    let classification = classify(&failed_points(&e), &load);
+    let classification = classify(&failed_points(&*e), &load);
     let mut modes = [0usize; 4];
     let mut failed_particle = vec![false; model.particles.len()];
     let mut broken_particle = vec![false; model.particles.len()];
-    let status_now: Vec<u8> = e.bond_status().collect();
+    let status_now: Vec<u8> = e.state().bond_state.iter().map(|b| b.status).collect();
     for &(b, _) in &plate_bond_points {
         let stat = status_now[b];
         status::count(&mut modes, stat);

@@ -58,7 +58,7 @@ pub fn uniaxial_test(
     let mut s = scene::parse(&text, "tension bar").map_err(|e| e.to_string())?;
     scene::validate_material(material, "tension bar", "concrete").map_err(|e| e.to_string())?;
     s.materials.insert("concrete".into(), material.clone());
-    let mut model = scene::build(&s, "tension bar")
+    let mut model = crate::setup::build(&s, "tension bar")
         .map_err(|e| e.to_string())?
         .model;
     let xs: Vec<f64> = model.particles.iter().map(|p| p.x[0]).collect();

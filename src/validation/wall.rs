@@ -7,10 +7,10 @@
 //! [`Orientation`]), its nearest particle 1 mm away. The peak force is the largest wall
 //! force over the impact, sampled every step, until the block has left the wall.
 
-use crate::engine::{Engine, Simulator};
+use crate::engine::{Backend, BondMode};
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::physics::concrete::Material;
-use crate::scene::{self, BodySpec, PlaneSpec, Scene};
+use crate::scene::{BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
 /// Which part of the block meets the wall.
@@ -47,7 +47,7 @@ pub struct WallImpact {
 pub fn wall_scene(
     velocity: f64,
     particles: usize,
-    bonds: crate::engine::BondMode,
+    bonds: BondMode,
     orientation: Orientation,
 ) -> Scene {
     let mut s: Scene = toml::from_str("").expect("empty scene");
@@ -91,11 +91,23 @@ pub fn hertz_wall_peak(e: f64, nu: f64, r: f64, m: f64, v: f64) -> f64 {
 pub fn impact(
     velocity: f64,
     particles: usize,
-    bonds: crate::engine::BondMode,
+    bonds: BondMode,
+    orientation: Orientation,
+) -> WallImpact {
+    impact_on(Backend::Cpu, velocity, particles, bonds, orientation)
+}
+
+/// [`impact`] on a chosen backend (the peak is sampled every step: on the GPU a read-back per
+/// step).
+pub fn impact_on(
+    backend: Backend,
+    velocity: f64,
+    particles: usize,
+    bonds: BondMode,
     orientation: Orientation,
 ) -> WallImpact {
     let mut s = wall_scene(velocity, particles, bonds, orientation);
-    let built = scene::build(&s, "<wall>").expect("wall scene builds");
+    let built = crate::setup::build(&s, "<wall>").expect("wall scene builds");
     // Move the block so its nearest particle surface is 1 mm from the wall.
     let gap = built
         .model
@@ -104,11 +116,11 @@ pub fn impact(
         .map(|p| p.x[0] - p.radius)
         .fold(f64::INFINITY, f64::min);
     s.bodies[0].position[0] -= gap - 1e-3;
-    let built = scene::build(&s, "<wall>").expect("wall scene builds");
+    let built = crate::setup::build(&s, "<wall>").expect("wall scene builds");
     let mass: f64 = built.model.particles.iter().map(|p| p.mass).sum();
     let mat = Material::default();
     let tip = TetrapodDims::of_type("0.5t").expect("0.5t").r1;
-    let mut e = Engine::<f64>::new(&built.model).expect("valid");
+    let mut e = crate::engine::build::<f64>(&built.model, backend).expect("valid");
     let (mut peak, mut touched, mut t_on, mut t_off) = (0.0f64, false, 0.0, 0.0);
     while e.time() < 0.1 {
         e.step().expect("stable");

@@ -80,14 +80,14 @@ pub fn floor() -> Wall<f64> {
 }
 
 /// Builds a scene from TOML text (panics on error).
-pub fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::scene::Built) {
+pub fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::setup::Built) {
     let s = breakwater::scene::parse(text, "test.toml").unwrap_or_else(|e| panic!("{e}"));
-    let b = breakwater::scene::build(&s, "test.toml").unwrap_or_else(|e| panic!("{e}"));
+    let b = breakwater::setup::build(&s, "test.toml").unwrap_or_else(|e| panic!("{e}"));
     (s, b)
 }
 
 /// Height of the lowest particle surface above z = 0 in a built scene.
-pub fn lowest_surface(b: &breakwater::scene::Built) -> f64 {
+pub fn lowest_surface(b: &breakwater::setup::Built) -> f64 {
     b.model
         .particles
         .iter()
@@ -100,7 +100,7 @@ pub fn lowest_surface(b: &breakwater::scene::Built) -> f64 {
 pub fn scene_above_floor(
     template: &str,
     gap: f64,
-) -> (breakwater::scene::Scene, breakwater::scene::Built) {
+) -> (breakwater::scene::Scene, breakwater::setup::Built) {
     let probe = 10.0;
     let (_, b) = scene(&template.replace("{z}", &probe.to_string()));
     let z = probe - (lowest_surface(&b) - gap);

@@ -286,7 +286,7 @@ pub(crate) fn sum_body_contacts(
         .collect()
 }
 
-/// The contact forces between bodies now (see [`pair_force_now`]).
+/// The contact forces between bodies now (each pair re-evaluated by `pair_force_now`).
 pub fn body_contacts<T: Real>(e: &Engine<T>) -> Vec<super::super::simulator::BodyContact> {
     if !e.effects.contacts {
         return Vec::new();

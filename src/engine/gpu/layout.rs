@@ -76,14 +76,14 @@ macro_rules! slots {
 }
 
 slots!(PR_SLOTS,
-    PR_SKIN = 0, "neighbour skin [m]";
-    PR_INV_CELL = 1, "1 / cell size [1/m]";
-    PR_GRAVITY = 2, "gravity x, y, z (three slots) [m/s^2]";
+    PR_SKIN = 0, "neighbour skin (m)";
+    PR_INV_CELL = 1, "1 / cell size (1/m)";
+    PR_GRAVITY = 2, "gravity x, y, z (three slots) (m/s^2)";
     PR_ELASTIC_SAFETY = 5, "safety factor on sqrt(m / K)";
     PR_TENSILE_FRACTION = 6, "fraction of q_t a bond may move in a step";
     PR_CONTACT_FRACTION = 7, "fraction of the Hertz contact time";
-    PR_DT_MAX = 8, "largest step [s]";
-    PR_FIXED_DT = 9, "fixed step [s] (> 0: fixed)";
+    PR_DT_MAX = 8, "largest step (s)";
+    PR_FIXED_DT = 9, "fixed step (s; > 0: fixed)";
     PR_HERTZ_TIME = 10, "Hertz time constant (<= 0: none)";
     PR_GB2 = 11, "bond damping stability factor squared";
     PR_GC2 = 12, "contact damping stability factor squared";
@@ -107,14 +107,14 @@ slots!(PU_SLOTS,
 pub const PU_LEN: usize = 10;
 
 slots!(SIM_SLOTS,
-    SIM_TIME = 0, "time [s]";
+    SIM_TIME = 0, "time (s)";
     SIM_TIME_LO = 1, "compensation of the time sum (f32)";
-    SIM_T_END = 2, "end time of this advance [s]";
-    SIM_DT = 3, "last dt [s]";
-    SIM_KICK = 4, "kick of the last move, (dt_drift + dt) / 2 [s]";
-    SIM_DT_DRIFT = 5, "last drift [s]";
-    SIM_DT_MIN = 6, "smallest dt [s]";
-    SIM_DT_MAX_SEEN = 7, "largest dt [s]";
+    SIM_T_END = 2, "end time of this advance (s)";
+    SIM_DT = 3, "last dt (s)";
+    SIM_KICK = 4, "kick of the last move, (dt_drift + dt) / 2 (s)";
+    SIM_DT_DRIFT = 5, "last drift (s)";
+    SIM_DT_MIN = 6, "smallest dt (s)";
+    SIM_DT_MAX_SEEN = 7, "largest dt (s)";
 );
 /// Reals in `sim`.
 pub const SIM_LEN: usize = 8;

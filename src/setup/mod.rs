@@ -1,7 +1,7 @@
-//! Scene -> engine model: lattice fill of each body, placement, bonds, laws, overlap checks.
+//! Setup: a [`Scene`] (the file's data) turned into the engine's [`Model`] through the geometry:
+//! bodies filled with particle lattices, bonds and their classes, materials' contact laws,
+//! walls, supports and reinforcement, with a report per body. Both backends consume the model.
 
-use super::types::*;
-use super::SceneError;
 use crate::engine::{
     ClumpInit, DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall,
 };
@@ -11,6 +11,7 @@ use crate::geometry::tetrapod::TetrapodDims;
 use crate::geometry::BodyGeometry;
 use crate::physics::concrete::Material;
 use crate::real::{mat_vec, rotation_matrix};
+use crate::scene::*;
 
 /// What `build` reports per body.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -221,7 +222,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             Ok(Wall {
                 point: p.point,
                 normal: [p.normal[0] / l, p.normal[1] / l, p.normal[2] / l],
-                kind: super::validate::plane_kind(file, k, p)?,
+                kind: crate::scene::plane_kind(file, k, p)?,
             })
         })
         .collect::<Result<_, SceneError>>()?;

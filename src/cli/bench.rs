@@ -1,0 +1,130 @@
+//! `breakwater bench freefall`: the paper's Fig. 4 case timed per stage on the chosen backends.
+
+use crate::bench::freefall::{run_freefall, FreefallResult};
+use crate::driver::Precision;
+use crate::engine::Backend;
+use anyhow::Result;
+
+/// What `bench freefall` is asked to do.
+pub struct FreefallArgs {
+    /// Block counts.
+    pub blocks: Vec<usize>,
+    /// Timed steps.
+    pub steps: u64,
+    /// Thread counts (CPU).
+    pub threads: Vec<usize>,
+    /// Precisions.
+    pub precision: Vec<Precision>,
+    /// Particles per block.
+    pub particles: usize,
+    /// Backends.
+    pub backend: Vec<Backend>,
+    /// Repeats per measurement.
+    pub repeat: usize,
+    /// JSON lines instead of a table.
+    pub json: bool,
+    /// Evaluate a wave load every step.
+    pub load: bool,
+}
+
+/// Runs the measurements and prints them (and the acceleration rates with both backends).
+pub fn freefall(args: FreefallArgs) -> Result<()> {
+    let FreefallArgs {
+        blocks,
+        steps,
+        threads,
+        precision,
+        particles,
+        backend,
+        repeat,
+        json,
+        load,
+    } = args;
+
+    if !json {
+        println!(
+                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>21} {:>12} {:>12} {:>12}",
+                        "be", "blocks", "particle", "bonds", "thr", "prec", "Grid[s]", "Force[s]", "Move[s]", "Dt[s]", "wall[s]", "(min..max)", "p-steps/s", "b-steps/s", "b-st/s/thr"
+                    );
+        println!("(b-steps count the intact bonds of each step; wall is the median total over the repeats)");
+    }
+    let mut all: Vec<FreefallResult> = Vec::new();
+    for &p in &precision {
+        for &n in &blocks {
+            for &be in &backend {
+                let thread_list: Vec<usize> = if be == Backend::Gpu {
+                    vec![1]
+                } else {
+                    threads.clone()
+                };
+                for &t in &thread_list {
+                    let r = run_freefall(be, n, particles, steps, t, p, repeat, load)?;
+                    if json {
+                        println!("{}", serde_json::to_string(&r)?);
+                    } else {
+                        println!(
+                                        "{:>4} {:>6} {:>8} {:>8} {:>4} {:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>21} {:>12.4e} {:>12.4e} {:>12.4e}",
+                                        r.backend.name(),
+                                        r.blocks,
+                                        r.particles,
+                                        r.bonds,
+                                        r.threads,
+                                        r.precision,
+                                        r.stage_seconds[0].1,
+                                        r.stage_seconds[1].1,
+                                        r.stage_seconds[2].1,
+                                        r.stage_seconds[3].1,
+                                        r.total_seconds,
+                                        format!("({:.4}..{:.4})", r.total_min_max.0, r.total_min_max.1),
+                                        r.particle_steps_per_s,
+                                        r.bond_steps_per_s,
+                                        r.bond_steps_per_s_per_thread
+                                    );
+                    }
+                    all.push(r);
+                }
+            }
+        }
+    }
+    if backend.contains(&Backend::Cpu) && backend.contains(&Backend::Gpu) && !json {
+        println!(
+            "\nacceleration rate (CPU time / GPU time, CPU with {} thread(s)); GPU: {}",
+            threads[0],
+            all.iter()
+                .find(|r| r.backend == Backend::Gpu)
+                .map(|r| r.device.clone())
+                .unwrap_or_default()
+        );
+        println!(
+            "{:>6} {:>5} {:>11} {:>15} {:>14} {:>12} {:>8}",
+            "blocks",
+            "prec",
+            "UpdateGrid",
+            "ForceParticles",
+            "MoveParticles",
+            "DetermineDt",
+            "total"
+        );
+        for c in all
+            .iter()
+            .filter(|r| r.backend == Backend::Cpu && r.threads == threads[0])
+        {
+            if let Some(g) = all.iter().find(|r| {
+                r.backend == Backend::Gpu && r.blocks == c.blocks && r.precision == c.precision
+            }) {
+                let rate = |k: usize| c.stage_seconds[k].1 / g.stage_seconds[k].1.max(1e-12);
+                println!(
+                    "{:>6} {:>5} {:>11.2} {:>15.2} {:>14.2} {:>12.2} {:>8.2}",
+                    c.blocks,
+                    c.precision,
+                    rate(0),
+                    rate(1),
+                    rate(2),
+                    rate(3),
+                    c.total_seconds / g.total_seconds
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,139 @@
+//! `breakwater run`: a scene file, the built-in default, or a checkpoint, through the one driver.
+
+use super::{print_bodies, worker_threads};
+use crate::driver::{run, Precision, RunOptions};
+use crate::engine::Backend;
+use crate::scene;
+use anyhow::{bail, Context, Result};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// What `run` is asked to do.
+pub struct RunArgs {
+    /// Scene file (TOML).
+    pub scene: Option<PathBuf>,
+    /// Run the built-in default scene.
+    pub default: bool,
+    /// Precision.
+    pub precision: Precision,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Backend, overriding the scene's.
+    pub backend: Option<Backend>,
+    /// Checkpoint interval \[s\] of simulated time.
+    pub checkpoint_every: Option<f64>,
+    /// Continue from this checkpoint.
+    pub restart: Option<PathBuf>,
+    /// End time \[s\], overriding the scene's.
+    pub end: Option<f64>,
+}
+
+/// Runs; returns the process exit code (0, or 130 after an interrupt with its checkpoint
+/// written).
+pub fn execute(args: RunArgs) -> Result<i32> {
+    let RunArgs {
+        scene,
+        default,
+        precision,
+        threads,
+        out,
+        backend,
+        checkpoint_every,
+        restart,
+        end,
+    } = args;
+
+    let mut backend: Option<Backend> = backend;
+    let (mut s, text, file, precision) = match (scene, default, &restart) {
+        (Some(p), false, None) => {
+            let (s, text) = scene::load_with_text(&p)?;
+            (s, text, p.display().to_string(), precision)
+        }
+        (None, true, None) => {
+            let s = scene::parse(scene::DEFAULT_SCENE, "<built-in default>")?;
+            (
+                s,
+                scene::DEFAULT_SCENE.to_string(),
+                "<built-in default>".to_string(),
+                precision,
+            )
+        }
+        (None, false, Some(ck)) => {
+            let h = crate::driver::checkpoint_header(ck).map_err(anyhow::Error::msg)?;
+            if let Some(b) = backend {
+                if b != h.backend {
+                    bail!(
+                                "{}: the checkpoint is of the {} backend; a restart continues on it (leave out --backend)",
+                                ck.display(),
+                                h.backend.name()
+                            );
+                }
+            }
+            backend = Some(h.backend);
+            (
+                scene::parse(&h.scene_text, &h.scene_file)?,
+                h.scene_text,
+                h.scene_file,
+                h.precision,
+            )
+        }
+        _ => bail!("give one of: a scene file, --default, or --restart CHECKPOINT"),
+    };
+    if let Some(t) = end {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--end must be a positive time in seconds, got {t}");
+        }
+        s.time.end = t;
+    }
+    if let Some(c) = checkpoint_every {
+        if !(c.is_finite() && c > 0.0) {
+            bail!("--checkpoint-every must be a positive time in seconds, got {c}");
+        }
+    }
+    let b = crate::setup::build(&s, &file)?;
+    let threads = worker_threads(threads)?;
+    // SIGINT / SIGTERM: finish the current step, write a checkpoint, flush, exit 130.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
+    }
+    println!("{}", s.title);
+    print_bodies(&b);
+    let out = restart
+        .as_ref()
+        .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))
+        .unwrap_or(out);
+    let opts = RunOptions {
+        precision,
+        threads,
+        out: Some(out.clone()),
+        progress: std::io::stderr().is_terminal(),
+        backend: backend.unwrap_or(s.backend),
+        checkpoint_every,
+        stop: Some(stop),
+        scene_text: text,
+        scene_file: file,
+    };
+    let result = match &restart {
+        Some(ck) => crate::driver::restart(&s, &b, &opts, ck),
+        None => run(&s, &b, &opts),
+    };
+    match result {
+        Ok(summary) => {
+            print!("{}", summary.text());
+            println!(
+                "outputs: {} (run.nc, timeseries.csv, summary.json)",
+                out.display()
+            );
+        }
+        Err(e @ crate::driver::RunError::Interrupted { .. }) => {
+            eprintln!("{e}");
+            return Ok(130);
+        }
+        Err(e) => return Err(anyhow::Error::new(e).context("run failed")),
+    }
+
+    Ok(0)
+}

@@ -1,0 +1,105 @@
+//! `breakwater sweep`: the paper's Fig. 6, a 0.5t block against a rigid wall at several speeds.
+
+use crate::engine::{Backend, BondMode};
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
+
+/// What `sweep` is asked to do.
+pub struct SweepArgs {
+    /// Impact speeds [m/s].
+    pub velocities: Vec<f64>,
+    /// Particles per block.
+    pub particles: usize,
+    /// Bond law.
+    pub bonds: BondMode,
+    /// Orientations; the first is fitted and plotted.
+    pub orientations: Vec<crate::validation::wall::Orientation>,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Backend.
+    pub backend: Backend,
+}
+
+/// Runs the sweep, prints the table and writes `wall_sweep.csv` and `wall_sweep.png`.
+pub fn execute(args: SweepArgs) -> Result<()> {
+    let SweepArgs {
+        velocities,
+        particles,
+        bonds,
+        orientations,
+        out,
+        backend,
+    } = args;
+
+    if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        bail!("--velocities must be positive speeds in m/s");
+    }
+    std::fs::create_dir_all(&out).with_context(|| format!("output folder {}", out.display()))?;
+    use crate::validation::wall::{impact_on, power_law, Orientation};
+    if orientations.is_empty() {
+        bail!("--orientations needs at least one of tip, side");
+    }
+    println!(
+        "{:>6} {:>8} {:>14} {:>14} {:>10} {:>12}",
+        "first", "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
+    );
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    let mut hertz = Vec::new();
+    let mut csv = String::from(
+        "orientation,velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
+    );
+    let mut fits = String::new();
+    for &o in &orientations {
+        let name = match o {
+            Orientation::Tip => "tip",
+            Orientation::Side => "side",
+        };
+        let mut rows = Vec::new();
+        for &v in &velocities {
+            let r = impact_on(backend, v, particles, bonds, o);
+            println!(
+                "{:>6} {:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
+                name,
+                r.velocity,
+                r.peak_force,
+                r.hertz_force,
+                r.peak_force / r.hertz_force,
+                r.duration
+            );
+            csv += &format!(
+                "{name},{},{:.9e},{:.9e},{:.9e},{}\n",
+                r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
+            );
+            rows.push((v, r.peak_force));
+            if hertz.len() < velocities.len() {
+                hertz.push((v, r.hertz_force));
+            }
+        }
+        if rows.len() >= 2 {
+            let (a, b) = power_law(&rows);
+            println!("{name} first: power law fitted to the DEM points: F = {a:.4e} v^{b:.4} (Hertz: exponent 6/5 = 1.2)");
+            fits += &format!("# {name} first: fit F = a v^b: a = {a:.6e}, b = {b:.6}\n");
+        }
+        series.push((format!("{name} first"), rows));
+    }
+    csv += &fits;
+    if series[0].1.len() >= 2 {
+        let fit = power_law(&series[0].1);
+        let png = out.join("wall_sweep.png");
+        crate::output::plot::force_velocity_png(
+            &png,
+            &series,
+            &hertz,
+            fit,
+            "0.5t tetrapod against a rigid wall (Fig. 6)",
+        )
+        .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+        println!("plot: {}", png.display());
+    }
+    let path = out.join("wall_sweep.csv");
+    crate::output::csv::write_atomic(&path, csv.as_bytes())
+        .with_context(|| path.display().to_string())?;
+    println!("table: {}", path.display());
+
+    Ok(())
+}
