@@ -9,8 +9,11 @@ use breakwater::physics::concrete::Material;
 use breakwater::physics::lattice::{fcc_affine_constants, young_100};
 use breakwater::validation::uniaxial::uniaxial_test;
 
+/// A calibration regression: the default bond factors were iterated on this very bar until its
+/// peaks were f_t and f'c, so this test only guards the calibration against changes of the bond
+/// law; the next test checks the factors on bars they were not fitted on.
 #[test]
-fn a_pulled_bar_has_the_given_modulus_and_tensile_strength() {
+fn calibration_regression_the_fitted_bar_keeps_its_modulus_and_strengths() {
     let (d, m) = (0.05, Material::default());
     let p = m.bond_params(d, d, 1.0);
     let (c11, c12, _) = fcc_affine_constants(d, p.k_n0(), p.k_s);
@@ -56,4 +59,28 @@ fn the_calibration_holds_at_another_particle_size() {
         (r.peak.0 / m.tensile_strength() - 1.0).abs() < 0.03,
         "{r:?}"
     );
+}
+
+/// The calibration on bars it was not fitted on: a longer, flatter bar (1.0 x 0.4 x 0.2 m) and a
+/// short square one (0.6 x 0.35 x 0.35 m), pulled at the same strain rate. Measured
+/// (2026-12-15): both read 0.728-0.732 E and 0.734-0.737 f_t on their nominal section, where the
+/// fitted bar reads 0.995 E and 1.000 f_t. `examples/bar_fill.rs` shows why: the lattice fills
+/// the fitted bar's nominal volume 1.143 times over (931 particles where a^3/4 each would give
+/// 815), the others 0.829-0.961 times, and the modulus follows the fill (0.83-0.89 E per unit
+/// fill). So the bond factors absorbed the fitted bar's excess fill: on a bar the lattice fills
+/// exactly, the model concrete is about 13 % softer and weaker than given. A finding for issue
+/// 12 (geometry and resolution independence). What does hold: stiffness and strength fall
+/// together (the bond law keeps its strength-to-stiffness ratio), which this test asserts, with
+/// the measured deficit pinned so that a recalibration shows here.
+#[test]
+fn the_calibration_on_bars_it_was_not_fitted_on_is_27_percent_low() {
+    let m = Material::default();
+    let f_t = m.tensile_strength();
+    for size in [[1.0, 0.4, 0.2], [0.6, 0.35, 0.35]] {
+        let r = uniaxial_test(&m, size, 0.05, 0.0, 0.005, 0.012 * size[0] / 0.8).unwrap();
+        let (e_ratio, f_ratio) = (r.modulus / m.young, r.peak.0 / f_t);
+        eprintln!("bar {size:?}: modulus {e_ratio:.4} E, tensile peak {f_ratio:.4} f_t");
+        assert!((f_ratio / e_ratio - 1.0).abs() < 0.02, "{size:?}: {r:?}");
+        assert!((0.70..0.76).contains(&e_ratio), "{size:?}: {r:?}");
+    }
 }
