@@ -12,12 +12,14 @@ if ! ldconfig -p 2>/dev/null | grep -q libvulkan.so.1; then
 fi
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader || true
 cargo build --release 2>&1 | tail -1
-echo "== parity: GPU against CPU (f64 to 1e-9, identical failed/broken sets; f32 within stated bounds)"
-BREAKWATER_REQUIRE_GPU=1 cargo test --release --test gpu_parity -- --nocapture 2>&1 | grep -E "adapter|steps|test result|panicked|FAILED" | sort -u
+echo "== parity: GPU against CPU (f64 to 1e-11, identical failed/broken sets; f32 within stated bounds; laws in ulps)"
+BREAKWATER_REQUIRE_GPU=1 cargo test --release --test gpu_parity --test gpu_laws --test simulator -- --nocapture 2>&1 | grep -E "adapter|steps|worst ulps|test result|panicked|FAILED" | sort -u
 out="$(mktemp -d)"
 echo "== benchmark: free fall of 1, 8, 34, 64 80t blocks, CPU on 1 thread against the GPU"
 ./target/release/breakwater bench freefall --blocks 1,8,34,64 --backend cpu,gpu --precision f64,f32 \
-    --threads 1 --steps "$steps" --repeat 1 | tee "$out/bench.txt"
+    --threads 1 --steps "$steps" --repeat 3 | tee "$out/bench.txt"
+./target/release/breakwater bench freefall --blocks 64 --backend cpu,gpu --precision f64 --threads 1 \
+    --steps "$steps" --repeat 3 --load | tee "$out/bench_load.txt"
 ./target/release/breakwater bench freefall --blocks 64 --backend cpu --precision f64 --threads "$(nproc)" \
     --steps "$steps" --repeat 1 | tee "$out/bench_all_cores.txt"
 echo

@@ -175,8 +175,44 @@ pub fn run(scene: &Scene, built: &Built, opts: &RunOptions) -> Result<Summary, R
         .build()
         .expect("thread pool");
     pool.install(|| match opts.precision {
-        Precision::F64 => run_typed::<f64>(scene, built, opts, None),
-        Precision::F32 => run_typed::<f32>(scene, built, opts, None),
+        Precision::F64 => run_typed::<f64>(scene, built, opts, None, None),
+        Precision::F32 => run_typed::<f32>(scene, built, opts, None, None),
+    })
+}
+
+/// A study's view of a run beyond the driver's records: called after every step (a peak force
+/// sampled per step, a verdict every millisecond) and once at the end. With an observer the
+/// driver steps one step at a time (on the GPU a read-back per step, if the observer reads the
+/// state); without one it advances from record to record.
+pub trait StepObserver<T: Real> {
+    /// After every step; `false` ends the run at this step (its last record and the summary
+    /// are written as at the end time).
+    fn after_step(&mut self, sim: &dyn Simulator<T>) -> bool;
+
+    /// Once, after the last step and record.
+    fn finish(&mut self, _sim: &dyn Simulator<T>) {}
+}
+
+/// Runs a built scene in f64 with `observer` called after every step (see [`StepObserver`]);
+/// the outputs, interruption and summary are those of [`run`].
+pub fn run_observed(
+    scene: &Scene,
+    built: &Built,
+    opts: &RunOptions,
+    observer: &mut (dyn StepObserver<f64> + Send),
+) -> Result<Summary, RunError> {
+    if opts.precision != Precision::F64 {
+        return Err(RunError::Checkpoint(
+            "an observed run (a study) runs in f64".into(),
+        ));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .expect("thread pool");
+    pool.install(move || {
+        let observer: &mut dyn StepObserver<f64> = observer;
+        run_typed::<f64>(scene, built, opts, None, Some(observer))
     })
 }
 
@@ -197,12 +233,12 @@ pub fn restart(
         Precision::F64 => {
             let c: Checkpoint<f64> = serde_json::from_str(&text)
                 .map_err(|e| RunError::Checkpoint(format!("{}: {e}", path.display())))?;
-            run_typed::<f64>(scene, built, opts, Some(c))
+            run_typed::<f64>(scene, built, opts, Some(c), None)
         }
         Precision::F32 => {
             let c: Checkpoint<f32> = serde_json::from_str(&text)
                 .map_err(|e| RunError::Checkpoint(format!("{}: {e}", path.display())))?;
-            run_typed::<f32>(scene, built, opts, Some(c))
+            run_typed::<f32>(scene, built, opts, Some(c), None)
         }
     })
 }
@@ -318,6 +354,7 @@ fn run_typed<T: GpuReal>(
     built: &Built,
     opts: &RunOptions,
     resume: Option<Checkpoint<T>>,
+    mut observer: Option<&mut dyn StepObserver<T>>,
 ) -> Result<Summary, RunError> {
     let mut sim = engine::build::<T>(&built.model, opts.backend)?;
     if opts.backend == Backend::Gpu {
@@ -432,8 +469,27 @@ fn run_typed<T: GpuReal>(
             source,
         })
     };
+    let mut ended = false;
     for (k, &t) in times.iter().enumerate().skip(k0) {
-        if !sim.advance_to_or_stop(t, stop)? {
+        let reached = match observer.as_mut() {
+            None => sim.advance_to_or_stop(t, stop)?,
+            Some(obs) => {
+                let mut go_on = true;
+                while go_on && !engine::reached(sim.time(), t) {
+                    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        go_on = false;
+                        break;
+                    }
+                    sim.step_toward(t)?;
+                    if !obs.after_step(&*sim) {
+                        ended = true;
+                        break;
+                    }
+                }
+                go_on
+            }
+        };
+        if !reached {
             checkpoint(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint)?;
             bar.finish_and_clear();
             return Err(RunError::Interrupted {
@@ -444,7 +500,7 @@ fn run_typed<T: GpuReal>(
                     .unwrap_or_else(|| "(no output folder)".into()),
             });
         }
-        let last = k + 1 == times.len();
+        let last = k + 1 == times.len() || ended;
         if let Some(w) = nc.as_mut() {
             if k % frame_every == 0 || last {
                 frame_of(&*sim, w, &mut vtk, built)?;
@@ -471,8 +527,14 @@ fn run_typed<T: GpuReal>(
         }
         bar.set_position(k as u64);
         bar.set_message(format!("{t:.4} s"));
+        if ended {
+            break;
+        }
     }
     bar.finish_and_clear();
+    if let Some(obs) = observer.as_mut() {
+        obs.finish(&*sim);
+    }
     let precision = match opts.backend {
         Backend::Cpu => T::NAME.to_string(),
         Backend::Gpu => format!("{} on GPU", T::NAME),

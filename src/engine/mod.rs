@@ -26,7 +26,7 @@ pub mod state;
 pub mod timers;
 
 pub use blocks::{BlockFrame, BlockState};
-pub use cpu::Engine;
+pub use cpu::{reached, Engine};
 pub use error::EngineError;
 pub use model::{BondMode, ClumpInit, DtControl, Effects, Model, ParticleInit, Wall};
 pub use simulator::{Backend, BodyContact, SimSnapshot, Simulator};

@@ -82,6 +82,9 @@ pub trait Simulator<T: Real> {
         Ok(())
     }
 
+    /// Takes one step toward `t`, shortened to land on it if it would pass it.
+    fn step_toward(&mut self, t: f64) -> Result<(), EngineError>;
+
     /// Advances to time `t` exactly (the last step is shortened to land on it); returns
     /// `Ok(false)` at the first step boundary after `stop` is set (an interrupt), leaving a
     /// state that a snapshot continues exactly.

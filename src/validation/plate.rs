@@ -328,8 +328,51 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         particle_diameter: d_p,
         plate_bonds,
     };
-    let failed_points = |e: &dyn Simulator<f64>| -> Vec<FailurePoint> {
-        let st: Vec<u8> = e.state().bond_state.iter().map(|b| b.status).collect();
+    // Through the one driver, without output files: the observer samples the block's contact
+    // force every step and the verdict every HISTORY_INTERVAL, and keeps the final state.
+    let mut obs = PlateObserver {
+        in_block: &in_block,
+        block_mass,
+        plate_bond_points: &plate_bond_points,
+        load: &load,
+        peak: 0.0,
+        t_on: f64::NAN,
+        t_off: f64::NAN,
+        history: Vec::new(),
+        next_record: HISTORY_INTERVAL,
+        status: Vec::new(),
+        p_block: [0.0; 3],
+    };
+    let opts = crate::driver::RunOptions {
+        precision: crate::driver::Precision::F64,
+        threads: rayon::current_num_threads(),
+        out: None,
+        progress: false,
+        backend: opt.backend,
+        checkpoint_every: None,
+        stop: None,
+        scene_text: String::new(),
+        scene_file: file.into(),
+    };
+    // No output files: two records (start and end) are all the driver needs, and no landing
+    // on intermediate record times changes the step sequence.
+    let mut s = s;
+    s.time.output_interval = s.time.end;
+    let started = std::time::Instant::now();
+    let summary =
+        crate::driver::run_observed(&s, &built, &opts, &mut obs).map_err(|e| e.to_string())?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let PlateObserver {
+        peak,
+        t_on,
+        t_off,
+        history,
+        status: status_now,
+        p_block,
+        ..
+    } = obs;
+    let rebound_velocity = dot(p_block, frame.normal) / block_mass;
+    let failed_points = |st: &[u8]| -> Vec<FailurePoint> {
         plate_bond_points
             .iter()
             .filter(|(b, _)| st[*b] & status::FAILED != 0)
@@ -337,50 +380,10 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
             .collect()
     };
 
-    let mut e = crate::engine::build::<f64>(model, opt.backend).map_err(|e| e.to_string())?;
-    let started = std::time::Instant::now();
-    let (mut peak, mut t_on, mut t_off) = (0.0f64, f64::NAN, f64::NAN);
-    let mut history = Vec::new();
-    let mut next_record = HISTORY_INTERVAL;
-    while e.time() < s.time.end {
-        e.step().map_err(|e| e.to_string())?;
-        if e.time() >= next_record {
-            history.push((e.time(), classify(&failed_points(&*e), &load)));
-            next_record += HISTORY_INTERVAL;
-        }
-        let st = e.state();
-        let mut f = [0.0; 3];
-        for &i in &in_block {
-            for (k, fk) in f.iter_mut().enumerate() {
-                *fk += st.force[i][k];
-            }
-        }
-        let mag = dot(f, f).sqrt();
-        // In contact: above a thousandth of the block's weight (the internal bond forces cancel
-        // to round-off, ~1e-19 N, before the contact).
-        if mag > 1e-3 * 9.81 * block_mass {
-            if t_on.is_nan() {
-                t_on = e.time();
-            }
-            t_off = e.time();
-            peak = peak.max(mag);
-        }
-    }
-    let wall_time_s = started.elapsed().as_secs_f64();
-    let st = e.state();
-    let mut p_block = [0.0; 3];
-    for &i in &in_block {
-        for (k, pk) in p_block.iter_mut().enumerate() {
-            *pk += st.mass[i] * st.v[i][k];
-        }
-    }
-    let rebound_velocity = dot(p_block, frame.normal) / block_mass;
-
-    let classification = classify(&failed_points(&*e), &load);
+    let classification = classify(&failed_points(&status_now), &load);
     let mut modes = [0usize; 4];
     let mut failed_particle = vec![false; model.particles.len()];
     let mut broken_particle = vec![false; model.particles.len()];
-    let status_now: Vec<u8> = e.state().bond_state.iter().map(|b| b.status).collect();
     for &(b, _) in &plate_bond_points {
         let stat = status_now[b];
         status::count(&mut modes, stat);
@@ -444,8 +447,8 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         failure_modes: modes,
         classification,
         history,
-        time: e.time(),
-        steps: e.stats().steps,
+        time: summary.simulated_time,
+        steps: summary.stats.steps,
         wall_time_s,
         impact_point: impact,
         load_radius: tip,
@@ -453,6 +456,72 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         front: face(w_min),
         back: face(w_max),
     })
+}
+
+/// What a plate run watches: the block's contact force every step (its peak and contact
+/// duration), the verdict every [`HISTORY_INTERVAL`], and at the end the bond states and the
+/// block's momentum.
+struct PlateObserver<'a> {
+    in_block: &'a [usize],
+    block_mass: f64,
+    plate_bond_points: &'a [(usize, FailurePoint)],
+    load: &'a PlateLoad,
+    peak: f64,
+    t_on: f64,
+    t_off: f64,
+    history: Vec<(f64, Classification)>,
+    next_record: f64,
+    status: Vec<u8>,
+    p_block: [f64; 3],
+}
+
+impl PlateObserver<'_> {
+    fn failed_points(&self, st: &[u8]) -> Vec<FailurePoint> {
+        self.plate_bond_points
+            .iter()
+            .filter(|(b, _)| st[*b] & status::FAILED != 0)
+            .map(|(_, p)| *p)
+            .collect()
+    }
+}
+
+impl crate::driver::StepObserver<f64> for PlateObserver<'_> {
+    fn after_step(&mut self, e: &dyn Simulator<f64>) -> bool {
+        let st = e.state();
+        if e.time() >= self.next_record {
+            let status: Vec<u8> = st.bond_state.iter().map(|b| b.status).collect();
+            self.history
+                .push((e.time(), classify(&self.failed_points(&status), self.load)));
+            self.next_record += HISTORY_INTERVAL;
+        }
+        let mut f = [0.0; 3];
+        for &i in self.in_block {
+            for (k, fk) in f.iter_mut().enumerate() {
+                *fk += st.force[i][k];
+            }
+        }
+        let mag = dot(f, f).sqrt();
+        // In contact: above a thousandth of the block's weight (the internal bond forces cancel
+        // to round-off, ~1e-19 N, before the contact).
+        if mag > 1e-3 * 9.81 * self.block_mass {
+            if self.t_on.is_nan() {
+                self.t_on = e.time();
+            }
+            self.t_off = e.time();
+            self.peak = self.peak.max(mag);
+        }
+        true
+    }
+
+    fn finish(&mut self, e: &dyn Simulator<f64>) {
+        let st = e.state();
+        self.status = st.bond_state.iter().map(|b| b.status).collect();
+        for &i in self.in_block {
+            for (k, pk) in self.p_block.iter_mut().enumerate() {
+                *pk += st.mass[i] * st.v[i][k];
+            }
+        }
+    }
 }
 
 impl PlateRun {

@@ -120,30 +120,65 @@ pub fn impact_on(
     let mass: f64 = built.model.particles.iter().map(|p| p.mass).sum();
     let mat = Material::default();
     let tip = TetrapodDims::of_type("0.5t").expect("0.5t").r1;
-    let mut e = crate::engine::build::<f64>(&built.model, backend).expect("valid");
-    let (mut peak, mut touched, mut t_on, mut t_off) = (0.0f64, false, 0.0, 0.0);
-    while e.time() < 0.1 {
-        e.step().expect("stable");
-        let f = e.wall_forces()[0];
-        let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-        if mag > 0.0 {
-            if !touched {
-                t_on = e.time();
-            }
-            touched = true;
-            t_off = e.time();
-            peak = peak.max(mag);
-        } else if touched && e.time() - t_off > 0.01 {
-            break;
-        }
-    }
+    // Through the one driver, without output files; the observer samples the wall force every
+    // step and ends the run 10 ms after the contact.
+    s.time.end = 0.1;
+    s.time.output_interval = 0.1;
+    let mut obs = WallPeak {
+        peak: 0.0,
+        touched: false,
+        t_on: 0.0,
+        t_off: 0.0,
+    };
+    let opts = crate::driver::RunOptions {
+        precision: crate::driver::Precision::F64,
+        threads: rayon::current_num_threads(),
+        out: None,
+        progress: false,
+        backend,
+        checkpoint_every: None,
+        stop: None,
+        scene_text: String::new(),
+        scene_file: "<wall>".into(),
+    };
+    let summary = crate::driver::run_observed(&s, &built, &opts, &mut obs).expect("stable");
+    let WallPeak {
+        peak, t_on, t_off, ..
+    } = obs;
     WallImpact {
         orientation,
         velocity,
         peak_force: peak,
         hertz_force: hertz_wall_peak(mat.contact_e, mat.contact_nu, tip, mass, velocity),
         duration: t_off - t_on,
-        steps: e.stats().steps,
+        steps: summary.stats.steps,
+    }
+}
+
+/// The largest wall force over an impact, sampled every step; ends the run 10 ms after the
+/// contact.
+struct WallPeak {
+    peak: f64,
+    touched: bool,
+    t_on: f64,
+    t_off: f64,
+}
+
+impl crate::driver::StepObserver<f64> for WallPeak {
+    fn after_step(&mut self, e: &dyn crate::engine::Simulator<f64>) -> bool {
+        let f = e.wall_forces()[0];
+        let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if mag > 0.0 {
+            if !self.touched {
+                self.t_on = e.time();
+            }
+            self.touched = true;
+            self.t_off = e.time();
+            self.peak = self.peak.max(mag);
+        } else if self.touched && e.time() - self.t_off > 0.01 {
+            return false;
+        }
+        true
     }
 }
 

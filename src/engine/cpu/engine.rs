@@ -249,7 +249,7 @@ impl<T: Real> Engine<T> {
 }
 
 /// Whether `t` is reached from `now` (to the rounding of a sum of steps).
-pub(crate) fn reached(now: f64, t: f64) -> bool {
+pub fn reached(now: f64, t: f64) -> bool {
     t - now <= 1e-12 * t.abs().max(1e-300)
 }
 
@@ -272,6 +272,10 @@ impl<T: Real> Simulator<T> for Engine<T> {
 
     fn step(&mut self) -> Result<(), EngineError> {
         self.step_inner(None, false).map(|_| ())
+    }
+
+    fn step_toward(&mut self, t: f64) -> Result<(), EngineError> {
+        self.step_inner(Some(t), false).map(|_| ())
     }
 
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {

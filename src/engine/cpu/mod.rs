@@ -9,7 +9,7 @@ pub mod forces;
 pub mod grid;
 pub mod integrate;
 pub mod loads;
-pub(crate) use engine::reached;
+pub use engine::reached;
 pub use engine::Engine;
 pub mod rigid;
 pub mod timestep;

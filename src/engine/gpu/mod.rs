@@ -890,6 +890,18 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
         self.run_steps(n)
     }
 
+    fn step_toward(&mut self, t: f64) -> Result<(), EngineError> {
+        if super::cpu::reached(self.counters.time, t) {
+            return Ok(());
+        }
+        self.set_end(t);
+        let t0 = Instant::now();
+        self.submit_steps(1);
+        self.refresh_counters()?;
+        self.book(t0);
+        Ok(())
+    }
+
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
         if super::cpu::reached(self.counters.time, t) {
             return Ok(true);
