@@ -243,13 +243,9 @@ pub fn restart(
     })
 }
 
-/// Per-block and whole-structure series values from the current state.
-fn series_record<T: Real>(
-    sim: &dyn Simulator<T>,
-    frame: &BlockFrame,
-    en: &Energy,
-    dissipated: f64,
-) -> SeriesRecord {
+/// Per-block and whole-structure series values from the current state; the energy terms are
+/// filled in by [`write_record`].
+fn series_record<T: Real>(sim: &dyn Simulator<T>, frame: &BlockFrame) -> SeriesRecord {
     let blocks = sim.blocks(frame);
     let mut f_ext = [0.0; 3];
     for f in sim.applied_forces() {
@@ -258,16 +254,9 @@ fn series_record<T: Real>(
         }
     }
     SeriesRecord {
-        time: en.time,
+        time: sim.time(),
         dt: sim.last_dt().0,
-        energy: [
-            en.kinetic,
-            en.gravity,
-            en.bond_elastic,
-            en.contact_elastic,
-            en.external_work,
-            dissipated,
-        ],
+        energy: [0.0; 6],
         external_force: f_ext,
         wall_force: sim.wall_forces(),
         block_centroid: blocks.iter().map(|b| b.centroid).collect(),
@@ -278,6 +267,48 @@ fn series_record<T: Real>(
         block_broken: blocks.iter().map(|b| b.broken).collect(),
         block_contact_force: blocks.iter().map(|b| b.contact_force).collect(),
     }
+}
+
+/// A record whose state parts are taken and whose energy terms are still to come.
+struct PendingRecord {
+    series: Option<SeriesRecord>,
+    row: Option<Row>,
+}
+
+/// Completes a record with its energy terms and writes it (NetCDF series, CSV row).
+fn write_record(
+    r: PendingRecord,
+    en: Energy,
+    e_start: &mut Option<Energy>,
+    e_last: &mut Energy,
+    nc: &mut Option<NcWriter>,
+    csv: &mut Option<CsvSeries>,
+    opts: &RunOptions,
+) -> Result<(), RunError> {
+    let e0 = *e_start.get_or_insert(en);
+    *e_last = en;
+    if let (Some(w), Some(mut series)) = (nc.as_mut(), r.series) {
+        let dissipated = e0.total() + en.external_work - en.total();
+        series.energy = [
+            en.kinetic,
+            en.gravity,
+            en.bond_elastic,
+            en.contact_elastic,
+            en.external_work,
+            dissipated,
+        ];
+        w.series(&series)?;
+    }
+    if let (Some(c), Some(mut row)) = (csv.as_mut(), r.row) {
+        row.kinetic = en.kinetic;
+        row.gravity = en.gravity;
+        row.bond_elastic = Some(en.bond_elastic);
+        row.contact_elastic = Some(en.contact_elastic);
+        row.external_work = en.external_work;
+        c.push(&row);
+        flush_csv(c, opts)?;
+    }
+    Ok(())
 }
 
 fn frame_of<T: Real>(
@@ -316,8 +347,9 @@ fn frame_of<T: Real>(
     Ok(())
 }
 
-/// One row of the time series from the engine and its synchronised energy.
-pub fn row_of<T: Real>(sim: &dyn Simulator<T>, en: &Energy) -> Row {
+/// One row of the time series from the engine's current state; the energy terms are filled in
+/// by [`write_record`].
+pub fn row_of<T: Real>(sim: &dyn Simulator<T>) -> Row {
     let s = sim.state();
     let mut max_speed = 0.0f64;
     let (mut mz, mut m) = (0.0, 0.0);
@@ -328,13 +360,13 @@ pub fn row_of<T: Real>(sim: &dyn Simulator<T>, en: &Energy) -> Row {
     }
     let (failed, broken) = sim.bond_counts();
     Row {
-        time: en.time,
+        time: sim.time(),
         dt: sim.last_dt().0,
-        kinetic: en.kinetic,
-        gravity: en.gravity,
-        bond_elastic: Some(en.bond_elastic),
-        contact_elastic: Some(en.contact_elastic),
-        external_work: en.external_work,
+        kinetic: 0.0,
+        gravity: 0.0,
+        bond_elastic: None,
+        contact_elastic: None,
+        external_work: 0.0,
         failed,
         broken,
         max_speed,
@@ -342,11 +374,17 @@ pub fn row_of<T: Real>(sim: &dyn Simulator<T>, en: &Energy) -> Row {
     }
 }
 
-/// The output times of a scene: every `output_interval` from 0, and the end time (the last
-/// interval may be shorter).
+/// The output times of a scene: every `output_interval` from 0, and the end time exactly (the
+/// last interval may be shorter).
 pub fn output_times(end: f64, interval: f64) -> Vec<f64> {
     let n = (end / interval).ceil() as u64;
-    (0..=n).map(|k| (k as f64 * interval).min(end)).collect()
+    let mut t: Vec<f64> = (0..n).map(|k| (k as f64 * interval).min(end)).collect();
+    // The last record is the end time itself, not n * interval rounded below it.
+    if t.last().is_some_and(|&l| crate::engine::reached(l, end)) {
+        t.pop();
+    }
+    t.push(end);
+    t
 }
 
 fn run_typed<T: GpuReal>(
@@ -470,6 +508,7 @@ fn run_typed<T: GpuReal>(
         })
     };
     let mut ended = false;
+    let mut pending: Option<PendingRecord> = None;
     for (k, &t) in times.iter().enumerate().skip(k0) {
         let reached = match observer.as_mut() {
             None => sim.advance_to_or_stop(t, stop)?,
@@ -489,6 +528,23 @@ fn run_typed<T: GpuReal>(
                 go_on
             }
         };
+        // The previous record's energy: from this window's first step, or, if the window took
+        // no step (an interrupt at once), read now at the record's own time.
+        if let Some(record) = pending.take() {
+            let en = match sim.take_deferred_energy() {
+                Some(en) => en,
+                None => sim.energy()?,
+            };
+            write_record(
+                record,
+                en,
+                &mut e_start,
+                &mut e_last,
+                &mut nc,
+                &mut csv,
+                opts,
+            )?;
+        }
         if !reached {
             checkpoint(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint)?;
             bar.finish_and_clear();
@@ -506,20 +562,31 @@ fn run_typed<T: GpuReal>(
                 frame_of(&*sim, w, &mut vtk, built)?;
             }
         }
-        // The energy is read without stepping: the engine stays at t.
-        let en = sim.energy()?;
-        e_start.get_or_insert(en);
-        e_last = en;
-        if let Some(w) = nc.as_mut() {
-            let e0 = e_start.expect("set above");
-            let dissipated = e0.total() + en.external_work - en.total();
-            w.series(&series_record(&*sim, &frame, &en, dissipated))?;
+        // The record's state parts are taken now, at t; its energy terms are those of t too:
+        // on the CPU the next window's first step evaluates them at its start (for the cost of
+        // one energy pass, no copy of the state); at the last record, before a checkpoint, and
+        // on the GPU they are read without stepping (`Simulator::energy`, on a copy).
+        let record = PendingRecord {
+            series: nc.is_some().then(|| series_record(&*sim, &frame)),
+            row: csv.as_ref().map(|_| row_of(&*sim)),
+        };
+        let checkpoint_due = t >= next_checkpoint && !last;
+        if sim.can_defer_energy() && !last && !checkpoint_due {
+            sim.defer_energy();
+            pending = Some(record);
+        } else {
+            let en = sim.energy()?;
+            write_record(
+                record,
+                en,
+                &mut e_start,
+                &mut e_last,
+                &mut nc,
+                &mut csv,
+                opts,
+            )?;
         }
-        if let Some(c) = csv.as_mut() {
-            c.push(&row_of(&*sim, &en));
-            flush_csv(c, opts)?;
-        }
-        if t >= next_checkpoint && !last {
+        if checkpoint_due {
             while next_checkpoint <= t {
                 next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
             }

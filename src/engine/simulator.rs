@@ -107,6 +107,24 @@ pub trait Simulator<T: Real> {
     /// the state; the engine stays exactly where it was.
     fn energy(&self) -> Result<Energy, EngineError>;
 
+    /// Whether [`Simulator::defer_energy`] works here: the energy at the current time can come
+    /// from the next step's own force pass instead of a probe on a copy (the CPU; the GPU
+    /// computes no energy in its kernels and reads it with a probe).
+    fn can_defer_energy(&self) -> bool {
+        false
+    }
+
+    /// Asks the next step to compute the energy terms at its start (now) as it goes; they are
+    /// then returned by [`Simulator::take_deferred_energy`]. A driver uses it to read a
+    /// record's energy without a probe when it steps on anyway.
+    fn defer_energy(&mut self) {}
+
+    /// The energy terms a deferred request produced (None if no step has run since, or the
+    /// backend cannot defer).
+    fn take_deferred_energy(&mut self) -> Option<Energy> {
+        None
+    }
+
     /// Failed bonds (past peak, broken ones included) and broken bonds.
     fn bond_counts(&self) -> (usize, usize);
 

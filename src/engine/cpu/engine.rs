@@ -47,6 +47,9 @@ pub struct Engine<T: Real> {
     pub(crate) v_max: f64,
     pub(crate) external_work: f64,
     pub(crate) external_forces_set: bool,
+    /// The next step computes the energy at its start (a deferred read), kept in `deferred`.
+    pub(crate) energy_requested: bool,
+    pub(crate) deferred: Option<Energy>,
     pub(crate) stats: RunStats,
     pub(crate) timers: StageTimers,
     /// Bonds newly broken since the last rebuild: they need a neighbour-list rebuild.
@@ -92,6 +95,8 @@ impl<T: Real> Engine<T> {
             v_max,
             external_work: 0.0,
             external_forces_set: false,
+            energy_requested: false,
+            deferred: None,
             stats: RunStats {
                 dt_min: f64::INFINITY,
                 ..Default::default()
@@ -217,7 +222,11 @@ impl<T: Real> Engine<T> {
         }
         self.external_work += moved.external_work + rigid.external_work;
         self.dt_drift = dt_t;
-        self.time += dt;
+        // A landing step ends exactly on its target (time + (t - time) can miss it by an ulp).
+        self.time = match (limit, land) {
+            (DtLimit::Landing, Some(t_end)) => t_end,
+            _ => self.time + dt,
+        };
         self.dt_last = dt;
         self.dt_limit = limit;
         let t4 = std::time::Instant::now();
@@ -229,6 +238,16 @@ impl<T: Real> Engine<T> {
         s.dt_max = s.dt_max.max(dt);
         *s.limited_by.entry(format!("{limit:?}")).or_default() += 1;
         Ok(energy)
+    }
+
+    /// One step landing on `t` if it would pass it, computing the energy at its start when a
+    /// deferred read asked for it.
+    fn step_landing(&mut self, t: f64) -> Result<(), EngineError> {
+        let want = std::mem::take(&mut self.energy_requested);
+        if let Some(en) = self.step_inner(Some(t), want)? {
+            self.deferred = Some(en);
+        }
+        Ok(())
     }
 
     /// The view of the state, borrowed.
@@ -271,11 +290,15 @@ impl<T: Real> Simulator<T> for Engine<T> {
     }
 
     fn step(&mut self) -> Result<(), EngineError> {
-        self.step_inner(None, false).map(|_| ())
+        let want = std::mem::take(&mut self.energy_requested);
+        if let Some(en) = self.step_inner(None, want)? {
+            self.deferred = Some(en);
+        }
+        Ok(())
     }
 
     fn step_toward(&mut self, t: f64) -> Result<(), EngineError> {
-        self.step_inner(Some(t), false).map(|_| ())
+        self.step_landing(t)
     }
 
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
@@ -283,8 +306,11 @@ impl<T: Real> Simulator<T> for Engine<T> {
             if stop.load(Ordering::Relaxed) {
                 return Ok(false);
             }
-            self.step_inner(Some(t), false)?;
+            self.step_landing(t)?;
         }
+        // Reached within the rounding of a sum of steps (1e-12 relative): the engine stands at
+        // t itself, so a record or a co-simulation window is stamped with its exact time.
+        self.time = t;
         Ok(true)
     }
 
@@ -297,6 +323,19 @@ impl<T: Real> Simulator<T> for Engine<T> {
         // The probe's dt only enters the synchronised kinetic energy; a landing step would
         // shorten it, the probe takes the step DetermineDt chooses.
         Ok(probe.step_inner(None, true)?.expect("energy requested"))
+    }
+
+    fn can_defer_energy(&self) -> bool {
+        true
+    }
+
+    fn defer_energy(&mut self) {
+        self.energy_requested = true;
+        self.deferred = None;
+    }
+
+    fn take_deferred_energy(&mut self) -> Option<Energy> {
+        self.deferred.take()
     }
 
     fn bond_counts(&self) -> (usize, usize) {
@@ -361,13 +400,14 @@ impl<T: Real> Simulator<T> for Engine<T> {
     }
 
     fn applied_forces(&self) -> Vec<V3<f64>> {
-        let mut p = self.p.clone();
-        if !self.loads.is_empty() {
-            loads::apply_loads(&mut p, &self.loads, self.time);
-        } else {
-            p.f_app.copy_from_slice(&p.f_ext);
-        }
-        p.f_app.iter().map(|f| f.map(|c| c.f64())).collect()
+        // The loads at the current heights and time, as the next step applies them.
+        let factors = loads::factors(&self.loads, self.time);
+        (0..self.p.len())
+            .map(|i| {
+                loads::applied(&self.loads, &factors, i, self.p.x[i][2], self.p.f_ext[i])
+                    .map(|c| c.f64())
+            })
+            .collect()
     }
 
     fn snapshot(&self) -> SimSnapshot<T> {

@@ -3,27 +3,41 @@
 
 use super::super::state::Particles;
 use crate::loads::SurfaceLoad;
-use crate::real::{add, Real};
+use crate::real::{add, Real, V3};
 use rayon::prelude::*;
+
+/// The time factor of every load at time `t` (once per step, not per particle).
+pub fn factors(loads: &[SurfaceLoad], t: f64) -> Vec<f64> {
+    loads.iter().map(|l| l.schedule.eval(t)).collect()
+}
+
+/// The applied external force on particle `i` at height `z`: `f_ext` plus every load.
+#[inline]
+pub fn applied<T: Real>(
+    loads: &[SurfaceLoad],
+    factors: &[f64],
+    i: usize,
+    z: T,
+    f_ext: V3<T>,
+) -> V3<T> {
+    let mut s = f_ext;
+    for (l, &factor) in loads.iter().zip(factors) {
+        let a = l.area[i];
+        if a > 0.0 {
+            let mag = factor * l.profile.eval(z.f64()) * a;
+            s = add(s, l.direction.map(|d| T::c(d * mag)));
+        }
+    }
+    s
+}
 
 /// Sets `p.f_app` to the plain external forces plus the loads at time `t`.
 pub fn apply_loads<T: Real>(p: &mut Particles<T>, loads: &[SurfaceLoad], t: f64) {
     let (x, f_ext) = (&p.x, &p.f_ext);
-    // The time factors once per step, not per particle.
-    let factors: Vec<f64> = loads.iter().map(|l| l.schedule.eval(t)).collect();
+    let factors = factors(loads, t);
     p.f_app
         .par_iter_mut()
         .enumerate()
         .with_min_len(1024)
-        .for_each(|(i, f)| {
-            let mut s = f_ext[i];
-            for (l, &factor) in loads.iter().zip(&factors) {
-                let a = l.area[i];
-                if a > 0.0 {
-                    let mag = factor * l.profile.eval(x[i][2].f64()) * a;
-                    s = add(s, l.direction.map(|d| T::c(d * mag)));
-                }
-            }
-            *f = s;
-        });
+        .for_each(|(i, f)| *f = applied(loads, &factors, i, x[i][2], f_ext[i]));
 }

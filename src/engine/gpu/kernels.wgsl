@@ -691,15 +691,22 @@ fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
         }
     }
     let rest = time_rest();
+    var landing = false;
     if (rest <= dt) {
         dt = rest;
         limit = 5u;
+        landing = true;
         atomicStore(&simu[SIMU_HALT_PENDING], 1u);
     }
     sim[SIM_DT] = dt;
     sim[SIM_KICK] = real(0.5) * (sim[SIM_DT_DRIFT] + dt);
     sim[SIM_DT_DRIFT] = dt;
     time_advance(dt);
+    if (landing) {
+        // A landing step ends exactly on its target, as on the CPU.
+        sim[SIM_TIME] = sim[SIM_T_END];
+        sim[SIM_TIME_LO] = real(0.0);
+    }
     sim[SIM_DT_MIN] = min(sim[SIM_DT_MIN], dt);
     sim[SIM_DT_MAX_SEEN] = max(sim[SIM_DT_MAX_SEEN], dt);
     atomicAdd(&simu[SIMU_STEPS], 1u);

@@ -745,6 +745,21 @@ impl<T: GpuReal> GpuEngine<T> {
         Ok(t)
     }
 
+    /// Puts the time at `t` when it is within the rounding of a sum of steps of it (as the CPU
+    /// engine does after an advance).
+    fn snap_time(&mut self, t: f64) {
+        if self.counters.time != t {
+            let v: [T; 2] = [T::c(t), T::c(t - T::c(t).f64())];
+            let size = std::mem::size_of::<T>() as u64;
+            self.ctx.queue.write_buffer(
+                self.buf("sim"),
+                SIM_TIME as u64 * size,
+                bytemuck::cast_slice(&v),
+            );
+            self.counters.time = v[0].f64() + v[1].f64();
+        }
+    }
+
     /// Counters after the last batch.
     pub fn counters(&self) -> &GpuCounters {
         &self.counters
@@ -904,6 +919,7 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
 
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
         if super::cpu::reached(self.counters.time, t) {
+            self.snap_time(t);
             return Ok(true);
         }
         self.set_end(t);
@@ -920,6 +936,9 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
             }
         };
         self.book(t0);
+        if done {
+            self.snap_time(t);
+        }
         Ok(done)
     }
 
