@@ -536,22 +536,15 @@ pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
                 contact_elastic += contact_energy(law, delta, r_eff, e.grid.xi[c]).f64();
             }
         }
-        let nw = e.walls.len();
-        for i in 0..p.len() {
-            for (wk, wall) in e.walls.iter().enumerate() {
-                let delta = p.radius[i] - dot(sub(p.x[i], wall.point), wall.normal);
-                if delta > T::zero() {
-                    let law = &e.wall_laws[wk * e.n_materials + p.material[i] as usize];
-                    contact_elastic += contact_energy(
-                        law,
-                        delta,
-                        wall_radius(T::c(2.0) * p.radius[i]),
-                        e.wall_xi[i * nw.max(1) + wk],
-                    )
-                    .f64();
-                }
-            }
-        }
+        contact_elastic += wall_energy(
+            &e.walls,
+            &e.wall_laws,
+            e.n_materials,
+            &p.x,
+            &p.radius,
+            &p.material,
+            &e.wall_xi,
+        );
     }
     Energy {
         gravity,
@@ -568,6 +561,37 @@ fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture
     let (i, j) = (e.bonds.i[b] as usize, e.bonds.j[b] as usize);
     let prm = &e.classes[e.bonds.class[b] as usize];
     bond_elastic_energy(prm, e.p.x[i], e.p.x[j], st.q_e, fracture)
+}
+
+/// Elastic energy of the particle-wall contacts at positions `x` with tangential springs
+/// `wall_xi` (one slot per particle and wall), walls' laws per (wall, material).
+pub(crate) fn wall_energy<T: Real>(
+    walls: &[Wall<T>],
+    wall_laws: &[ContactLaw<T>],
+    n_materials: usize,
+    x: &[V3<T>],
+    radius: &[T],
+    material: &[u32],
+    wall_xi: &[V3<T>],
+) -> f64 {
+    let nw = walls.len().max(1);
+    let mut sum = 0.0;
+    for i in 0..x.len() {
+        for (wk, wall) in walls.iter().enumerate() {
+            let delta = radius[i] - dot(sub(x[i], wall.point), wall.normal);
+            if delta > T::zero() {
+                let law = &wall_laws[wk * n_materials + material[i] as usize];
+                sum += contact_energy(
+                    law,
+                    delta,
+                    wall_radius(T::c(2.0) * radius[i]),
+                    wall_xi[i * nw + wk],
+                )
+                .f64();
+            }
+        }
+    }
+    sum
 }
 
 /// Elastic energy of an intact bond between particles at `xi` and `xj` with shear spring `q_e`:

@@ -6,10 +6,10 @@ use super::super::prepared::Prepared;
 use super::super::state::BondState;
 use super::super::Energy;
 use crate::engine::cpu::forces::{
-    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_contact,
+    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_contact, wall_energy,
 };
 use crate::physics::bond::status;
-use crate::physics::contact::{contact_energy, pair_radius, wall_radius};
+use crate::physics::contact::{contact_energy, pair_radius};
 use crate::real::{dot, norm, sub, Real, V3};
 
 /// The state at t_n, before the probe step.
@@ -84,22 +84,15 @@ pub(super) fn energy<T: Real>(h: &Prepared<T>, b: &Before<T>, a: &After<T>, time
                 }
             }
         }
-        let nw = h.walls.len();
-        for i in 0..n {
-            for (wk, wall) in h.walls.iter().enumerate() {
-                let delta = p.radius[i] - dot(sub(b.x[i], wall.point), wall.normal);
-                if delta > T::zero() {
-                    let law = h.wall_law(wk, p.material[i]);
-                    contact_elastic += contact_energy(
-                        law,
-                        delta,
-                        wall_radius(T::c(2.0) * p.radius[i]),
-                        a.wall_xi[i * nw.max(1) + wk],
-                    )
-                    .f64();
-                }
-            }
-        }
+        contact_elastic += wall_energy(
+            &h.walls,
+            &h.wall_laws,
+            h.n_materials,
+            &b.x,
+            &p.radius,
+            &p.material,
+            &a.wall_xi,
+        );
     }
     Energy {
         time,

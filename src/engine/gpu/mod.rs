@@ -777,8 +777,9 @@ impl<T: GpuReal> GpuEngine<T> {
             .write_buffer(self.buf("pu"), 0, bytemuck::cast_slice(&self.pu));
     }
 
-    /// Uploads the loads and rebinds (their buffer changes size with them).
-    fn upload_loads(&mut self) -> Result<(), EngineError> {
+    /// Uploads the loads' table and rebinds (its buffer changes size with them), and switches
+    /// the load kernel and the external work on or off.
+    fn bind_loads(&mut self) -> Result<(), EngineError> {
         let data = load_data::<T>(&self.loads, self.n as usize)?;
         let k = binding("ldat");
         self.bufs[k] = storage(
@@ -790,6 +791,13 @@ impl<T: GpuReal> GpuEngine<T> {
         self.pu[PU_LOADS] = self.loads.len() as u32;
         self.pu[PU_EXTERNAL] = (self.external_set || !self.loads.is_empty()) as u32;
         self.write_pu();
+        Ok(())
+    }
+
+    /// [`GpuEngine::bind_loads`] after the loads changed; without loads the applied force is
+    /// the plain one again.
+    fn upload_loads(&mut self) -> Result<(), EngineError> {
+        self.bind_loads()?;
         if self.loads.is_empty() {
             // Without loads `apply_loads` does not run: the applied force is the plain one.
             let mut enc = self.ctx.device.create_command_encoder(&Default::default());
@@ -1174,17 +1182,8 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
         }
         self.loads = s.loads;
         self.external_set = s.external_set;
-        let data = load_data::<T>(&self.loads, self.n as usize)?;
-        let k = binding("ldat");
-        self.bufs[k] = storage(
-            &self.ctx.device,
-            "ldat",
-            bytemuck::cast_slice::<T, u8>(&data).to_vec(),
-        );
-        self.bind = bind_group(&self.ctx.device, &self.bgl, &self.bufs);
-        self.pu[PU_LOADS] = self.loads.len() as u32;
-        self.pu[PU_EXTERNAL] = (self.external_set || !self.loads.is_empty()) as u32;
-        self.write_pu();
+        // The applied forces came back with the buffers.
+        self.bind_loads()?;
         self.refresh_counters()
     }
 
