@@ -273,3 +273,81 @@ position = [0.0, 0.0, 0.0]
     .unwrap();
     breakwater::setup::build(&s, "ok.toml").unwrap();
 }
+
+#[test]
+fn plane_contact_kinds_and_their_moduli() {
+    let plane = |extra: &str| {
+        format!("{BLOCK}\n[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n{extra}\n")
+    };
+    assert_has(
+        &error_of(&plane("contact = \"soft\"")),
+        &[
+            "planes[0].contact",
+            "\"soft\"",
+            "same_material",
+            "rigid",
+            "elastic",
+        ],
+    );
+    assert_has(
+        &error_of(&plane("contact = \"elastic\"\npoisson = 0.2")),
+        &["planes[0].young", "Young's modulus"],
+    );
+    assert_has(
+        &error_of(&plane("contact = \"elastic\"\nyoung = 3e10")),
+        &["planes[0].poisson"],
+    );
+    assert_has(
+        &error_of(&plane("contact = \"elastic\"\nyoung = -1.0\npoisson = 0.2")),
+        &["planes[0].young", "positive"],
+    );
+    assert_has(
+        &error_of(&plane("contact = \"elastic\"\nyoung = 3e10\npoisson = 0.6")),
+        &["planes[0].poisson", "between -1 and 0.5"],
+    );
+    assert_has(
+        &error_of(&plane("contact = \"rigid\"\nyoung = 3e10")),
+        &["planes[0].young", "only used with contact = \"elastic\""],
+    );
+    // The good ones build, and name their kind in the model.
+    for (extra, kind) in [
+        ("", breakwater::engine::model::WallKind::SameMaterial),
+        (
+            "contact = \"rigid\"",
+            breakwater::engine::model::WallKind::Rigid,
+        ),
+        (
+            "contact = \"elastic\"\nyoung = 3e10\npoisson = 0.2",
+            breakwater::engine::model::WallKind::Elastic {
+                young: 3e10,
+                poisson: 0.2,
+            },
+        ),
+    ] {
+        let s = scene::parse(&plane(extra), "good.toml").unwrap();
+        let b = breakwater::setup::build(&s, "good.toml").unwrap();
+        assert_eq!(b.model.walls[0].kind, kind);
+    }
+}
+
+#[test]
+fn lowest_surface_places_the_particles_and_rejects_nonsense() {
+    let text = BLOCK.replace(
+        "position = [0.0, 0.0, 2.0]",
+        "position = [0.0, 0.0, 2.0]\nlowest_surface = 0.25",
+    );
+    let s = scene::parse(&text, "good.toml").unwrap();
+    let b = breakwater::setup::build(&s, "good.toml").unwrap();
+    let low = b
+        .model
+        .particles
+        .iter()
+        .map(|p| p.x[2] - p.radius)
+        .fold(f64::INFINITY, f64::min);
+    assert!((low - 0.25).abs() < 1e-12, "{low}");
+    let bad = BLOCK.replace(
+        "position = [0.0, 0.0, 2.0]",
+        "position = [0.0, 0.0, 2.0]\nlowest_surface = nan",
+    );
+    assert_has(&error_of(&bad), &["bodies[0].lowest_surface", "finite"]);
+}

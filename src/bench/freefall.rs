@@ -11,7 +11,9 @@ use crate::scene::{BodySpec, PlaneSpec, Scene};
 use serde::Serialize;
 
 /// A free-fall scene of `n` 80t blocks in a row along x, 7 m apart, standing, their lowest
-/// points `gap` above the floor and falling at `speed`.
+/// particle surfaces `gap` above the floor and falling at `speed`. (Until 2026-12-15 the
+/// shape's lowest point was placed `gap` above the floor, which left the particles about 57 mm
+/// above it: the benchmark's timed window then held no impact.)
 pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene {
     let t = crate::geometry::tetrapod::TetrapodDims::of_type("80t").expect("80t");
     let z = t.h - t.leg_length() + gap;
@@ -21,6 +23,7 @@ pub fn freefall_scene(n: usize, particles: usize, gap: f64, speed: f64) -> Scene
     s.bodies = (0..n)
         .map(|k| BodySpec {
             velocity: [0.0, 0.0, -speed],
+            lowest_surface: Some(gap),
             ..BodySpec::tetrapod(&format!("block{k}"), "80t", [7.0 * k as f64, 0.0, z])
         })
         .collect();
