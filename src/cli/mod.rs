@@ -23,6 +23,17 @@ pub fn worker_threads(threads: Option<usize>) -> Result<usize> {
     Ok(n)
 }
 
+/// A flag that SIGINT and SIGTERM set: a run given it finishes its step, flushes its outputs
+/// (and writes a checkpoint where it has a folder) and stops.
+pub fn stop_on_signals() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    use anyhow::Context;
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
+    }
+    Ok(stop)
+}
+
 /// Loads and builds a scene file.
 pub fn load(path: &std::path::Path) -> Result<(scene::Scene, crate::setup::Built)> {
     let s = scene::load(path)?;

@@ -66,6 +66,8 @@ pub fn execute(args: PlateArgs) -> Result<()> {
         bail!("--end must be a positive time in s");
     }
     let threads = worker_threads(threads)?;
+    // Ctrl-C ends the current run with a message (the finished runs' files are written).
+    let stop = super::stop_on_signals()?;
     std::fs::create_dir_all(&out).with_context(|| format!("output folder {}", out.display()))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -99,6 +101,7 @@ pub fn execute(args: PlateArgs) -> Result<()> {
                 block_particles,
                 end,
                 backend,
+                stop: Some(stop.clone()),
             };
             let file = case.display().to_string();
             let r = pool

@@ -4,7 +4,7 @@ use super::{print_bodies, worker_threads};
 use crate::driver::{run, Precision, RunOptions};
 use crate::engine::Backend;
 use crate::scene;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -95,10 +95,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     let b = crate::setup::build(&s, &file)?;
     let threads = worker_threads(threads)?;
     // SIGINT / SIGTERM: finish the current step, write a checkpoint, flush, exit 130.
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
-    }
+    let stop = super::stop_on_signals()?;
     println!("{}", s.title);
     print_bodies(&b);
     let out = restart

@@ -138,19 +138,29 @@ pub fn checkpoint_header(path: &std::path::Path) -> Result<CheckpointHeader, Str
     })
 }
 
+/// What an interrupted run tells its user about going on.
+fn resume_hint(checkpoint: &Option<String>) -> String {
+    match checkpoint {
+        Some(c) => format!(
+            "outputs flushed, checkpoint written to {c}; continue with: breakwater run --restart {c}"
+        ),
+        None => "the run wrote no files (a study's run: start it again to repeat it)".into(),
+    }
+}
+
 /// Errors of a run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The engine stopped.
     #[error(transparent)]
     Engine(#[from] EngineError),
-    /// Interrupted by a signal; the checkpoint to restart from.
-    #[error("interrupted at t = {time:.6e} s; outputs flushed, checkpoint written to {checkpoint}; continue with: breakwater run --restart {checkpoint}")]
+    /// Interrupted by a signal; the checkpoint to restart from, if the run had a folder.
+    #[error("interrupted at t = {time:.6e} s; {}", resume_hint(checkpoint))]
     Interrupted {
         /// Simulated time.
         time: f64,
-        /// Checkpoint file.
-        checkpoint: String,
+        /// Checkpoint file (None: the run wrote no files).
+        checkpoint: Option<String>,
     },
     /// A NetCDF output failed.
     #[error(transparent)]
@@ -550,10 +560,7 @@ fn run_typed<T: GpuReal>(
             bar.finish_and_clear();
             return Err(RunError::Interrupted {
                 time: sim.time(),
-                checkpoint: ck_path
-                    .as_ref()
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_else(|| "(no output folder)".into()),
+                checkpoint: ck_path.as_ref().map(|p| p.display().to_string()),
             });
         }
         let last = k + 1 == times.len() || ended;

@@ -21,7 +21,7 @@ pub const HISTORY_INTERVAL: f64 = 1e-3;
 
 /// Overrides of a plate case: resolution (the coarse CI runs) and the plate's unknowns (the
 /// sensitivity studies in VALIDATION.md).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct PlateOptions {
     /// Particle diameter of the plate \[m\].
     pub plate_diameter: Option<f64>,
@@ -40,6 +40,8 @@ pub struct PlateOptions {
     /// The backend that runs it (the run reads the state every step: on the GPU that is a
     /// read-back per step).
     pub backend: crate::engine::Backend,
+    /// Set by a signal handler: the run stops at the next step with an error saying so.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// What a plate run gives.
@@ -350,7 +352,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         progress: false,
         backend: opt.backend,
         checkpoint_every: None,
-        stop: None,
+        stop: opt.stop.clone(),
         scene_text: String::new(),
         scene_file: file.into(),
     };
