@@ -3,9 +3,18 @@
 //! driver its cases print why and pass, unless BREAKWATER_REQUIRE_GPU=1.
 
 mod common;
-use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model};
+use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model, Simulator};
 use breakwater::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use breakwater::physics::concrete::Material;
+
+/// Whether two engines stand at bitwise the same positions.
+fn same_positions(a: &dyn Simulator<f64>, b: &dyn Simulator<f64>) -> bool {
+    let (xa, xb) = (a.state().x.to_vec(), b.state().x.to_vec());
+    xa.iter()
+        .flatten()
+        .zip(xb.iter().flatten())
+        .all(|(p, q)| p.to_bits() == q.to_bits())
+}
 
 fn backends() -> Vec<Backend> {
     let mut b = vec![Backend::Cpu];
@@ -57,12 +66,8 @@ fn advance_to_then_energy_leaves_the_engine_exactly_at_t() {
             );
             assert!(e1.kinetic > 0.0 && e1.gravity.is_finite());
         }
-        let (xa, xb) = (a.state().x.to_vec(), b.state().x.to_vec());
         assert!(
-            xa.iter()
-                .flatten()
-                .zip(xb.iter().flatten())
-                .all(|(p, q)| p.to_bits() == q.to_bits()),
+            same_positions(&*a, &*b),
             "{be:?}: reading the energy changed the run"
         );
         assert_eq!(a.bond_counts(), b.bond_counts());
@@ -349,14 +354,7 @@ fn plain_external_forces_and_snapshots_work_on_both_backends() {
         b.restore(snap).unwrap();
         assert_eq!(b.time().to_bits(), 1e-3f64.to_bits());
         b.advance_to(2e-3).unwrap();
-        let (xa, xb) = (a.state().x.to_vec(), b.state().x.to_vec());
-        assert!(
-            xa.iter()
-                .flatten()
-                .zip(xb.iter().flatten())
-                .all(|(p, q)| p.to_bits() == q.to_bits()),
-            "{be:?}: restart differs"
-        );
+        assert!(same_positions(&*a, &*b), "{be:?}: restart differs");
         assert_eq!(
             a.energy().unwrap().external_work.to_bits(),
             b.energy().unwrap().external_work.to_bits()
@@ -421,5 +419,58 @@ fn contact_forces_between_bodies_are_hertz_and_opposite() {
         let blocks = sim.blocks(&frame);
         assert_eq!(blocks[0].contact_force[0], f[0]);
         assert_eq!(blocks[1].contact_force[0], -f[0]);
+    }
+}
+
+#[test]
+fn the_energy_balance_remainder_stays_non_negative_over_a_long_loaded_run() {
+    // A 5t block dropped at 2 m/s onto the floor with the concrete law (bonds fail and break),
+    // pushed sideways by a periodic pressure on its exposed face: 1e5 steps on the CPU, 1e4 on
+    // the GPU (lavapipe is slow). The remainder E0 + W_ext - E (damping, friction, plastic
+    // slip, breaking) must never be negative beyond the leapfrog's energy error, and must grow.
+    let m = drop_model();
+    let x: Vec<[f64; 3]> = m.particles.iter().map(|p| p.x).collect();
+    let r: Vec<f64> = m.particles.iter().map(|p| p.radius).collect();
+    let load = SurfaceLoad {
+        name: "push".into(),
+        direction: [1.0, 0.0, 0.0],
+        profile: Table {
+            x: vec![0.0, 3.0],
+            y: vec![2e5, 0.0],
+        },
+        schedule: Schedule {
+            table: Table {
+                x: vec![0.0, 2e-3, 4e-3, 1e-2],
+                y: vec![0.0, 1.0, 0.0, 0.0],
+            },
+            period: Some(1e-2),
+        },
+        area: shadow_areas(&x, &r, &vec![true; x.len()], [1.0, 0.0, 0.0], r[0] / 10.0),
+    };
+    for (be, steps) in backends().into_iter().zip([100_000u64, 10_000]) {
+        let mut sim = engine::build::<f64>(&m, be).unwrap();
+        sim.add_load(load.clone()).unwrap();
+        let e0 = sim.energy().unwrap();
+        let scale = e0.kinetic;
+        let (mut worst, mut last) = (0.0f64, 0.0f64);
+        for _ in 0..100 {
+            sim.steps(steps / 100).unwrap();
+            let e = sim.energy().unwrap();
+            let remainder = e0.total() + e.external_work - e.total();
+            worst = worst.min(remainder);
+            last = remainder;
+        }
+        let (failed, broken) = sim.bond_counts();
+        eprintln!(
+            "{be:?}: {steps} steps to t = {:.4e} s, external work {:.4e} J, remainder at the end {last:.4e} J, most negative {worst:.3e} J ({:.2e} of the initial kinetic energy); bonds failed {failed}, broken {broken}",
+            sim.time(),
+            sim.energy().unwrap().external_work,
+            worst / scale
+        );
+        assert!(
+            worst >= -1e-3 * scale,
+            "{be:?}: the model created energy: {worst} J"
+        );
+        assert!(last > 0.0, "{be:?}: nothing dissipated");
     }
 }

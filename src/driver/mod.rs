@@ -165,6 +165,9 @@ pub enum RunError {
     /// A NetCDF output failed.
     #[error(transparent)]
     NetCdf(#[from] crate::output::netcdf::NcError),
+    /// Options the run cannot take.
+    #[error("run options: {0}")]
+    Options(String),
     /// A checkpoint could not be read.
     #[error("checkpoint: {0}")]
     Checkpoint(String),
@@ -212,7 +215,7 @@ pub fn run_observed(
     observer: &mut (dyn StepObserver<f64> + Send),
 ) -> Result<Summary, RunError> {
     if opts.precision != Precision::F64 {
-        return Err(RunError::Checkpoint(
+        return Err(RunError::Options(
             "an observed run (a study) runs in f64".into(),
         ));
     }

@@ -240,11 +240,11 @@ impl<T: Real> Engine<T> {
         Ok(energy)
     }
 
-    /// One step landing on `t` if it would pass it, computing the energy at its start when a
-    /// deferred read asked for it.
-    fn step_landing(&mut self, t: f64) -> Result<(), EngineError> {
+    /// One step (landing on `land` if it would pass it), computing the energy at its start
+    /// when a deferred read asked for it.
+    fn step_deferring(&mut self, land: Option<f64>) -> Result<(), EngineError> {
         let want = std::mem::take(&mut self.energy_requested);
-        if let Some(en) = self.step_inner(Some(t), want)? {
+        if let Some(en) = self.step_inner(land, want)? {
             self.deferred = Some(en);
         }
         Ok(())
@@ -290,15 +290,11 @@ impl<T: Real> Simulator<T> for Engine<T> {
     }
 
     fn step(&mut self) -> Result<(), EngineError> {
-        let want = std::mem::take(&mut self.energy_requested);
-        if let Some(en) = self.step_inner(None, want)? {
-            self.deferred = Some(en);
-        }
-        Ok(())
+        self.step_deferring(None)
     }
 
     fn step_toward(&mut self, t: f64) -> Result<(), EngineError> {
-        self.step_landing(t)
+        self.step_deferring(Some(t))
     }
 
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
@@ -306,7 +302,7 @@ impl<T: Real> Simulator<T> for Engine<T> {
             if stop.load(Ordering::Relaxed) {
                 return Ok(false);
             }
-            self.step_landing(t)?;
+            self.step_deferring(Some(t))?;
         }
         // Reached within the rounding of a sum of steps (1e-12 relative): the engine stands at
         // t itself, so a record or a co-simulation window is stamped with its exact time.

@@ -615,28 +615,54 @@ pub(crate) fn bond_elastic_energy<T: Real>(
 /// The force on each wall from its contacts at the current state (normal and tangential, the
 /// tangential springs read, not advanced).
 pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
-    let p = &e.p;
-    let nw = e.walls.len();
-    let mut out = vec![[0.0; 3]; nw];
     if !e.effects.contacts {
-        return out;
+        return vec![[0.0; 3]; e.walls.len()];
     }
-    for i in 0..p.len() {
-        if p.inv_mass[i] == T::zero() {
+    let p = &e.p;
+    wall_forces_at(
+        &e.walls,
+        &e.wall_laws,
+        e.n_materials,
+        [&p.x, &p.v, &p.w],
+        &p.radius,
+        &p.inv_mass,
+        &p.material,
+        &e.wall_xi,
+    )
+}
+
+/// The force every wall takes from particles at positions, velocities and spins `xvw` with
+/// tangential springs `wall_xi` (read, not advanced): the sum both backends report.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn wall_forces_at<T: Real>(
+    walls: &[Wall<T>],
+    wall_laws: &[ContactLaw<T>],
+    n_materials: usize,
+    xvw: [&[V3<T>]; 3],
+    radius: &[T],
+    inv_mass: &[T],
+    material: &[u32],
+    wall_xi: &[V3<T>],
+) -> Vec<[f64; 3]> {
+    let [x, v, w] = xvw;
+    let nw = walls.len();
+    let mut out = vec![[0.0; 3]; nw];
+    for i in 0..x.len() {
+        if inv_mass[i] == T::zero() {
             continue;
         }
-        for (wk, wall) in e.walls.iter().enumerate() {
-            let law = &e.wall_laws[wk * e.n_materials + p.material[i] as usize];
-            let gap = dot(sub(p.x[i], wall.point), wall.normal);
-            let mut xi = e.wall_xi[i * nw.max(1) + wk];
+        for (wk, wall) in walls.iter().enumerate() {
+            let law = &wall_laws[wk * n_materials + material[i] as usize];
+            let gap = dot(sub(x[i], wall.point), wall.normal);
+            let mut xi = wall_xi[i * nw.max(1) + wk];
             if let Some((f_i, _, _)) = wall_contact(
                 law,
                 wall,
                 gap,
-                p.v[i],
-                p.w[i],
-                p.radius[i],
-                p.inv_mass[i],
+                v[i],
+                w[i],
+                radius[i],
+                inv_mass[i],
                 &mut xi,
                 T::zero(),
             ) {

@@ -6,7 +6,7 @@ use super::super::prepared::Prepared;
 use super::super::state::BondState;
 use super::super::Energy;
 use crate::engine::cpu::forces::{
-    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_contact, wall_energy,
+    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_energy, wall_forces_at,
 };
 use crate::physics::bond::status;
 use crate::physics::contact::{contact_energy, pair_radius};
@@ -114,34 +114,16 @@ pub(super) fn wall_forces<T: Real>(
     wall_xi: &[V3<T>],
 ) -> Vec<[f64; 3]> {
     let p = &h.p;
-    let nw = h.walls.len();
-    let mut out = vec![[0.0; 3]; nw];
-    for i in 0..p.len() {
-        if p.inv_mass[i] == T::zero() {
-            continue;
-        }
-        for (wk, wall) in h.walls.iter().enumerate() {
-            let law = h.wall_law(wk, p.material[i]);
-            let gap = dot(sub(x[i], wall.point), wall.normal);
-            let mut xi = wall_xi[i * nw.max(1) + wk];
-            if let Some((f_i, _, _)) = wall_contact(
-                law,
-                wall,
-                gap,
-                v[i],
-                w[i],
-                p.radius[i],
-                p.inv_mass[i],
-                &mut xi,
-                T::zero(),
-            ) {
-                for k in 0..3 {
-                    out[wk][k] -= f_i[k].f64();
-                }
-            }
-        }
-    }
-    out
+    wall_forces_at(
+        &h.walls,
+        &h.wall_laws,
+        h.n_materials,
+        [x, v, w],
+        &p.radius,
+        &p.inv_mass,
+        &p.material,
+        wall_xi,
+    )
 }
 
 /// Contact slots read back: partner ids and springs of both parities, counts per particle.
