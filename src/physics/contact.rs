@@ -7,7 +7,7 @@
 //! `xi` is the accumulated tangential displacement of j relative to i. Forces are returned as
 //! acting on particle i (j gets the opposite).
 
-use crate::real::{add, dot, norm, scale, Real, V3};
+use crate::real::{add, cross, dot, norm, scale, sub, Real, V3};
 
 /// Effective radius of two spheres of diameters `d_i`, `d_j`: the factor
 /// d_i d_j / (2 (d_i + d_j)) under the square root of eq 1.
@@ -178,6 +178,71 @@ pub fn rotate_spring<T: Real>(xi: V3<T>, n: V3<T>) -> V3<T> {
         return p;
     }
     scale(p, (len2 / p2).sqrt())
+}
+
+/// Carries a pair's tangential spring (a bond's shear displacement q_e, or a contact's xi) over
+/// the last drift, objectively: the spring turns with the pair and grows by the tangential
+/// relative displacement of the two bodies' material points at the contact, so a rigid motion of
+/// the pair (translation and rotation) leaves its length unchanged.
+///
+/// The spring, tangent to the normal before the drift, is
+/// 1. tilted by the smallest rotation taking the old normal onto the new one,
+/// 2. twisted about the new normal by the pair's mean spin, phi = (w_i + w_j) . n dt / 2,
+///    through an exactly orthogonal rational rotation (the Cayley form, angle 2 atan(phi / 2);
+///    WGSL has no f64 trigonometry), and
+/// 3. incremented by the material points' relative displacement, evaluated at the drift's
+///    midpoint and projected on the new tangent plane:
+///    du = dv dt - (a_i w_i + a_j w_j) x n_mid dt.
+///
+/// `d_new` is x_j - x_i now; `dv` = v_j - v_i and `w_i`, `w_j` are the velocities of the drift
+/// that ended now (the half-step ones), so x_j - x_i before it was d_new - dv dt; `a_i`, `a_j`
+/// are the lever arms from each centre to the contact point. The old treatment (projection on
+/// the new tangent plane and v_t dt at the end point) neither turned the spring about the normal
+/// nor used the drift's own kinematics; a block spinning at 20 rad/s gained shear strain at every
+/// step until its bonds failed.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn carry_spring<T: Real>(
+    q: V3<T>,
+    d_new: V3<T>,
+    dv: V3<T>,
+    w_i: V3<T>,
+    w_j: V3<T>,
+    a_i: T,
+    a_j: T,
+    dt: T,
+) -> V3<T> {
+    let unit = |a: V3<T>| scale(a, T::one() / norm(a));
+    let n_new = unit(d_new);
+    if dt == T::zero() {
+        return rotate_spring(q, n_new);
+    }
+    let d_old = sub(d_new, scale(dv, dt));
+    let n_old = unit(d_old);
+    let n_mid = unit(add(d_old, d_new));
+    // 1. Tilt: R v = c v + s x v + (s . v) s / (1 + c), s = n_old x n_new, c = n_old . n_new.
+    let (c, s) = (dot(n_old, n_new), cross(n_old, n_new));
+    let tilted = add(
+        add(scale(q, c), cross(s, q)),
+        scale(s, dot(s, q) / (T::one() + c)),
+    );
+    // 2. Twist about n_new: cos = (1 - t^2) / (1 + t^2), sin = 2 t / (1 + t^2), t = phi / 2.
+    let t = T::c(0.25) * dot(add(w_i, w_j), n_mid) * dt;
+    let (cos, sin) = (
+        (T::one() - t * t) / (T::one() + t * t),
+        T::c(2.0) * t / (T::one() + t * t),
+    );
+    let along = scale(n_new, dot(n_new, tilted));
+    let across = sub(tilted, along);
+    let twisted = add(
+        add(along, scale(across, cos)),
+        scale(cross(n_new, across), sin),
+    );
+    // 3. The material points' relative displacement over the drift, tangential part.
+    let spin = add(scale(w_i, a_i), scale(w_j, a_j));
+    let du = scale(sub(dv, cross(spin, n_mid)), dt);
+    let du_t = sub(du, scale(n_new, dot(du, n_new)));
+    add(rotate_spring(twisted, n_new), du_t)
 }
 
 #[cfg(test)]

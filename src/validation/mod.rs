@@ -5,5 +5,6 @@
 pub mod failure_mode;
 pub mod plate;
 pub mod regression;
+pub mod spin;
 pub mod uniaxial;
 pub mod wall;

@@ -9,8 +9,8 @@ use super::super::{Energy, Engine};
 use super::SUM_CHUNK;
 use crate::physics::bond::{bond_energy, bond_force, status, BondParams};
 use crate::physics::contact::{
-    contact_energy, contact_force, effective_mass, pair_radius, rotate_spring, wall_radius,
-    ContactLaw,
+    carry_spring, contact_energy, contact_force, effective_mass, pair_radius, rotate_spring,
+    wall_radius, ContactLaw,
 };
 use crate::real::{add, cross, dot, norm, scale, sub, Real, V3};
 use rayon::prelude::*;
@@ -120,7 +120,16 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
                 |d| d * share,
                 |d| d * (T::one() - share),
             );
-            st.q_e = add(rotate_spring(st.q_e, kin.n), scale(kin.v_t, dt));
+            st.q_e = carry_spring(
+                st.q_e,
+                sub(p.x[j], p.x[i]),
+                sub(p.v[j], p.v[i]),
+                p.w[i],
+                p.w[j],
+                kin.dist * share,
+                kin.dist * (T::one() - share),
+                dt,
+            );
             let q_n = prm.l0 - kin.dist;
             let (f_n, f_s, events) = if FRACTURE && prm.fracture {
                 let before = st.status;
@@ -196,7 +205,16 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
                 |dist| rj - half_overlap(dist),
             );
             let delta = sum_r - kin.dist;
-            *xi = add(rotate_spring(*xi, kin.n), scale(kin.v_t, dt));
+            *xi = carry_spring(
+                *xi,
+                d,
+                sub(p.v[j], p.v[i]),
+                p.w[i],
+                p.w[j],
+                ri - half_overlap(kin.dist),
+                rj - half_overlap(kin.dist),
+                dt,
+            );
             let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
             let m_eff = effective_mass(p.inv_mass[i], p.inv_mass[j]);
             let cf = contact_force(

@@ -257,6 +257,8 @@ struct Kin {
     dist: real,
     v_n: real,
     v_t: vec3<real>,
+    ai: real,
+    aj: real,
 }
 
 // engine::cpu::forces::pair_kinematics with lever arms ai, aj
@@ -281,7 +283,39 @@ fn kinematics(i: u32, j: u32, ai_share: real, use_share: bool, sum_r: real) -> K
     let v = cj - ci;
     let v_n = dot3(v, n);
     let v_t = v - n * v_n;
-    return Kin(n, dist, v_n, v_t);
+    return Kin(n, dist, v_n, v_t, ai, aj);
+}
+
+fn unit3(a: vec3<real>) -> vec3<real> {
+    return a * (real(1.0) / norm3(a));
+}
+
+// physics::contact::carry_spring for the pair (i, j) with lever arms ai, aj (same operation order)
+fn carry_spring(q: vec3<real>, i: u32, j: u32, ai: real, aj: real, dt: real) -> vec3<real> {
+    let d_new = pos3(j) - pos3(i);
+    let n_new = unit3(d_new);
+    if (dt == real(0.0)) {
+        return rotate_spring(q, n_new);
+    }
+    let dv = vel3(j) - vel3(i);
+    let wi = omg3(i);
+    let wj = omg3(j);
+    let d_old = d_new - dv * dt;
+    let n_old = unit3(d_old);
+    let n_mid = unit3(d_old + d_new);
+    let c = dot3(n_old, n_new);
+    let s = cross3(n_old, n_new);
+    let tilted = (q * c + cross3(s, q)) + s * (dot3(s, q) / (real(1.0) + c));
+    let t = real(0.25) * dot3(wi + wj, n_mid) * dt;
+    let cs = (real(1.0) - t * t) / (real(1.0) + t * t);
+    let sn = real(2.0) * t / (real(1.0) + t * t);
+    let along = n_new * dot3(n_new, tilted);
+    let across = tilted - along;
+    let twisted = (along + across * cs) + cross3(n_new, across) * sn;
+    let spin = wi * ai + wj * aj;
+    let du = (dv - cross3(spin, n_mid)) * dt;
+    let du_t = du - n_new * dot3(du, n_new);
+    return rotate_spring(twisted, n_new) + du_t;
 }
 
 fn bond_pass(b: u32, fracture: bool) {
@@ -301,7 +335,7 @@ fn bond_pass(b: u32, fracture: bool) {
     let share = ri / (ri + rj);
     let kin = kinematics(i, j, share, true, real(0.0));
     let dt = sim[SIM_DT_DRIFT];
-    var q_e = rotate_spring(vec3<real>(bst[5u * b], bst[5u * b + 1u], bst[5u * b + 2u]), kin.n) + kin.v_t * dt;
+    var q_e = carry_spring(vec3<real>(bst[5u * b], bst[5u * b + 1u], bst[5u * b + 2u]), i, j, kin.ai, kin.aj, dt);
     var q_sp = bst[5u * b + 3u];
     var q_sy = bst[5u * b + 4u];
     var status = st0;
@@ -539,7 +573,7 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                     xi_old = vec3<real>(sxi[o], sxi[o + 1u], sxi[o + 2u]);
                 }
             }
-            let xi_rot = rotate_spring(xi_old, kin.n) + kin.v_t * dt;
+            let xi_rot = carry_spring(xi_old, i, j, kin.ai, kin.aj, dt);
             let law = pmat[i] * pu[PU_MATERIALS] + pmat[j];
             let m_eff = real(1.0) / (inv_m + pprop[4u * j + 2u]);
             let r_eff = (real(2.0) * r) * (real(2.0) * rj) / (real(2.0) * (real(2.0) * r + real(2.0) * rj));
