@@ -85,6 +85,7 @@ fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
     let (s, b) = common::scene(SCENE);
     let mut e = engine::build::<f64>(&b.model, backend).unwrap();
     let mut frames: Vec<Vec<f64>> = Vec::new();
+    let mut cracks = Vec::new();
     let n_out = (s.time.end / s.time.output_interval).ceil() as u64;
     for k in 0..=n_out {
         let t = (k as f64 * s.time.output_interval).min(s.time.end);
@@ -92,6 +93,7 @@ fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
         assert!((e.time() - t).abs() <= 1e-12 * t, "{} for {t}", e.time());
         if k % 4 == 0 || t >= s.time.end {
             frames.push(e.state().x.iter().flatten().copied().collect());
+            cracks.push(engine::cracks::bond_cracks(&e.state(), &b.model));
         }
     }
     let f = netcdf::open(out.join("run.nc")).unwrap();
@@ -106,6 +108,34 @@ fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
                 .all(|(a, b)| a.to_bits() == b.to_bits()),
             "frame {k} differs"
         );
+    }
+    // The cracks of each frame, a ragged array: counts, then the rows in bond order.
+    let count: Vec<u32> = f.variable("crack_count").unwrap().get_values(..).unwrap();
+    let want: Vec<u32> = cracks.iter().map(|c| c.len() as u32).collect();
+    assert_eq!(count, want);
+    assert!(
+        want.iter().any(|&n| n > 0),
+        "the impact must fail bonds: {want:?}"
+    );
+    let flat: Vec<_> = cracks.iter().flatten().collect();
+    let pos: Vec<f64> = f
+        .variable("crack_position")
+        .unwrap()
+        .get_values(..)
+        .unwrap();
+    let nrm: Vec<f64> = f.variable("crack_normal").unwrap().get_values(..).unwrap();
+    let mode: Vec<u8> = f.variable("crack_mode").unwrap().get_values(..).unwrap();
+    let bond: Vec<i32> = f.variable("crack_bond").unwrap().get_values(..).unwrap();
+    let area: Vec<f64> = f.variable("crack_area").unwrap().get_values(..).unwrap();
+    assert_eq!(mode.len(), flat.len());
+    for (r, c) in flat.iter().enumerate() {
+        assert_eq!(&pos[3 * r..3 * r + 3], &c.position);
+        assert_eq!(&nrm[3 * r..3 * r + 3], &c.normal);
+        assert_eq!(
+            (mode[r], bond[r] as u32, area[r]),
+            (c.status, c.bond, c.area)
+        );
+        assert!(c.area > 0.0);
     }
     let ids: Vec<i32> = f.variable("block_id").unwrap().get_values(..).unwrap();
     assert_eq!(ids.len(), e.n_particles());
@@ -202,9 +232,34 @@ for s in sets:
     assert p.GetNumberOfPoints() > 100
     for a in ("failed", "block_id", "speed", "radius"):
         assert p.GetPointData().GetArray(a) is not None, a
-print("ok", len(sets))
+# The crack surfaces: a square (4 points, 1 polygon) per failed or broken bond, with its data.
+sets = ET.parse("{}").getroot().find("Collection").findall("DataSet")
+assert len(sets) >= 3, len(sets)
+cells = 0
+for s in sets:
+    r = vtk.vtkXMLPolyDataReader()
+    r.SetFileName(os.path.join(os.path.dirname(pvd), s.get("file")))
+    r.Update()
+    p = r.GetOutput()
+    assert p.GetNumberOfPoints() == 4 * p.GetNumberOfPolys()
+    cells += p.GetNumberOfPolys()
+    for a in ("broken", "mode", "block_id", "area"):
+        assert p.GetCellData().GetArray(a) is not None, a
+    if p.GetNumberOfPolys() > 0:
+        # Each square's area is its bond's.
+        m = vtk.vtkMassProperties()
+        t = vtk.vtkTriangleFilter()
+        t.SetInputData(p)
+        m.SetInputConnection(t.GetOutputPort())
+        m.Update()
+        a = p.GetCellData().GetArray("area")
+        want = sum(a.GetValue(k) for k in range(a.GetNumberOfTuples()))
+        assert abs(m.GetSurfaceArea() / want - 1) < 1e-6, (m.GetSurfaceArea(), want)
+assert cells > 0
+print("ok", len(sets), cells)
 "#,
-        out.join("frames.pvd").display()
+        out.join("frames.pvd").display(),
+        out.join("cracks.pvd").display()
     );
     python(&script);
 }

@@ -333,6 +333,7 @@ fn frame_of<T: Real>(
     let s = sim.state();
     let flat = |a: &[[T; 3]]| -> Vec<f64> { a.iter().flat_map(|v| v.map(|c| c.f64())).collect() };
     let (failed, broken) = engine::blocks::particle_damage(&s);
+    let cracks = engine::cracks::bond_cracks(&s, &built.model);
     let (x, v) = (flat(&s.x), flat(&s.v));
     w.frame(&Frame {
         time: sim.time(),
@@ -341,6 +342,7 @@ fn frame_of<T: Real>(
         w: &flat(&s.w),
         failed: &failed,
         broken: &broken,
+        cracks: &cracks,
     })?;
     let radius: Vec<f64> = built.model.particles.iter().map(|p| p.radius).collect();
     let block: Vec<u32> = built.model.particles.iter().map(|p| p.body).collect();
@@ -352,6 +354,7 @@ fn frame_of<T: Real>(
         block: &block,
         failed: &failed,
         broken: &broken,
+        cracks: &cracks,
     })
     .map_err(|source| RunError::Output {
         path: "frames.pvd".into(),
@@ -616,7 +619,7 @@ fn run_typed<T: GpuReal>(
         Backend::Cpu => T::NAME.to_string(),
         Backend::Gpu => format!("{} on GPU", T::NAME),
     };
-    let summary = Summary::new(
+    let mut summary = Summary::new(
         &scene.title,
         &precision,
         if opts.backend == Backend::Cpu {
@@ -635,6 +638,8 @@ fn run_typed<T: GpuReal>(
         &sim.timers(),
         opts.backend.name(),
     );
+    summary.crack_area =
+        engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
     write_summary(opts, &summary)?;
     Ok(summary)
 }

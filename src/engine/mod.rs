@@ -16,6 +16,7 @@
 
 pub mod blocks;
 pub mod cpu;
+pub mod cracks;
 mod error;
 pub mod gpu;
 pub mod model;

@@ -1,9 +1,13 @@
 //! NetCDF-4 output for wave-structure analysis, following CF-1.8.
 //!
-//! One file, two unlimited axes:
+//! One file, three unlimited axes:
 //! - `time` (particle frames, every `output.frame_interval`): `position`, `velocity`,
 //!   `angular_velocity` (time, particle, spatial), `failed` (any bond of the particle past its
-//!   peak) and `broken_bonds` (time, particle); `block_id` (particle) is static.
+//!   peak) and `broken_bonds` (time, particle); `block_id` (particle) is static. With each frame
+//!   its cracks, the failed and broken bonds, as a CF contiguous ragged array on the third
+//!   unlimited axis, `crack`: `crack_count` (time) rows per frame, and per row `crack_bond`,
+//!   `crack_block`, `crack_area`, `crack_mode` (flag bits: tension, compression, shear, broken)
+//!   (crack) and `crack_position` (the bond's contact point), `crack_normal` (crack, spatial).
 //! - `series_time` (every `time.output_interval`): per block `block_centroid`, `block_velocity`
 //!   and `block_contact_force` (from other blocks) (series_time, block, spatial), `block_orientation` (series_time, block, quaternion: the
 //!   best-fit rotation since the start), `block_kinetic_energy`, `block_failed_bonds`,
@@ -16,6 +20,7 @@
 //! record, so a reader (or a crash) never finds a half-written record; on restart the writer
 //! reopens the file and continues at the record counts stored in the checkpoint.
 
+use crate::engine::cracks::BondCrack;
 use std::path::{Path, PathBuf};
 
 /// An output error naming the file.
@@ -67,6 +72,8 @@ pub struct Frame<'a> {
     pub failed: &'a [u8],
     /// Broken bonds per particle.
     pub broken: &'a [u32],
+    /// Failed and broken bonds.
+    pub cracks: &'a [BondCrack],
 }
 
 /// One time-series record.
@@ -105,6 +112,8 @@ pub struct NcWriter {
     pub frames: usize,
     /// Series records written.
     pub records: usize,
+    /// Rows written on the `crack` axis.
+    crack_rows: usize,
     frames_f32: bool,
 }
 
@@ -157,6 +166,7 @@ impl NcWriter {
             f.add_attribute("wall_names", h.walls.join(", ").as_str())?;
             f.add_unlimited_dimension("time")?;
             f.add_unlimited_dimension("series_time")?;
+            f.add_unlimited_dimension("crack")?;
             f.add_dimension("particle", n)?;
             f.add_dimension("spatial", 3)?;
             f.add_dimension("block", h.blocks.len().max(1))?;
@@ -209,6 +219,26 @@ impl NcWriter {
                 "number of the particle's bonds that are broken",
                 None,
             )?;
+            let mut v = f.add_variable::<u32>("crack_count", &["time"])?;
+            var_attrs(&mut v, "1", "number of cracks (failed and broken bonds) of the frame", None)?;
+            v.put_attribute("sample_dimension", "crack")?;
+            let mut v = f.add_variable::<i32>("crack_bond", &["crack"])?;
+            var_attrs(&mut v, "1", "index of the bond", None)?;
+            let mut v = f.add_variable::<i32>("crack_block", &["crack"])?;
+            var_attrs(&mut v, "1", "index of the block of the bond's first particle", None)?;
+            let mut v = f.add_variable::<f64>("crack_area", &["crack"])?;
+            var_attrs(&mut v, "m2", "bond cross-section area (the crack area it opens when broken)", None)?;
+            let mut v = f.add_variable::<u8>("crack_mode", &["crack"])?;
+            var_attrs(&mut v, "1", "failure bits of the bond", None)?;
+            v.put_attribute("flag_masks", vec![1u8, 2, 4, 8])?;
+            v.put_attribute("flag_meanings", "tension compression shear broken")?;
+            for (name, units, long) in [
+                ("crack_position", "m", "contact point of the bond (between the particle centres, at r_i / (r_i + r_j) from i)"),
+                ("crack_normal", "1", "unit vector from the bond's first particle to its second: the normal of the crack plane"),
+            ] {
+                let mut v = f.add_variable::<f64>(name, &["crack", "spatial"])?;
+                var_attrs(&mut v, units, long, None)?;
+            }
             for (name, units, long) in [
                 ("block_centroid", "m", "block centre of mass"),
                 (
@@ -277,6 +307,7 @@ impl NcWriter {
             file: f,
             frames: 0,
             records: 0,
+            crack_rows: 0,
             frames_f32: h.frames_f32,
         })
     }
@@ -290,11 +321,22 @@ impl NcWriter {
                 v.vartype() == netcdf::types::NcVariableType::Float(netcdf::types::FloatType::F32)
             })
             .unwrap_or(false);
+        // The crack rows of the frames kept (a crashed run's later rows are overwritten).
+        let crack_rows = match file.variable("crack_count") {
+            Some(v) if frames > 0 => v
+                .get_values::<u32, _>(..frames)
+                .map_err(|e| err(path, format!("crack_count: {e}")))?
+                .iter()
+                .map(|&c| c as usize)
+                .sum(),
+            _ => 0,
+        };
         Ok(NcWriter {
             path: path.to_path_buf(),
             file,
             frames,
             records,
+            crack_rows,
             frames_f32,
         })
     }
@@ -332,6 +374,26 @@ impl NcWriter {
         }
         self.put("failed", fr.failed, vec![k.into(), (..).into()])?;
         self.put("broken_bonds", fr.broken, vec![k.into(), (..).into()])?;
+        let (r0, n) = (self.crack_rows, fr.cracks.len());
+        if n > 0 {
+            let c = fr.cracks;
+            let rows = || vec![(r0..r0 + n).into()];
+            let rows3 = || vec![(r0..r0 + n).into(), (..).into()];
+            let bond: Vec<i32> = c.iter().map(|c| c.bond as i32).collect();
+            self.put("crack_bond", &bond, rows())?;
+            let block: Vec<i32> = c.iter().map(|c| c.block as i32).collect();
+            self.put("crack_block", &block, rows())?;
+            let area: Vec<f64> = c.iter().map(|c| c.area).collect();
+            self.put("crack_area", &area, rows())?;
+            let mode: Vec<u8> = c.iter().map(|c| c.status).collect();
+            self.put("crack_mode", &mode, rows())?;
+            let pos: Vec<f64> = c.iter().flat_map(|c| c.position).collect();
+            self.put("crack_position", &pos, rows3())?;
+            let nrm: Vec<f64> = c.iter().flat_map(|c| c.normal).collect();
+            self.put("crack_normal", &nrm, rows3())?;
+        }
+        self.put("crack_count", &[n as u32], vec![k.into()])?;
+        self.crack_rows += n;
         self.frames += 1;
         self.file.sync().map_err(|e| err(&self.path, e))
     }

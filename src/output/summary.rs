@@ -30,6 +30,8 @@ pub struct Summary {
     pub broken_bonds: usize,
     /// Bonds failed in tension, compression, shear, and broken.
     pub failure_modes: [usize; 4],
+    /// Crack area at the end: the summed areas of the broken bonds \[m^2\].
+    pub crack_area: f64,
     /// Wall-clock seconds per stage.
     pub stage_seconds: Vec<(String, f64)>,
     /// Wall-clock seconds of the steps (on the GPU the batches; the stages are not split there).
@@ -75,6 +77,7 @@ impl Summary {
             failed_bonds: counts.0,
             broken_bonds: counts.1,
             failure_modes,
+            crack_area: 0.0,
             stage_seconds: timers
                 .stages()
                 .iter()
@@ -123,8 +126,8 @@ impl Summary {
         }
         let fm = self.failure_modes;
         out += &format!(
-            "bonds: failed {} (in tension {}, compression {}, shear {})  broken {}\n",
-            self.failed_bonds, fm[0], fm[1], fm[2], self.broken_bonds
+            "bonds: failed {} (in tension {}, compression {}, shear {})  broken {} (crack area {:.4} m^2)\n",
+            self.failed_bonds, fm[0], fm[1], fm[2], self.broken_bonds, self.crack_area
         );
         let stages: Vec<String> = self
             .stage_seconds

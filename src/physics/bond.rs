@@ -135,6 +135,8 @@ pub fn mohr_coulomb_capacity<T: Real>(alpha: T, c0: T, tan_phi0: T, f_n: T) -> T
 pub struct BondParams<T> {
     /// Rest length L0.
     pub l0: T,
+    /// Cross-section area A of the bond \[m^2\] (the crack area it opens when it breaks).
+    pub area: T,
     /// Compressive peak force f_c (compressive strength times bond area and the compressive factor).
     pub f_c: T,
     /// Displacement at the compressive peak, q_c = eps_c L0.
@@ -185,6 +187,7 @@ impl<T: Real> BondParams<T> {
         let c = |x: T| U::c(x.f64());
         BondParams {
             l0: c(self.l0),
+            area: c(self.area),
             f_c: c(self.f_c),
             q_c: c(self.q_c),
             n_c: c(self.n_c),

@@ -199,6 +199,7 @@ impl Material {
         let m_eff = 0.5 * m;
         BondParams {
             l0,
+            area,
             f_c,
             q_c,
             n_c,

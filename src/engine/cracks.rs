@@ -1,0 +1,69 @@
+//! Cracks: the failed and broken bonds of a state, each at its contact point with its normal,
+//! area and failure mode, for the crack output (NetCDF, VTK crack surfaces) and the
+//! crack-geometry classifier (`validation::crack_mode`).
+
+use super::model::Model;
+use super::state::StateView;
+use crate::physics::bond::status;
+use crate::real::Real;
+
+/// One failed or broken bond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BondCrack {
+    /// Bond index in the model.
+    pub bond: u32,
+    /// Block (body) of the bond's first particle.
+    pub block: u32,
+    /// Contact point: on the line between the centres, at r_i / (r_i + r_j) of the distance
+    /// from particle i \[m\].
+    pub position: [f64; 3],
+    /// Unit vector from particle i to j: the normal of the crack plane the bond crosses.
+    pub normal: [f64; 3],
+    /// Bond area \[m^2\].
+    pub area: f64,
+    /// Status bits (`physics::bond::status`): tension 1, compression 2, shear 4, broken 8.
+    pub status: u8,
+}
+
+impl BondCrack {
+    /// Whether the bond is broken (a crack that opened), not only past its peak.
+    pub fn broken(&self) -> bool {
+        self.status & status::BROKEN != 0
+    }
+}
+
+/// The bonds of `s` that failed or broke, in bond order. `model` gives the bonds' classes
+/// (their areas); its bond list must be the one the state was built from.
+pub fn bond_cracks<T: Real>(s: &StateView<'_, T>, model: &Model) -> Vec<BondCrack> {
+    let mut out = Vec::new();
+    for (k, st) in s.bond_state.iter().enumerate() {
+        if st.status & (status::FAILED | status::BROKEN) == 0 {
+            continue;
+        }
+        let (i, j) = (s.bond_i[k] as usize, s.bond_j[k] as usize);
+        let (xi, xj) = (s.x[i].map(|c| c.f64()), s.x[j].map(|c| c.f64()));
+        let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let (ri, rj) = (s.radius[i].f64(), s.radius[j].f64());
+        let share = ri / (ri + rj);
+        let class = model.bonds[k].2 as usize;
+        out.push(BondCrack {
+            bond: k as u32,
+            block: s.body[i],
+            position: [0, 1, 2].map(|a| xi[a] + share * d[a]),
+            normal: if len > 0.0 {
+                d.map(|c| c / len)
+            } else {
+                [0.0, 0.0, 1.0]
+            },
+            area: model.bond_classes[class].area,
+            status: st.status,
+        });
+    }
+    out
+}
+
+/// Total area of the broken bonds \[m^2\]: the crack surface that opened.
+pub fn crack_area(cracks: &[BondCrack]) -> f64 {
+    cracks.iter().filter(|c| c.broken()).map(|c| c.area).sum()
+}
