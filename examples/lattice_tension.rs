@@ -20,7 +20,7 @@ use breakwater::validation::uniaxial::{uniaxial_test, UniaxialResult};
 fn print(label: &str, r: &UniaxialResult, m: &Material, strength: f64) {
     let (fs, fe) = r.first_failure.unwrap_or((f64::NAN, f64::NAN));
     println!(
-        "  {label} ({} particles): modulus {:.3e} Pa ({:.3} E); first failed bond at {:.3e} Pa ({:.2} of the strength), strain {:.2e}; peak {:.3e} Pa ({:.3} of the strength) at strain {:.2e}; bonds at the peak (tension, compression, shear, broken) {:?}; work of the grips {:.3e} J/m^2, final stress {:.3e} Pa",
+        "  {label} ({} particles): modulus {:.3e} Pa ({:.3} E); first failed bond at {:.3e} Pa ({:.2} of the strength), strain {:.2e}; peak {:.3e} Pa ({:.3} of the strength) at strain {:.2e}; bonds at the peak (tension, compression, shear, broken) {:?}; work of the grips {:.3e} J/m^2 (elastic at the peak {:.3e}), final stress {:.3e} Pa",
         r.particles,
         r.modulus,
         r.modulus / m.young,
@@ -32,6 +32,7 @@ fn print(label: &str, r: &UniaxialResult, m: &Material, strength: f64) {
         r.peak.1,
         r.modes_at_peak,
         r.work_per_area,
+        r.elastic_at_peak_per_area,
         r.final_stress
     );
 }
@@ -74,36 +75,47 @@ fn main() {
         let c = uniaxial_test(&m, [0.8, 0.3, 0.3], d, angle, -0.02, 0.1).expect("compression test");
         print("compression", &c, &m, -f_c);
         if angle == 0.0 {
-            calibrate(&m, d, t.peak.0, c.peak.0);
+            calibrate(&m, d, (t.peak.0, t.fracture_energy()), c.peak.0);
         }
     }
 }
 
-/// The bond factors that make the lattice's peaks along a cube axis f_t and f'c: a fixed-point
-/// iteration s <- s (target / peak) from the material's factors (the peak is close to, but not
-/// exactly, proportional to the factor: the shear softening distance and the other law's
-/// failures do not scale), until both peaks are within 0.5 %.
-fn calibrate(m: &Material, d: f64, mut tension: f64, mut compression: f64) {
-    let (f_t, f_c) = (m.tensile_strength(), m.compressive_strength);
+/// The bond factors that make the lattice's peaks along a cube axis f_t and f'c and the work
+/// of separating a tension bar per section area, less the elastic energy held at the peak, G_f: a fixed-point iteration
+/// s <- s (target / measured) from the material's factors (the measures are close to, but not
+/// exactly, proportional to their factors: the shear softening distance and the other law's
+/// failures do not scale), until all three are within 0.5 % (G_f: 2 %).
+fn calibrate(m: &Material, d: f64, tension: (f64, f64), mut compression: f64) {
+    let (f_t, f_c, g_f) = (
+        m.tensile_strength(),
+        m.compressive_strength,
+        m.fracture_energy(),
+    );
+    let (mut tension, mut work) = tension;
     let mut cal = m.clone();
-    for round in 0..5 {
-        let (et, ec) = (tension / f_t - 1.0, -compression / f_c - 1.0);
+    for round in 0..6 {
+        let (et, ec, eg) = (
+            tension / f_t - 1.0,
+            -compression / f_c - 1.0,
+            work / g_f - 1.0,
+        );
         println!(
-            "  calibration round {round}: tensile factor {:.4} (peak {:+.2} % from f_t), compressive factor {:.4} (peak {:+.2} % from f'c)",
+            "  calibration round {round}: tensile factor {:.4} (peak {:+.2} % from f_t), compressive factor {:.4} (peak {:+.2} % from f'c), fracture factor {:.4} (work {:+.2} % from G_f)",
             cal.bond_tensile_factor(),
             100.0 * et,
             cal.bond_compressive_factor(),
-            100.0 * ec
+            100.0 * ec,
+            cal.bond_fracture_factor(),
+            100.0 * eg
         );
-        if et.abs() < 0.005 && ec.abs() < 0.005 {
+        if et.abs() < 0.005 && ec.abs() < 0.005 && eg.abs() < 0.02 {
             return;
         }
         cal.bond_tensile_factor = Some(cal.bond_tensile_factor() * f_t / tension);
         cal.bond_compressive_factor = Some(cal.bond_compressive_factor() * -f_c / compression);
-        tension = uniaxial_test(&cal, [0.8, 0.3, 0.3], d, 0.0, 0.005, 0.03)
-            .expect("tension test")
-            .peak
-            .0;
+        cal.bond_fracture_factor = Some(cal.bond_fracture_factor() * g_f / work);
+        let t = uniaxial_test(&cal, [0.8, 0.3, 0.3], d, 0.0, 0.005, 0.06).expect("tension test");
+        (tension, work) = (t.peak.0, t.fracture_energy());
         compression = uniaxial_test(&cal, [0.8, 0.3, 0.3], d, 0.0, -0.02, 0.1)
             .expect("compression test")
             .peak

@@ -5,12 +5,14 @@ mod common;
 use breakwater::engine::Engine;
 use breakwater::engine::Simulator;
 use breakwater::physics::bond::{bond_force, status, BondParams};
-use breakwater::physics::concrete::Material;
+use breakwater::physics::concrete::{Material, TensionSoftening};
 use common::*;
 
+/// The paper's law: eq 5 as printed in tension too.
 fn params() -> (BondParams<f64>, Material) {
     let m = Material {
         bond_damping_ratio: 0.0,
+        tension_softening: TensionSoftening::Popovics,
         ..Material::default()
     };
     (m.bond_params(0.4, 0.4, 100.0), m)
@@ -55,12 +57,14 @@ fn normal_path(q_end: f64) {
         );
         assert!(x_break > 1.0);
     }
-    let (mut qe, mut qsp, mut qsy, mut st) = ([0.0; 3], 0.0, 0.0, 0u8);
+    let (mut qe, mut qsp, mut qsy, mut qtm, mut st) = ([0.0; 3], 0.0, 0.0, 0.0, 0u8);
     let n = 20_000;
     let mut broke_at = None;
     for k in 1..=n {
         let q = q_end * k as f64 / n as f64;
-        let f = bond_force(&p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut st);
+        let f = bond_force(
+            &p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+        );
         let x = q.abs() / q_peak;
         if st & status::BROKEN != 0 {
             broke_at.get_or_insert(x);
@@ -133,14 +137,16 @@ fn sheared_bond_follows_eqs_8_to_13_down_to_alpha_y() {
     let (p, _) = params();
     for q_n in [0.0, 0.5 * p.q_c] {
         let f_n = eq5(q_n, &p);
-        let (mut qe, mut qsp, mut qsy, mut st) = ([0.0; 3], 0.0, 0.0, 0u8);
+        let (mut qe, mut qsp, mut qsy, mut qtm, mut st) = ([0.0; 3], 0.0, 0.0, 0.0, 0u8);
         let q_end = 1.5 * p.q_sf;
         let n = 50_000;
         let mut reached_residual = false;
         for k in 1..=n {
             let q_s = q_end * k as f64 / n as f64;
             qe[1] += q_end / n as f64; // this step's tangential displacement along y
-            let f = bond_force(&p, q_n, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut st);
+            let f = bond_force(
+                &p, q_n, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+            );
             assert_eq!(
                 st & status::BROKEN,
                 0,
@@ -236,4 +242,133 @@ fn engine_bond_shear_follows_eqs_8_to_13() {
         residual |= q_s > p.q_sf;
     }
     assert!(residual);
+}
+
+/// The default concrete's Mohr-Coulomb envelope, by hand: f'c = 24 MPa, f_t = 0.30 (24 - 8)^(2/3)
+/// = 1.905 MPa; sin(phi) = (f'c - f_t) / (f'c + f_t), c = sqrt(f'c f_t) / 2. The envelope
+/// reproduces both uniaxial strengths, and at the tension cut-off keeps shear capacity.
+#[test]
+fn the_default_envelope_passes_through_both_uniaxial_strengths() {
+    let m = Material::default();
+    let (fc, ft) = (24e6, 0.30 * 16f64.powf(2.0 / 3.0) * 1e6);
+    assert!(rel(m.tensile_strength(), ft) < 1e-12 && rel(ft, 1.9049e6) < 1e-4);
+    let (c, tan) = (m.cohesion(), m.tan_phi());
+    assert!(rel(c, 3.3808e6) < 1e-4, "{c}");
+    assert!(rel(tan, 1.6339) < 1e-4, "{tan}");
+    let phi = tan.atan();
+    assert!(rel(2.0 * c * phi.cos() / (1.0 - phi.sin()), fc) < 1e-12);
+    assert!(rel(2.0 * c * phi.cos() / (1.0 + phi.sin()), ft) < 1e-12);
+    // 0.27 MPa, 8 % of c.
+    assert!(
+        rel(c - ft * tan, 0.268e6) < 0.01,
+        "shear capacity at the cut-off"
+    );
+    // fib MC2010 fracture energy 73 f_cm^0.18.
+    assert!(rel(m.fracture_energy(), 73.0 * 24f64.powf(0.18)) < 1e-12);
+}
+
+/// The fracture-energy softening (the default): eq 5 up to the peak, then a straight line to
+/// zero force at q_u, where the bond breaks; the work done on the bond past the peak is
+/// f_t (q_u - q_t) / 2, the bond's share g G_f A of the fracture energy, whatever the particle
+/// size (bonds of 0.1 and 0.4 m).
+#[test]
+fn the_softening_dissipates_the_bonds_share_of_g_f_at_any_size() {
+    let m = Material {
+        bond_damping_ratio: 0.0,
+        ..Material::default()
+    };
+    let share = m.bond_fracture_factor() * m.fracture_energy();
+    for d in [0.1, 0.4] {
+        let p = m.bond_params(d, d, 100.0);
+        let area = m.bond_area_factor() * d * d;
+        assert!(rel(p.area, area) < 1e-12);
+        let (mut qe, mut qsp, mut qsy, mut qtm, mut st) = ([0.0; 3], 0.0, 0.0, 0.0, 0u8);
+        let n = 200_000;
+        let q_end = -1.1 * p.q_u;
+        let (mut work, mut f_prev, mut broke) = (0.0, 0.0, None);
+        for k in 1..=n {
+            let q = q_end * k as f64 / n as f64;
+            let f = bond_force(
+                &p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+            );
+            let u = -q;
+            // Trapezoidal work past the peak (tension force is -f_n).
+            if u > p.q_t {
+                work += 0.5 * (-f.f_n + f_prev) * (-q_end / n as f64);
+            }
+            f_prev = -f.f_n;
+            let want = if u <= p.q_t {
+                -eq5(q, &p)
+            } else {
+                (p.f_t * (p.q_u - u) / (p.q_u - p.q_t)).max(0.0)
+            };
+            if st & status::BROKEN != 0 {
+                broke.get_or_insert(u);
+                assert_eq!(f.f_n, 0.0);
+                continue;
+            }
+            assert!(
+                (-f.f_n - want).abs() <= 1e-9 * p.f_t,
+                "u = {u}: {} vs {want}",
+                -f.f_n
+            );
+        }
+        let u_b = broke.expect("breaks at q_u");
+        assert!(
+            u_b >= p.q_u && u_b <= p.q_u * (1.0 + 2e-5),
+            "{u_b} vs {}",
+            p.q_u
+        );
+        assert!(rel(0.5 * p.f_t * (p.q_u - p.q_t), share * area) < 1e-9);
+        assert!(
+            rel(work, share * area) < 1e-3,
+            "work {work} vs {}",
+            share * area
+        );
+    }
+}
+
+/// Past the peak a bond unloads along its secant and reloads along it back to the envelope; the
+/// energy it holds there is f u / 2 (what it gives back), and its cohesion has fallen with its
+/// tensile capacity.
+#[test]
+fn a_cracked_bond_unloads_along_its_secant_and_loses_cohesion() {
+    use breakwater::physics::bond::{bond_energy, cohesion_factor, normal_force};
+    let m = Material::default();
+    let p = m.bond_params(0.2, 0.2, 10.0);
+    let u_max = 0.5 * (p.q_t + p.q_u);
+    let f_env = 0.5 * p.f_t;
+    for u in [0.0, 0.25 * u_max, 0.9 * u_max] {
+        let f = -normal_force(&p, -u, u_max);
+        assert!(rel(f, f_env * u / u_max) < 1e-12 || (u == 0.0 && f == 0.0));
+        if u > 0.0 {
+            assert!(rel(bond_energy(&p, -u, [0.0; 3], u_max), 0.5 * f * u) < 1e-12);
+        }
+    }
+    // On the envelope beyond u_max, and compression is unharmed by the crack.
+    let u = 0.8 * p.q_u;
+    assert!(
+        rel(
+            -normal_force(&p, -u, u_max),
+            p.f_t * (p.q_u - u) / (p.q_u - p.q_t)
+        ) < 1e-12
+    );
+    assert_eq!(normal_force(&p, 1e-5, u_max), normal_force(&p, 1e-5, 0.0));
+    assert!(rel(cohesion_factor(u_max, p.q_t, p.q_u), 0.5) < 1e-12);
+    assert_eq!(cohesion_factor(0.9 * p.q_t, p.q_t, p.q_u), 1.0);
+    // The law itself: a bond opened to u_max, then sheared, yields at half its cohesion plus
+    // the friction of its (tensile) normal force.
+    let (mut qe, mut qsp, mut qsy, mut qtm, mut st) = ([0.0; 3], 0.0, 0.0, u_max, 0u8);
+    qe[1] = 1.0; // far past any capacity: the corrector caps it
+    let f = bond_force(
+        &p, -u_max, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+    );
+    let cap = 0.5 * p.c0 + f.f_n * p.tan_phi0;
+    assert!(st & status::FAILED_SHEAR != 0);
+    // The first-yield capacity, before softening by the slip of this step.
+    assert!(
+        rel(qsy * p.k_s, cap.max(0.0)) < 1e-9,
+        "{} vs {cap}",
+        qsy * p.k_s
+    );
 }

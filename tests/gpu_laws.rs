@@ -8,7 +8,9 @@
 mod common;
 use breakwater::engine::gpu::GpuEngine;
 use breakwater::loads::{schedule_time, table_eval};
-use breakwater::physics::bond::{mohr_coulomb_capacity, popovics, softening_alpha};
+use breakwater::physics::bond::{
+    cohesion_factor, mohr_coulomb_capacity, normal_force, popovics, softening_alpha,
+};
 use breakwater::physics::contact::{contact_force, rotate_spring};
 
 /// Distance of `a` from `b` in ulps of the larger magnitude (0 when equal).
@@ -31,8 +33,12 @@ fn kernel_laws_match_the_host_laws_at_every_branch_point() {
     if !common::gpu_available(true) {
         return;
     }
-    let (m, mat) = common::bond_pair([0.0; 3], 1.0);
+    let (mut m, mat) = common::bond_pair([0.0; 3], 1.0);
     let p = m.bond_classes[0];
+    // Class 1: the default concrete, with the fracture-energy softening (class 0 is eq 5 as
+    // printed).
+    let pf = breakwater::physics::concrete::Material::default().bond_params(0.4, 0.4, 100.0);
+    m.bond_classes.push(pf);
     let law = mat.contact_law();
     let mut g = GpuEngine::<f64>::new(&m).unwrap();
     let mut rows: Vec<[f64; 12]> = Vec::new();
@@ -127,6 +133,25 @@ fn kernel_laws_match_the_host_laws_at_every_branch_point() {
             row(7.0, &[t, period]),
         );
     }
+    // The normal law with the fracture-energy softening: the peak, the softening branch, the
+    // secant of a cracked bond (below its largest opening), compression after a crack, the
+    // break; with the cohesion factor of the largest opening.
+    let (qt1, qu1) = (pf.q_t, pf.q_u);
+    let mid = 0.5 * (qt1 + qu1);
+    for (q_n, q_tmax) in [
+        (-0.5 * qt1, 0.5 * qt1),
+        (-qt1, qt1),
+        (-mid, mid),
+        (-0.3 * mid, mid),
+        (0.5 * pf.q_c, mid),
+        (-qu1, qu1),
+        (-1.2 * qu1, 1.2 * qu1),
+    ] {
+        push(
+            format!("normal_force({q_n:e}, {q_tmax:e})"),
+            row(8.0, &[q_n, q_tmax]),
+        );
+    }
     let out = g.probe_laws(&rows, (&tx, &ty));
     let mut worst: std::collections::BTreeMap<u32, f64> = Default::default();
     for ((r, o), name) in rows.iter().zip(&out).zip(&names) {
@@ -152,7 +177,12 @@ fn kernel_laws_match_the_host_laws_at_every_branch_point() {
             4 => rotate_spring([a[0], a[1], a[2]], [a[4], a[5], a[6]]).to_vec(),
             5 => vec![a[0].powf(a[1])],
             6 => vec![table_eval(&tx, &ty, a[0])],
-            _ => vec![schedule_time(a[0], a[1])],
+            8 => vec![
+                normal_force(&pf, a[0], a[1]),
+                cohesion_factor(a[1], pf.q_t, pf.q_u),
+            ],
+            7 => vec![schedule_time(a[0], a[1])],
+            _ => unreachable!(),
         };
         let mut d = 0.0f64;
         for (k, w) in want.iter().enumerate() {
@@ -170,11 +200,11 @@ fn kernel_laws_match_the_host_laws_at_every_branch_point() {
         let e = worst.entry(r[0] as u32).or_default();
         *e = e.max(d);
     }
-    eprintln!("worst ulps per law (0 popovics, 1 softening, 2 Mohr-Coulomb, 3 contact, 4 rotation, 5 x^N, 6 table, 7 schedule): {worst:?}");
+    eprintln!("worst ulps per law (0 popovics, 1 softening, 2 Mohr-Coulomb, 3 contact, 4 rotation, 5 x^N, 6 table, 7 schedule, 8 normal law with softening): {worst:?}");
     // Bounds: the software x^N is within a few ulps of libm's pow, and Popovics inherits it;
     // the contact law's sqrt and products may be fused by the shader compiler.
     let bound = |kind: u32| match kind {
-        0 | 5 => 8.0,
+        0 | 5 | 8 => 8.0,
         3 | 4 => 4.0,
         _ => 0.0,
     };

@@ -36,15 +36,15 @@ fn calibration_regression_the_fitted_bar_keeps_its_modulus_and_strengths() {
     );
     assert!(r.peak.1 < 0.9 * 0.012 * 2.0 * 0.005 / 0.8, "{r:?}");
     // Pushed: the peak within 3 % of f'c (the default bond compressive factor), reached near a
-    // strain of 1.3e-3, before the run's end at 1.75e-3.
-    let c = uniaxial_test(&m, [0.8, 0.3, 0.3], d, 0.0, -0.02, 0.035).unwrap();
+    // strain of 1.7e-3, before the run's end at 2.25e-3.
+    let c = uniaxial_test(&m, [0.8, 0.3, 0.3], d, 0.0, -0.02, 0.045).unwrap();
     let f_c = m.compressive_strength;
     assert!(
         (-c.peak.0 / f_c - 1.0).abs() < 0.03,
         "peak {:.4e} Pa, f'c {f_c:.4e} Pa",
         c.peak.0
     );
-    assert!(c.peak.1 > -0.9 * 0.035 * 2.0 * 0.02 / 0.8, "{c:?}");
+    assert!(c.peak.1 > -0.9 * 0.045 * 2.0 * 0.02 / 0.8, "{c:?}");
 }
 
 /// Every length of the bond law scales with the particle size and every force with its square,
@@ -83,4 +83,34 @@ fn the_calibration_on_bars_it_was_not_fitted_on_is_27_percent_low() {
         assert!((f_ratio / e_ratio - 1.0).abs() < 0.02, "{size:?}: {r:?}");
         assert!((0.70..0.76).contains(&e_ratio), "{size:?}: {r:?}");
     }
+}
+
+/// Fracture energy (issue 12, point 3): the fitted bar pulled apart dissipates G_f per section
+/// area in its crack (the work of the grips less the elastic energy held at the peak), at the
+/// fitted size and at twice the particle size, within 25 % (the measure scatters by up to 20 %
+/// between neighbouring bond factors as the bar's crack pattern changes; see
+/// `physics::concrete::LATTICE_FRACTURE_FACTOR`). With eq 5 as printed the same two bars
+/// dissipate amounts that grow with the particle size.
+#[test]
+fn a_tension_bar_dissipates_g_f_at_two_particle_sizes() {
+    let m = Material::default();
+    let g_f = m.fracture_energy();
+    let mut got = vec![];
+    for (size, d, v) in [([0.8, 0.3, 0.3], 0.05, 0.005), ([1.6, 0.6, 0.6], 0.1, 0.01)] {
+        let r = uniaxial_test(&m, size, d, 0.0, v, 0.06).unwrap();
+        eprintln!(
+            "d = {d} m: fracture energy {:.1} J/m^2 (G_f {g_f:.1}), grips' work {:.1}, elastic at the peak {:.1}, final stress {:.3e} Pa",
+            r.fracture_energy(),
+            r.work_per_area,
+            r.elastic_at_peak_per_area,
+            r.final_stress
+        );
+        assert!(
+            r.final_stress.abs() < 0.05 * m.tensile_strength(),
+            "not separated: {r:?}"
+        );
+        assert!((r.fracture_energy() / g_f - 1.0).abs() < 0.25, "{r:?}");
+        got.push(r.fracture_energy());
+    }
+    assert!((got[1] / got[0] - 1.0).abs() < 0.25, "{got:?}");
 }

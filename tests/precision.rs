@@ -124,10 +124,10 @@ fn drop_trajectory_f32_within_1_mm_of_f64() {
     assert!(worst < 1e-3);
 }
 
-/// The failed sets differ at the margin: f32 fails 11 % more bonds than f64 here (9 % with the
-/// start 0.1 micrometre higher, where f64 moves by 0.1 %): its rounding noise in the bond
-/// displacements pushes bonds near the envelope over it. The broken sets agree to
-/// 1 %. Bound: 15 % for failed bonds, 10 % for broken ones.
+/// The failed sets differ at the margin: f32 fails 12.5 % more bonds than f64 here and breaks
+/// 10.4 % more (with the fracture-energy softening; 11 % and 1 % with eq 5 as printed): its
+/// rounding noise in the bond displacements pushes bonds near the envelope over it, and a bond
+/// on the softening branch no longer recovers. Bound: 15 % for both.
 #[test]
 fn fracture_drop_f32_failures_within_15_percent_of_f64() {
     let b = drop_scene("fracture");
@@ -142,6 +142,6 @@ fn fracture_drop_f32_failures_within_15_percent_of_f64() {
     eprintln!("fracture drop to 10 ms: failed f64 {fa} f32 {fc}, broken f64 {ba} f32 {bc}, centroid difference {d:.3e} m");
     assert!(fa > 0);
     assert!((fa as f64 - fc as f64).abs() <= 0.15 * fa as f64);
-    assert!((ba as f64 - bc as f64).abs() <= 0.1 * ba.max(10) as f64);
+    assert!((ba as f64 - bc as f64).abs() <= 0.15 * ba.max(10) as f64);
     assert!(d < 1e-3);
 }

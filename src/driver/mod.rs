@@ -77,8 +77,9 @@ pub struct Checkpoint<T> {
     pub snapshot: SimSnapshot<T>,
 }
 
-/// The checkpoint format this version writes and reads.
-pub const CHECKPOINT_VERSION: u32 = 2;
+/// The checkpoint format this version writes and reads (3: bonds carry their largest tensile
+/// opening, the fracture-energy softening's memory).
+pub const CHECKPOINT_VERSION: u32 = 3;
 
 /// What a checkpoint says about itself: the scene text and file name, precision and backend
 /// (read before the typed load, to build the scene and the engine it needs).

@@ -14,6 +14,7 @@ pub struct BondSnap<T> {
     q_e: Vec<V3<T>>,
     q_sp: Vec<T>,
     q_sy: Vec<T>,
+    q_tmax: Vec<T>,
     status: Vec<u8>,
 }
 
@@ -71,6 +72,7 @@ impl<T: Real> Engine<T> {
                 q_e: b.iter().map(|s| s.q_e).collect(),
                 q_sp: b.iter().map(|s| s.q_sp).collect(),
                 q_sy: b.iter().map(|s| s.q_sy).collect(),
+                q_tmax: b.iter().map(|s| s.q_tmax).collect(),
                 status: b.iter().map(|s| s.status).collect(),
             },
             grid_pairs: g.pairs.clone(),
@@ -129,6 +131,7 @@ impl<T: Real> Engine<T> {
                 q_e: s.bonds.q_e[k],
                 q_sp: s.bonds.q_sp[k],
                 q_sy: s.bonds.q_sy[k],
+                q_tmax: s.bonds.q_tmax[k],
                 status: s.bonds.status[k],
             };
         }

@@ -247,6 +247,8 @@ pub struct BondState<T> {
     pub q_sp: T,
     /// Shear displacement at first yield q_sy \[m\].
     pub q_sy: T,
+    /// Largest tensile opening so far, max(-q_n) \[m\] (the softening's damage memory).
+    pub q_tmax: T,
     /// Status bits (`physics::bond::status`).
     pub status: u8,
 }

@@ -2,7 +2,15 @@
 //! normal spring in tension and compression and a Mohr-Coulomb shear spring with softening.
 //!
 //! Conventions: the normal displacement `q_n` is positive in compression (L0 - distance), the
-//! normal force `f_n` is positive in compression. The shear spring is an elastic displacement
+//! normal force `f_n` is positive in compression.
+//!
+//! Past the tensile peak the paper's eq 5 descends with a shape fixed by N_t and a bond length
+//! L0, so the work to break a bond, and with it the energy a crack dissipates per area, grows with
+//! the particle size. By default the descending branch is replaced by a linear softening whose
+//! area is the bond's share of the concrete's fracture energy G_f ([`tension_force`]), with
+//! damage memory (unloading along the secant), and the cohesion of eq 8 falls with the remaining
+//! tensile capacity (the tension-shear interaction, [`cohesion_factor`]). `q_u = 0` in the bond
+//! parameters keeps eq 5 as printed. The shear spring is an elastic displacement
 //! vector `q_e` (j relative to i); plastic slip accumulates in the scalar `q_sp` (eq 12), so that
 //! for monotonic loading the total shear displacement is q_s = q_sy + q_sp as in the paper.
 
@@ -44,6 +52,62 @@ pub fn popovics<T: Real>(q_n: T, f_c: T, q_c: T, n_c: T, f_t: T, q_t: T, n_t: T)
     } else {
         let x = -q_n / q_t;
         -(f_t * x * n_t / (n_t - T::one() + x.powf(n_t)))
+    }
+}
+
+/// Tensile force magnitude (>= 0) of a bond opened by `u` = -q_n >= 0 whose largest opening so
+/// far is `u_max` (>= u on the envelope).
+///
+/// With `q_u > 0` (the default), the envelope is eq 5 up to the peak (q_t, f_t), then a linear
+/// softening to zero force at q_u = q_t + w_c, so the work done past the peak is f_t w_c / 2, the
+/// bond's share of the fracture energy (see `Material::bond_params`); once past the peak, a bond
+/// unloads and reloads along the secant to the origin, f = f_env(u_max) u / u_max, so the energy
+/// taken by the softening is not given back. With `q_u = 0`, eq 5 as printed (an elastic curve,
+/// no memory).
+#[inline(always)]
+pub fn tension_force<T: Real>(u: T, u_max: T, f_t: T, q_t: T, n_t: T, q_u: T) -> T {
+    let eq5 = |x: T| {
+        let r = x / q_t;
+        f_t * r * n_t / (n_t - T::one() + r.powf(n_t))
+    };
+    if q_u <= T::zero() {
+        return eq5(u);
+    }
+    let envelope = |x: T| {
+        if x <= q_t {
+            eq5(x)
+        } else {
+            (f_t * (q_u - x) / (q_u - q_t)).max(T::zero())
+        }
+    };
+    if u_max > q_t && u < u_max {
+        envelope(u_max) * u / u_max
+    } else {
+        envelope(u)
+    }
+}
+
+/// The normal force of a bond (compression positive): eq 5 in compression, [`tension_force`] in
+/// tension.
+#[inline(always)]
+pub fn normal_force<T: Real>(p: &BondParams<T>, q_n: T, q_tmax: T) -> T {
+    if q_n >= T::zero() {
+        popovics(q_n, p.f_c, p.q_c, p.n_c, p.f_t, p.q_t, p.n_t)
+    } else {
+        -tension_force(-q_n, q_tmax, p.f_t, p.q_t, p.n_t, p.q_u)
+    }
+}
+
+/// The tension-shear interaction: the fraction of the cohesion C_0 a bond keeps, the fraction of
+/// its tensile strength its softening envelope still carries at its largest opening `q_tmax`
+/// (1 up to the peak, falling linearly to 0 where the bond breaks). A crack that opens loses its
+/// cohesion with its tensile capacity; with eq 5 as printed (`q_u = 0`) the cohesion is kept.
+#[inline(always)]
+pub fn cohesion_factor<T: Real>(q_tmax: T, q_t: T, q_u: T) -> T {
+    if q_u <= T::zero() || q_tmax <= q_t {
+        T::one()
+    } else {
+        ((q_u - q_tmax) / (q_u - q_t)).max(T::zero())
     }
 }
 
@@ -162,8 +226,12 @@ pub struct BondParams<T> {
     /// q_n / q_c beyond which a crushed bond is removed: where the contact law's Hertz force
     /// meets eq 5 (see [`compression_handover`]), so the pair's normal force stays continuous.
     pub x_break_c: T,
-    /// |q_n| / q_t beyond which a cracked bond is removed (its force below the break ratio).
+    /// |q_n| / q_t beyond which a cracked bond is removed (its force below the break ratio);
+    /// used only with eq 5 as printed (`q_u = 0`).
     pub x_break_t: T,
+    /// Tensile opening where the fracture-energy softening reaches zero force and the bond is
+    /// removed, q_t + w_c (see [`tension_force`]); 0 keeps eq 5's own descending branch.
+    pub q_u: T,
     /// Normal dash-pot coefficient of the bond (0 = undamped).
     pub c_n: T,
     /// Shear dash-pot coefficient of the bond.
@@ -201,6 +269,7 @@ impl<T: Real> BondParams<T> {
             q_sf: c(self.q_sf),
             x_break_c: c(self.x_break_c),
             x_break_t: c(self.x_break_t),
+            q_u: c(self.q_u),
             c_n: c(self.c_n),
             c_s: c(self.c_s),
             zeta: c(self.zeta),
@@ -220,8 +289,8 @@ pub struct BondForce<T> {
 
 /// Evaluates one bond: eq 5-7 normal spring, eq 8-13 shear spring, failure and breaking.
 ///
-/// `q_e` must already be rotated onto the current tangent plane and incremented by this step's
-/// tangential displacement. `q_n_rate` is the compression rate (approach speed) and `v_t` the
+/// `q_e` must already be carried over the step (`physics::contact::carry_spring`); `q_tmax` is
+/// the bond's largest tensile opening so far, updated here. `q_n_rate` is the compression rate (approach speed) and `v_t` the
 /// tangential relative velocity, used by the optional dash-pots. Updates the shear state and the
 /// status bits; a bond that breaks here returns zero force and gets `status::BROKEN`.
 #[allow(clippy::too_many_arguments)]
@@ -234,9 +303,11 @@ pub fn bond_force<T: Real>(
     q_e: &mut V3<T>,
     q_sp: &mut T,
     q_sy: &mut T,
+    q_tmax: &mut T,
     status: &mut u8,
 ) -> BondForce<T> {
-    let spring_n = popovics(q_n, p.f_c, p.q_c, p.n_c, p.f_t, p.q_t, p.n_t);
+    *q_tmax = q_tmax.max(-q_n);
+    let spring_n = normal_force(p, q_n, *q_tmax);
     // Failure: past the peak of eq 5.
     if q_n > p.q_c {
         *status |= status::FAILED_COMPRESSION;
@@ -245,13 +316,20 @@ pub fn bond_force<T: Real>(
         }
     } else if -q_n > p.q_t {
         *status |= status::FAILED_TENSION;
-        if -q_n > p.x_break_t * p.q_t {
+        let gone = if p.q_u > T::zero() {
+            -q_n >= p.q_u
+        } else {
+            -q_n > p.x_break_t * p.q_t
+        };
+        if gone {
             return broken(status, q_e);
         }
     }
-    // Shear: elastic predictor, Mohr-Coulomb corrector with softening (eqs 8-13).
+    // Shear: elastic predictor, Mohr-Coulomb corrector with softening (eqs 8-13); the cohesion
+    // falls with the tensile damage.
+    let c0 = p.c0 * cohesion_factor(*q_tmax, p.q_t, p.q_u);
     let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
-    let cap = mohr_coulomb_capacity(alpha, p.c0, p.tan_phi0, spring_n);
+    let cap = mohr_coulomb_capacity(alpha, c0, p.tan_phi0, spring_n);
     let trial = p.k_s * norm(*q_e);
     if trial > cap {
         if *status & status::FAILED_SHEAR == 0 {
@@ -261,7 +339,7 @@ pub fn bond_force<T: Real>(
         }
         *q_sp += (trial - cap) / p.k_s;
         let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
-        let cap = mohr_coulomb_capacity(alpha, p.c0, p.tan_phi0, spring_n);
+        let cap = mohr_coulomb_capacity(alpha, c0, p.tan_phi0, spring_n);
         *q_e = scale(*q_e, cap / trial);
     }
     BondForce {
@@ -280,10 +358,18 @@ fn broken<T: Real>(status: &mut u8, q_e: &mut V3<T>) -> BondForce<T> {
     }
 }
 
-/// Elastic energy of the normal spring, the integral of eq 5 from 0 to q_n (8-point
-/// Gauss-Legendre; eq 5 has no elementary antiderivative for non-integer N), plus the shear
-/// spring's k_s |q_e|^2 / 2.
-pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>) -> f64 {
+/// Elastic (recoverable) energy of the normal spring plus the shear spring's k_s |q_e|^2 / 2.
+/// The normal spring's is the integral of eq 5 from 0 to q_n (8-point Gauss-Legendre; eq 5 has
+/// no elementary antiderivative for non-integer N), except for a bond past its tensile peak
+/// under the fracture-energy softening: it unloads along its secant, so it holds f u / 2.
+pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T) -> f64 {
+    let qe = norm(q_e).f64();
+    let shear = 0.5 * p.k_s.f64() * qe * qe;
+    if p.q_u > T::zero() && q_n < T::zero() && q_tmax > p.q_t {
+        let u = -q_n;
+        let f = tension_force(u, q_tmax, p.f_t, p.q_t, p.n_t, p.q_u);
+        return 0.5 * f.f64() * u.f64() + shear;
+    }
     const X: [f64; 4] = [
         0.183434642495650,
         0.525532409916329,
@@ -312,6 +398,5 @@ pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>) -> f64 {
     for k in 0..4 {
         u += W[k] * (f(0.5 * q * (1.0 + X[k])) + f(0.5 * q * (1.0 - X[k])));
     }
-    let qe = norm(q_e).f64();
-    0.5 * q * u + 0.5 * p.k_s.f64() * qe * qe
+    0.5 * q * u + shear
 }

@@ -9,14 +9,53 @@ use serde::{Deserialize, Serialize};
 
 /// The default bond tensile factor (see [`Material::bond_tensile_factor`]): with it the default
 /// concrete's lattice, its bonds' stiffness set by the default bond area, reaches a peak stress of
-/// `tensile_strength` when pulled along a cube axis. Measured by `validation::uniaxial` (the
-/// test `tests/lattice_tension.rs` holds it to 3 %).
-pub const LATTICE_TENSILE_FACTOR: f64 = 0.682;
+/// `tensile_strength` when pulled along a cube axis. Measured by `validation::uniaxial` with
+/// `cargo run --release --example lattice_tension -- 0` (the test `tests/lattice_tension.rs`
+/// holds it to 3 %); 0.682 with the earlier envelope c = f_t, tan(phi) = 1.
+pub const LATTICE_TENSILE_FACTOR: f64 = 0.558;
 
 /// The default bond compressive factor (see [`Material::bond_compressive_factor`]): with it the
 /// default concrete's lattice reaches a peak stress of `compressive_strength` when pushed along a
-/// cube axis. Measured by `validation::uniaxial`.
-pub const LATTICE_COMPRESSIVE_FACTOR: f64 = 0.332;
+/// cube axis. Measured by `validation::uniaxial` (0.332 with the earlier envelope).
+pub const LATTICE_COMPRESSIVE_FACTOR: f64 = 0.320;
+
+/// The default bond fracture-energy factor (see [`Material::bond_fracture_factor`]): with it a
+/// tension bar of the default concrete along a cube axis (0.8 x 0.3 x 0.3 m, d = 0.05 m)
+/// dissipates `fracture_energy` per section area as it separates
+/// ([`crate::validation::uniaxial::UniaxialResult::fracture_energy`]). The cracks cross bonds of
+/// summed area about 2.6 times their own (a plane through the FCC lattice crosses 2.15 times), so
+/// the bonds' own share is about a third. Measured by the same example; the measure scatters by
+/// up to 20 % between neighbouring factors (0.35: +22 %, 0.345: +2 %, 0.337: +1 %), as the crack
+/// pattern of the bar changes.
+pub const LATTICE_FRACTURE_FACTOR: f64 = 0.34;
+
+/// The descending branch of the bonds' tension law.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TensionSoftening {
+    /// Linear softening holding the bond's share of the fracture energy (the default).
+    FractureEnergy,
+    /// Eq 5's own descending branch, removed at the break ratio (the paper's law).
+    Popovics,
+}
+
+/// The Mohr-Coulomb envelope (cohesion c \[Pa\], friction coefficient tan phi) through the
+/// uniaxial compressive and tensile strengths `f_c`, `f_t` \[Pa\].
+///
+/// On the plane of failure, tau = c + sigma tan(phi) (compression positive). In principal
+/// stresses the envelope reads sigma_1 (1 - sin phi) / 2 - sigma_3 (1 + sin phi) / 2 = c cos phi,
+/// so uniaxial compression fails at f_c = 2 c cos(phi) / (1 - sin phi) and uniaxial tension (the
+/// envelope without its cut-off) at f_t = 2 c cos(phi) / (1 + sin phi). Both together give
+/// sin(phi) = (f_c - f_t) / (f_c + f_t) and c = sqrt(f_c f_t) / 2, hence
+/// tan(phi) = (f_c - f_t) / (2 sqrt(f_c f_t)). For f'c / f_t = 12.6 (24 MPa, 1.905 MPa):
+/// c = 3.38 MPa, tan(phi) = 1.634 (phi = 58.5 degrees). The tensile strength is then also the
+/// tension cut-off (the normal spring's peak), and at the cut-off the shear capacity is
+/// c - f_t tan(phi) = 0.27 MPa > 0: shear capacity no longer vanishes at the tensile peak, as it
+/// did with c = f_t and tan(phi) = 1.
+pub fn mohr_coulomb_from_strengths(f_c: f64, f_t: f64) -> (f64, f64) {
+    let root = (f_c * f_t).sqrt();
+    (0.5 * root, (f_c - f_t) / (2.0 * root))
+}
 
 /// A material: the unbonded contact law (eqs 1-4) and the concrete bond law (eqs 5-13).
 /// Every default is documented with its source; the paper itself gives only E = 90 GPa.
@@ -46,18 +85,31 @@ pub struct Material {
     /// Compressive strength f'c \[Pa\]. Default 24e6: a common design strength of armour-block
     /// concrete in Japan (18-30 MPa).
     pub compressive_strength: f64,
-    /// Tensile strength \[Pa\]. Default: 0.23 f'c^(2/3) MPa (JSCE), 1.91 MPa for 24 MPa.
+    /// Mean tensile strength f_ctm \[Pa\]. Default: fib Model Code 2010 (eq 5.1-3a),
+    /// 0.30 (f_cm - 8)^(2/3) MPa with f_cm = `compressive_strength` in MPa, 1.905 MPa for 24 MPa
+    /// (the JSCE formula 0.23 f'c^(2/3), 1.91 MPa, gives nearly the same here). A simulation of
+    /// real behaviour takes mean strengths, not the characteristic (5 %) ones of design.
     pub tensile_strength: Option<f64>,
     /// Strain at the compressive peak. Default 0.002 (JSCE parabola's peak strain).
     pub compressive_peak_strain: f64,
     /// Strain at the tensile peak. Default 1e-4 (about f_t / E_c, the usual cracking strain).
     pub tensile_peak_strain: f64,
-    /// Initial cohesion C_0 \[Pa\]. Default: equal to the tensile strength (cohesion of concrete
-    /// is of the order of f_t).
+    /// Initial cohesion C_0 of eq 8 \[Pa\]. Default: the Mohr-Coulomb envelope through the
+    /// uniaxial strengths, c = sqrt(f'c f_t) / 2 (3.38 MPa for the default concrete); see
+    /// [`mohr_coulomb_from_strengths`].
     pub cohesion: Option<f64>,
-    /// Initial friction coefficient (tan phi)_0. Default 1.0 (shear-friction coefficient of
-    /// concrete, ACI 318 for roughened concrete; 0.8-1.0 is the usual range).
-    pub tan_phi: f64,
+    /// Initial friction coefficient (tan phi)_0 of eq 9. Default: the same envelope's,
+    /// (f'c - f_t) / (2 sqrt(f'c f_t)) (1.634, phi = 58.5 degrees, for the default concrete).
+    pub tan_phi: Option<f64>,
+    /// Fracture energy G_f \[J/m^2\]: the energy a tensile crack dissipates per area. Default:
+    /// fib Model Code 2010 (eq 5.1-9), 73 f_cm^0.18 N/m (129 N/m for 24 MPa).
+    pub fracture_energy: Option<f64>,
+    /// Descending branch of the bonds in tension: "fracture_energy" (default: linear softening
+    /// whose area is the bond's share of G_f, with damage memory and the tension-shear
+    /// interaction, see `physics::bond::tension_force`), or "popovics" (eq 5 as printed, removed
+    /// at `break_ratio`: the paper's law, whose dissipated energy per crack area grows with the
+    /// particle size).
+    pub tension_softening: TensionSoftening,
     /// Residual softening coefficient alpha_y of eq 11. Default 0.1.
     pub alpha_y: f64,
     /// Deformation angle gamma_sf of eq 13 (q_sf = r gamma_sf). Default 0.01 (1 % shear strain
@@ -86,6 +138,10 @@ pub struct Material {
     /// lattice's uniaxial compressive strength is `compressive_strength`. Default (absent):
     /// [`LATTICE_COMPRESSIVE_FACTOR`], measured like the tensile one.
     pub bond_compressive_factor: Option<f64>,
+    /// Multiplies the bonds' fracture energy so that the lattice dissipates `fracture_energy` per
+    /// crack area (a crack crosses bonds whose areas do not sum to its own). Default (absent):
+    /// [`LATTICE_FRACTURE_FACTOR`], measured with a tension bar (`validation::uniaxial`).
+    pub bond_fracture_factor: Option<f64>,
     /// Damping ratio of the bond dash-pots (not in the paper; damps lattice vibrations).
     /// Default 0.05.
     pub bond_damping_ratio: f64,
@@ -113,12 +169,15 @@ impl Default for Material {
             compressive_peak_strain: 0.002,
             tensile_peak_strain: 1e-4,
             cohesion: None,
-            tan_phi: 1.0,
+            tan_phi: None,
+            fracture_energy: None,
+            tension_softening: TensionSoftening::FractureEnergy,
             alpha_y: 0.1,
             gamma_sf: 0.01,
             bond_area_factor: None,
             bond_tensile_factor: None,
             bond_compressive_factor: None,
+            bond_fracture_factor: None,
             bond_damping_ratio: 0.05,
             break_ratio: 0.1,
         }
@@ -126,15 +185,40 @@ impl Default for Material {
 }
 
 impl Material {
-    /// Tensile strength \[Pa\]: the given one or JSCE's 0.23 f'c^(2/3) (f'c in MPa).
+    /// Mean tensile strength \[Pa\]: the given one or fib MC2010's 0.30 (f_cm - 8)^(2/3) (MPa).
+    /// The scene validation requires f_cm > 8 MPa when it is absent.
     pub fn tensile_strength(&self) -> f64 {
-        self.tensile_strength
-            .unwrap_or_else(|| 0.23 * (self.compressive_strength / 1e6).powf(2.0 / 3.0) * 1e6)
+        self.tensile_strength.unwrap_or_else(|| {
+            0.30 * (self.compressive_strength / 1e6 - 8.0)
+                .max(0.0)
+                .powf(2.0 / 3.0)
+                * 1e6
+        })
     }
 
-    /// Initial cohesion C_0 \[Pa\].
+    /// Initial cohesion C_0 \[Pa\]: the given one or the Mohr-Coulomb envelope's.
     pub fn cohesion(&self) -> f64 {
-        self.cohesion.unwrap_or_else(|| self.tensile_strength())
+        self.cohesion.unwrap_or_else(|| {
+            mohr_coulomb_from_strengths(self.compressive_strength, self.tensile_strength()).0
+        })
+    }
+
+    /// Initial friction coefficient (tan phi)_0: the given one or the Mohr-Coulomb envelope's.
+    pub fn tan_phi(&self) -> f64 {
+        self.tan_phi.unwrap_or_else(|| {
+            mohr_coulomb_from_strengths(self.compressive_strength, self.tensile_strength()).1
+        })
+    }
+
+    /// Fracture energy G_f \[J/m^2\]: the given one or fib MC2010's 73 f_cm^0.18.
+    pub fn fracture_energy(&self) -> f64 {
+        self.fracture_energy
+            .unwrap_or_else(|| 73.0 * (self.compressive_strength / 1e6).powf(0.18))
+    }
+
+    /// The factor on the bonds' fracture energy: the given one or [`LATTICE_FRACTURE_FACTOR`].
+    pub fn bond_fracture_factor(&self) -> f64 {
+        self.bond_fracture_factor.unwrap_or(LATTICE_FRACTURE_FACTOR)
     }
 
     /// The bond area over d^2: the given one or the one that makes the lattice's modulus along
@@ -208,7 +292,7 @@ impl Material {
             n_t,
             k_s,
             c0: s * self.cohesion() * area,
-            tan_phi0: self.tan_phi,
+            tan_phi0: self.tan_phi(),
             alpha_y: self.alpha_y,
             q_sf: 0.5 * d * self.gamma_sf,
             x_break_c: {
@@ -217,6 +301,16 @@ impl Material {
                 compression_handover(f_c, q_c, n_c, &|q| hertz_kn(e, nu, q, r_eff) * q)
             },
             x_break_t: popovics_break_ratio(n_t, self.break_ratio),
+            // The softening's area f_t w_c / 2 is the bond's share of G_f: w_c = 2 g G_f A / f_t
+            // with f_t the bond's peak force s f_t A, so w_c does not depend on the particle size.
+            q_u: match self.tension_softening {
+                TensionSoftening::FractureEnergy => {
+                    s * self.tensile_peak_strain * l0
+                        + 2.0 * self.bond_fracture_factor() * self.fracture_energy()
+                            / (s * self.tensile_strength())
+                }
+                TensionSoftening::Popovics => 0.0,
+            },
             c_n: 2.0 * self.bond_damping_ratio * (m_eff * k_n).sqrt(),
             c_s: 2.0 * self.bond_damping_ratio * (m_eff * k_s).sqrt(),
             zeta: self.bond_damping_ratio,

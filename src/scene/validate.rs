@@ -76,7 +76,25 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
     if let Some(c) = m.cohesion {
         non_negative(file, &k("cohesion"), c)?;
     }
-    non_negative(file, &k("tan_phi"), m.tan_phi)?;
+    if let Some(t) = m.tan_phi {
+        non_negative(file, &k("tan_phi"), t)?;
+    }
+    if m.tensile_strength.is_none() && m.compressive_strength <= 8e6 {
+        return Err(SceneError::new(
+            file,
+            k("tensile_strength"),
+            format!(
+                "is needed below a compressive_strength of 8 MPa (the default, fib MC2010's 0.30 (f_cm - 8)^(2/3), holds above), got compressive_strength {}",
+                m.compressive_strength
+            ),
+        ));
+    }
+    if let Some(g) = m.fracture_energy {
+        positive(file, &k("fracture_energy"), g)?;
+    }
+    if let Some(g) = m.bond_fracture_factor {
+        positive(file, &k("bond_fracture_factor"), g)?;
+    }
     if !(0.0..=1.0).contains(&m.alpha_y) {
         return Err(SceneError::new(
             file,

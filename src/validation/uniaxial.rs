@@ -33,6 +33,19 @@ pub struct UniaxialResult {
     pub work_per_area: f64,
     /// Stress \[Pa\] at the end of the test.
     pub final_stress: f64,
+    /// Elastic energy the bar held at its peak (bonds and contacts) per section area \[J/m^2\].
+    /// Once the crack snaps, the kinematic grips cannot take it back: it goes into vibration and
+    /// the dash-pots, where a quasi-static test (a stable machine) would return it.
+    pub elastic_at_peak_per_area: f64,
+}
+
+impl UniaxialResult {
+    /// The fracture energy of the crack(s) of a separated tension bar \[J/m^2\]: the grips' work
+    /// per section area less the elastic energy held at the peak (the work-of-fracture a
+    /// quasi-static test would measure).
+    pub fn fracture_energy(&self) -> f64 {
+        self.work_per_area - self.elastic_at_peak_per_area
+    }
 }
 
 /// Pulls (`v0` > 0) or pushes (`v0` < 0) a bar of `material`, `size` \[m\] along x, of
@@ -85,6 +98,7 @@ pub fn uniaxial_test(
     let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
     let mut samples: Vec<(f64, f64)> = Vec::new();
     let (mut peak, mut modes_at_peak) = ((0.0_f64, 0.0_f64), [0usize; 4]);
+    let mut elastic_at_peak = 0.0;
     let mut first_failure = None;
     let mut t_next = 0.0;
     let (mut work, mut final_stress, mut t_last) = (0.0, 0.0, 0.0);
@@ -114,6 +128,8 @@ pub fn uniaxial_test(
         if stress.abs() > peak.0.abs() {
             peak = (stress, strain);
             modes_at_peak = modes;
+            let en = e.energy().map_err(|e| e.to_string())?;
+            elastic_at_peak = en.bond_elastic + en.contact_elastic;
         }
     }
     // Least-squares slope of stress on strain over the elastic window.
@@ -135,5 +151,6 @@ pub fn uniaxial_test(
         modes_at_peak,
         work_per_area: work / area,
         final_stress,
+        elastic_at_peak_per_area: elastic_at_peak / area,
     })
 }

@@ -43,10 +43,22 @@ pub fn particle(x: [f64; 3], v: [f64; 3], radius: f64, mass: f64) -> ParticleIni
 /// Two particles joined by one bond of the default concrete, particle 0 held fixed and particle 1
 /// kinematic with velocity `v1` (displacement-controlled loading), bond dash-pots off.
 pub fn bond_pair(v1: [f64; 3], tan_phi: f64) -> (Model, Material) {
+    bond_pair_of(
+        v1,
+        Material {
+            tan_phi: Some(tan_phi),
+            tension_softening: breakwater::physics::concrete::TensionSoftening::Popovics,
+            ..Material::default()
+        },
+    )
+}
+
+/// Two bonded particles of `mat` (its bond dash-pots off), 0.4 m apart, both kinematic:
+/// particle 1 moves at `v1`.
+pub fn bond_pair_of(v1: [f64; 3], mat: Material) -> (Model, Material) {
     let mat = Material {
         bond_damping_ratio: 0.0,
-        tan_phi,
-        ..Material::default()
+        ..mat
     };
     let d = 0.4;
     let m = 100.0;

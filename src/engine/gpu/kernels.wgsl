@@ -125,13 +125,13 @@ fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t
 
 // ---- bond law (eqs 5-13), physics::bond ---------------------------------------------------------
 fn cl(c: u32, f: u32) -> real {
-    return cls[18u * c + f];
+    return cls[CLS_FIELDS * c + f];
 }
 // field indices in BondParams order
 const L0: u32 = 0u; const FC: u32 = 1u; const QC: u32 = 2u; const NC: u32 = 3u; const FT: u32 = 4u;
 const QT: u32 = 5u; const NT: u32 = 6u; const KS: u32 = 7u; const C0: u32 = 8u; const TPHI: u32 = 9u;
 const AY: u32 = 10u; const QSF: u32 = 11u; const XBC: u32 = 12u; const XBT: u32 = 13u;
-const CN: u32 = 14u; const CS: u32 = 15u; const FRAC: u32 = 17u;
+const QU: u32 = 14u; const CN: u32 = 15u; const CS: u32 = 16u; const FRAC: u32 = 18u;
 
 fn k_n0(c: u32) -> real {
     return cl(c, FC) / cl(c, QC) * cl(c, NC) / (cl(c, NC) - real(1.0));
@@ -146,6 +146,47 @@ fn popovics(q_n: real, c: u32) -> real {
     let x = -q_n / cl(c, QT);
     let n = cl(c, NT);
     return -(cl(c, FT) * x * n / (n - real(1.0) + powr(x, n)));
+}
+
+// physics::bond::tension_force
+fn tension_force(u: real, u_max: real, c: u32) -> real {
+    let q_t = cl(c, QT);
+    let q_u = cl(c, QU);
+    if (q_u <= real(0.0)) {
+        let r = u / q_t;
+        return cl(c, FT) * r * cl(c, NT) / (cl(c, NT) - real(1.0) + powr(r, cl(c, NT)));
+    }
+    var x = u;
+    if (u_max > q_t && u < u_max) {
+        x = u_max;
+    }
+    var env: real;
+    if (x <= q_t) {
+        let r = x / q_t;
+        env = cl(c, FT) * r * cl(c, NT) / (cl(c, NT) - real(1.0) + powr(r, cl(c, NT)));
+    } else {
+        env = max(cl(c, FT) * (q_u - x) / (q_u - q_t), real(0.0));
+    }
+    if (u_max > q_t && u < u_max) {
+        return env * u / u_max;
+    }
+    return env;
+}
+
+// physics::bond::normal_force
+fn normal_force(q_n: real, q_tmax: real, c: u32) -> real {
+    if (q_n >= real(0.0)) {
+        return popovics(q_n, c);
+    }
+    return -tension_force(-q_n, q_tmax, c);
+}
+
+// physics::bond::cohesion_factor
+fn cohesion_factor(q_tmax: real, q_t: real, q_u: real) -> real {
+    if (q_u <= real(0.0) || q_tmax <= q_t) {
+        return real(1.0);
+    }
+    return max((q_u - q_tmax) / (q_u - q_t), real(0.0));
 }
 
 fn softening_alpha(q_sp: real, q_sy: real, q_sf: real, alpha_y: real) -> real {
@@ -335,9 +376,10 @@ fn bond_pass(b: u32, fracture: bool) {
     let share = ri / (ri + rj);
     let kin = kinematics(i, j, share, true, real(0.0));
     let dt = sim[SIM_DT_DRIFT];
-    var q_e = carry_spring(vec3<real>(bst[5u * b], bst[5u * b + 1u], bst[5u * b + 2u]), i, j, kin.ai, kin.aj, dt);
-    var q_sp = bst[5u * b + 3u];
-    var q_sy = bst[5u * b + 4u];
+    var q_e = carry_spring(vec3<real>(bst[BST * b], bst[BST * b + 1u], bst[BST * b + 2u]), i, j, kin.ai, kin.aj, dt);
+    var q_sp = bst[BST * b + 3u];
+    var q_sy = bst[BST * b + 4u];
+    var q_tmax = bst[BST * b + 5u];
     var status = st0;
     let q_n = cl(c, L0) - kin.dist;
     var f_n: real;
@@ -345,7 +387,8 @@ fn bond_pass(b: u32, fracture: bool) {
     var rate2 = real(0.0);
     if (fracture && cl(c, FRAC) != real(0.0)) {
         // physics::bond::bond_force
-        let spring_n = popovics(q_n, c);
+        q_tmax = max(q_tmax, -q_n);
+        let spring_n = normal_force(q_n, q_tmax, c);
         var broken = false;
         if (q_n > cl(c, QC)) {
             status |= FAILED_C;
@@ -354,7 +397,9 @@ fn bond_pass(b: u32, fracture: bool) {
             }
         } else if (-q_n > cl(c, QT)) {
             status |= FAILED_T;
-            if (-q_n > cl(c, XBT) * cl(c, QT)) {
+            if (cl(c, QU) > real(0.0)) {
+                broken = -q_n >= cl(c, QU);
+            } else if (-q_n > cl(c, XBT) * cl(c, QT)) {
                 broken = true;
             }
         }
@@ -365,8 +410,9 @@ fn bond_pass(b: u32, fracture: bool) {
             f_s = vec3<real>(real(0.0));
         } else {
             let k_s = cl(c, KS);
+            let c0 = cl(c, C0) * cohesion_factor(q_tmax, cl(c, QT), cl(c, QU));
             let alpha = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
-            let cap = mc_capacity(alpha, cl(c, C0), cl(c, TPHI), spring_n);
+            let cap = mc_capacity(alpha, c0, cl(c, TPHI), spring_n);
             let trial = k_s * norm3(q_e);
             if (trial > cap) {
                 if ((status & FAILED_S) == 0u) {
@@ -375,7 +421,7 @@ fn bond_pass(b: u32, fracture: bool) {
                 }
                 q_sp += (trial - cap) / k_s;
                 let alpha2 = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
-                let cap2 = mc_capacity(alpha2, cl(c, C0), cl(c, TPHI), spring_n);
+                let cap2 = mc_capacity(alpha2, c0, cl(c, TPHI), spring_n);
                 q_e = q_e * (cap2 / trial);
             }
             f_n = spring_n + cl(c, CN) * (-kin.v_n);
@@ -395,11 +441,12 @@ fn bond_pass(b: u32, fracture: bool) {
     }
     let f_i = kin.n * (-f_n) + f_s;
     let m = cross3(kin.n, f_i) * (kin.dist / (ri + rj));
-    bst[5u * b] = q_e.x;
-    bst[5u * b + 1u] = q_e.y;
-    bst[5u * b + 2u] = q_e.z;
-    bst[5u * b + 3u] = q_sp;
-    bst[5u * b + 4u] = q_sy;
+    bst[BST * b] = q_e.x;
+    bst[BST * b + 1u] = q_e.y;
+    bst[BST * b + 2u] = q_e.z;
+    bst[BST * b + 3u] = q_sp;
+    bst[BST * b + 4u] = q_sy;
+    bst[BST * b + 5u] = q_tmax;
     bstat[b] = status;
     bout[6u * b] = f_i.x;
     bout[6u * b + 1u] = f_i.y;
@@ -841,7 +888,7 @@ fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
 // go to red[8 r ..]. Kinds: 0 popovics(q_n) of class 0; 1 softening_alpha; 2 mc_capacity;
 // 3 contact_force with law 0 (delta, r_eff, m_eff, v_n, v_t, xi -> f_n, f_t, xi, k_tangent);
 // 4 rotate_spring(xi, n); 5 powr(x, n); 6 table_eval of the table stored after the rows;
-// 7 schedule_time(t, period).
+// 7 schedule_time(t, period); 8 normal_force(q_n, q_tmax) and cohesion_factor(q_tmax) of class 1.
 @compute @workgroup_size(WG)
 fn probe_laws(@builtin(global_invocation_id) gid: vec3<u32>) {
     let r = gid.x;
@@ -854,7 +901,10 @@ fn probe_laws(@builtin(global_invocation_id) gid: vec3<u32>) {
     var out = array<real, 8>(real(0.0), real(0.0), real(0.0), real(0.0), real(0.0), real(0.0), real(0.0), real(0.0));
     let v1 = vec3<real>(ldat[a + 5u], ldat[a + 6u], ldat[a + 7u]);
     let v2 = vec3<real>(ldat[a + 8u], ldat[a + 9u], ldat[a + 10u]);
-    if (kind == 0u) {
+    if (kind == 8u) {
+        out[0] = normal_force(ldat[a + 1u], ldat[a + 2u], 1u);
+        out[1] = cohesion_factor(ldat[a + 2u], cl(1u, QT), cl(1u, QU));
+    } else if (kind == 0u) {
         out[0] = popovics(ldat[a + 1u], 0u);
     } else if (kind == 1u) {
         out[0] = softening_alpha(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u]);

@@ -42,7 +42,7 @@ pub const BINDINGS: &[Binding] = &[
     b("pprop", "real", true, "radius, mass, inv_mass, inv_inertia per particle"),
     b("pmat", "u32", true, "material per particle"),
     b("bij", "u32", true, "i, j, class per bond"),
-    b("bst", "real", false, "bond state: q_e (3), q_sp, q_sy per bond"),
+    b("bst", "real", false, "bond state: q_e (3), q_sp, q_sy, q_tmax per bond"),
     b("bstat", "u32", false, "bond status bits (physics::bond::status, plus JUST_BROKEN)"),
     b("bout", "real", false, "bond output: force on i (3), n x f scaled (3)"),
     b("badj", "u32", true, "bond adjacency: n + 1 offsets, then bond * 2 + side entries"),
@@ -135,7 +135,10 @@ slots!(SIMU_SLOTS,
 pub const SIMU_LEN: usize = 16;
 
 /// Reals per bond class in `cls`.
-pub const CLS_FIELDS: usize = 18;
+pub const CLS_FIELDS: usize = 19;
+
+/// Reals per bond in `bst` (q_e, q_sp, q_sy, q_tmax).
+pub const BST: usize = 6;
 
 /// The WGSL declarations of every binding and slot constant.
 pub fn wgsl_declarations() -> String {
@@ -154,6 +157,7 @@ pub fn wgsl_declarations() -> String {
         }
     }
     s += &format!("const CLS_FIELDS: u32 = {CLS_FIELDS}u;\n");
+    s += &format!("const BST: u32 = {BST}u;\n");
     s
 }
 

@@ -356,6 +356,7 @@ impl<T: GpuReal> GpuEngine<T> {
                     q.q_sf,
                     q.x_break_c,
                     q.x_break_t,
+                    q.q_u,
                     q.c_n,
                     q.c_s,
                     q.zeta,
@@ -401,7 +402,7 @@ impl<T: GpuReal> GpuEngine<T> {
                 "pprop" => tb(&pprop),
                 "pmat" => ub(&p.material),
                 "bij" => ub(&bij),
-                "bst" => zt(5 * b.len()),
+                "bst" => zt(BST * b.len()),
                 "bstat" => zu(b.len()),
                 "bout" => zt(6 * b.len()),
                 "badj" => ub(&badj),
@@ -842,13 +843,14 @@ impl<T: GpuReal> GpuEngine<T> {
 
     fn bond_states(&self) -> Vec<BondState<T>> {
         let m = self.m as usize;
-        let bst: Vec<T> = self.read("bst", 5 * m);
+        let bst: Vec<T> = self.read("bst", BST * m);
         let stat: Vec<u32> = self.read("bstat", m);
         (0..m)
             .map(|b| BondState {
-                q_e: [bst[5 * b], bst[5 * b + 1], bst[5 * b + 2]],
-                q_sp: bst[5 * b + 3],
-                q_sy: bst[5 * b + 4],
+                q_e: [bst[BST * b], bst[BST * b + 1], bst[BST * b + 2]],
+                q_sp: bst[BST * b + 3],
+                q_sy: bst[BST * b + 4],
+                q_tmax: bst[BST * b + 5],
                 // Bit 16 (JUST_BROKEN) is the kernels' bookkeeping, not a status.
                 status: (stat[b] & 0x0F) as u8,
             })
