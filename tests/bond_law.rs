@@ -63,7 +63,7 @@ fn normal_path(q_end: f64) {
     for k in 1..=n {
         let q = q_end * k as f64 / n as f64;
         let f = bond_force(
-            &p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+            &p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut 0.0, &mut st,
         );
         let x = q.abs() / q_peak;
         if st & status::BROKEN != 0 {
@@ -145,7 +145,7 @@ fn sheared_bond_follows_eqs_8_to_13_down_to_alpha_y() {
             let q_s = q_end * k as f64 / n as f64;
             qe[1] += q_end / n as f64; // this step's tangential displacement along y
             let f = bond_force(
-                &p, q_n, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+                &p, q_n, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut 0.0, &mut st,
             );
             assert_eq!(
                 st & status::BROKEN,
@@ -289,7 +289,7 @@ fn the_softening_dissipates_the_bonds_share_of_g_f_at_any_size() {
         for k in 1..=n {
             let q = q_end * k as f64 / n as f64;
             let f = bond_force(
-                &p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+                &p, q, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut 0.0, &mut st,
             );
             let u = -q;
             // Trapezoidal work past the peak (tension force is -f_n).
@@ -342,7 +342,7 @@ fn a_cracked_bond_unloads_along_its_secant_and_loses_cohesion() {
         let f = -normal_force(&p, -u, u_max);
         assert!(rel(f, f_env * u / u_max) < 1e-12 || (u == 0.0 && f == 0.0));
         if u > 0.0 {
-            assert!(rel(bond_energy(&p, -u, [0.0; 3], u_max), 0.5 * f * u) < 1e-12);
+            assert!(rel(bond_energy(&p, -u, [0.0; 3], u_max, 0.0), 0.5 * f * u) < 1e-12);
         }
     }
     // On the envelope beyond u_max, and compression is unharmed by the crack.
@@ -361,7 +361,7 @@ fn a_cracked_bond_unloads_along_its_secant_and_loses_cohesion() {
     let (mut qe, mut qsp, mut qsy, mut qtm, mut st) = ([0.0; 3], 0.0, 0.0, u_max, 0u8);
     qe[1] = 1.0; // far past any capacity: the corrector caps it
     let f = bond_force(
-        &p, -u_max, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut st,
+        &p, -u_max, 0.0, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut 0.0, &mut st,
     );
     let cap = 0.5 * p.c0 + f.f_n * p.tan_phi0;
     assert!(st & status::FAILED_SHEAR != 0);
@@ -371,4 +371,42 @@ fn a_cracked_bond_unloads_along_its_secant_and_loses_cohesion() {
         "{} vs {cap}",
         qsy * p.k_s
     );
+}
+
+/// The strain-rate effect: a bond opened at a constant rate peaks at f_t k_t(rate) at
+/// q_t k_t(rate), k_t fib MC2010's tensile dynamic increase factor at the bond's strain rate
+/// (opening speed over L0); without the effect it peaks at f_t.
+#[test]
+fn a_fast_pulled_bond_is_stronger_by_the_model_codes_factor() {
+    use breakwater::physics::rate::dif_tension;
+    let m = Material {
+        strain_rate_effect: true,
+        bond_damping_ratio: 0.0,
+        ..Material::default()
+    };
+    let p = m.bond_params(0.2, 0.2, 10.0);
+    for speed in [0.0, 0.2, 2.0, 20.0] {
+        let (mut qe, mut qsp, mut qsy, mut qtm, mut rate, mut st) =
+            ([0.0; 3], 0.0, 0.0, 0.0, 0.0, 0u8);
+        let n = 100_000;
+        let (mut peak, mut at) = (0.0f64, 0.0);
+        for k in 1..=n {
+            let q = -4.0 * p.q_t * k as f64 / n as f64;
+            let f = bond_force(
+                &p, q, -speed, [0.0; 3], &mut qe, &mut qsp, &mut qsy, &mut qtm, &mut rate, &mut st,
+            );
+            if -f.f_n > peak {
+                (peak, at) = (-f.f_n, -q);
+            }
+        }
+        let k_t = dif_tension(speed / 0.2);
+        eprintln!(
+            "opening at {speed} m/s ({} /s): peak {:.4} f_t at {:.4} q_t, k_t {k_t:.4}",
+            speed / 0.2,
+            peak / p.f_t,
+            at / p.q_t
+        );
+        assert!(rel(peak, k_t * p.f_t) < 1e-6);
+        assert!((at / (k_t * p.q_t) - 1.0).abs() < 2e-4);
+    }
 }

@@ -129,6 +129,25 @@ fn breaking_case_gpu_f64_matches_cpu_f64_with_identical_failed_and_broken_sets()
     assert!(rel < 1e-11, "{rel}");
 }
 
+/// The same impact with the strain-rate effect (fib MC2010's dynamic increase factors on the
+/// bond strengths, `physics::rate`): the same failed and broken sets.
+#[test]
+fn breaking_case_with_the_rate_effect_matches_cpu_f64() {
+    if !gpu_available(true) {
+        return;
+    }
+    let m = drop_model(
+        20.0,
+        "axis = [1.0, 1.0, 0.0]\nangle_deg = 25.0\n[materials.concrete]\nstrain_rate_effect = true",
+    );
+    assert!(m.bond_classes[0].rate_effect);
+    let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 1500);
+    eprintln!("20 m/s impact with the rate effect, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
+    assert!(cs.iter().any(|s| *s & status::BROKEN != 0));
+    assert_eq!(cs, gs, "failed and broken sets differ");
+    assert!(rel < 1e-11, "{rel}");
+}
+
 /// A small reinforced plate on its edge supports hit hard by a block: fixed support particles,
 /// the never-failing rebar class beside fracture bonds, contacts between different diameters.
 #[test]

@@ -70,6 +70,8 @@ fn zero_or_negative_lattice_calibration_factors() {
         "bond_area_factor",
         "bond_tensile_factor",
         "bond_compressive_factor",
+        "bond_fracture_factor",
+        "fracture_energy",
     ] {
         for v in ["0.0", "-0.5"] {
             let m = error_of(&format!("[materials.concrete]\n{key} = {v}\n{BLOCK}"));
@@ -350,4 +352,26 @@ fn lowest_surface_places_the_particles_and_rejects_nonsense() {
         "position = [0.0, 0.0, 2.0]\nlowest_surface = nan",
     );
     assert_has(&error_of(&bad), &["bodies[0].lowest_surface", "finite"]);
+}
+
+#[test]
+fn the_concrete_keys_of_the_new_envelope() {
+    let m = error_of(&format!("[materials.concrete]\ntan_phi = -0.1\n{BLOCK}"));
+    assert_has(&m, &["materials.concrete.tan_phi", "zero or positive"]);
+    // The default tensile strength (fib MC2010) needs f_cm above 8 MPa.
+    let m = error_of(&format!(
+        "[materials.concrete]\ncompressive_strength = 6e6\n{BLOCK}"
+    ));
+    assert_has(&m, &["materials.concrete.tensile_strength", "8 MPa"]);
+    let m = error_of(&format!(
+        "[materials.concrete]\ntension_softening = \"linear\"\n{BLOCK}"
+    ));
+    assert_has(
+        &m,
+        &["unknown variant `linear`", "fracture_energy", "popovics"],
+    );
+    let m = error_of(&format!(
+        "[materials.concrete]\nstrain_rate_effect = \"yes\"\n{BLOCK}"
+    ));
+    assert_has(&m, &["line 2", "expected a boolean"]);
 }

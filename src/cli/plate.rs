@@ -170,8 +170,22 @@ pub fn print_plate_run(r: &crate::validation::plate::PlateRun) {
         "  failed bonds {} (tension {}, compression {}, shear {}; broken {})",
         c.failed, r.failure_modes[0], r.failure_modes[1], r.failure_modes[2], r.failure_modes[3]
     );
+    let k = &r.crack_classification;
     println!(
-        "  failure mode: {} (in the cone {:.1} %, back half outside it {:.1} %, of those on a line at {:.0} deg {:.1} %; in the back half {:.1} %)",
+        "  crack geometry: {} (crack area {:.4} m^2: in the cone {:.1} %, cone sectors {}/8, depth quarters {}/4; on the best line at {:.0} deg outside the cone {:.1} %, at the back face {}, depth span {:.3} m, opening across the line {:.2})",
+        k.mode,
+        k.area,
+        100.0 * k.f_cone,
+        k.cone_sectors,
+        k.cone_quarters,
+        k.line_angle_deg,
+        100.0 * k.f_line,
+        k.line_at_back,
+        k.line_depth_span,
+        k.line_opening
+    );
+    println!(
+        "  failure mode (failed-bond count classifier): {} (in the cone {:.1} %, back half outside it {:.1} %, of those on a line at {:.0} deg {:.1} %; in the back half {:.1} %)",
         c.mode,
         100.0 * c.f_cone,
         100.0 * c.f_bending,

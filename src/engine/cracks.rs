@@ -67,3 +67,36 @@ pub fn bond_cracks<T: Real>(s: &StateView<'_, T>, model: &Model) -> Vec<BondCrac
 pub fn crack_area(cracks: &[BondCrack]) -> f64 {
     cracks.iter().filter(|c| c.broken()).map(|c| c.area).sum()
 }
+
+/// The fragments of a state: the particles joined by unbroken bonds, as connected components
+/// (union-find), their sizes in particles, largest first. Loose particles (no bonds at all)
+/// count as fragments of one.
+pub fn fragments<T: Real>(s: &StateView<'_, T>) -> Vec<usize> {
+    let n = s.x.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (k, st) in s.bond_state.iter().enumerate() {
+        if st.status & status::BROKEN == 0 {
+            let (a, b) = (
+                root(&mut parent, s.bond_i[k] as usize),
+                root(&mut parent, s.bond_j[k] as usize),
+            );
+            if a != b {
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut size = vec![0usize; n];
+    for i in 0..n {
+        size[root(&mut parent, i)] += 1;
+    }
+    let mut out: Vec<usize> = size.into_iter().filter(|&c| c > 0).collect();
+    out.sort_unstable_by(|a, b| b.cmp(a));
+    out
+}

@@ -15,6 +15,7 @@ pub struct BondSnap<T> {
     q_sp: Vec<T>,
     q_sy: Vec<T>,
     q_tmax: Vec<T>,
+    rate_max: Vec<T>,
     status: Vec<u8>,
 }
 
@@ -73,6 +74,7 @@ impl<T: Real> Engine<T> {
                 q_sp: b.iter().map(|s| s.q_sp).collect(),
                 q_sy: b.iter().map(|s| s.q_sy).collect(),
                 q_tmax: b.iter().map(|s| s.q_tmax).collect(),
+                rate_max: b.iter().map(|s| s.rate_max).collect(),
                 status: b.iter().map(|s| s.status).collect(),
             },
             grid_pairs: g.pairs.clone(),
@@ -132,6 +134,7 @@ impl<T: Real> Engine<T> {
                 q_sp: s.bonds.q_sp[k],
                 q_sy: s.bonds.q_sy[k],
                 q_tmax: s.bonds.q_tmax[k],
+                rate_max: s.bonds.rate_max[k],
                 status: s.bonds.status[k],
             };
         }

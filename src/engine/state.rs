@@ -249,6 +249,8 @@ pub struct BondState<T> {
     pub q_sy: T,
     /// Largest tensile opening so far, max(-q_n) \[m\] (the softening's damage memory).
     pub q_tmax: T,
+    /// Largest strain rate while intact [1/s] (the rate effect's memory; 0 without it).
+    pub rate_max: T,
     /// Status bits (`physics::bond::status`).
     pub status: u8,
 }

@@ -98,6 +98,34 @@ pub fn normal_force<T: Real>(p: &BondParams<T>, q_n: T, q_tmax: T) -> T {
     }
 }
 
+/// The bond law at strain rate `rate` [1/s] (the largest the bond has seen while intact): the
+/// tensile peak force, its displacement and the cohesion times fib MC2010's tensile dynamic
+/// increase factor k_t, the compressive peak force and displacement times the compressive one
+/// k_c (`physics::rate`). Each curve keeps its shape and its initial stiffness; the softening
+/// keeps its crack opening w_c = q_u - q_t, so its energy grows with k_t as the strength does.
+/// Unchanged when the bond has no rate effect.
+#[inline(always)]
+pub fn rate_scaled<T: Real>(p: &BondParams<T>, rate: T) -> BondParams<T> {
+    if !p.rate_effect {
+        return *p;
+    }
+    let kt = crate::physics::rate::dif_tension(rate);
+    let kc = crate::physics::rate::dif_compression(rate);
+    BondParams {
+        f_t: p.f_t * kt,
+        q_t: p.q_t * kt,
+        q_u: if p.q_u > T::zero() {
+            p.q_u + (kt - T::one()) * p.q_t
+        } else {
+            p.q_u
+        },
+        c0: p.c0 * kt,
+        f_c: p.f_c * kc,
+        q_c: p.q_c * kc,
+        ..*p
+    }
+}
+
 /// The tension-shear interaction: the fraction of the cohesion C_0 a bond keeps, the fraction of
 /// its tensile strength its softening envelope still carries at its largest opening `q_tmax`
 /// (1 up to the peak, falling linearly to 0 where the bond breaks). A crack that opens loses its
@@ -232,6 +260,8 @@ pub struct BondParams<T> {
     /// Tensile opening where the fracture-energy softening reaches zero force and the bond is
     /// removed, q_t + w_c (see [`tension_force`]); 0 keeps eq 5's own descending branch.
     pub q_u: T,
+    /// Whether the strengths follow the strain rate ([`rate_scaled`]).
+    pub rate_effect: bool,
     /// Normal dash-pot coefficient of the bond (0 = undamped).
     pub c_n: T,
     /// Shear dash-pot coefficient of the bond.
@@ -270,6 +300,7 @@ impl<T: Real> BondParams<T> {
             x_break_c: c(self.x_break_c),
             x_break_t: c(self.x_break_t),
             q_u: c(self.q_u),
+            rate_effect: self.rate_effect,
             c_n: c(self.c_n),
             c_s: c(self.c_s),
             zeta: c(self.zeta),
@@ -290,7 +321,8 @@ pub struct BondForce<T> {
 /// Evaluates one bond: eq 5-7 normal spring, eq 8-13 shear spring, failure and breaking.
 ///
 /// `q_e` must already be carried over the step (`physics::contact::carry_spring`); `q_tmax` is
-/// the bond's largest tensile opening so far, updated here. `q_n_rate` is the compression rate (approach speed) and `v_t` the
+/// the bond's largest tensile opening so far and `rate_max` its largest strain rate while
+/// intact (with the rate effect), both updated here. `q_n_rate` is the compression rate (approach speed) and `v_t` the
 /// tangential relative velocity, used by the optional dash-pots. Updates the shear state and the
 /// status bits; a bond that breaks here returns zero force and gets `status::BROKEN`.
 #[allow(clippy::too_many_arguments)]
@@ -304,8 +336,13 @@ pub fn bond_force<T: Real>(
     q_sp: &mut T,
     q_sy: &mut T,
     q_tmax: &mut T,
+    rate_max: &mut T,
     status: &mut u8,
 ) -> BondForce<T> {
+    if p.rate_effect && *status & status::FAILED == 0 {
+        *rate_max = rate_max.max(q_n_rate.abs() / p.l0);
+    }
+    let p = &rate_scaled(p, *rate_max);
     *q_tmax = q_tmax.max(-q_n);
     let spring_n = normal_force(p, q_n, *q_tmax);
     // Failure: past the peak of eq 5.
@@ -362,7 +399,10 @@ fn broken<T: Real>(status: &mut u8, q_e: &mut V3<T>) -> BondForce<T> {
 /// The normal spring's is the integral of eq 5 from 0 to q_n (8-point Gauss-Legendre; eq 5 has
 /// no elementary antiderivative for non-integer N), except for a bond past its tensile peak
 /// under the fracture-energy softening: it unloads along its secant, so it holds f u / 2.
-pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T) -> f64 {
+///
+/// `rate_max` is the bond's rate-effect state (see [`rate_scaled`]).
+pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T, rate_max: T) -> f64 {
+    let p = &rate_scaled(p, rate_max);
     let qe = norm(q_e).f64();
     let shear = 0.5 * p.k_s.f64() * qe * qe;
     if p.q_u > T::zero() && q_n < T::zero() && q_tmax > p.q_t {

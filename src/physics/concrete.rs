@@ -110,6 +110,10 @@ pub struct Material {
     /// at `break_ratio`: the paper's law, whose dissipated energy per crack area grows with the
     /// particle size).
     pub tension_softening: TensionSoftening,
+    /// Strengths that follow the strain rate (fib MC2010's dynamic increase factors, see
+    /// `physics::rate` and `physics::bond::rate_scaled`): true or false. Default false (the
+    /// paper's law has none).
+    pub strain_rate_effect: bool,
     /// Residual softening coefficient alpha_y of eq 11. Default 0.1.
     pub alpha_y: f64,
     /// Deformation angle gamma_sf of eq 13 (q_sf = r gamma_sf). Default 0.01 (1 % shear strain
@@ -172,6 +176,7 @@ impl Default for Material {
             tan_phi: None,
             fracture_energy: None,
             tension_softening: TensionSoftening::FractureEnergy,
+            strain_rate_effect: false,
             alpha_y: 0.1,
             gamma_sf: 0.01,
             bond_area_factor: None,
@@ -311,6 +316,7 @@ impl Material {
                 }
                 TensionSoftening::Popovics => 0.0,
             },
+            rate_effect: self.strain_rate_effect,
             c_n: 2.0 * self.bond_damping_ratio * (m_eff * k_n).sqrt(),
             c_s: 2.0 * self.bond_damping_ratio * (m_eff * k_s).sqrt(),
             zeta: self.bond_damping_ratio,

@@ -7,3 +7,4 @@ pub mod bond;
 pub mod concrete;
 pub mod contact;
 pub mod lattice;
+pub mod rate;

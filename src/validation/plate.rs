@@ -7,6 +7,7 @@
 //! moved along the plate normal so that it starts 1 mm from the plate at any resolution (the
 //! case file's position is only the side it starts on), so the run spends no time in flight.
 
+use super::crack_mode::{classify_cracks, Crack, CrackClassification, PlateGeometry};
 use super::failure_mode::{classify, Classification, FailurePoint, PlateLoad};
 use crate::engine::Simulator;
 use crate::geometry::tetrapod::TetrapodDims;
@@ -73,6 +74,9 @@ pub struct PlateRun {
     pub failure_modes: [usize; 4],
     /// The classifier's verdict at the end.
     pub classification: Classification,
+    /// The crack-geometry classifier's verdict at the end (`validation::crack_mode`, on the
+    /// broken bonds at their initial positions).
+    pub crack_classification: CrackClassification,
     /// The verdict every [`HISTORY_INTERVAL`] of simulated time: (time \[s\], verdict).
     pub history: Vec<(f64, Classification)>,
     /// Simulated time \[s\] and steps.
@@ -383,6 +387,37 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
     };
 
     let classification = classify(&failed_points(&status_now), &load);
+    // The cracks: broken concrete bonds at their initial contact points, normals in plate axes.
+    let cracks: Vec<Crack> = plate_bond_points
+        .iter()
+        .filter(|(b, _)| status_now[*b] & status::BROKEN != 0)
+        .map(|&(b, p)| {
+            let (i, j, c) = model.bonds[b];
+            let (xi, xj) = (model.particles[i as usize].x, model.particles[j as usize].x);
+            let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+            let n = [
+                dot(dx, frame.axes[0]),
+                dot(dx, frame.axes[1]),
+                dot(dx, frame.normal),
+            ];
+            let l = dot(n, n).sqrt();
+            Crack {
+                offset: p.offset,
+                depth: p.depth,
+                normal: n.map(|c| c / l),
+                area: model.bond_classes[c as usize].area,
+            }
+        })
+        .collect();
+    let crack_classification = classify_cracks(
+        &cracks,
+        &PlateGeometry {
+            thickness: t,
+            width: size[0].min(size[1]),
+            load_radius: tip,
+            particle_diameter: d_p,
+        },
+    );
     let mut modes = [0usize; 4];
     let mut failed_particle = vec![false; model.particles.len()];
     let mut broken_particle = vec![false; model.particles.len()];
@@ -448,6 +483,7 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         rebound_velocity,
         failure_modes: modes,
         classification,
+        crack_classification,
         history,
         time: summary.simulated_time,
         steps: summary.stats.steps,
@@ -557,13 +593,14 @@ impl PlateRun {
                 circle: (self.impact_point, self.load_radius + self.thickness),
             },
         ];
+        let k = &self.crack_classification;
         let title = format!(
-            "{} m/s: {} (cone {:.0} %, back {:.0} %, on a line {:.0} %)",
+            "{} m/s: cracks read {} (crack area in the cone {:.0} %, on a line {:.0} %); failed bonds read {}",
             self.velocity,
-            c.mode,
-            100.0 * c.f_cone,
-            100.0 * c.f_bending,
-            100.0 * c.line_fraction
+            k.mode,
+            100.0 * k.f_cone,
+            100.0 * k.f_line,
+            c.mode
         );
         plate_faces_png(path, &panels, &title)
     }

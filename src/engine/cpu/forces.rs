@@ -142,6 +142,7 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
                     &mut st.q_sp,
                     &mut st.q_sy,
                     &mut st.q_tmax,
+                    &mut st.rate_max,
                     &mut st.status,
                 );
                 // (|v_rel| / q_t)^2; the square root is taken once, after the reduction.
@@ -579,7 +580,7 @@ fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture
     }
     let (i, j) = (e.bonds.i[b] as usize, e.bonds.j[b] as usize);
     let prm = &e.classes[e.bonds.class[b] as usize];
-    bond_elastic_energy(prm, e.p.x[i], e.p.x[j], st.q_e, st.q_tmax, fracture)
+    bond_elastic_energy(prm, e.p.x[i], e.p.x[j], st, fracture)
 }
 
 /// Elastic energy of the particle-wall contacts at positions `x` with tangential springs
@@ -613,20 +614,20 @@ pub(crate) fn wall_energy<T: Real>(
     sum
 }
 
-/// Elastic energy of an intact bond between particles at `xi` and `xj` with shear spring `q_e`
-/// and largest tensile opening `q_tmax`: the bond law's recoverable energy
-/// (`physics::bond::bond_energy`) under the fracture law, else the linear springs.
+/// Elastic energy of an intact bond between particles at `xi` and `xj` in state `st`: the bond
+/// law's recoverable energy (`physics::bond::bond_energy`) under the fracture law, else the
+/// linear springs.
 pub(crate) fn bond_elastic_energy<T: Real>(
     prm: &BondParams<T>,
     xi: V3<T>,
     xj: V3<T>,
-    q_e: V3<T>,
-    q_tmax: T,
+    st: &BondState<T>,
     fracture: bool,
 ) -> f64 {
     let q_n = prm.l0 - norm(sub(xj, xi));
+    let q_e = st.q_e;
     if fracture && prm.fracture {
-        bond_energy(prm, q_n, q_e, q_tmax)
+        bond_energy(prm, q_n, q_e, st.q_tmax, st.rate_max)
     } else {
         let (q, qe) = (q_n.f64(), norm(q_e).f64());
         0.5 * prm.k_n0().f64() * q * q + 0.5 * prm.k_s.f64() * qe * qe

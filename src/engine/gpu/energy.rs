@@ -61,7 +61,7 @@ pub(super) fn energy<T: Real>(h: &Prepared<T>, b: &Before<T>, a: &After<T>, time
             }
             let (i, j) = (h.bonds.i[k] as usize, h.bonds.j[k] as usize);
             let prm = &h.classes[h.bonds.class[k] as usize];
-            bond_elastic += bond_elastic_energy(prm, b.x[i], b.x[j], st.q_e, st.q_tmax, fracture);
+            bond_elastic += bond_elastic_energy(prm, b.x[i], b.x[j], st, fracture);
         }
     }
     let mut contact_elastic = 0.0;

@@ -133,52 +133,108 @@ const QT: u32 = 5u; const NT: u32 = 6u; const KS: u32 = 7u; const C0: u32 = 8u; 
 const AY: u32 = 10u; const QSF: u32 = 11u; const XBC: u32 = 12u; const XBT: u32 = 13u;
 const QU: u32 = 14u; const CN: u32 = 15u; const CS: u32 = 16u; const FRAC: u32 = 18u;
 
+const RATE: u32 = 19u;
+
 fn k_n0(c: u32) -> real {
     return cl(c, FC) / cl(c, QC) * cl(c, NC) / (cl(c, NC) - real(1.0));
 }
 
-fn popovics(q_n: real, c: u32) -> real {
-    if (q_n >= real(0.0)) {
-        let x = q_n / cl(c, QC);
-        let n = cl(c, NC);
-        return cl(c, FC) * x * n / (n - real(1.0) + powr(x, n));
+// physics::rate::dif_tension
+fn dif_tension(rate: real) -> real {
+    let r = min(rate, real(300.0)) / real(1e-6);
+    if (r <= real(1.0)) {
+        return real(1.0);
     }
-    let x = -q_n / cl(c, QT);
-    let n = cl(c, NT);
-    return -(cl(c, FT) * x * n / (n - real(1.0) + powr(x, n)));
+    if (r <= real(1e7)) {
+        return powr(r, real(0.018));
+    }
+    return real(0.0062) * powr(r, real(1.0 / 3.0));
+}
+
+// physics::rate::dif_compression
+fn dif_compression(rate: real) -> real {
+    let r = min(rate, real(300.0)) / real(30e-6);
+    if (r <= real(1.0)) {
+        return real(1.0);
+    }
+    if (r <= real(1e6)) {
+        return powr(r, real(0.014));
+    }
+    return real(0.012) * powr(r, real(1.0 / 3.0));
+}
+
+// The rate-dependent part of a bond class at the bond's strain rate: physics::bond::rate_scaled.
+struct Law {
+    fc: real,
+    qc: real,
+    nc: real,
+    ft: real,
+    qt: real,
+    nt: real,
+    qu: real,
+    c0: real,
+}
+
+fn law_of(c: u32, rate: real) -> Law {
+    var l = Law(cl(c, FC), cl(c, QC), cl(c, NC), cl(c, FT), cl(c, QT), cl(c, NT), cl(c, QU), cl(c, C0));
+    if (cl(c, RATE) != real(0.0)) {
+        let kt = dif_tension(rate);
+        let kc = dif_compression(rate);
+        let qt0 = l.qt;
+        l.ft = l.ft * kt;
+        l.qt = qt0 * kt;
+        if (l.qu > real(0.0)) {
+            l.qu = l.qu + (kt - real(1.0)) * qt0;
+        }
+        l.c0 = l.c0 * kt;
+        l.fc = l.fc * kc;
+        l.qc = l.qc * kc;
+    }
+    return l;
+}
+
+fn popovics_l(q_n: real, l: Law) -> real {
+    if (q_n >= real(0.0)) {
+        let x = q_n / l.qc;
+        return l.fc * x * l.nc / (l.nc - real(1.0) + powr(x, l.nc));
+    }
+    let x = -q_n / l.qt;
+    return -(l.ft * x * l.nt / (l.nt - real(1.0) + powr(x, l.nt)));
+}
+
+fn popovics(q_n: real, c: u32) -> real {
+    return popovics_l(q_n, law_of(c, real(0.0)));
 }
 
 // physics::bond::tension_force
-fn tension_force(u: real, u_max: real, c: u32) -> real {
-    let q_t = cl(c, QT);
-    let q_u = cl(c, QU);
-    if (q_u <= real(0.0)) {
-        let r = u / q_t;
-        return cl(c, FT) * r * cl(c, NT) / (cl(c, NT) - real(1.0) + powr(r, cl(c, NT)));
+fn tension_force(u: real, u_max: real, l: Law) -> real {
+    if (l.qu <= real(0.0)) {
+        let r = u / l.qt;
+        return l.ft * r * l.nt / (l.nt - real(1.0) + powr(r, l.nt));
     }
     var x = u;
-    if (u_max > q_t && u < u_max) {
+    if (u_max > l.qt && u < u_max) {
         x = u_max;
     }
     var env: real;
-    if (x <= q_t) {
-        let r = x / q_t;
-        env = cl(c, FT) * r * cl(c, NT) / (cl(c, NT) - real(1.0) + powr(r, cl(c, NT)));
+    if (x <= l.qt) {
+        let r = x / l.qt;
+        env = l.ft * r * l.nt / (l.nt - real(1.0) + powr(r, l.nt));
     } else {
-        env = max(cl(c, FT) * (q_u - x) / (q_u - q_t), real(0.0));
+        env = max(l.ft * (l.qu - x) / (l.qu - l.qt), real(0.0));
     }
-    if (u_max > q_t && u < u_max) {
+    if (u_max > l.qt && u < u_max) {
         return env * u / u_max;
     }
     return env;
 }
 
 // physics::bond::normal_force
-fn normal_force(q_n: real, q_tmax: real, c: u32) -> real {
+fn normal_force(q_n: real, q_tmax: real, l: Law) -> real {
     if (q_n >= real(0.0)) {
-        return popovics(q_n, c);
+        return popovics_l(q_n, l);
     }
-    return -tension_force(-q_n, q_tmax, c);
+    return -tension_force(-q_n, q_tmax, l);
 }
 
 // physics::bond::cohesion_factor
@@ -380,6 +436,7 @@ fn bond_pass(b: u32, fracture: bool) {
     var q_sp = bst[BST * b + 3u];
     var q_sy = bst[BST * b + 4u];
     var q_tmax = bst[BST * b + 5u];
+    var rate_max = bst[BST * b + 6u];
     var status = st0;
     let q_n = cl(c, L0) - kin.dist;
     var f_n: real;
@@ -387,19 +444,23 @@ fn bond_pass(b: u32, fracture: bool) {
     var rate2 = real(0.0);
     if (fracture && cl(c, FRAC) != real(0.0)) {
         // physics::bond::bond_force
+        if (cl(c, RATE) != real(0.0) && (status & FAILED) == 0u) {
+            rate_max = max(rate_max, abs(-kin.v_n) / cl(c, L0));
+        }
+        let l = law_of(c, rate_max);
         q_tmax = max(q_tmax, -q_n);
-        let spring_n = normal_force(q_n, q_tmax, c);
+        let spring_n = normal_force(q_n, q_tmax, l);
         var broken = false;
-        if (q_n > cl(c, QC)) {
+        if (q_n > l.qc) {
             status |= FAILED_C;
-            if (q_n > cl(c, XBC) * cl(c, QC)) {
+            if (q_n > cl(c, XBC) * l.qc) {
                 broken = true;
             }
-        } else if (-q_n > cl(c, QT)) {
+        } else if (-q_n > l.qt) {
             status |= FAILED_T;
-            if (cl(c, QU) > real(0.0)) {
-                broken = -q_n >= cl(c, QU);
-            } else if (-q_n > cl(c, XBT) * cl(c, QT)) {
+            if (l.qu > real(0.0)) {
+                broken = -q_n >= l.qu;
+            } else if (-q_n > cl(c, XBT) * l.qt) {
                 broken = true;
             }
         }
@@ -410,7 +471,7 @@ fn bond_pass(b: u32, fracture: bool) {
             f_s = vec3<real>(real(0.0));
         } else {
             let k_s = cl(c, KS);
-            let c0 = cl(c, C0) * cohesion_factor(q_tmax, cl(c, QT), cl(c, QU));
+            let c0 = l.c0 * cohesion_factor(q_tmax, l.qt, l.qu);
             let alpha = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
             let cap = mc_capacity(alpha, c0, cl(c, TPHI), spring_n);
             let trial = k_s * norm3(q_e);
@@ -447,6 +508,7 @@ fn bond_pass(b: u32, fracture: bool) {
     bst[BST * b + 3u] = q_sp;
     bst[BST * b + 4u] = q_sy;
     bst[BST * b + 5u] = q_tmax;
+    bst[BST * b + 6u] = rate_max;
     bstat[b] = status;
     bout[6u * b] = f_i.x;
     bout[6u * b + 1u] = f_i.y;
@@ -902,7 +964,7 @@ fn probe_laws(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v1 = vec3<real>(ldat[a + 5u], ldat[a + 6u], ldat[a + 7u]);
     let v2 = vec3<real>(ldat[a + 8u], ldat[a + 9u], ldat[a + 10u]);
     if (kind == 8u) {
-        out[0] = normal_force(ldat[a + 1u], ldat[a + 2u], 1u);
+        out[0] = normal_force(ldat[a + 1u], ldat[a + 2u], law_of(1u, real(0.0)));
         out[1] = cohesion_factor(ldat[a + 2u], cl(1u, QT), cl(1u, QU));
     } else if (kind == 0u) {
         out[0] = popovics(ldat[a + 1u], 0u);

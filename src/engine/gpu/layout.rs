@@ -42,7 +42,7 @@ pub const BINDINGS: &[Binding] = &[
     b("pprop", "real", true, "radius, mass, inv_mass, inv_inertia per particle"),
     b("pmat", "u32", true, "material per particle"),
     b("bij", "u32", true, "i, j, class per bond"),
-    b("bst", "real", false, "bond state: q_e (3), q_sp, q_sy, q_tmax per bond"),
+    b("bst", "real", false, "bond state: q_e (3), q_sp, q_sy, q_tmax, rate_max per bond"),
     b("bstat", "u32", false, "bond status bits (physics::bond::status, plus JUST_BROKEN)"),
     b("bout", "real", false, "bond output: force on i (3), n x f scaled (3)"),
     b("badj", "u32", true, "bond adjacency: n + 1 offsets, then bond * 2 + side entries"),
@@ -135,10 +135,10 @@ slots!(SIMU_SLOTS,
 pub const SIMU_LEN: usize = 16;
 
 /// Reals per bond class in `cls`.
-pub const CLS_FIELDS: usize = 19;
+pub const CLS_FIELDS: usize = 20;
 
-/// Reals per bond in `bst` (q_e, q_sp, q_sy, q_tmax).
-pub const BST: usize = 6;
+/// Reals per bond in `bst` (q_e, q_sp, q_sy, q_tmax, rate_max).
+pub const BST: usize = 7;
 
 /// The WGSL declarations of every binding and slot constant.
 pub fn wgsl_declarations() -> String {

@@ -361,6 +361,7 @@ impl<T: GpuReal> GpuEngine<T> {
                     q.c_s,
                     q.zeta,
                     if q.fracture { T::one() } else { T::zero() },
+                    if q.rate_effect { T::one() } else { T::zero() },
                 ];
                 f
             })
@@ -851,6 +852,7 @@ impl<T: GpuReal> GpuEngine<T> {
                 q_sp: bst[BST * b + 3],
                 q_sy: bst[BST * b + 4],
                 q_tmax: bst[BST * b + 5],
+                rate_max: bst[BST * b + 6],
                 // Bit 16 (JUST_BROKEN) is the kernels' bookkeeping, not a status.
                 status: (stat[b] & 0x0F) as u8,
             })
