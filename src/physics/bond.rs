@@ -342,7 +342,14 @@ pub fn bond_force<T: Real>(
     if p.rate_effect && *status & status::FAILED == 0 {
         *rate_max = rate_max.max(q_n_rate.abs() / p.l0);
     }
-    let p = &rate_scaled(p, *rate_max);
+    // The scaled copy only with the rate effect: the copy costs in the bond pass.
+    let scaled;
+    let p = if p.rate_effect {
+        scaled = rate_scaled(p, *rate_max);
+        &scaled
+    } else {
+        p
+    };
     *q_tmax = q_tmax.max(-q_n);
     let spring_n = normal_force(p, q_n, *q_tmax);
     // Failure: past the peak of eq 5.

@@ -149,8 +149,9 @@ pub struct Material {
     /// Damping ratio of the bond dash-pots (not in the paper; damps lattice vibrations).
     /// Default 0.05.
     pub bond_damping_ratio: f64,
-    /// A bond past its tensile peak is removed when its normal force has fallen below this
-    /// fraction of the peak (eq 5's descending branch). In compression a crushed bond is removed
+    /// With `tension_softening = "popovics"`, a bond past its tensile peak is removed when its
+    /// normal force has fallen below this fraction of the peak (eq 5's descending branch); with
+    /// the fracture-energy softening it is removed where its force reaches zero. In compression a crushed bond is removed
     /// where the contact law's Hertz force meets eq 5 (a continuous handover, see
     /// `physics::bond::compression_handover`). Shear alone never removes a bond: after softening
     /// it keeps the residual alpha_y of eq 11.

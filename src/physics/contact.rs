@@ -194,7 +194,8 @@ pub fn rotate_spring<T: Real>(xi: V3<T>, n: V3<T>) -> V3<T> {
 ///    midpoint and projected on the new tangent plane:
 ///    du = dv dt - (a_i w_i + a_j w_j) x n_mid dt.
 ///
-/// `d_new` is x_j - x_i now; `dv` = v_j - v_i and `w_i`, `w_j` are the velocities of the drift
+/// `d_new` is x_j - x_i now and `n_new` its unit vector (d_new / |d_new|, as the caller's
+/// kinematics computed it); `dv` = v_j - v_i and `w_i`, `w_j` are the velocities of the drift
 /// that ended now (the half-step ones), so x_j - x_i before it was d_new - dv dt; `a_i`, `a_j`
 /// are the lever arms from each centre to the contact point. The old treatment (projection on
 /// the new tangent plane and v_t dt at the end point) neither turned the spring about the normal
@@ -205,6 +206,7 @@ pub fn rotate_spring<T: Real>(xi: V3<T>, n: V3<T>) -> V3<T> {
 pub fn carry_spring<T: Real>(
     q: V3<T>,
     d_new: V3<T>,
+    n_new: V3<T>,
     dv: V3<T>,
     w_i: V3<T>,
     w_j: V3<T>,
@@ -213,7 +215,6 @@ pub fn carry_spring<T: Real>(
     dt: T,
 ) -> V3<T> {
     let unit = |a: V3<T>| scale(a, T::one() / norm(a));
-    let n_new = unit(d_new);
     if dt == T::zero() {
         return rotate_spring(q, n_new);
     }

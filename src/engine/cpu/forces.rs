@@ -123,6 +123,7 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
             st.q_e = carry_spring(
                 st.q_e,
                 sub(p.x[j], p.x[i]),
+                kin.n,
                 sub(p.v[j], p.v[i]),
                 p.w[i],
                 p.w[j],
@@ -210,6 +211,7 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
             *xi = carry_spring(
                 *xi,
                 d,
+                kin.n,
                 sub(p.v[j], p.v[i]),
                 p.w[i],
                 p.w[j],
