@@ -50,9 +50,15 @@ pub fn popovics<T: Real>(q_n: T, f_c: T, q_c: T, n_c: T, f_t: T, q_t: T, n_t: T)
         let x = q_n / q_c;
         f_c * x * n_c / (n_c - T::one() + x.powf(n_c))
     } else {
-        let x = -q_n / q_t;
-        -(f_t * x * n_t / (n_t - T::one() + x.powf(n_t)))
+        -popovics_tension(-q_n, f_t, q_t, n_t)
     }
+}
+
+/// Eq 5 in tension as a magnitude: the force of a bond opened by `u` >= 0.
+#[inline(always)]
+pub fn popovics_tension<T: Real>(u: T, f_t: T, q_t: T, n_t: T) -> T {
+    let x = u / q_t;
+    f_t * x * n_t / (n_t - T::one() + x.powf(n_t))
 }
 
 /// Tensile force magnitude (>= 0) of a bond opened by `u` = -q_n >= 0 whose largest opening so
@@ -66,10 +72,7 @@ pub fn popovics<T: Real>(q_n: T, f_c: T, q_c: T, n_c: T, f_t: T, q_t: T, n_t: T)
 /// no memory).
 #[inline(always)]
 pub fn tension_force<T: Real>(u: T, u_max: T, f_t: T, q_t: T, n_t: T, q_u: T) -> T {
-    let eq5 = |x: T| {
-        let r = x / q_t;
-        f_t * r * n_t / (n_t - T::one() + r.powf(n_t))
-    };
+    let eq5 = |x: T| popovics_tension(x, f_t, q_t, n_t);
     if q_u <= T::zero() {
         return eq5(u);
     }

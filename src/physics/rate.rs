@@ -11,30 +11,36 @@ use crate::real::Real;
 /// The rate beyond which the Model Code's relations are not given [1/s].
 pub const MAX_RATE: f64 = 300.0;
 
+/// The Model Code's form: with r = min(rate, 300) / `rate_0`, 1 for r <= 1, r^`exponent` up to
+/// r = `switch`, `coefficient` r^(1/3) beyond.
+#[inline(always)]
+fn dynamic_increase<T: Real>(
+    rate: T,
+    rate_0: f64,
+    switch: f64,
+    exponent: f64,
+    coefficient: f64,
+) -> T {
+    let r = rate.min(T::c(MAX_RATE)) / T::c(rate_0);
+    if r <= T::one() {
+        T::one()
+    } else if r <= T::c(switch) {
+        r.powf(T::c(exponent))
+    } else {
+        T::c(coefficient) * r.powf(T::c(1.0 / 3.0))
+    }
+}
+
 /// Dynamic increase factor of the tensile strength at strain rate `rate` [1/s].
 #[inline(always)]
 pub fn dif_tension<T: Real>(rate: T) -> T {
-    let r = rate.min(T::c(MAX_RATE)) / T::c(1e-6);
-    if r <= T::one() {
-        T::one()
-    } else if r <= T::c(1e7) {
-        r.powf(T::c(0.018))
-    } else {
-        T::c(0.0062) * r.powf(T::c(1.0 / 3.0))
-    }
+    dynamic_increase(rate, 1e-6, 1e7, 0.018, 0.0062)
 }
 
 /// Dynamic increase factor of the compressive strength at strain rate `rate` [1/s].
 #[inline(always)]
 pub fn dif_compression<T: Real>(rate: T) -> T {
-    let r = rate.min(T::c(MAX_RATE)) / T::c(30e-6);
-    if r <= T::one() {
-        T::one()
-    } else if r <= T::c(1e6) {
-        r.powf(T::c(0.014))
-    } else {
-        T::c(0.012) * r.powf(T::c(1.0 / 3.0))
-    }
+    dynamic_increase(rate, 30e-6, 1e6, 0.014, 0.012)
 }
 
 #[cfg(test)]

@@ -51,18 +51,6 @@ impl SpinRun {
     pub fn max_failed(&self) -> usize {
         self.records.iter().map(|r| r.failed.0).max().unwrap_or(0)
     }
-
-    /// Mean bond energy over the records from `from` (a fraction of the horizon) to the end.
-    pub fn mean_bond_energy(&self, from: f64) -> f64 {
-        let t_end = self.records.last().map_or(0.0, |r| r.time);
-        let tail: Vec<f64> = self
-            .records
-            .iter()
-            .filter(|r| r.time >= from * t_end)
-            .map(|r| r.bond_elastic)
-            .collect();
-        tail.iter().sum::<f64>() / tail.len().max(1) as f64
-    }
 }
 
 /// Strain energy \[J\] of a slender bar of section `area` \[m^2\], half length `h` \[m\],

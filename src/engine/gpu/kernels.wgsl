@@ -139,28 +139,26 @@ fn k_n0(c: u32) -> real {
     return cl(c, FC) / cl(c, QC) * cl(c, NC) / (cl(c, NC) - real(1.0));
 }
 
-// physics::rate::dif_tension
-fn dif_tension(rate: real) -> real {
-    let r = min(rate, real(300.0)) / real(1e-6);
+// physics::rate::dynamic_increase
+fn dynamic_increase(rate: real, rate_0: real, switch_at: real, exponent: real, coefficient: real) -> real {
+    let r = min(rate, real(300.0)) / rate_0;
     if (r <= real(1.0)) {
         return real(1.0);
     }
-    if (r <= real(1e7)) {
-        return powr(r, real(0.018));
+    if (r <= switch_at) {
+        return powr(r, exponent);
     }
-    return real(0.0062) * powr(r, real(1.0 / 3.0));
+    return coefficient * powr(r, real(1.0 / 3.0));
+}
+
+// physics::rate::dif_tension
+fn dif_tension(rate: real) -> real {
+    return dynamic_increase(rate, real(1e-6), real(1e7), real(0.018), real(0.0062));
 }
 
 // physics::rate::dif_compression
 fn dif_compression(rate: real) -> real {
-    let r = min(rate, real(300.0)) / real(30e-6);
-    if (r <= real(1.0)) {
-        return real(1.0);
-    }
-    if (r <= real(1e6)) {
-        return powr(r, real(0.014));
-    }
-    return real(0.012) * powr(r, real(1.0 / 3.0));
+    return dynamic_increase(rate, real(30e-6), real(1e6), real(0.014), real(0.012));
 }
 
 // The rate-dependent part of a bond class at the bond's strain rate: physics::bond::rate_scaled.
@@ -193,13 +191,18 @@ fn law_of(c: u32, rate: real) -> Law {
     return l;
 }
 
+// physics::bond::popovics_tension
+fn popovics_tension(u: real, l: Law) -> real {
+    let x = u / l.qt;
+    return l.ft * x * l.nt / (l.nt - real(1.0) + powr(x, l.nt));
+}
+
 fn popovics_l(q_n: real, l: Law) -> real {
     if (q_n >= real(0.0)) {
         let x = q_n / l.qc;
         return l.fc * x * l.nc / (l.nc - real(1.0) + powr(x, l.nc));
     }
-    let x = -q_n / l.qt;
-    return -(l.ft * x * l.nt / (l.nt - real(1.0) + powr(x, l.nt)));
+    return -popovics_tension(-q_n, l);
 }
 
 fn popovics(q_n: real, c: u32) -> real {
@@ -209,8 +212,7 @@ fn popovics(q_n: real, c: u32) -> real {
 // physics::bond::tension_force
 fn tension_force(u: real, u_max: real, l: Law) -> real {
     if (l.qu <= real(0.0)) {
-        let r = u / l.qt;
-        return l.ft * r * l.nt / (l.nt - real(1.0) + powr(r, l.nt));
+        return popovics_tension(u, l);
     }
     var x = u;
     if (u_max > l.qt && u < u_max) {
@@ -218,8 +220,7 @@ fn tension_force(u: real, u_max: real, l: Law) -> real {
     }
     var env: real;
     if (x <= l.qt) {
-        let r = x / l.qt;
-        env = l.ft * r * l.nt / (l.nt - real(1.0) + powr(r, l.nt));
+        env = popovics_tension(x, l);
     } else {
         env = max(l.ft * (l.qu - x) / (l.qu - l.qt), real(0.0));
     }
@@ -445,7 +446,7 @@ fn bond_pass(b: u32, fracture: bool) {
     if (fracture && cl(c, FRAC) != real(0.0)) {
         // physics::bond::bond_force
         if (cl(c, RATE) != real(0.0) && (status & FAILED) == 0u) {
-            rate_max = max(rate_max, abs(-kin.v_n) / cl(c, L0));
+            rate_max = max(rate_max, abs(kin.v_n) / cl(c, L0));
         }
         let l = law_of(c, rate_max);
         q_tmax = max(q_tmax, -q_n);
