@@ -77,6 +77,11 @@ enum Command {
         /// Backend (the peak force is sampled every step: on the GPU a read-back per step).
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
+        /// Area-scaled contact (materials' `contact_reference_diameter`): eq 1 holds as printed
+        /// at the block's 700-particle diameter (0.077 m), where the paper calibrated
+        /// E = 90 GPa, and a flat face's stiffness no longer grows with the resolution.
+        #[arg(long)]
+        area_contact: bool,
     },
     /// Block against a concrete plate (the paper's Figs. 7-8): runs plate cases, classifies the
     /// plate's failure (bending / punching shear) and draws its faces.
@@ -264,7 +269,9 @@ fn real_main() -> Result<i32> {
             orientations,
             out,
             backend,
+            area_contact,
         } => cli::sweep::execute(cli::sweep::SweepArgs {
+            area_contact,
             velocities,
             particles,
             bonds: match bonds {

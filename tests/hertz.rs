@@ -2,7 +2,7 @@
 //! against a rigid wall and against an elastic half-space of another modulus, without damping
 //! against Hertz theory; the damped rebound against an independent RK4 integration in which
 //! eqs 1 and 3 are written out here (not the engine's functions, so a wrong law cannot pass on
-//! both sides). The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and
+//! both sides); a face of area-scaled particles against a wall. The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and
 //! pass, unless BREAKWATER_REQUIRE_GPU=1.
 
 mod common;
@@ -23,6 +23,7 @@ fn law(zeta: f64) -> ContactLaw<f64> {
         nu: NU,
         mu: 0.0,
         zeta,
+        r_ref: 0.0,
     }
 }
 
@@ -216,5 +217,75 @@ fn damped_rebound_matches_the_damping_ratio() {
                 "{be:?} zeta {zeta}: engine {e}, RK4 {e_ref}"
             );
         }
+    }
+}
+
+/// One particle of a flat face: radius `r`, the mass of its share (2r)^2 of a slab of areal
+/// density `sigma`, moving at V onto a same-material wall, with the law's area scaling.
+fn face_particle_model(r: f64, sigma: f64, r_ref: f64, dt: f64) -> Model {
+    let p = particle([r + 1e-7, 0.0, 0.0], [-V, 0.0, 0.0], r, sigma * 4.0 * r * r);
+    let mut m = model(
+        vec![p],
+        ContactLaw { r_ref, ..law(0.0) },
+        Effects {
+            gravity: false,
+            contacts: true,
+            bonds: BondMode::None,
+        },
+        DtControl::Fixed(dt),
+    );
+    m.walls = vec![Wall {
+        point: [0.0; 3],
+        normal: [1.0, 0.0, 0.0],
+        kind: WallKind::SameMaterial,
+    }];
+    m
+}
+
+#[test]
+fn an_area_scaled_face_presses_a_wall_with_a_force_per_area_that_does_not_depend_on_the_particle_size(
+) {
+    // Each particle of a face moving onto a wall is an independent Hertz impact; with eq 1 as
+    // printed the face's force per area grows as the particles get finer, with the area scaling
+    // (`contact_radius`: R* -> R* (R*/r_ref)^3, r_ref of a wall twice the pair's) it does not.
+    // Written out: against the wall R* = r, E* = E / (2 (1 - nu^2)), the reference particle's
+    // R*_ref = 2 * pair r_ref.
+    let sigma = 300.0; // kg/m^2 of face
+    let r_ref_pair = R / 2.0; // the pair R* of two particles of diameter 2R
+    let e_s = E / (2.0 * (1.0 - NU * NU));
+    for be in backends() {
+        let mut per_area = Vec::new();
+        for r in [R, R / 2.0, R / 4.0] {
+            let r_scaled = r * (r / (2.0 * r_ref_pair)).powi(3);
+            let m = sigma * 4.0 * r * r;
+            let (_, f_max, t_c) = hertz(m, r_scaled, e_s, V);
+            let dt = t_c / 4000.0;
+            let (f, t, _) = collide(&face_particle_model(r, sigma, r_ref_pair, dt), be, dt);
+            eprintln!("{be:?} r {r}: peak {f:.6e} N (Hertz with R* {r_scaled:.3e}: {f_max:.6e}), per area {:.6e} Pa, duration {t:.4e} s", f / (4.0 * r * r));
+            assert!(
+                (f / f_max - 1.0).abs() < 1e-5,
+                "{be:?} r {r}: {f} vs {f_max}"
+            );
+            assert!((t / t_c - 1.0).abs() < 5e-4, "{be:?} r {r}: {t} vs {t_c}");
+            per_area.push(f / (4.0 * r * r));
+        }
+        for p in &per_area {
+            assert!((p / per_area[0] - 1.0).abs() < 2e-5, "{be:?}: {per_area:?}");
+        }
+        // The same face with eq 1 as printed: the force per area grows as r shrinks (by
+        // 2^(3/5) = 1.52 for a halving: F ~ K^(2/5) m^(3/5), K ~ sqrt(r), m ~ r^2).
+        let unscaled: Vec<f64> = [R, R / 2.0]
+            .iter()
+            .map(|&r| {
+                let (_, _, t_c) = hertz(sigma * 4.0 * r * r, r, e_s, V);
+                let dt = t_c / 4000.0;
+                collide(&face_particle_model(r, sigma, 0.0, dt), be, dt).0 / (4.0 * r * r)
+            })
+            .collect();
+        let ratio = unscaled[1] / unscaled[0];
+        assert!(
+            (ratio - 2f64.powf(0.6)).abs() < 1e-4,
+            "{be:?}: unscaled ratio {ratio}"
+        );
     }
 }

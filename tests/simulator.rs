@@ -383,6 +383,7 @@ fn contact_forces_between_bodies_are_hertz_and_opposite() {
         nu,
         mu: 0.5,
         zeta: 0.0,
+        r_ref: 0.0,
     };
     let mut a = common::particle([0.0; 3], [0.0; 3], r, 10.0);
     let mut b = common::particle([2.0 * r - 1e-5, 0.0, 0.0], [0.0; 3], r, 10.0);

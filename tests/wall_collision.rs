@@ -35,8 +35,13 @@ fn tip_impact_peak_force_follows_hertz() {
 /// faces' edges), symmetric about the block's plane y = 0; no particle of the upright leg leads.
 #[test]
 fn side_first_meets_the_wall_with_two_legs() {
-    let s =
-        breakwater::validation::wall::wall_scene(1.0, 700, BondMode::Elastic, Orientation::Side);
+    let s = breakwater::validation::wall::wall_scene(
+        1.0,
+        700,
+        BondMode::Elastic,
+        Orientation::Side,
+        None,
+    );
     let b = breakwater::setup::build(&s, "<side>").unwrap();
     let ps = &b.model.particles;
     let lead = ps

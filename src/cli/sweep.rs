@@ -18,6 +18,8 @@ pub struct SweepArgs {
     pub out: PathBuf,
     /// Backend.
     pub backend: Backend,
+    /// Area-scaled contact with the paper's reference diameter.
+    pub area_contact: bool,
 }
 
 /// Runs the sweep, prints the table and writes `wall_sweep.csv` and `wall_sweep.png`.
@@ -29,7 +31,12 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         orientations,
         out,
         backend,
+        area_contact,
     } = args;
+    let reference = area_contact.then(crate::validation::wall::paper_reference_diameter);
+    if let Some(d) = reference {
+        println!("area-scaled contact, reference diameter {d:.4} m");
+    }
 
     if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
         bail!("--velocities must be positive speeds in m/s");
@@ -56,7 +63,7 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         };
         let mut rows = Vec::new();
         for &v in &velocities {
-            let r = impact_on(backend, v, particles, bonds, o);
+            let r = impact_on(backend, v, particles, bonds, o, reference);
             println!(
                 "{:>6} {:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
                 name,

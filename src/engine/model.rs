@@ -214,6 +214,12 @@ pub fn pair_laws(laws: &[ContactLaw<f64>]) -> Vec<ContactLaw<f64>> {
                 nu: 0.5 * (a.nu + b.nu),
                 mu: 0.5 * (a.mu + b.mu),
                 zeta: 0.5 * (a.zeta + b.zeta),
+                // The finer of the two references (the stiffer scaling); 0 if either is eq 1.
+                r_ref: if a.r_ref > 0.0 && b.r_ref > 0.0 {
+                    a.r_ref.min(b.r_ref)
+                } else {
+                    0.0
+                },
             });
         }
     }

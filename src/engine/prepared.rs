@@ -60,6 +60,7 @@ impl<T: Real> Prepared<T> {
             nu: T::c(l.nu),
             mu: T::c(l.mu),
             zeta: T::c(l.zeta),
+            r_ref: T::c(l.r_ref),
         };
         let laws: Vec<ContactLaw<T>> = model::pair_laws(&model.contact_laws)
             .into_iter()
@@ -99,9 +100,7 @@ impl<T: Real> Prepared<T> {
         };
         if prep.effects.contacts {
             // The stiffest law, walls included (a rigid wall doubles E*).
-            let all: Vec<ContactLaw<T>> =
-                prep.laws.iter().chain(&prep.wall_laws).copied().collect();
-            prep.hertz_time = timestep::hertz_time_constant(&prep.p, &all);
+            prep.hertz_time = timestep::hertz_time_constant(&prep.p, &prep.laws, &prep.wall_laws);
         }
         if let DtControl::Fixed(dt) = prep.dt_control {
             let limit = prep.elastic_limit_from_bonds(1.0);

@@ -3,7 +3,7 @@
 
 use super::bond::{compression_handover, popovics_break_ratio, popovics_n, BondParams};
 use super::contact::ContactLaw;
-use super::contact::{hertz_kn, pair_radius};
+use super::contact::{contact_radius, hertz_kn, pair_radius};
 use super::lattice::young_100_per_bond_modulus;
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +70,15 @@ pub struct Material {
     /// Contact Poisson's ratio nu of eqs 1, 2, 4. Default 0.2, concrete (JSCE Standard
     /// Specifications); the paper gives no value.
     pub contact_nu: f64,
+    /// Particle diameter \[m\] at which eq 1 holds as printed; contacts of other sizes are
+    /// area-scaled ([`crate::physics::contact::contact_radius`]: k_n grows like the particle's
+    /// share of a flat face), so that a flat face pressed on a wall or another block has a
+    /// stiffness that does not depend on the resolution. Default (absent): no scaling, eq 1 per
+    /// particle at every size, whose flat-face stiffness grows like d^-1.5 as the particles get
+    /// finer. The paper's E = 90 GPa is a calibration at about 700 particles per block, so a
+    /// scene of one block type sets this to that resolution's diameter (0.077 m for the 0.5t
+    /// tetrapod, `cases/wall_collision.toml`).
+    pub contact_reference_diameter: Option<f64>,
     /// Coulomb friction coefficient between unbonded particles and against walls. Default 0.5,
     /// a usual DEM value for concrete armour units; the paper gives no value.
     pub friction: f64,
@@ -165,6 +174,7 @@ impl Default for Material {
             density: 2300.0,
             contact_e: 90e9,
             contact_nu: 0.2,
+            contact_reference_diameter: None,
             friction: 0.5,
             damping_ratio: 1.0,
             young: 25e9,
@@ -270,6 +280,9 @@ impl Material {
             nu: self.contact_nu,
             mu: self.friction,
             zeta: self.damping_ratio,
+            r_ref: self
+                .contact_reference_diameter
+                .map_or(0.0, |d| pair_radius(d, d)),
         }
     }
 
@@ -303,7 +316,9 @@ impl Material {
             q_sf: 0.5 * d * self.gamma_sf,
             x_break_c: {
                 // The pair's Hertz force at overlap q (eq 1), both particles of diameter d.
-                let (e, nu, r_eff) = (self.contact_e, self.contact_nu, pair_radius(d, d));
+                let law = self.contact_law();
+                let (e, nu) = (law.e, law.nu);
+                let r_eff = contact_radius(pair_radius(d, d), law.r_ref);
                 compression_handover(f_c, q_c, n_c, &|q| hertz_kn(e, nu, q, r_eff) * q)
             },
             x_break_t: popovics_break_ratio(n_t, self.break_ratio),

@@ -22,6 +22,22 @@ pub fn wall_radius<T: Real>(d_i: T) -> T {
     d_i * T::c(0.5)
 }
 
+/// The radius that eq 1 is evaluated with: R* itself when `r_ref` is 0 (eq 1 as printed), or
+/// R* (R*/r_ref)^3 with area scaling, so that k_n grows like R*^2, the particle's share of a flat
+/// face, instead of sqrt(R*). A flat face of n touching particles then has a total stiffness
+/// that does not depend on the particle size (n falls like 1/d^2 as each k_n rises like d^2),
+/// and at R* = r_ref the law is eq 1 exactly. `r_ref` is R* of two particles (or a particle and
+/// a plane) of the material's `contact_reference_diameter`.
+#[inline(always)]
+pub fn contact_radius<T: Real>(r_eff: T, r_ref: T) -> T {
+    if r_ref > T::zero() {
+        let s = r_eff / r_ref;
+        r_eff * s * s * s
+    } else {
+        r_eff
+    }
+}
+
 /// How a wall deforms under a particle (eq 1 with d_j -> infinity: the wall's curvature
 /// vanishes, R* = d_i / 2, and only the effective modulus E* depends on the wall).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -57,6 +73,8 @@ pub fn wall_law(particle: &ContactLaw<f64>, kind: WallKind) -> ContactLaw<f64> {
     };
     ContactLaw {
         e: e_eff,
+        // R* of the reference particle against a plane (d/2) is twice that of two (d/4).
+        r_ref: 2.0 * particle.r_ref,
         ..*particle
     }
 }
@@ -105,6 +123,8 @@ pub struct ContactLaw<T> {
     pub mu: T,
     /// Damping ratio zeta of eq 3 (1 = the paper's critical damping).
     pub zeta: T,
+    /// Reference effective radius of the area scaling ([`contact_radius`]); 0 = eq 1 as printed.
+    pub r_ref: T,
 }
 
 /// Result of one contact evaluation.
@@ -133,7 +153,7 @@ pub fn contact_force<T: Real>(
     v_t: V3<T>,
     xi: &mut V3<T>,
 ) -> ContactForce<T> {
-    let k_n = hertz_kn(law.e, law.nu, delta, r_eff);
+    let k_n = hertz_kn(law.e, law.nu, delta, contact_radius(r_eff, law.r_ref));
     let k_s = shear_stiffness(k_n, law.nu);
     let c_n = normal_damping(law.zeta, m_eff, k_n);
     let c_s = shear_damping(c_n, law.nu);
@@ -160,7 +180,7 @@ pub fn contact_force<T: Real>(
 
 /// Elastic energy stored in a Hertz contact: U = (2/5) k_n delta^2 (normal) + xi^2 k_s / 2.
 pub fn contact_energy<T: Real>(law: &ContactLaw<T>, delta: T, r_eff: T, xi: V3<T>) -> T {
-    let k_n = hertz_kn(law.e, law.nu, delta, r_eff);
+    let k_n = hertz_kn(law.e, law.nu, delta, contact_radius(r_eff, law.r_ref));
     T::c(0.4) * k_n * delta * delta + T::c(0.5) * shear_stiffness(k_n, law.nu) * dot(xi, xi)
 }
 
@@ -269,6 +289,7 @@ mod tests {
             nu: 0.2,
             mu: 0.5,
             zeta: 0.1,
+            r_ref: 0.0,
         };
         // E* = (3/4) k_n / sqrt(delta R*) from eq 1 with the wall law.
         let e_star = |k: WallKind| {
@@ -300,6 +321,7 @@ mod tests {
             nu: 0.25,
             mu: 0.5,
             zeta: 0.0,
+            r_ref: 0.0,
         };
         let mut xi: [f64; 3] = [1e-3, 0.0, 0.0];
         let cf = contact_force(&law, 1e-4, 0.1, 1.0, 0.0, [0.0; 3], &mut xi);

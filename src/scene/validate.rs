@@ -59,6 +59,9 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
     positive(file, &k("density"), m.density)?;
     positive(file, &k("contact_e"), m.contact_e)?;
     poisson(file, &k("contact_nu"), m.contact_nu)?;
+    if let Some(d) = m.contact_reference_diameter {
+        positive(file, &k("contact_reference_diameter"), d)?;
+    }
     non_negative(file, &k("friction"), m.friction)?;
     non_negative(file, &k("damping_ratio"), m.damping_ratio)?;
     positive(file, &k("young"), m.young)?;

@@ -43,14 +43,38 @@ pub struct WallImpact {
     pub steps: u64,
 }
 
-/// The collision scene for one velocity and orientation.
+/// The paper's resolution: about 700 particles per block, where its contact E = 90 GPa is a
+/// calibration.
+pub const PAPER_PARTICLES: usize = 700;
+
+/// The particle diameter of the 0.5t block at the paper's resolution \[m\]: the reference
+/// diameter of the area-scaled contact that keeps eq 1 as calibrated there.
+pub fn paper_reference_diameter() -> f64 {
+    TetrapodDims::of_type("0.5t")
+        .expect("0.5t")
+        .geometry(None, PAPER_PARTICLES)
+        .diameter
+}
+
+/// The collision scene for one velocity and orientation; `contact_reference_diameter` turns on
+/// the area-scaled contact (`Material::contact_reference_diameter`).
 pub fn wall_scene(
     velocity: f64,
     particles: usize,
     bonds: BondMode,
     orientation: Orientation,
+    contact_reference_diameter: Option<f64>,
 ) -> Scene {
     let mut s: Scene = toml::from_str("").expect("empty scene");
+    if contact_reference_diameter.is_some() {
+        s.materials.insert(
+            "concrete".into(),
+            Material {
+                contact_reference_diameter,
+                ..Material::default()
+            },
+        );
+    }
     s.effects.bonds = bonds;
     s.title = format!(
         "0.5t tetrapod against a rigid wall at {velocity} m/s, {} first",
@@ -94,7 +118,7 @@ pub fn impact(
     bonds: BondMode,
     orientation: Orientation,
 ) -> WallImpact {
-    impact_on(Backend::Cpu, velocity, particles, bonds, orientation)
+    impact_on(Backend::Cpu, velocity, particles, bonds, orientation, None)
 }
 
 /// [`impact`] on a chosen backend (the peak is sampled every step: on the GPU a read-back per
@@ -105,8 +129,15 @@ pub fn impact_on(
     particles: usize,
     bonds: BondMode,
     orientation: Orientation,
+    contact_reference_diameter: Option<f64>,
 ) -> WallImpact {
-    let mut s = wall_scene(velocity, particles, bonds, orientation);
+    let mut s = wall_scene(
+        velocity,
+        particles,
+        bonds,
+        orientation,
+        contact_reference_diameter,
+    );
     let built = crate::setup::build(&s, "<wall>").expect("wall scene builds");
     // Move the block so its nearest particle surface is 1 mm from the wall.
     let gap = built

@@ -24,7 +24,7 @@ use super::super::state::{Bonds, Particles};
 use super::super::{DtLimit, Engine};
 use super::forces::ForceReport;
 use crate::physics::bond::{status, BondParams};
-use crate::physics::contact::ContactLaw;
+use crate::physics::contact::{contact_radius, ContactLaw};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -57,8 +57,15 @@ pub fn damping_factor(zeta: f64) -> f64 {
 }
 
 /// The constant C of t_c = C v^(-1/5) (see the module docs), from the lightest effective mass,
-/// the smallest radius and the stiffest contact law.
-pub fn hertz_time_constant<T: Real>(p: &Particles<T>, laws: &[ContactLaw<T>]) -> f64 {
+/// the smallest radius and the stiffest contact law: the pair laws with R* of two of the smallest
+/// particles, the wall laws with R* of one against a plane when they are area-scaled (an
+/// unscaled wall keeps the pair's R*, as before, which is conservative). The eq 1 radius is the
+/// area-scaled one ([`contact_radius`]) where a law asks for it.
+pub fn hertz_time_constant<T: Real>(
+    p: &Particles<T>,
+    pair_laws: &[ContactLaw<T>],
+    wall_laws: &[ContactLaw<T>],
+) -> f64 {
     let mut m_min = f64::INFINITY;
     let mut r_min = f64::INFINITY;
     for i in 0..p.len() {
@@ -67,15 +74,30 @@ pub fn hertz_time_constant<T: Real>(p: &Particles<T>, laws: &[ContactLaw<T>]) ->
             r_min = r_min.min(p.radius[i].f64());
         }
     }
-    let e_star = laws
-        .iter()
-        .map(|l| l.e.f64() / (2.0 * (1.0 - l.nu.f64() * l.nu.f64())))
-        .fold(0.0, f64::max);
-    if !m_min.is_finite() || e_star == 0.0 {
+    if !m_min.is_finite() {
         return f64::INFINITY;
     }
-    let (m_s, r_s) = (0.5 * m_min, 0.5 * r_min);
-    2.868 * (m_s * m_s / (r_s * e_star * e_star)).powf(0.2)
+    let m_s = 0.5 * m_min;
+    let c = |l: &ContactLaw<T>, wall: bool| {
+        let e_star = l.e.f64() / (2.0 * (1.0 - l.nu.f64() * l.nu.f64()));
+        let r_ref = l.r_ref.f64();
+        let r_s = if wall && r_ref > 0.0 {
+            r_min
+        } else {
+            0.5 * r_min
+        };
+        let r_s = contact_radius(r_s, r_ref);
+        if e_star == 0.0 {
+            f64::INFINITY
+        } else {
+            2.868 * (m_s * m_s / (r_s * e_star * e_star)).powf(0.2)
+        }
+    };
+    pair_laws
+        .iter()
+        .map(|l| c(l, false))
+        .chain(wall_laws.iter().map(|l| c(l, true)))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The DetermineDt stage: this step's dt, what limits it, and whether a fixed dt exceeds the

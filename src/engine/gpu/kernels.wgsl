@@ -101,11 +101,18 @@ struct Contact {
 }
 
 fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t: vec3<real>, xi_in: vec3<real>) -> Contact {
-    let e = laws[4u * law];
-    let nu = laws[4u * law + 1u];
-    let mu = laws[4u * law + 2u];
-    let zeta = laws[4u * law + 3u];
-    let k_n = real(2.0 / 3.0) * e / (real(1.0) - nu * nu) * sqrt(delta * r_eff);
+    let e = laws[5u * law];
+    let nu = laws[5u * law + 1u];
+    let mu = laws[5u * law + 2u];
+    let zeta = laws[5u * law + 3u];
+    let r_ref = laws[5u * law + 4u];
+    // physics::contact::contact_radius: the area scaling R* (R*/r_ref)^3 when r_ref > 0.
+    var r_c = r_eff;
+    if (r_ref > real(0.0)) {
+        let s = r_eff / r_ref;
+        r_c = r_eff * s * s * s;
+    }
+    let k_n = real(2.0 / 3.0) * e / (real(1.0) - nu * nu) * sqrt(delta * r_c);
     let k_s = k_n / (real(2.0) * (real(1.0) + nu));
     let c_n = real(2.0) * zeta * sqrt(m_eff * k_n);
     let c_s = c_n / sqrt(real(2.0) * (real(1.0) + nu));

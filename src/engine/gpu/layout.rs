@@ -47,7 +47,7 @@ pub const BINDINGS: &[Binding] = &[
     b("bout", "real", false, "bond output: force on i (3), n x f scaled (3)"),
     b("badj", "u32", true, "bond adjacency: n + 1 offsets, then bond * 2 + side entries"),
     b("cls", "real", true, "bond classes, CLS_FIELDS reals each (physics::bond::BondParams in order)"),
-    b("laws", "real", true, "contact laws: e, nu, mu, zeta per material pair, then per (wall, material) pair"),
+    b("laws", "real", true, "contact laws: e, nu, mu, zeta, r_ref per material pair, then per (wall, material) pair"),
     b("walls", "real", true, "walls: point (3), normal (3)"),
     b("wall_xi", "real", false, "tangential spring per particle and wall, 3 each"),
     b("gcount", "atomic<u32>", false, "grid: particles per bucket"),

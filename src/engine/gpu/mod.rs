@@ -371,7 +371,7 @@ impl<T: GpuReal> GpuEngine<T> {
             .laws
             .iter()
             .chain(&host.wall_laws)
-            .flat_map(|l| [l.e, l.nu, l.mu, l.zeta])
+            .flat_map(|l| [l.e, l.nu, l.mu, l.zeta, l.r_ref])
             .collect();
         let walls: Vec<T> = host
             .walls
