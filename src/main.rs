@@ -221,6 +221,10 @@ enum Bench {
         /// periodic in time) in every step, to price the load mechanism.
         #[arg(long)]
         load: bool,
+        /// Fill the blocks with a random packing (`resolution.packing = "random"`) instead of
+        /// the FCC lattice, to price it.
+        #[arg(long)]
+        random_packing: bool,
         /// Print JSON lines instead of a table.
         #[arg(long)]
         json: bool,
@@ -321,8 +325,10 @@ fn real_main() -> Result<i32> {
                     repeat,
                     json,
                     load,
+                    random_packing,
                 },
         } => cli::bench::freefall(cli::bench::FreefallArgs {
+            random_packing,
             blocks,
             steps,
             threads,

@@ -108,7 +108,8 @@ pub fn bench_load(model: &crate::engine::Model) -> SurfaceLoad {
 
 /// Runs the free-fall benchmark `repeat` times (each from the start: 10 untimed steps, then
 /// `steps` timed ones) and returns the run with the median total time, with the smallest and
-/// largest total. With `load`, [`bench_load`] is evaluated every step.
+/// largest total. With `load`, [`bench_load`] is evaluated every step; `random_packing` fills
+/// the blocks with the random packing.
 #[allow(clippy::too_many_arguments)]
 pub fn run_freefall(
     backend: Backend,
@@ -119,9 +120,13 @@ pub fn run_freefall(
     precision: Precision,
     repeat: usize,
     load: bool,
+    random_packing: bool,
 ) -> Result<FreefallResult, EngineError> {
     // Lowest points 2 mm above the floor at 3 m/s: the timed window contains the impact.
-    let scene = freefall_scene(blocks, particles, 0.002, 3.0);
+    let mut scene = freefall_scene(blocks, particles, 0.002, 3.0);
+    if random_packing {
+        scene.resolution.packing = crate::scene::PackingKind::Random;
+    }
     let built = crate::setup::build(&scene, "<freefall>").expect("benchmark scene builds");
     let load = load.then(|| bench_load(&built.model));
     let pool = rayon::ThreadPoolBuilder::new()

@@ -25,6 +25,8 @@ pub struct FreefallArgs {
     pub json: bool,
     /// Evaluate a wave load every step.
     pub load: bool,
+    /// Random packing instead of the FCC lattice.
+    pub random_packing: bool,
 }
 
 /// Runs the measurements and prints them (and the acceleration rates with both backends).
@@ -39,6 +41,7 @@ pub fn freefall(args: FreefallArgs) -> Result<()> {
         repeat,
         json,
         load,
+        random_packing,
     } = args;
 
     if !json {
@@ -58,7 +61,8 @@ pub fn freefall(args: FreefallArgs) -> Result<()> {
                     threads.clone()
                 };
                 for &t in &thread_list {
-                    let r = run_freefall(be, n, particles, steps, t, p, repeat, load)?;
+                    let r =
+                        run_freefall(be, n, particles, steps, t, p, repeat, load, random_packing)?;
                     if json {
                         println!("{}", serde_json::to_string(&r)?);
                     } else {

@@ -7,10 +7,16 @@ use std::collections::HashMap;
 pub struct BodyGeometry {
     /// Particle centres in the body frame \[m\].
     pub positions: Vec<[f64; 3]>,
-    /// Particle diameter = lattice nearest-neighbour distance \[m\].
+    /// Particle diameter = lattice nearest-neighbour distance \[m\] (a random packing: the mean
+    /// diameter).
     pub diameter: f64,
+    /// Particle radii \[m\] (all d / 2 in a lattice).
+    pub radii: Vec<f64>,
     /// Bonded pairs (i < j), indices into `positions`.
     pub bonds: Vec<(u32, u32)>,
+    /// Each bond's cross-section \[m^2\] where the geometry gives it (a random packing's Laguerre
+    /// faces); `None` for the lattice, whose bond area is the material's factor times d^2.
+    pub bond_areas: Option<Vec<f64>>,
     /// Volume of the geometric shape [m^3] (what the particles' mass represents).
     pub shape_volume: f64,
 }
@@ -178,9 +184,11 @@ impl BodyGeometry {
         let positions = fcc_fill(inside, lo, hi, d);
         let bonds = lattice_bonds(&positions, d);
         BodyGeometry {
+            radii: vec![0.5 * d; positions.len()],
             positions,
             diameter: d,
             bonds,
+            bond_areas: None,
             shape_volume,
         }
     }

@@ -1,6 +1,7 @@
 //! Rectangular concrete plate (or any box-shaped body).
 
 use super::lattice::{spacing_for_count, BodyGeometry};
+use super::packing::Fill;
 
 /// A box of size `size` \[m\] centred at the origin, filled at spacing `d`, or at the spacing that
 /// gives about `target` particles, with the FCC lattice turned by `lattice_angle_deg` about the
@@ -12,6 +13,23 @@ pub fn plate(
     target: usize,
     lattice_angle_deg: f64,
 ) -> BodyGeometry {
+    plate_with(size, d, target, lattice_angle_deg, Fill::Fcc)
+}
+
+/// [`plate`] filled as `fill` asks; a random packing ignores the lattice angle.
+pub fn plate_with(
+    size: [f64; 3],
+    d: Option<f64>,
+    target: usize,
+    lattice_angle_deg: f64,
+    fill: Fill,
+) -> BodyGeometry {
+    if let Fill::Random(_) = fill {
+        let h = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
+        let inside = move |p: [f64; 3]| (0..3).all(|k| p[k].abs() <= h[k]);
+        let vol = size[0] * size[1] * size[2];
+        return BodyGeometry::fill_with(&inside, [-h[0], -h[1], -h[2]], h, d, target, vol, fill);
+    }
     let h = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
     let (sin, cos) = lattice_angle_deg.to_radians().sin_cos();
     // Lattice coordinates q, body coordinates p = R_z q.

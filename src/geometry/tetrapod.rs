@@ -12,7 +12,8 @@
 //! geometric mass beside the nominal one (`TetrapodDims::nominal_mass`, in the body report); a
 //! scene may override the density if it wants the nominal mass.
 
-use super::lattice::{grid_volume, spacing_for_count, BodyGeometry};
+use super::lattice::{grid_volume, BodyGeometry};
+use super::packing::Fill;
 
 /// Tetrapod dimensions in metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,11 +105,15 @@ impl TetrapodDims {
 
     /// Lattice fill at spacing `d`, or at the spacing giving about `target` particles.
     pub fn geometry(&self, d: Option<f64>, target: usize) -> BodyGeometry {
+        self.geometry_with(d, target, Fill::Fcc)
+    }
+
+    /// The block filled as `fill` asks (see [`BodyGeometry::fill_with`]).
+    pub fn geometry_with(&self, d: Option<f64>, target: usize, fill: Fill) -> BodyGeometry {
         let (lo, hi) = self.bounds();
         let vol = self.volume();
         let inside = |p: [f64; 3]| self.inside(p);
-        let d = d.unwrap_or_else(|| spacing_for_count(&inside, lo, hi, vol, target));
-        BodyGeometry::fill(&inside, lo, hi, d, vol)
+        BodyGeometry::fill_with(&inside, lo, hi, d, target, vol, fill)
     }
 }
 

@@ -29,6 +29,50 @@ pub const LATTICE_COMPRESSIVE_FACTOR: f64 = 0.320;
 /// pattern of the bar changes.
 pub const LATTICE_FRACTURE_FACTOR: f64 = 0.34;
 
+/// The random packing's bond area factor: the Laguerre face area times it is the bond's area
+/// (see [`Material::random_bond_params`]), chosen so that a random packing of the default
+/// concrete has the Young's modulus `young` (measured by `validation::uniaxial`, `cargo run
+/// --release --example lattice_tension -- random`).
+pub const RANDOM_AREA_FACTOR: f64 = 1.422;
+/// The random packing's bond tensile factor (as [`LATTICE_TENSILE_FACTOR`] for the lattice).
+pub const RANDOM_TENSILE_FACTOR: f64 = 0.868;
+/// The random packing's bond compressive factor (as [`LATTICE_COMPRESSIVE_FACTOR`]).
+pub const RANDOM_COMPRESSIVE_FACTOR: f64 = 1.68;
+/// The random packing's bond fracture-energy factor (as [`LATTICE_FRACTURE_FACTOR`]).
+pub const RANDOM_FRACTURE_FACTOR: f64 = 1.0;
+
+/// A bond's strength factor from the Weibull distribution of modulus `m` and mean 1, at the
+/// quantile `u` in [0, 1): (-ln(1 - u))^(1/m) / Gamma(1 + 1/m).
+pub fn weibull_strength_factor(u: f64, m: f64) -> f64 {
+    (-(1.0 - u).ln()).powf(1.0 / m) / gamma(1.0 + 1.0 / m)
+}
+
+/// The Gamma function for x > 0 (Lanczos, g = 7, 9 terms: about 1e-15 relative).
+pub fn gamma(x: f64) -> f64 {
+    const C: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        std::f64::consts::PI / ((std::f64::consts::PI * x).sin() * gamma(1.0 - x))
+    } else {
+        let x = x - 1.0;
+        let mut a = C[0];
+        let t = x + 7.5;
+        for (k, c) in C.iter().enumerate().skip(1) {
+            a += c / (x + k as f64);
+        }
+        (2.0 * std::f64::consts::PI).sqrt() * t.powf(x + 0.5) * (-t).exp() * a
+    }
+}
+
 /// The descending branch of the bonds' tension law.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -155,6 +199,12 @@ pub struct Material {
     /// crack area (a crack crosses bonds whose areas do not sum to its own). Default (absent):
     /// [`LATTICE_FRACTURE_FACTOR`], measured with a tension bar (`validation::uniaxial`).
     pub bond_fracture_factor: Option<f64>,
+    /// Weibull modulus m of the bonds' strength scatter: each bond's strengths (tensile,
+    /// compressive, cohesion) are multiplied by a factor from the Weibull distribution of
+    /// modulus m and mean 1, drawn from the scene's seed, in random packings. Default (absent):
+    /// no scatter. Concrete's tensile strength scatters with m of about 5 to 20 (coefficients of
+    /// variation 0.2 to 0.06).
+    pub weibull_modulus: Option<f64>,
     /// Damping ratio of the bond dash-pots (not in the paper; damps lattice vibrations).
     /// Default 0.05.
     pub bond_damping_ratio: f64,
@@ -194,6 +244,7 @@ impl Default for Material {
             bond_tensile_factor: None,
             bond_compressive_factor: None,
             bond_fracture_factor: None,
+            weibull_modulus: None,
             bond_damping_ratio: 0.05,
             break_ratio: 0.1,
         }
@@ -286,20 +337,73 @@ impl Material {
         }
     }
 
-    /// Bond parameters for bonds of rest length `l0` between particles of diameter `d` and
-    /// mass `m`. Panics if the Popovics N do not exist; the scene validates that first.
+    /// Bond parameters for the FCC lattice's bonds of rest length `l0` between particles of
+    /// diameter `d` and mass `m`. Panics if the Popovics N do not exist; the scene validates
+    /// that first.
     pub fn bond_params(&self, l0: f64, d: f64, m: f64) -> BondParams<f64> {
+        self.bond_params_for(
+            l0,
+            self.bond_area_factor() * d * d,
+            d,
+            0.5 * m,
+            (self.bond_tensile_factor(), self.bond_compressive_factor()),
+            self.bond_fracture_factor(),
+        )
+    }
+
+    /// Bond parameters for a bond of a random packing: rest length `l0`, the Laguerre face's
+    /// area `face_area` between particles of diameters `d_i`, `d_j` and masses `m_i`, `m_j`,
+    /// strengths scaled by `scatter` (1 without a Weibull scatter). The factors are the random
+    /// packing's (`RANDOM_*`, each overridden by the material's own key where given).
+    #[allow(clippy::too_many_arguments)]
+    pub fn random_bond_params(
+        &self,
+        l0: f64,
+        face_area: f64,
+        d_i: f64,
+        d_j: f64,
+        m_i: f64,
+        m_j: f64,
+        scatter: f64,
+    ) -> BondParams<f64> {
+        let area = self.bond_area_factor.unwrap_or(RANDOM_AREA_FACTOR) * face_area;
+        let s = self.bond_tensile_factor.unwrap_or(RANDOM_TENSILE_FACTOR);
+        let s_c = self
+            .bond_compressive_factor
+            .unwrap_or(RANDOM_COMPRESSIVE_FACTOR);
+        let g = self.bond_fracture_factor.unwrap_or(RANDOM_FRACTURE_FACTOR);
+        // The equal-size pair with the same eq 1 radius (harmonic mean) and the pair's mass.
+        let d_eq = 2.0 * d_i * d_j / (d_i + d_j);
+        self.bond_params_for(
+            l0,
+            area,
+            d_eq,
+            m_i * m_j / (m_i + m_j),
+            (scatter * s, scatter * s_c),
+            g,
+        )
+    }
+
+    /// The bond law of a bond of rest length `l0`, cross-section `area`, between particles of
+    /// (equivalent) diameter `d` and effective mass `m_eff`, with the tensile and compressive
+    /// factors `(s, s_c)` and the fracture-energy factor `g`.
+    fn bond_params_for(
+        &self,
+        l0: f64,
+        area: f64,
+        d: f64,
+        m_eff: f64,
+        (s, s_c): (f64, f64),
+        g: f64,
+    ) -> BondParams<f64> {
         let (n_c, n_t) = self.popovics_n();
         let (n_c, n_t) = (n_c.expect("validated"), n_t.expect("validated"));
-        let area = self.bond_area_factor() * d * d;
-        let (s, s_c) = (self.bond_tensile_factor(), self.bond_compressive_factor());
         let (f_c, q_c) = (
             s_c * self.compressive_strength * area,
             s_c * self.compressive_peak_strain * l0,
         );
         let k_n = self.young * area / l0;
         let k_s = k_n / (2.0 * (1.0 + self.bond_nu));
-        let m_eff = 0.5 * m;
         BondParams {
             l0,
             area,
@@ -327,8 +431,7 @@ impl Material {
             q_u: match self.tension_softening {
                 TensionSoftening::FractureEnergy => {
                     s * self.tensile_peak_strain * l0
-                        + 2.0 * self.bond_fracture_factor() * self.fracture_energy()
-                            / (s * self.tensile_strength())
+                        + 2.0 * g * self.fracture_energy() / (s * self.tensile_strength())
                 }
                 TensionSoftening::Popovics => 0.0,
             },
@@ -338,5 +441,32 @@ impl Material {
             zeta: self.bond_damping_ratio,
             fracture: true,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gamma_and_the_weibull_factor_have_their_known_values() {
+        assert!((gamma(5.0) / 24.0 - 1.0).abs() < 1e-13);
+        assert!((gamma(0.5) / std::f64::consts::PI.sqrt() - 1.0).abs() < 1e-13);
+        assert!((gamma(1.1) - 0.951_350_769_866_873_2).abs() < 1e-13);
+        // Mean 1 and the coefficient of variation of a Weibull of modulus 10,
+        // sqrt(Gamma(1.2) / Gamma(1.1)^2 - 1) = 0.1203, by the midpoint rule over u.
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n)
+            .map(|k| weibull_strength_factor((k as f64 + 0.5) / n as f64, 10.0))
+            .collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!((mean - 1.0).abs() < 1e-4, "{mean}");
+        let cv = (gamma(1.2) / gamma(1.1).powi(2) - 1.0).sqrt();
+        assert!(
+            (var.sqrt() / mean - cv).abs() < 1e-3,
+            "{} vs {cv}",
+            var.sqrt()
+        );
     }
 }

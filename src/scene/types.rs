@@ -128,6 +128,23 @@ pub struct Resolution {
     /// Neighbour-list skin as a fraction of the largest diameter. Default 0.25 (below the
     /// FCC next-nearest gap of 0.41 d, so intact lattices have no candidate pairs).
     pub skin: f64,
+    /// How bodies are filled: "fcc" (default: the face-centred cubic lattice of equal spheres,
+    /// 12 bonds each) or "random" (a random dense packing of polydisperse spheres from the
+    /// scene's `seed`, bonded to its Laguerre neighbours with the faces' areas; see
+    /// `geometry::packing`). Plates with `rebar` need "fcc" (the bars follow lattice chains).
+    pub packing: PackingKind,
+    /// Largest over smallest particle radius of a random packing (>= 1). Default 1.5.
+    pub size_ratio: f64,
+}
+
+/// How bodies are filled with particles.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PackingKind {
+    /// The FCC lattice.
+    Fcc,
+    /// A random dense packing with Laguerre bond areas.
+    Random,
 }
 
 impl Default for Resolution {
@@ -136,6 +153,8 @@ impl Default for Resolution {
             particles_per_block: 700,
             diameter: None,
             skin: 0.25,
+            packing: PackingKind::Fcc,
+            size_ratio: 1.5,
         }
     }
 }

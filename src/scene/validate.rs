@@ -98,6 +98,15 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
     if let Some(g) = m.bond_fracture_factor {
         positive(file, &k("bond_fracture_factor"), g)?;
     }
+    if let Some(w) = m.weibull_modulus {
+        if !(w.is_finite() && w >= 1.0) {
+            return Err(SceneError::new(
+                file,
+                k("weibull_modulus"),
+                format!("must be a finite number of at least 1 (concrete: about 5 to 20), got {w}"),
+            ));
+        }
+    }
     if !(0.0..=1.0).contains(&m.alpha_y) {
         return Err(SceneError::new(
             file,
@@ -190,6 +199,16 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
             file,
             "resolution.skin",
             format!("must lie in (0, 1), got {}", s.resolution.skin),
+        ));
+    }
+    if !(s.resolution.size_ratio.is_finite() && (1.0..=4.0).contains(&s.resolution.size_ratio)) {
+        return Err(SceneError::new(
+            file,
+            "resolution.size_ratio",
+            format!(
+                "the largest over the smallest radius of a random packing must lie in [1, 4], got {}",
+                s.resolution.size_ratio
+            ),
         ));
     }
     for (name, m) in &s.materials {
@@ -287,6 +306,13 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         file,
                         key("lattice_angle_deg"),
                         format!("must be a finite angle in degrees, got {angle}"),
+                    ));
+                }
+                if b.rebar.is_some() && s.resolution.packing != PackingKind::Fcc {
+                    return Err(SceneError::new(
+                        file,
+                        "resolution.packing",
+                        format!("{} has rebar, which follows the FCC lattice's bond chains: use packing = \"fcc\"", key("rebar")),
                     ));
                 }
                 if b.rebar.is_some() && angle.rem_euclid(45.0) != 0.0 {

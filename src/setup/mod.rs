@@ -6,10 +6,11 @@ use crate::engine::{
     ClumpInit, DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall,
 };
 use crate::geometry::lattice::pairs_within;
-use crate::geometry::plate::{plate, rebar_bonds, rebar_layers, support_mask, Edges};
+use crate::geometry::packing::{Fill, RandomSpec, SplitMix64};
+use crate::geometry::plate::{plate_with, rebar_bonds, rebar_layers, support_mask, Edges};
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::geometry::BodyGeometry;
-use crate::physics::concrete::Material;
+use crate::physics::concrete::{weibull_strength_factor, Material};
 use crate::real::{mat_vec, rotation_matrix};
 use crate::scene::*;
 
@@ -67,6 +68,8 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
     // Bodies of the same shape and resolution share one lattice fill (a breakwater has many
     // identical blocks).
     let mut fills: Vec<(String, BodyGeometry)> = Vec::new();
+    // The first bond class (and the rebar class) of each (fill, material) built so far.
+    let mut class_cache: Vec<((String, usize), (u32, u32))> = Vec::new();
     for (k, b) in s.bodies.iter().enumerate() {
         let mat_idx = names
             .iter()
@@ -75,8 +78,15 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         let mat: &Material = &mats[mat_idx];
         let target = b.particles.unwrap_or(s.resolution.particles_per_block);
         let d = b.diameter.or(s.resolution.diameter);
+        let fill = match s.resolution.packing {
+            PackingKind::Fcc => Fill::Fcc,
+            PackingKind::Random => Fill::Random(RandomSpec {
+                size_ratio: s.resolution.size_ratio,
+                seed: s.seed,
+            }),
+        };
         let key = format!(
-            "{:?} {:?} {:?} {:?} {d:?} {target} {}",
+            "{:?} {:?} {:?} {:?} {d:?} {target} {} {fill:?}",
             b.shape, b.block_type, b.dimensions_mm, b.size, b.lattice_angle_deg
         );
         let cached = fills
@@ -95,14 +105,16 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
                     b.block_type.clone().unwrap_or_else(|| "custom".into())
                 );
                 (
-                    cached.unwrap_or_else(|| t.geometry(d, target)),
+                    cached.unwrap_or_else(|| t.geometry_with(d, target, fill)),
                     kind,
                     t.nominal_mass,
                 )
             }
             Shape::Plate => {
                 let size = b.size.expect("validated");
-                let g = cached.unwrap_or_else(|| plate(size, d, target, b.lattice_angle_deg));
+                let g = cached
+                    .clone()
+                    .unwrap_or_else(|| plate_with(size, d, target, b.lattice_angle_deg, fill));
                 (
                     g,
                     format!("plate {}x{}x{} m", size[0], size[1], size[2]),
@@ -111,7 +123,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             }
         };
         if !fills.iter().any(|(k, _)| *k == key) {
-            fills.push((key, geom.clone()));
+            fills.push((key.clone(), geom.clone()));
         }
         let n = geom.positions.len();
         if n == 0 {
@@ -122,7 +134,13 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             ));
         }
         let mass_total = mat.density * geom.shape_volume;
-        let m = mass_total / n as f64;
+        // Each particle's share of the mass follows its volume (all equal in the lattice).
+        let r3: f64 = geom.radii.iter().map(|r| r * r * r).sum();
+        let masses: Vec<f64> = geom
+            .radii
+            .iter()
+            .map(|r| mass_total * r * r * r / r3)
+            .collect();
         let supported = match (&b.supports, b.size) {
             (Some(sp), Some(size)) => {
                 let edges = Edges {
@@ -153,11 +171,12 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             let low = geom
                 .positions
                 .iter()
-                .map(|q| mat_vec(&rot, *q)[2])
+                .zip(&geom.radii)
+                .map(|(q, r)| mat_vec(&rot, *q)[2] - r)
                 .fold(f64::INFINITY, f64::min);
-            origin[2] = z - (low - 0.5 * geom.diameter);
+            origin[2] = z - low;
         }
-        for (q, &held) in geom.positions.iter().zip(&supported) {
+        for (k_p, (q, &held)) in geom.positions.iter().zip(&supported).enumerate() {
             let r = mat_vec(&rot, *q);
             let x = [origin[0] + r[0], origin[1] + r[1], origin[2] + r[2]];
             let w = b.angular_velocity;
@@ -171,31 +190,80 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
                 x,
                 v,
                 w,
-                radius: 0.5 * geom.diameter,
-                mass: m,
+                radius: geom.radii[k_p],
+                mass: masses[k_p],
                 body: k as u32,
                 material: mat_idx as u32,
                 fixed: b.fixed || held,
             });
         }
-        let class = classes.len() as u32;
-        let params = mat.bond_params(geom.diameter, geom.diameter, m);
-        classes.push(params);
-        let rebar_class = classes.len() as u32;
-        if rebar.iter().any(|r| *r) {
-            classes.push(crate::physics::bond::BondParams {
-                fracture: false,
-                ..params
-            });
-        }
+        // Bond classes: one (and one for rebar) per lattice body; one per bond in a random
+        // packing, shared by the identical bodies of one fill and material (unless the
+        // strengths scatter per body).
+        let scatter = mat.weibull_modulus.filter(|_| geom.bond_areas.is_some());
+        let share_key = (key.clone(), mat_idx);
+        let shared = if scatter.is_none() {
+            class_cache
+                .iter()
+                .find(|(k, _)| *k == share_key)
+                .map(|(_, c)| *c)
+        } else {
+            None
+        };
+        let (class, rebar_class) = match shared {
+            Some(c) => c,
+            None => {
+                let class = classes.len() as u32;
+                match &geom.bond_areas {
+                    None => {
+                        let params = mat.bond_params(geom.diameter, geom.diameter, masses[0]);
+                        classes.push(params);
+                        if rebar.iter().any(|r| *r) {
+                            classes.push(crate::physics::bond::BondParams {
+                                fracture: false,
+                                ..params
+                            });
+                        }
+                    }
+                    Some(areas) => {
+                        let mut rng = SplitMix64::new(s.seed ^ (0xB0D5 + k as u64));
+                        for (&(i, j), &a) in geom.bonds.iter().zip(areas) {
+                            let (i, j) = (i as usize, j as usize);
+                            let (xi, xj) = (geom.positions[i], geom.positions[j]);
+                            let l0 = (0..3).map(|c| (xi[c] - xj[c]).powi(2)).sum::<f64>().sqrt();
+                            let w =
+                                scatter.map_or(1.0, |m| weibull_strength_factor(rng.uniform(), m));
+                            classes.push(mat.random_bond_params(
+                                l0,
+                                a,
+                                2.0 * geom.radii[i],
+                                2.0 * geom.radii[j],
+                                masses[i],
+                                masses[j],
+                                w,
+                            ));
+                        }
+                    }
+                }
+                let c = (class, class + 1);
+                class_cache.push((share_key, c));
+                c
+            }
+        };
         if b.rigid {
             clumps.push(ClumpInit {
                 first: first as u32,
                 count: n as u32,
             });
         } else if s.effects.bonds != crate::engine::BondMode::None {
-            for (&(i, j), &bar) in geom.bonds.iter().zip(&rebar) {
-                let c = if bar { rebar_class } else { class };
+            for (kb, (&(i, j), &bar)) in geom.bonds.iter().zip(&rebar).enumerate() {
+                let c = if geom.bond_areas.is_some() {
+                    class + kb as u32
+                } else if bar {
+                    rebar_class
+                } else {
+                    class
+                };
                 bonds.push((first as u32 + i, first as u32 + j, c));
             }
         }

@@ -62,11 +62,59 @@ pub fn uniaxial_test(
     v0: f64,
     t_end: f64,
 ) -> Result<UniaxialResult, String> {
+    uniaxial_test_with(
+        material,
+        size,
+        d,
+        Bar::Lattice(lattice_angle_deg),
+        v0,
+        t_end,
+    )
+}
+
+/// What a test bar is filled with.
+#[derive(Clone, Copy, Debug)]
+pub enum Bar {
+    /// The FCC lattice turned by this angle about z \[degrees\].
+    Lattice(f64),
+    /// A random packing (`resolution.packing = "random"`) from `seed`, generated with the bar's
+    /// long side along the packing's axis `axis` (0, 1, 2) and turned so that it lies along x:
+    /// the same generator loaded along each of its axes.
+    Random {
+        /// The packing's axis the bar is loaded along.
+        axis: usize,
+        /// Seed.
+        seed: u64,
+    },
+}
+
+/// [`uniaxial_test`] of a bar filled as `bar` says (`d` is the mean diameter of a random packing).
+pub fn uniaxial_test_with(
+    material: &Material,
+    size: [f64; 3],
+    d: f64,
+    bar: Bar,
+    v0: f64,
+    t_end: f64,
+) -> Result<UniaxialResult, String> {
+    let (angle, packing, axis) = match bar {
+        Bar::Lattice(a) => (a, String::new(), 0),
+        Bar::Random { axis, seed } => (
+            0.0,
+            format!("seed = {seed}\n[resolution]\npacking = \"random\"\n"),
+            axis,
+        ),
+    };
+    // The body's size with the bar's long side along `axis` (x -> axis, cyclically).
+    let mut placed = [0.0; 3];
+    for k in 0..3 {
+        placed[(k + axis) % 3] = size[k];
+    }
     let text = format!(
-        "title = \"tension bar\"\n[time]\nend = 1.0\n[effects]\ngravity = false\n[[bodies]]\n\
+        "title = \"tension bar\"\n{packing}[time]\nend = 1.0\n[effects]\ngravity = false\n[[bodies]]\n\
          name = \"bar\"\nshape = \"plate\"\nsize = [{}, {}, {}]\ndiameter = {d}\n\
-         position = [0.0, 0.0, 0.0]\nlattice_angle_deg = {lattice_angle_deg}\n",
-        size[0], size[1], size[2]
+         position = [0.0, 0.0, 0.0]\nlattice_angle_deg = {angle}\n",
+        placed[0], placed[1], placed[2]
     );
     let mut s = scene::parse(&text, "tension bar").map_err(|e| e.to_string())?;
     scene::validate_material(material, "tension bar", "concrete").map_err(|e| e.to_string())?;
@@ -74,6 +122,11 @@ pub fn uniaxial_test(
     let mut model = crate::setup::build(&s, "tension bar")
         .map_err(|e| e.to_string())?
         .model;
+    // Turn the bar back so that its long side lies along x.
+    for p in &mut model.particles {
+        let x = p.x;
+        p.x = [x[axis], x[(axis + 1) % 3], x[(axis + 2) % 3]];
+    }
     let xs: Vec<f64> = model.particles.iter().map(|p| p.x[0]).collect();
     let (x_lo, x_hi) = xs
         .iter()
