@@ -5,7 +5,10 @@
 //!
 //!     [DROP_RATE_EFFECT=1] cargo run --release --example drop_study -- [PARTICLES ...]   (default 700 2000)
 //!
-//! DROP_RATE_EFFECT=1 turns on the concrete's strain-rate effect (`strain_rate_effect = true`).
+//! DROP_RATE_EFFECT=1 turns on the concrete's strain-rate effect (`strain_rate_effect = true`);
+//! DROP_PACKING=random fills the block with the random packing; DROP_CONTACT_REFERENCE=D
+//! area-scales the contact with the reference diameter D \[m\] (`contact_reference_diameter`;
+//! D = "paper": the block's diameter at 700 particles).
 use breakwater::engine::cracks::{bond_cracks, crack_area, fragments};
 use breakwater::engine::{Engine, Simulator};
 
@@ -28,8 +31,31 @@ fn main() {
             "type = \"80t\"",
             &format!("type = \"80t\"\nparticles = {n}"),
         );
+        if let Ok(p) = std::env::var("DROP_PACKING") {
+            scene = scene.replacen(
+                "[time]",
+                &format!("[resolution]\npacking = \"{p}\"\n\n[time]"),
+                1,
+            );
+        }
+        let mut material = String::new();
         if std::env::var("DROP_RATE_EFFECT").is_ok() {
-            scene += "\n[materials.concrete]\nstrain_rate_effect = true\n";
+            material += "strain_rate_effect = true\n";
+        }
+        if let Ok(d) = std::env::var("DROP_CONTACT_REFERENCE") {
+            // "paper": the 80t block's FCC diameter at the paper's 700 particles.
+            let d: f64 = if d == "paper" {
+                breakwater::geometry::tetrapod::TetrapodDims::of_type("80t")
+                    .unwrap()
+                    .geometry(None, 700)
+                    .diameter
+            } else {
+                d.parse().expect("a diameter in m or \"paper\"")
+            };
+            material += &format!("contact_reference_diameter = {d}\n");
+        }
+        if !material.is_empty() {
+            scene += &format!("\n[materials.concrete]\n{material}");
         }
         let s = breakwater::scene::parse(&scene, "drop").unwrap();
         let b = breakwater::setup::build(&s, "drop").unwrap();

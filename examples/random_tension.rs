@@ -4,7 +4,7 @@
 //! and f'c the default concrete was given. The way `RANDOM_*` factors in `physics::concrete`
 //! were found.
 //!
-//!     cargo run --release --example random_tension [-- SEED [AXES]]   (AXES e.g. 012)
+//!     [RANDOM_COMPRESSION=1] [RANDOM_BAR_SCALE=K] cargo run --release --example random_tension [-- SEED [AXES]]   (AXES e.g. 012)
 
 use breakwater::physics::concrete::Material;
 use breakwater::validation::uniaxial::{uniaxial_test_with, Bar};
@@ -18,9 +18,12 @@ fn main() {
     let m = Material::default();
     let (f_t, f_c) = (m.tensile_strength(), m.compressive_strength);
     let compress = std::env::var("RANDOM_COMPRESSION").is_ok();
+    // RANDOM_BAR_SCALE=k: a bar k times larger in each direction (k^3 times the particles).
+    let k: f64 = std::env::var("RANDOM_BAR_SCALE").map_or(1.0, |s| s.parse().expect("a scale"));
+    let size = [0.8 * k, 0.3 * k, 0.3 * k];
     for axis in axes {
         let bar = Bar::Random { axis, seed };
-        let t = uniaxial_test_with(&m, [0.8, 0.3, 0.3], 0.05, bar, 0.005, 0.06).expect("tension");
+        let t = uniaxial_test_with(&m, size, 0.05, bar, 0.005, 0.06 * k).expect("tension");
         println!(
             "axis {axis} tension ({} particles): modulus {:.4e} Pa ({:.4} E), peak {:.4e} Pa ({:.4} f_t), G_f {:.1} J/m^2 (work {:.1}), modes at peak {:?}",
             t.particles,
@@ -33,8 +36,7 @@ fn main() {
             t.modes_at_peak
         );
         if compress {
-            let c = uniaxial_test_with(&m, [0.8, 0.3, 0.3], 0.05, bar, -0.02, 0.1)
-                .expect("compression");
+            let c = uniaxial_test_with(&m, size, 0.05, bar, -0.02, 0.1 * k).expect("compression");
             println!(
                 "axis {axis} compression: modulus {:.4e} Pa ({:.4} E), peak {:.4e} Pa ({:.4} f'c), modes at peak {:?}",
                 c.modulus,

@@ -375,3 +375,45 @@ fn the_concrete_keys_of_the_new_envelope() {
     ));
     assert_has(&m, &["line 2", "expected a boolean"]);
 }
+
+#[test]
+fn cylinders_random_packings_and_area_contacts_are_checked() {
+    let cyl = |size: &str, extra: &str| {
+        format!("[[bodies]]\nshape = \"cylinder\"\nsize = {size}\nparticles = 200\nposition = [0.0, 0.0, 1.0]\n{extra}")
+    };
+    let m = error_of(&cyl("[0.15, 0.2, 0.3]", ""));
+    assert_has(&m, &["bodies[0].size", "circular", "0.15", "0.2"]);
+    let m = error_of(&cyl("[0.15, 0.15, -0.3]", ""));
+    assert_has(&m, &["bodies[0].size (L)", "positive"]);
+    let m = error_of("[[bodies]]\nshape = \"cylinder\"\nposition = [0.0, 0.0, 1.0]\n");
+    assert_has(&m, &["bodies[0].size", "[D, D, L]"]);
+    let m = error_of(&cyl("[0.15, 0.15, 0.3]", "type = \"5t\"\n"));
+    assert_has(&m, &["bodies[0].shape", "only a size"]);
+    // A good cylinder builds, in both fills.
+    for fill in ["fcc", "random"] {
+        let text = format!(
+            "[resolution]\npacking = \"{fill}\"\n{}",
+            cyl("[0.15, 0.15, 0.3]", "")
+        );
+        let s = scene::parse(&text, "good.toml").unwrap();
+        let b = breakwater::setup::build(&s, "good.toml").unwrap();
+        assert!(
+            b.bodies[0].particles > 150,
+            "{fill}: {}",
+            b.bodies[0].particles
+        );
+    }
+    let m = error_of(&format!("[resolution]\nsize_ratio = 5.0\n{BLOCK}"));
+    assert_has(&m, &["resolution.size_ratio", "[1, 4]", "5"]);
+    let m = error_of(&format!(
+        "[materials.concrete]\ncontact_reference_diameter = 0.0\n{BLOCK}"
+    ));
+    assert_has(
+        &m,
+        &["materials.concrete.contact_reference_diameter", "positive"],
+    );
+    let m = error_of(&format!(
+        "[materials.concrete]\nweibull_modulus = -3.0\n{BLOCK}"
+    ));
+    assert_has(&m, &["materials.concrete.weibull_modulus", "at least 1"]);
+}

@@ -7,6 +7,7 @@
 //! (`packing`), bonded to its neighbours in the radical tessellation (`laguerre`) with the
 //! faces' areas: no preferred directions, no planes of bonds for cracks to follow.
 
+pub mod cylinder;
 pub mod fit;
 pub mod laguerre;
 pub mod lattice;

@@ -35,11 +35,11 @@ pub const LATTICE_FRACTURE_FACTOR: f64 = 0.34;
 /// --release --example lattice_tension -- random`).
 pub const RANDOM_AREA_FACTOR: f64 = 1.422;
 /// The random packing's bond tensile factor (as [`LATTICE_TENSILE_FACTOR`] for the lattice).
-pub const RANDOM_TENSILE_FACTOR: f64 = 0.868;
+pub const RANDOM_TENSILE_FACTOR: f64 = 0.90;
 /// The random packing's bond compressive factor (as [`LATTICE_COMPRESSIVE_FACTOR`]).
 pub const RANDOM_COMPRESSIVE_FACTOR: f64 = 1.68;
 /// The random packing's bond fracture-energy factor (as [`LATTICE_FRACTURE_FACTOR`]).
-pub const RANDOM_FRACTURE_FACTOR: f64 = 1.0;
+pub const RANDOM_FRACTURE_FACTOR: f64 = 0.25;
 
 /// A bond's strength factor from the Weibull distribution of modulus `m` and mean 1, at the
 /// quantile `u` in [0, 1): (-ln(1 - u))^(1/m) / Gamma(1 + 1/m).

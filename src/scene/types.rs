@@ -167,6 +167,9 @@ pub enum Shape {
     Tetrapod,
     /// A rectangular plate (box) of `size`.
     Plate,
+    /// A circular cylinder of `size = [D, D, L]`: diameter D across body x and y, length L
+    /// along body z (a splitting-test specimen).
+    Cylinder,
 }
 
 /// A body.
@@ -184,7 +187,7 @@ pub struct BodySpec {
     /// Custom tetrapod dimensions [d, S, h, 2r1, 2r2] in mm (the paper's table columns).
     #[serde(default)]
     pub dimensions_mm: Option<[f64; 5]>,
-    /// Plate size \[m\] (x, y, z).
+    /// Plate size \[m\] (x, y, z); a cylinder's [D, D, L].
     #[serde(default)]
     pub size: Option<[f64; 3]>,
     /// Position of the body's reference point (tetrapod: the centre of the legs; plate: its

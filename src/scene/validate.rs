@@ -260,7 +260,7 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                     return Err(SceneError::new(
                         file,
                         key("size"),
-                        "only a plate has a size",
+                        "only a plate or a cylinder has a size",
                     ));
                 }
                 if b.rebar.is_some() || b.supports.is_some() {
@@ -279,6 +279,37 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         file,
                         key("lattice_angle_deg"),
                         "only a plate's lattice can be turned",
+                    ));
+                }
+            }
+            Shape::Cylinder => {
+                let Some(size) = b.size else {
+                    return Err(SceneError::new(
+                        file,
+                        key("size"),
+                        "a cylinder needs size = [D, D, L] in m (diameter across x and y, length along z)",
+                    ));
+                };
+                for (c, v) in ["D", "D", "L"].iter().zip(size) {
+                    positive(file, &format!("{} ({c})", key("size")), v)?;
+                }
+                if size[0] != size[1] {
+                    return Err(SceneError::new(
+                        file,
+                        key("size"),
+                        format!("a cylinder is circular: size[0] and size[1] are both its diameter, got {} and {}", size[0], size[1]),
+                    ));
+                }
+                if b.block_type.is_some()
+                    || b.dimensions_mm.is_some()
+                    || b.rebar.is_some()
+                    || b.supports.is_some()
+                    || b.lattice_angle_deg != 0.0
+                {
+                    return Err(SceneError::new(
+                        file,
+                        key("shape"),
+                        "a cylinder has only a size: no type, dimensions_mm, rebar, supports or lattice_angle_deg",
                     ));
                 }
             }

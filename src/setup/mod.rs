@@ -5,6 +5,7 @@
 use crate::engine::{
     ClumpInit, DtControl, Effects, Engine, EngineError, Model, ParticleInit, Wall,
 };
+use crate::geometry::cylinder::cylinder;
 use crate::geometry::lattice::pairs_within;
 use crate::geometry::packing::{Fill, RandomSpec, SplitMix64};
 use crate::geometry::plate::{plate_with, rebar_bonds, rebar_layers, support_mask, Edges};
@@ -108,6 +109,17 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
                     cached.unwrap_or_else(|| t.geometry_with(d, target, fill)),
                     kind,
                     t.nominal_mass,
+                )
+            }
+            Shape::Cylinder => {
+                let size = b.size.expect("validated");
+                let g = cached
+                    .clone()
+                    .unwrap_or_else(|| cylinder(size[0], size[2], d, target, fill));
+                (
+                    g,
+                    format!("cylinder D {} m, L {} m", size[0], size[2]),
+                    None,
                 )
             }
             Shape::Plate => {

@@ -2,6 +2,8 @@
 //! a concrete plate (Figs. 7-8); and the model concrete's own stiffness and strength (uniaxial tests
 //! of the lattice).
 
+pub mod bending;
+pub mod brazilian;
 pub mod crack_mode;
 pub mod failure_mode;
 pub mod plate;

@@ -1,0 +1,41 @@
+//! The Brazilian splitting test (`validation::brazilian`) at several particle sizes: the
+//! splitting strength against the uniaxial tensile strength (fib MC2010: f_ct,sp between f_t and
+//! f_t / 0.9).
+//!
+//!     cargo run --release --example splitting_test [-- D1,D2,... [PACKING [V0 [T_END]]]]
+
+use breakwater::physics::concrete::Material;
+use breakwater::validation::brazilian::splitting_test;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ds: Vec<f64> = args.first().map_or(vec![0.015, 0.01], |s| {
+        s.split(',')
+            .map(|x| x.parse().expect("a diameter"))
+            .collect()
+    });
+    let packing = args.get(1).map_or("random".to_string(), |s| s.clone());
+    let v0: f64 = args.get(2).map_or(0.002, |s| s.parse().expect("a speed"));
+    let t_end: f64 = args.get(3).map_or(0.05, |s| s.parse().expect("a time"));
+    let m = Material::default();
+    let (dia, len) = (0.15, 0.075);
+    println!(
+        "disc D = {dia} m, L = {len} m; {packing}; v0 = {v0} m/s each; f_t given {:.4e} Pa",
+        m.tensile_strength()
+    );
+    for d in ds {
+        let t0 = std::time::Instant::now();
+        let r = splitting_test(&m, dia, len, d, &packing, 1, v0, t_end).expect("splitting test");
+        println!(
+            "d = {d}: {} particles, peak {:.4e} N, f_ct,sp {:.4e} Pa = {:.3} f_t (f_t / f_ct,sp = {:.3}), split {}, failed bonds {:.1} %, {:.1} s",
+            r.particles,
+            r.peak_load,
+            r.splitting_strength,
+            r.splitting_strength / m.tensile_strength(),
+            m.tensile_strength() / r.splitting_strength,
+            r.split,
+            100.0 * r.failed_fraction,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+}

@@ -1,0 +1,109 @@
+//! The Brazilian (splitting) test: a disc of concrete compressed across a diameter between two
+//! narrow loading strips splits along that diameter at the load P with the splitting tensile
+//! strength f_ct,sp = 2 P / (pi D L) (the elastic stress across the loaded diameter is a nearly
+//! uniform tension of that size). fib Model Code 2010 (5.1.5.1) relates it to the uniaxial
+//! tensile strength by f_ctm = alpha_sp f_ct,sp with alpha_sp = 1.0 (the CEB-FIP Model Code 1990
+//! took 0.9), so the model's f_ct,sp should lie between f_t and f_t / 0.9.
+//!
+//! Set-up: a cylinder of diameter D and length L (`shape = "cylinder"`), its axis along z,
+//! gravity off, loaded along x: the loading strips are the particles within D / 24 + d / 2 of
+//! the x axis in y (a strip of about D / 12, as ASTM C496's bearing strips) and within 0.6 d of
+//! the disc's extreme x, moving towards each other at v0 each. P: the force the disc pushes back
+//! on one strip. Ends when P falls below 1 % of its peak after the peak (split) or at `t_end`.
+
+use crate::engine::{Engine, Simulator};
+use crate::physics::concrete::Material;
+use crate::scene;
+
+/// What a splitting test gives.
+#[derive(Clone, Copy, Debug)]
+pub struct SplittingResult {
+    /// Particles of the disc.
+    pub particles: usize,
+    /// Peak load \[N\].
+    pub peak_load: f64,
+    /// Splitting tensile strength 2 P / (pi D L) \[Pa\].
+    pub splitting_strength: f64,
+    /// Whether the load fell below 1 % of its peak before `t_end`.
+    pub split: bool,
+    /// Bonds failed (any bit) at the end, of all bonds.
+    pub failed_fraction: f64,
+}
+
+/// Runs the test on a disc of diameter `diameter` and length `length` \[m\] of `material`,
+/// particles of (mean) diameter `d` packed as `packing` ("random" or "fcc") from `seed`, the
+/// strips moving at `v0` \[m/s\] each, until `t_end` \[s\].
+#[allow(clippy::too_many_arguments)]
+pub fn splitting_test(
+    material: &Material,
+    diameter: f64,
+    length: f64,
+    d: f64,
+    packing: &str,
+    seed: u64,
+    v0: f64,
+    t_end: f64,
+) -> Result<SplittingResult, String> {
+    let text = format!(
+        "title = \"splitting test\"\nseed = {seed}\n[resolution]\npacking = \"{packing}\"\n\
+         [time]\nend = 1.0\n[effects]\ngravity = false\n[[bodies]]\nname = \"disc\"\n\
+         shape = \"cylinder\"\nsize = [{diameter}, {diameter}, {length}]\ndiameter = {d}\n\
+         position = [0.0, 0.0, 0.0]\n"
+    );
+    let mut s = scene::parse(&text, "splitting test").map_err(|e| e.to_string())?;
+    scene::validate_material(material, "splitting test", "concrete").map_err(|e| e.to_string())?;
+    s.materials.insert("concrete".into(), material.clone());
+    let mut model = crate::setup::build(&s, "splitting test")
+        .map_err(|e| e.to_string())?
+        .model;
+    let half_strip = diameter / 24.0 + 0.5 * d;
+    let in_strip = |x: [f64; 3]| x[1].abs() < half_strip;
+    let (x_lo, x_hi) = model
+        .particles
+        .iter()
+        .filter(|p| in_strip(p.x))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.x[0]), b.max(p.x[0]))
+        });
+    let mut right = Vec::new();
+    for (i, p) in model.particles.iter_mut().enumerate() {
+        if !in_strip(p.x) {
+            continue;
+        }
+        if p.x[0] > x_hi - 0.6 * d {
+            p.fixed = true;
+            p.v = [-v0, 0.0, 0.0];
+            right.push(i);
+        } else if p.x[0] < x_lo + 0.6 * d {
+            p.fixed = true;
+            p.v = [v0, 0.0, 0.0];
+        }
+    }
+    if right.is_empty() {
+        return Err("splitting test: no loading particles; use smaller particles".into());
+    }
+    let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
+    let (mut peak, mut t_peak) = (0.0_f64, 0.0);
+    let mut split = false;
+    while e.time() < t_end {
+        e.step().map_err(|e| e.to_string())?;
+        // The disc pushes the right strip towards +x.
+        let p_load = right.iter().map(|&i| e.state().force[i][0]).sum::<f64>();
+        if p_load > peak {
+            peak = p_load;
+            t_peak = e.time();
+        }
+        if peak > 0.0 && e.time() > 2.0 * t_peak && p_load < 0.01 * peak {
+            split = true;
+            break;
+        }
+    }
+    let (failed, _) = e.bond_counts();
+    Ok(SplittingResult {
+        particles: model.particles.len(),
+        peak_load: peak,
+        splitting_strength: 2.0 * peak / (std::f64::consts::PI * diameter * length),
+        split,
+        failed_fraction: failed as f64 / model.bonds.len().max(1) as f64,
+    })
+}
