@@ -27,9 +27,10 @@ fn main() {
         let t0 = std::time::Instant::now();
         let r = splitting_test(&m, dia, len, d, &packing, 1, v0, t_end).expect("splitting test");
         println!(
-            "d = {d}: {} particles, peak {:.4e} N, f_ct,sp {:.4e} Pa = {:.3} f_t (f_t / f_ct,sp = {:.3}), split {}, failed bonds {:.1} %, {:.1} s",
+            "d = {d}: {} particles, peak {:.4e} N at {:.4e} s, f_ct,sp {:.4e} Pa = {:.3} f_t (f_t / f_ct,sp = {:.3}), split {}, failed bonds {:.1} %, {:.1} s",
             r.particles,
             r.peak_load,
+            r.peak_time,
             r.splitting_strength,
             r.splitting_strength / m.tensile_strength(),
             m.tensile_strength() / r.splitting_strength,

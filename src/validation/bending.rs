@@ -156,7 +156,8 @@ pub fn notched_beam(
         }
         if let Some(tc) = t_contact {
             let (dl, dl_peak) = (v0 * (t - tc), peak.1 - v0 * tc);
-            if dl > 3.0 * dl_peak && p_load < 0.01 * peak.0 {
+            // (A bounce at the first touch also drops the load: a separation needs broken bonds.)
+            if dl > 3.0 * dl_peak && p_load < 0.01 * peak.0 && e.bond_counts().1 > 0 {
                 separated = true;
                 break;
             }

@@ -22,6 +22,8 @@ pub struct SplittingResult {
     pub particles: usize,
     /// Peak load \[N\].
     pub peak_load: f64,
+    /// When the peak was reached \[s\].
+    pub peak_time: f64,
     /// Splitting tensile strength 2 P / (pi D L) \[Pa\].
     pub splitting_strength: f64,
     /// Whether the load fell below 1 % of its peak before `t_end`.
@@ -102,6 +104,7 @@ pub fn splitting_test(
     Ok(SplittingResult {
         particles: model.particles.len(),
         peak_load: peak,
+        peak_time: t_peak,
         splitting_strength: 2.0 * peak / (std::f64::consts::PI * diameter * length),
         split,
         failed_fraction: failed as f64 / model.bonds.len().max(1) as f64,

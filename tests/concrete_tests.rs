@@ -1,0 +1,39 @@
+//! The laboratory tests of concrete on the model (issue 12, point 1), coarse enough for CI: a
+//! Brazilian splitting test and a notched beam in three-point bending of the random packing.
+//! The full-size and convergence runs are examples (`splitting_test`, `notched_beam`) and their
+//! numbers are in VALIDATION.md; these tests hold the coarse runs to what was measured there,
+//! so a change of the bond law that moves them shows.
+
+use breakwater::physics::concrete::Material;
+use breakwater::validation::bending::notched_beam;
+use breakwater::validation::brazilian::splitting_test;
+
+#[test]
+fn the_splitting_strength_of_a_disc() {
+    // D 0.15 m, L 0.075 m, mean d 0.015 m (433 particles). Measured 1.366 f_t (1.360 at
+    // d = 0.01 m), the peak at 0.022 s: the model splits at about 1.36 f_t where fib MC2010 puts f_ct,sp between f_t
+    // and f_t / 0.9 (VALIDATION.md), a disagreement recorded, not tuned away.
+    let m = Material::default();
+    let r = splitting_test(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, PEAK_BY).unwrap();
+    let ratio = r.splitting_strength / m.tensile_strength();
+    eprintln!("f_ct,sp = {ratio:.4} f_t at {:.4e} s", r.peak_time);
+    assert!(r.peak_time < 0.8 * PEAK_BY, "the peak was not reached: {}", r.peak_time);
+    assert!((ratio / 1.366 - 1.0).abs() < 0.05, "{ratio}");
+}
+
+const PEAK_BY: f64 = 0.035;
+
+#[test]
+fn a_notched_beam_has_a_bending_peak() {
+    // h 0.4 m, b 0.2 m, span 1.2 m, notch 0.133 m, mean d 0.05 m (about 1100 particles), to
+    // past its peak. Measured (VALIDATION.md, to 1 mm) nominal strength 1.453 f_t.
+    let m = Material::default();
+    let r = notched_beam(&m, 0.4, 0.05, "random", 1, 0.004, 0.1).unwrap();
+    let ratio = r.nominal_strength / m.tensile_strength();
+    eprintln!("nominal strength {ratio:.4} f_t at {:.4e} m; modes {:?}", r.peak.1, r.modes);
+    assert!(r.peak.1 < 0.8 * 0.004 * 0.1, "the peak was not reached: {}", r.peak.1);
+    assert!(r.modes[0] > 0 && r.modes[3] > 0, "the ligament cracks: {:?}", r.modes);
+    assert!((ratio / NOMINAL - 1.0).abs() < 0.05, "{ratio}");
+}
+
+const NOMINAL: f64 = 1.453;
