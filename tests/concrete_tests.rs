@@ -17,7 +17,11 @@ fn the_splitting_strength_of_a_disc() {
     let r = splitting_test(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, PEAK_BY).unwrap();
     let ratio = r.splitting_strength / m.tensile_strength();
     eprintln!("f_ct,sp = {ratio:.4} f_t at {:.4e} s", r.peak_time);
-    assert!(r.peak_time < 0.8 * PEAK_BY, "the peak was not reached: {}", r.peak_time);
+    assert!(
+        r.peak_time < 0.8 * PEAK_BY,
+        "the peak was not reached: {}",
+        r.peak_time
+    );
     assert!((ratio / 1.366 - 1.0).abs() < 0.05, "{ratio}");
 }
 
@@ -30,9 +34,20 @@ fn a_notched_beam_has_a_bending_peak() {
     let m = Material::default();
     let r = notched_beam(&m, 0.4, 0.05, "random", 1, 0.004, 0.1).unwrap();
     let ratio = r.nominal_strength / m.tensile_strength();
-    eprintln!("nominal strength {ratio:.4} f_t at {:.4e} m; modes {:?}", r.peak.1, r.modes);
-    assert!(r.peak.1 < 0.8 * 0.004 * 0.1, "the peak was not reached: {}", r.peak.1);
-    assert!(r.modes[0] > 0 && r.modes[3] > 0, "the ligament cracks: {:?}", r.modes);
+    eprintln!(
+        "nominal strength {ratio:.4} f_t at {:.4e} m; modes {:?}",
+        r.peak.1, r.modes
+    );
+    assert!(
+        r.peak.1 < 0.8 * 0.004 * 0.1,
+        "the peak was not reached: {}",
+        r.peak.1
+    );
+    assert!(
+        r.modes[0] > 0 && r.modes[3] > 0,
+        "the ligament cracks: {:?}",
+        r.modes
+    );
     assert!((ratio / NOMINAL - 1.0).abs() < 0.05, "{ratio}");
 }
 

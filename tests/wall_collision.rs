@@ -62,3 +62,25 @@ fn side_first_meets_the_wall_with_two_legs() {
     assert!(left > 0 && left == right, "{left} vs {right}");
     assert!(front.iter().all(|p| p.x[1].abs() > 0.1 && p.x[2] < 0.0));
 }
+
+#[test]
+fn the_area_scaled_contact_gives_the_same_tip_force_at_700_and_1500_particles() {
+    // Fig. 6's resolution study (VALIDATION.md): with elastic bonds the tip-first peak force at
+    // 1 m/s grows by 11.7 % from 700 to 1500 particles with eq 1 per particle, by 3.9 % with
+    // the area-scaled contact (reference: the block's 700-particle diameter).
+    let d_ref = Some(breakwater::validation::wall::paper_reference_diameter());
+    let f = |n: usize| {
+        breakwater::validation::wall::impact_on(
+            breakwater::engine::Backend::Cpu,
+            1.0,
+            n,
+            BondMode::Elastic,
+            Orientation::Tip,
+            d_ref,
+        )
+        .peak_force
+    };
+    let (coarse, fine) = (f(700), f(1500));
+    eprintln!("peak force 700: {coarse:.5e} N, 1500: {fine:.5e} N");
+    assert!((fine / coarse - 1.0).abs() < 0.06, "{coarse} vs {fine}");
+}
