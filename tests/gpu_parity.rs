@@ -148,6 +148,26 @@ fn breaking_case_with_the_rate_effect_matches_cpu_f64() {
     assert!(rel < 1e-11, "{rel}");
 }
 
+/// The same impact with a random packing (one bond law per bond, polydisperse radii, Laguerre
+/// areas) and the area-scaled contact (reference diameter 0.5 m, the block's particles about
+/// 0.56 m): the same failed and broken sets.
+#[test]
+fn breaking_case_with_a_random_packing_and_area_contact_matches_cpu_f64() {
+    if !gpu_available(true) {
+        return;
+    }
+    let m = drop_model(
+        20.0,
+        "axis = [1.0, 1.0, 0.0]\nangle_deg = 25.0\n[resolution]\npacking = \"random\"\n[materials.concrete]\ncontact_reference_diameter = 0.5",
+    );
+    assert!(m.bond_classes.len() > 1000 && m.contact_laws[0].r_ref > 0.0);
+    let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 1500);
+    eprintln!("20 m/s impact, random packing, area contact, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
+    assert!(cs.iter().any(|s| *s & status::BROKEN != 0));
+    assert_eq!(cs, gs, "failed and broken sets differ");
+    assert!(rel < 1e-11, "{rel}");
+}
+
 /// A small reinforced plate on its edge supports hit hard by a block: fixed support particles,
 /// the never-failing rebar class beside fracture bonds, contacts between different diameters.
 #[test]
