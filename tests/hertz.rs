@@ -91,9 +91,19 @@ fn pair_model(zeta: f64, dt: f64) -> Model {
 /// One sphere moving at V along -x onto a wall at x = 0.
 fn wall_model(kind: WallKind, dt: f64) -> Model {
     let p = particle([R + 1e-6, 0.0, 0.0], [-V, 0.0, 0.0], R, M);
+    one_on_a_wall(p, law(0.0), kind, dt)
+}
+
+/// The particle `p` alone with the contact law `law` and a wall of `kind` at x = 0.
+fn one_on_a_wall(
+    p: breakwater::engine::ParticleInit,
+    law: ContactLaw<f64>,
+    kind: WallKind,
+    dt: f64,
+) -> Model {
     let mut m = model(
         vec![p],
-        law(0.0),
+        law,
         Effects {
             gravity: false,
             contacts: true,
@@ -224,22 +234,12 @@ fn damped_rebound_matches_the_damping_ratio() {
 /// density `sigma`, moving at V onto a same-material wall, with the law's area scaling.
 fn face_particle_model(r: f64, sigma: f64, r_ref: f64, dt: f64) -> Model {
     let p = particle([r + 1e-7, 0.0, 0.0], [-V, 0.0, 0.0], r, sigma * 4.0 * r * r);
-    let mut m = model(
-        vec![p],
+    one_on_a_wall(
+        p,
         ContactLaw { r_ref, ..law(0.0) },
-        Effects {
-            gravity: false,
-            contacts: true,
-            bonds: BondMode::None,
-        },
-        DtControl::Fixed(dt),
-    );
-    m.walls = vec![Wall {
-        point: [0.0; 3],
-        normal: [1.0, 0.0, 0.0],
-        kind: WallKind::SameMaterial,
-    }];
-    m
+        WallKind::SameMaterial,
+        dt,
+    )
 }
 
 #[test]

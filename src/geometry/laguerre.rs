@@ -16,28 +16,13 @@
 //! faces, so this is fast enough for packings of 1e5 particles.
 
 use super::lattice::pairs_within;
+use crate::real::{cross, dot, sub};
 use rayon::prelude::*;
 
 /// A convex polyhedron: faces as (neighbour id, vertices in order around the face); ids below
 /// zero are the bounding cube's faces.
 struct Cell {
     faces: Vec<(i64, Vec<[f64; 3]>)>,
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// Area of a planar convex polygon whose vertices are in order around it.

@@ -19,6 +19,7 @@
 
 use super::laguerre::laguerre_faces;
 use super::lattice::{pairs_within, BodyGeometry};
+use crate::real::{add, dot, norm, scale, sub};
 use rayon::prelude::*;
 
 /// Volume of the spheres as a fraction of the shape's volume. A random close packing of equal
@@ -137,9 +138,9 @@ pub fn random_packing(
         .map(|_| 1.0 + (size_ratio - 1.0) * rng.uniform())
         .collect();
     let v: f64 = radii.iter().map(|r| r * r * r).sum::<f64>() * 4.0 / 3.0 * std::f64::consts::PI;
-    let scale = (SOLID_FRACTION * volume / v).cbrt();
+    let size_scale = (SOLID_FRACTION * volume / v).cbrt();
     for r in &mut radii {
-        *r *= scale;
+        *r *= size_scale;
     }
     let mut x: Vec<[f64; 3]> = Vec::with_capacity(n);
     let mut tries = 0u64;
@@ -177,14 +178,14 @@ pub fn random_packing(
                 let mut worst = 0.0f64;
                 for &j in &near[i] {
                     let j = j as usize;
-                    let e = [x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]];
-                    let dist = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+                    let e = sub(x[i], x[j]);
+                    let dist = norm(e);
                     let o = grow * (radii[i] + radii[j]) - dist;
                     if o > 0.0 && dist > 0.0 {
                         // A partner held at the surface cannot give way: take all of it.
                         let share = if blocked[j] && !blocked[i] { 1.0 } else { 0.5 };
                         let s = share * o / dist;
-                        d = [d[0] + s * e[0], d[1] + s * e[1], d[2] + s * e[2]];
+                        d = add(d, scale(e, s));
                         worst = worst.max(o / (grow * radii[i].min(radii[j])));
                     }
                 }
@@ -197,11 +198,9 @@ pub fn random_packing(
             if d.iter().all(|c| *c == 0.0) {
                 continue;
             }
-            let add = |p: [f64; 3], d: [f64; 3], f: f64| {
-                [p[0] + f * d[0], p[1] + f * d[1], p[2] + f * d[2]]
-            };
-            if inside(add(*p, *d, 1.0)) {
-                *p = add(*p, *d, 1.0);
+            let step = |p: [f64; 3], d: [f64; 3], f: f64| add(p, scale(d, f));
+            if inside(step(*p, *d, 1.0)) {
+                *p = step(*p, *d, 1.0);
                 continue;
             }
             // At the surface: slide along it (the move less its part along the outward normal,
@@ -209,13 +208,13 @@ pub fn random_packing(
             // move, else stay.
             blocked[i] = true;
             let n_out = outward_normal(inside, *p, radii[i]);
-            let dn = d[0] * n_out[0] + d[1] * n_out[1] + d[2] * n_out[2];
-            let slide = if dn > 0.0 { add(*d, n_out, -dn) } else { *d };
+            let dn = dot(*d, n_out);
+            let slide = if dn > 0.0 { step(*d, n_out, -dn) } else { *d };
             for q in [
-                add(*p, slide, 1.0),
-                add(*p, slide, 0.5),
-                add(*p, *d, 0.5),
-                add(*p, *d, 0.25),
+                step(*p, slide, 1.0),
+                step(*p, slide, 0.5),
+                step(*p, *d, 0.5),
+                step(*p, *d, 0.25),
             ] {
                 if inside(q) {
                     *p = q;
@@ -232,8 +231,7 @@ pub fn random_packing(
     let mut keep = vec![true; n];
     for (i, j) in pairs_within(&x, 2.0 * r_max) {
         let (i, j) = (i as usize, j as usize);
-        let e = [x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]];
-        let dist = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+        let dist = norm(sub(x[i], x[j]));
         let r_small = radii[i].min(radii[j]);
         if keep[i] && keep[j] && radii[i] + radii[j] - dist > DROP_OVERLAP * r_small {
             keep[if radii[i] < radii[j] { i } else { j }] = false;
@@ -243,8 +241,7 @@ pub fn random_packing(
     for (i, j) in pairs_within(&x, 2.0 * r_max) {
         let (i, j) = (i as usize, j as usize);
         if keep[i] && keep[j] {
-            let e = [x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]];
-            let dist = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+            let dist = norm(sub(x[i], x[j]));
             max_overlap = f64::max(
                 max_overlap,
                 (radii[i] + radii[j] - dist) / radii[i].min(radii[j]),
@@ -334,8 +331,7 @@ impl BodyGeometry {
         let (mut bonds, mut areas) = (Vec::new(), Vec::new());
         for (i, j, a) in faces {
             let (xi, xj) = (p.positions[i as usize], p.positions[j as usize]);
-            let d = ((xi[0] - xj[0]).powi(2) + (xi[1] - xj[1]).powi(2) + (xi[2] - xj[2]).powi(2))
-                .sqrt();
+            let d = norm(sub(xi, xj));
             if a > 0.0 && d < BOND_REACH * (p.radii[i as usize] + p.radii[j as usize]) {
                 bonds.push((i, j));
                 areas.push(a);

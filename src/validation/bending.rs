@@ -16,7 +16,6 @@
 
 use crate::engine::{Engine, Simulator};
 use crate::physics::concrete::Material;
-use crate::scene;
 
 /// What a beam test gives.
 #[derive(Clone, Debug)]
@@ -63,18 +62,13 @@ pub fn notched_beam(
          [time]\nend = 1.0\n[effects]\ngravity = false\n[[bodies]]\nname = \"beam\"\n\
          shape = \"plate\"\nsize = [{l}, {b}, {h}]\ndiameter = {d}\nposition = [0.0, 0.0, 0.0]\n"
     );
-    let mut s = scene::parse(&text, "notched beam").map_err(|e| e.to_string())?;
-    scene::validate_material(material, "notched beam", "concrete").map_err(|e| e.to_string())?;
     // Rollers: the supports must not hold the beam's ends apart (held supports would carry the
     // load by arching, not bending). The contacts are made frictionless for that.
     let material = Material {
         friction: 0.0,
         ..material.clone()
     };
-    s.materials.insert("concrete".into(), material);
-    let mut model = crate::setup::build(&s, "notched beam")
-        .map_err(|e| e.to_string())?
-        .model;
+    let mut model = super::specimen_model(&text, &material, "notched beam")?;
     let x: Vec<[f64; 3]> = model.particles.iter().map(|p| p.x).collect();
     let z_notch = -0.5 * h + a0;
     model.bonds.retain(|&(i, j, _)| {

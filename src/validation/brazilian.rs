@@ -13,7 +13,6 @@
 
 use crate::engine::{Engine, Simulator};
 use crate::physics::concrete::Material;
-use crate::scene;
 
 /// What a splitting test gives.
 #[derive(Clone, Copy, Debug)]
@@ -52,12 +51,7 @@ pub fn splitting_test(
          shape = \"cylinder\"\nsize = [{diameter}, {diameter}, {length}]\ndiameter = {d}\n\
          position = [0.0, 0.0, 0.0]\n"
     );
-    let mut s = scene::parse(&text, "splitting test").map_err(|e| e.to_string())?;
-    scene::validate_material(material, "splitting test", "concrete").map_err(|e| e.to_string())?;
-    s.materials.insert("concrete".into(), material.clone());
-    let mut model = crate::setup::build(&s, "splitting test")
-        .map_err(|e| e.to_string())?
-        .model;
+    let mut model = super::specimen_model(&text, material, "splitting test")?;
     let half_strip = diameter / 24.0 + 0.5 * d;
     let in_strip = |x: [f64; 3]| x[1].abs() < half_strip;
     let (x_lo, x_hi) = model

@@ -11,7 +11,6 @@ use super::regression::line_fit;
 use crate::engine::Engine;
 use crate::engine::Simulator;
 use crate::physics::concrete::Material;
-use crate::scene;
 
 /// What a uniaxial test gives. Stresses and strains are signed, positive in tension.
 #[derive(Clone, Copy, Debug)]
@@ -116,12 +115,7 @@ pub fn uniaxial_test_with(
          position = [0.0, 0.0, 0.0]\nlattice_angle_deg = {angle}\n",
         placed[0], placed[1], placed[2]
     );
-    let mut s = scene::parse(&text, "tension bar").map_err(|e| e.to_string())?;
-    scene::validate_material(material, "tension bar", "concrete").map_err(|e| e.to_string())?;
-    s.materials.insert("concrete".into(), material.clone());
-    let mut model = crate::setup::build(&s, "tension bar")
-        .map_err(|e| e.to_string())?
-        .model;
+    let mut model = super::specimen_model(&text, material, "tension bar")?;
     // Turn the bar back so that its long side lies along x.
     for p in &mut model.particles {
         let x = p.x;
