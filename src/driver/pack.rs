@@ -70,6 +70,7 @@ pub fn packing_scene(s: &Scene) -> Result<Scene, String> {
             b.fixed = true;
         } else if b.name.as_deref().is_some_and(|n| n.starts_with("block_")) {
             b.rigid = true;
+            b.deform_at = None;
         }
     }
     Ok(p)

@@ -92,12 +92,21 @@ impl Wall<f64> {
 }
 
 /// A rigid body (clump): a contiguous range of particles that moves as one rigid body.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+///
+/// With a `release_force` the clump is rigid until loaded: its bonds (inside the range) are
+/// dormant while it is rigid, and at the end of the first step where the contact and load forces
+/// on it exceed the force, it turns into its bonded particles, with the clump's velocities and
+/// its bonds unstressed from the current configuration (exact for a rigid body). See
+/// `cpu::release`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClumpInit {
     /// First particle.
     pub first: u32,
     /// Number of particles.
     pub count: u32,
+    /// The load measure at which the clump turns deformable \[N\] (half the sum of the
+    /// magnitudes of the non-gravity forces on its particles); None: rigid throughout.
+    pub release_force: Option<f64>,
 }
 
 /// Everything an engine is built from.
@@ -109,7 +118,8 @@ pub struct Model {
     pub bonds: Vec<(u32, u32, u32)>,
     /// Bond parameter classes.
     pub bond_classes: Vec<BondParams<f64>>,
-    /// Rigid bodies (clumps); their particles carry no bonds.
+    /// Rigid bodies (clumps); their particles carry no bonds, except the dormant bonds inside a
+    /// clump that is rigid until loaded.
     pub clumps: Vec<ClumpInit>,
     /// Contact law per material.
     pub contact_laws: Vec<ContactLaw<f64>>,
@@ -149,11 +159,18 @@ impl Model {
                 return Err(format!("bond {k}: bad particle or class index"));
             }
         }
-        let mut in_clump = vec![false; self.particles.len()];
+        let mut in_clump = vec![None; self.particles.len()];
         for (k, c) in self.clumps.iter().enumerate() {
             let end = c.first as usize + c.count as usize;
             if c.count == 0 || end > self.particles.len() {
                 return Err(format!("clump {k}: bad particle range"));
+            }
+            if let Some(f) = c.release_force {
+                if !(f.is_finite() && f > 0.0) {
+                    return Err(format!(
+                        "clump {k}: the release force must be positive and finite (got {f})"
+                    ));
+                }
             }
             for (i, flag) in in_clump
                 .iter_mut()
@@ -161,17 +178,22 @@ impl Model {
                 .take(end)
                 .skip(c.first as usize)
             {
-                if *flag || self.particles[i].fixed {
+                if flag.is_some() || self.particles[i].fixed {
                     return Err(format!("clump {k}: particle {i} is fixed or in two clumps"));
                 }
-                *flag = true;
+                *flag = Some(k);
             }
         }
         for (k, &(i, j, _)) in self.bonds.iter().enumerate() {
-            if in_clump[i as usize] || in_clump[j as usize] {
-                return Err(format!(
-                    "bond {k}: joins a clump particle (clumps are rigid, without bonds)"
-                ));
+            match (in_clump[i as usize], in_clump[j as usize]) {
+                (None, None) => {}
+                (Some(a), Some(b)) if a == b && self.clumps[a].release_force.is_some() => {}
+                _ => {
+                    return Err(format!(
+                        "bond {k}: joins a clump particle (clumps are rigid, without bonds, \
+                         except inside a clump that is rigid until loaded)"
+                    ))
+                }
             }
         }
         for (k, w) in self.walls.iter().enumerate() {

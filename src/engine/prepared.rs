@@ -5,9 +5,9 @@
 
 use super::cpu::timestep;
 use super::model::{self, BondMode, DtControl, Effects, Model, Wall};
-use super::state::{Bonds, Clumps, Particles};
+use super::state::{Bonds, Clumps, Particles, NO_CLUMP};
 use super::EngineError;
-use crate::physics::bond::BondParams;
+use crate::physics::bond::{status, BondParams};
 use crate::physics::contact::ContactLaw;
 use crate::real::{conv, Real, V3};
 
@@ -54,7 +54,13 @@ impl<T: Real> Prepared<T> {
         let mut p = Particles::from_model(model);
         let clumps = Clumps::from_model(model, &mut p);
         let classes: Vec<BondParams<T>> = model.bond_classes.iter().map(|c| c.cast()).collect();
-        let bonds = Bonds::from_model(model, p.len());
+        let mut bonds = Bonds::from_model(model, p.len());
+        // Bonds inside a clump (one that is rigid until loaded) wait until it turns deformable.
+        for (k, st) in bonds.state.iter_mut().enumerate() {
+            if p.clump[bonds.i[k] as usize] != NO_CLUMP {
+                st.status |= status::DORMANT;
+            }
+        }
         let cast = |l: ContactLaw<f64>| ContactLaw {
             e: T::c(l.e),
             nu: T::c(l.nu),

@@ -125,6 +125,12 @@ pub trait Simulator<T: Real> {
         None
     }
 
+    /// When each clump (rigid body, in model order) turned deformable \[s\], None while it is
+    /// rigid (a clump without a release force stays so). Empty on a backend without clumps.
+    fn clump_releases(&self) -> Vec<Option<f64>> {
+        Vec::new()
+    }
+
     /// Failed bonds (past peak, broken ones included) and broken bonds.
     fn bond_counts(&self) -> (usize, usize);
 

@@ -42,6 +42,9 @@ pub struct Snapshot<T> {
     clump_q: Vec<[T; 4]>,
     clump_l: Vec<V3<T>>,
     clump_w: Vec<V3<T>>,
+    /// When each clump turned deformable (rigid until loaded); absent in older checkpoints.
+    #[serde(default)]
+    clump_released_at: Vec<Option<f64>>,
     /// Simulated time \[s\].
     pub time: f64,
     dt_drift: T,
@@ -89,6 +92,7 @@ impl<T: Real> Engine<T> {
             clump_q: c.q.clone(),
             clump_l: c.l.clone(),
             clump_w: c.w.clone(),
+            clump_released_at: c.released_at.clone(),
             time: self.time,
             dt_drift: self.dt_drift,
             dt_last: self.dt_last,
@@ -155,6 +159,24 @@ impl<T: Real> Engine<T> {
         self.clumps.q = s.clump_q;
         self.clumps.l = s.clump_l;
         self.clumps.w = s.clump_w;
+        // The members' mass and clump index follow the checkpoint's release state (the bonds'
+        // dormant bits came with their status above).
+        let mut released = s.clump_released_at;
+        released.resize(self.clumps.len(), None);
+        let mut changed = false;
+        for (k, at) in released.into_iter().enumerate() {
+            match (self.clumps.released_at[k].is_some(), at.is_some()) {
+                (false, true) => super::cpu::release::make_deformable(self, k, false),
+                (true, false) => super::cpu::release::make_rigid(self, k),
+                _ => continue,
+            }
+            self.clumps.released_at[k] = at;
+            changed = true;
+        }
+        if changed {
+            // The checkpoint's own topology flag stands (a rebuild here would part the runs).
+            super::cpu::release::update_hertz_time(self);
+        }
         self.time = s.time;
         self.dt_drift = s.dt_drift;
         self.dt_last = s.dt_last;

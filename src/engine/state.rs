@@ -153,6 +153,14 @@ pub struct Clumps<T> {
     /// Member offsets from the centre of mass in the body frame, per particle (zero for
     /// particles outside clumps).
     pub r_body: Vec<V3<T>>,
+    /// Smallest principal moment of inertia \[kg m^2\] (for the members' effective inverse
+    /// mass, [`Clumps::member_inv_mass`]).
+    pub i_min: Vec<f64>,
+    /// The load measure at which the clump turns deformable \[N\] (infinite: never).
+    pub release_force: Vec<f64>,
+    /// When the clump turned deformable \[s\]; None while it is rigid. A released clump's
+    /// entries stay (so indices do not move) but it no longer moves its members.
+    pub released_at: Vec<Option<f64>>,
 }
 
 impl<T: Real> Clumps<T> {
@@ -171,6 +179,9 @@ impl<T: Real> Clumps<T> {
             l: vec![],
             w: vec![],
             r_body: vec![[T::zero(); 3]; p.len()],
+            i_min: vec![],
+            release_force: vec![],
+            released_at: vec![],
         };
         for (k, cl) in m.clumps.iter().enumerate() {
             let range = cl.first as usize..(cl.first + cl.count) as usize;
@@ -210,7 +221,7 @@ impl<T: Real> Clumps<T> {
                 let r = [q.x[0] - com[0], q.x[1] - com[1], q.x[2] - com[2]];
                 c.r_body[i] = conv(r);
                 let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                p.inv_mass[i] = T::c(1.0 / mass + r2 / i_min);
+                p.inv_mass[i] = T::c(Self::member_inv_mass(mass, i_min, r2));
                 p.inv_inertia[i] = T::zero();
                 p.clump[i] = k as u32;
             }
@@ -223,8 +234,24 @@ impl<T: Real> Clumps<T> {
             c.q.push([T::one(), T::zero(), T::zero(), T::zero()]);
             c.l.push(conv(l));
             c.w.push(conv(w));
+            c.i_min.push(i_min);
+            c.release_force
+                .push(cl.release_force.unwrap_or(f64::INFINITY));
+            c.released_at.push(None);
         }
         c
+    }
+
+    /// The effective inverse mass of a member at squared distance `r2` from the centre of mass
+    /// of a clump of mass `mass` and smallest principal moment `i_min`: 1/M + r^2 / I_min, an
+    /// upper bound of the inverse mass a contact there feels in any direction.
+    pub fn member_inv_mass(mass: f64, i_min: f64, r2: f64) -> f64 {
+        1.0 / mass + r2 / i_min
+    }
+
+    /// Whether clump `k` still moves as a rigid body.
+    pub fn is_rigid(&self, k: usize) -> bool {
+        self.released_at[k].is_none()
     }
 
     /// Number of clumps.

@@ -66,6 +66,18 @@ impl TetrapodDims {
         0.75 * (self.h - self.r1 * 8f64.sqrt() / 3.0)
     }
 
+    /// The force across a leg at its tip that cracks it in bending \[N\], for a concrete of
+    /// tensile strength `f_t` \[Pa\]: the leg as a frustum cantilever from the centre (radius r2)
+    /// to the tip (r1, length L), [`crate::physics::concrete::frustum_cantilever_crack_force`].
+    pub fn leg_crack_force(&self, f_t: f64) -> f64 {
+        crate::physics::concrete::frustum_cantilever_crack_force(
+            self.r1,
+            self.r2,
+            self.leg_length(),
+            f_t,
+        )
+    }
+
     /// Unit leg axes in the body frame: +z, and three at cos(theta) = -1/3 below.
     pub fn axes() -> [[f64; 3]; 4] {
         let s = 8f64.sqrt() / 3.0;

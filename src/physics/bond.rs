@@ -16,7 +16,7 @@
 
 use crate::real::{add, norm, scale, Real, V3};
 
-/// Bond status bits (persistent: once set, never cleared).
+/// Bond status bits (persistent: once set, never cleared, except [`status::DORMANT`]).
 pub mod status {
     /// Tension past the peak (|q_n| > q_t).
     pub const FAILED_TENSION: u8 = 1;
@@ -26,6 +26,11 @@ pub mod status {
     pub const FAILED_SHEAR: u8 = 4;
     /// Removed: the pair now interacts through the unbonded contact law.
     pub const BROKEN: u8 = 8;
+    /// Not yet acting: a bond of a block that is still a rigid clump (rigid until loaded). It
+    /// is cleared when the block turns deformable, and the bond starts unstressed from there.
+    pub const DORMANT: u8 = 16;
+    /// A bond that a step does not evaluate: broken or dormant.
+    pub const INACTIVE: u8 = BROKEN | DORMANT;
     /// Any failure bit.
     pub const FAILED: u8 = FAILED_TENSION | FAILED_COMPRESSION | FAILED_SHEAR;
     /// The bits reports count, in their order: tension, compression, shear, broken.

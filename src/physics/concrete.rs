@@ -444,9 +444,45 @@ impl Material {
     }
 }
 
+/// The tip force that cracks a solid frustum cantilever in bending \[N\]: a leg of length `length`
+/// from its root (radius `r_root`) to its tip (radius `r_tip`) loaded across its axis at the tip.
+/// At distance s from the tip the bending stress is 32 P s / (pi d(s)^3), d(s) = 2 r_tip +
+/// 2 (r_root - r_tip) s / length; it is largest at s* = r_tip length / (2 (r_root - r_tip)) (or
+/// at the root if s* lies beyond it), and the leg cracks when it reaches `f_t`:
+/// P_c = f_t pi d(s*)^3 / (32 s*). Elementary beam theory, for the rigid-until-loaded threshold
+/// of a block ("the force that cracks it"); a tetrapod's legs merge near the centre, so the
+/// estimate is rough by the leg's stubbiness (length / diameter about 1.3 for a tetrapod).
+pub fn frustum_cantilever_crack_force(r_tip: f64, r_root: f64, length: f64, f_t: f64) -> f64 {
+    let s = if r_root > r_tip {
+        (r_tip * length / (2.0 * (r_root - r_tip))).min(length)
+    } else {
+        length
+    };
+    let d = 2.0 * r_tip + 2.0 * (r_root - r_tip) * s / length;
+    f_t * std::f64::consts::PI * d.powi(3) / (32.0 * s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_frustum_cantilever_cracks_where_s_over_d_cubed_peaks() {
+        // A cylinder (no taper): the root section, P = f_t pi d^3 / (32 L); by hand with
+        // f_t = 3 MPa, d = 1 m, L = 2 m: 147,262.16 N.
+        let p = frustum_cantilever_crack_force(0.5, 0.5, 2.0, 3e6);
+        assert!((p / 147_262.155_637_021_55 - 1.0).abs() < 1e-12, "{p}");
+        // The 80t tetrapod's leg (r1 0.75, r2 1.5, L 3.219670 m): s* = L / 2 = 1.609835 m,
+        // d(s*) = 2.25 m, P = 3e6 pi 2.25^3 / (32 s*) = 2,083,950.26 N by hand.
+        let t = crate::geometry::tetrapod::TetrapodDims::of_type("80t").unwrap();
+        let p = t.leg_crack_force(3e6);
+        assert!((p / 2_083_950.263_599_094_7 - 1.0).abs() < 1e-12, "{p}");
+        // Any other section of that leg is weaker in load: P(s) = f_t pi d(s)^3 / (32 s).
+        for s in [0.5, 1.0, 1.5, 1.7, 2.5, 3.2] {
+            let d: f64 = 1.5 + 1.5 * s / t.leg_length();
+            assert!(3e6 * std::f64::consts::PI * d.powi(3) / (32.0 * s) >= p);
+        }
+    }
 
     #[test]
     fn gamma_and_the_weibull_factor_have_their_known_values() {

@@ -66,6 +66,10 @@ pub struct BreakwaterSpec {
     pub packed: Option<String>,
     /// Blocks are rigid clumps throughout (no cracking; for packing). Default false.
     pub rigid_blocks: bool,
+    /// Rigid until loaded: each block is a rigid clump until the contact and wave forces on it
+    /// exceed this fraction of the force that cracks one of its legs, then bonded concrete (the
+    /// bodies' `deform_at`). Default: absent (deformable throughout). Not with `rigid_blocks`.
+    pub deform_at: Option<f64>,
 }
 
 impl Default for BreakwaterSpec {
@@ -86,6 +90,7 @@ impl Default for BreakwaterSpec {
             perturbation: 0.5,
             packed: None,
             rigid_blocks: false,
+            deform_at: None,
         }
     }
 }
@@ -160,6 +165,20 @@ impl BreakwaterSpec {
                 "perturbation".into(),
                 format!("must lie in [0, 1] leg lengths, got {}", self.perturbation),
             ));
+        }
+        if let Some(f) = self.deform_at {
+            if !(f.is_finite() && f > 0.0 && f <= 10.0) {
+                return Err((
+                    "deform_at".into(),
+                    format!("must be a fraction of the leg's cracking force in (0, 10], got {f}"),
+                ));
+            }
+            if self.rigid_blocks {
+                return Err((
+                    "deform_at".into(),
+                    "blocks that are rigid throughout (rigid_blocks) cannot turn deformable".into(),
+                ));
+            }
         }
         if self.tiers == 0 || self.tiers > 20 {
             return Err(("tiers".into(), "must be 1 to 20".into()));
@@ -255,6 +274,7 @@ impl BreakwaterSpec {
                         angle_deg: yaw,
                         particles: self.block_particles,
                         rigid: self.rigid_blocks,
+                        deform_at: self.deform_at,
                         lowest_surface: Some(z),
                         ..BodySpec::tetrapod(&name, &self.block_type, [x, y, 0.0])
                     });

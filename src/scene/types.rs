@@ -232,6 +232,12 @@ pub struct BodySpec {
     /// far larger time step (for packing computations). Default false.
     #[serde(default)]
     pub rigid: bool,
+    /// Rigid until loaded (tetrapods only): the block is a rigid clump until the contact and
+    /// load forces on it exceed this fraction of the force that cracks one of its legs
+    /// ([`crate::geometry::tetrapod::TetrapodDims::leg_crack_force`]), and bonded concrete that
+    /// can crack from then on. Default: absent (deformable throughout, or rigid with `rigid`).
+    #[serde(default)]
+    pub deform_at: Option<f64>,
     /// Particle diameter override \[m\].
     #[serde(default)]
     pub diameter: Option<f64>,
@@ -312,6 +318,7 @@ impl BodySpec {
             material: default_material(),
             fixed: false,
             rigid: false,
+            deform_at: None,
             diameter: None,
             particles: None,
             rebar: None,

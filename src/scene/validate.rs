@@ -459,6 +459,27 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
         if let Some(d) = b.diameter {
             positive(file, &key("diameter"), d)?;
         }
+        if let Some(f) = b.deform_at {
+            if !(f.is_finite() && f > 0.0 && f <= 10.0) {
+                return Err(SceneError::new(
+                    file,
+                    key("deform_at"),
+                    format!("must be a fraction of the leg's cracking force in (0, 10], got {f}"),
+                ));
+            }
+            let why = if b.shape != Shape::Tetrapod {
+                Some("only a tetrapod can be rigid until loaded (its legs give the cracking force)")
+            } else if b.rigid || b.fixed {
+                Some("a rigid-until-loaded block is neither rigid throughout nor fixed")
+            } else if s.effects.bonds == crate::engine::BondMode::None {
+                Some("a block turns into bonded concrete when loaded: effects.bonds is \"none\"")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(SceneError::new(file, key("deform_at"), why));
+            }
+        }
         if b.rigid && b.fixed {
             return Err(SceneError::new(
                 file,

@@ -40,6 +40,19 @@ pub struct BodyReport {
     pub supported_particles: usize,
     /// Reinforcement bonds (linear elastic, never failing).
     pub rebar_bonds: usize,
+    /// The force that cracks one of a tetrapod's legs \[N\] (when it is rigid until loaded).
+    pub crack_force: Option<f64>,
+    /// The load at which it turns deformable \[N\] (`deform_at` times the crack force).
+    pub release_force: Option<f64>,
+}
+
+/// A validated tetrapod body's dimensions.
+fn tetrapod_dims(b: &crate::scene::BodySpec) -> TetrapodDims {
+    match (&b.block_type, &b.dimensions_mm) {
+        (Some(ty), _) => TetrapodDims::of_type(ty).expect("validated"),
+        (None, Some(dims)) => TetrapodDims::from_mm(*dims),
+        _ => unreachable!("validated"),
+    }
 }
 
 /// A built scene: the model and the per-body report.
@@ -99,11 +112,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             .map(|(_, g)| g.clone());
         let (geom, kind, nominal): (BodyGeometry, String, Option<f64>) = match b.shape {
             Shape::Tetrapod => {
-                let t = match (&b.block_type, &b.dimensions_mm) {
-                    (Some(ty), _) => TetrapodDims::of_type(ty).expect("validated"),
-                    (None, Some(dims)) => TetrapodDims::from_mm(*dims),
-                    _ => unreachable!("validated"),
-                };
+                let t = tetrapod_dims(b);
                 let kind = format!(
                     "tetrapod {}",
                     b.block_type.clone().unwrap_or_else(|| "custom".into())
@@ -275,12 +284,22 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
                 c
             }
         };
-        if b.rigid {
+        // The force that cracks a leg, for a block that is rigid until loaded.
+        let crack_force = match (b.shape, b.deform_at) {
+            (Shape::Tetrapod, Some(_)) => {
+                Some(tetrapod_dims(b).leg_crack_force(mat.tensile_strength()))
+            }
+            _ => None,
+        };
+        let release_force = b.deform_at.zip(crack_force).map(|(f, p)| f * p);
+        if b.rigid || release_force.is_some() {
             clumps.push(ClumpInit {
                 first: first as u32,
                 count: n as u32,
+                release_force,
             });
-        } else if s.effects.bonds != crate::engine::BondMode::None {
+        }
+        if !b.rigid && s.effects.bonds != crate::engine::BondMode::None {
             for (kb, (&(i, j), &bar)) in geom.bonds.iter().zip(&rebar).enumerate() {
                 let c = if geom.bond_areas.is_some() {
                     class + kb as u32
@@ -304,6 +323,8 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             first_particle: first,
             supported_particles: supported.iter().filter(|h| **h).count(),
             rebar_bonds: rebar.iter().filter(|r| **r).count(),
+            crack_force,
+            release_force,
         });
     }
     let walls: Vec<Wall<f64>> = s

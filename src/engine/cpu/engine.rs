@@ -5,7 +5,7 @@ use super::super::prepared::Prepared;
 use super::super::simulator::{Backend, SimSnapshot, Simulator};
 use super::super::state::{Bonds, Clumps, Particles, StateView};
 use super::super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers, Wall};
-use super::{forces, grid, integrate, loads, rigid, timestep};
+use super::{forces, grid, integrate, loads, release, rigid, timestep};
 use crate::engine::model::Effects;
 use crate::loads::SurfaceLoad;
 use crate::physics::bond::{status, BondParams};
@@ -129,9 +129,19 @@ impl<T: Real> Engine<T> {
         self.bonds.state[b].status & status::BROKEN != 0
     }
 
-    /// Bonds not broken (the bonds a step evaluates).
+    /// Bonds not broken (the bonds a step evaluates, dormant ones included: see
+    /// [`Engine::n_active_bonds`]).
     pub fn n_intact_bonds(&self) -> usize {
         self.bonds.len() - self.n_broken
+    }
+
+    /// Bonds neither broken nor dormant (the bonds a step evaluates).
+    pub fn n_active_bonds(&self) -> usize {
+        self.bonds
+            .state
+            .iter()
+            .filter(|s| s.status & status::INACTIVE == 0)
+            .count()
     }
 
     /// Energy terms from the current (unsynchronised) state: kinetic energy of the half-step
@@ -229,6 +239,10 @@ impl<T: Real> Engine<T> {
         };
         self.dt_last = dt;
         self.dt_limit = limit;
+        // A rigid-until-loaded block that this step's forces overload turns deformable now.
+        if self.clumps.release_force.iter().any(|f| f.is_finite()) {
+            release::release_loaded(self);
+        }
         let t4 = std::time::Instant::now();
         self.timers.add(t1 - t0, t2 - t1, t4 - t3, t3 - t2);
         self.timers.wall += t4 - t0;
@@ -336,6 +350,10 @@ impl<T: Real> Simulator<T> for Engine<T> {
 
     fn bond_counts(&self) -> (usize, usize) {
         (self.n_failed, self.n_broken)
+    }
+
+    fn clump_releases(&self) -> Vec<Option<f64>> {
+        self.clumps.released_at.clone()
     }
 
     fn failure_modes(&self) -> [usize; 4] {

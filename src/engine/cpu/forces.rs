@@ -103,7 +103,7 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
         .enumerate()
         .with_min_len(256)
         .map(|(k, (st, out))| {
-            if st.status & status::BROKEN != 0 {
+            if st.status & status::INACTIVE != 0 {
                 return BondPartial::ZERO;
             }
             let (i, j) = (bi[k] as usize, bj[k] as usize);
@@ -439,7 +439,7 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
             for &a in &bonds.adj[bonds.adj_start[i] as usize..bonds.adj_start[i + 1] as usize] {
                 let b = (a >> 1) as usize;
                 accumulate(&mut fs, &mut ts, a, &bonds.out[b], r);
-                if b_state[b].status & status::BROKEN == 0 {
+                if b_state[b].status & status::INACTIVE == 0 {
                     k_bond += class_k[b_class[b] as usize];
                 }
             }
@@ -577,7 +577,7 @@ pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
 }
 
 fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture: bool) -> f64 {
-    if st.status & status::BROKEN != 0 {
+    if st.status & status::INACTIVE != 0 {
         return 0.0;
     }
     let (i, j) = (e.bonds.i[b] as usize, e.bonds.j[b] as usize);

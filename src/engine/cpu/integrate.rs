@@ -141,7 +141,7 @@ pub fn kinetic_energy<T: Real>(p: &Particles<T>, c: &Clumps<T>) -> f64 {
         ke += 0.5 * p.mass[i].f64() * dot(p.v[i], p.v[i]).f64()
             + 0.5 * inertia * dot(p.w[i], p.w[i]).f64();
     }
-    for k in 0..c.len() {
+    for k in (0..c.len()).filter(|&k| c.is_rigid(k)) {
         ke += 0.5 * (c.mass[k] * dot(c.v[k], c.v[k]) + dot(c.l[k], c.w[k])).f64();
     }
     ke
@@ -165,7 +165,7 @@ pub fn momentum<T: Real>(p: &Particles<T>, c: &Clumps<T>) -> ([f64; 3], [f64; 3]
             ang[k] += l[k] + inertia * w[k];
         }
     }
-    for k in 0..c.len() {
+    for k in (0..c.len()).filter(|&k| c.is_rigid(k)) {
         let m = c.mass[k].f64();
         let (x, v, l_own) = (f(c.x[k]), f(c.v[k]), f(c.l[k]));
         let l = cross(x, scale(v, m));

@@ -9,6 +9,7 @@ pub mod forces;
 pub mod grid;
 pub mod integrate;
 pub mod loads;
+pub mod release;
 pub use engine::reached;
 pub use engine::Engine;
 pub mod rigid;

@@ -52,6 +52,17 @@ pub fn move_clumps<T: Real>(
     let stepped: Vec<Stepped<T>> = (0..c.len())
         .into_par_iter()
         .map(|k| {
+            if !c.is_rigid(k) {
+                // Turned deformable: its particles move on their own.
+                return Stepped {
+                    x: c.x[k],
+                    v: c.v[k],
+                    q: c.q[k],
+                    l: c.l[k],
+                    w: c.w[k],
+                    kinetic: 0.0,
+                };
+            }
             let first = c.first[k] as usize;
             let end = first + c.count[k] as usize;
             let xc = c.x[k];

@@ -40,7 +40,7 @@ pub fn bond_stiffness<T: Real>(
             let mut k = T::zero();
             for &a in &bonds.adj[bonds.adj_start[i] as usize..bonds.adj_start[i + 1] as usize] {
                 let b = (a >> 1) as usize;
-                if bonds.state[b].status & status::BROKEN == 0 {
+                if bonds.state[b].status & status::INACTIVE == 0 {
                     let c = &classes[bonds.class[b] as usize];
                     k += c.k_n0() + c.k_s;
                 }
