@@ -25,7 +25,7 @@ enum Command {
     Run {
         /// Scene file (TOML).
         scene: Option<PathBuf>,
-        /// Run the built-in default scene (one 80t block dropped 0.5 m).
+        /// Run the built-in default scene (a small breakwater slice under one Goda wave cycle).
         #[arg(long)]
         default: bool,
         /// Floating-point precision.
@@ -56,6 +56,10 @@ enum Command {
         /// others take the next seeds.
         #[arg(long)]
         seed: Option<u64>,
+        /// A [breakwater] scene: realisations run at once, each on threads / jobs worker
+        /// threads (default: as many as there are realisations and threads).
+        #[arg(long)]
+        jobs: Option<usize>,
     },
     /// Settles a breakwater scene's blocks as rigid clumps and writes the packed state (the
     /// blocks' poses) that `run` starts from with `breakwater.packed`.
@@ -335,9 +339,11 @@ fn real_main() -> Result<i32> {
             end,
             realisations,
             seed,
+            jobs,
         } => cli::run::execute(cli::run::RunArgs {
             realisations,
             seed,
+            jobs,
             scene,
             default,
             precision: precision.into(),

@@ -94,8 +94,9 @@ fn a_block_released_at_landing_bounces_and_cracks_like_a_deformable_one() {
     let between = qa[0] * qd[0] + qa[1] * qd[1] + qa[2] * qd[2] + qa[3] * qd[3];
     let d_angle = angle([between, 0.0, 0.0, 0.0]);
     eprintln!(
-        "released at {t_rel:.5} s; before contact max |dx| {dx:.2e} m; at {end} s: centroid z {:.5} vs {:.5} m (|d| {dz:.2e}), velocity {va:.4?} vs {vd:.4?} m/s (|d| {dv:.3e}), rotated {:.3} vs {:.3} deg (apart {:.3} deg), failed bonds {fa} vs {fd}; steps {} vs {}, wall {:.2} vs {:.2} s",
-        ca[2], cd[2], angle(qa).to_degrees(), angle(qd).to_degrees(), d_angle.to_degrees(), a.engine.stats().steps, d.engine.stats().steps, a.wall, d.wall
+        "released at {t_rel:.5} s; before contact max |dx| {dx:.2e} m; at {end} s: centroid z {:.5} vs {:.5} m (|d| {dz:.2e}), velocity {va:.4?} vs {vd:.4?} m/s (|d| {dv:.3e}), rotated {:.3} vs {:.3} deg (apart {:.3} deg), failed bonds {fa} vs {fd}; steps {} vs {} (dt limited by {:?} vs {:?}), wall {:.2} vs {:.2} s",
+        ca[2], cd[2], angle(qa).to_degrees(), angle(qd).to_degrees(), d_angle.to_degrees(), a.engine.stats().steps, d.engine.stats().steps,
+        a.engine.stats().limited_by, d.engine.stats().limited_by, a.wall, d.wall
     );
     assert!(dx < 1e-9, "free fall differs by {dx} m");
     assert!(t_rel > 2e-4 && t_rel < 2e-3, "released at {t_rel} s");
@@ -176,4 +177,121 @@ angular_velocity = [1.0, 2.0, 3.0]
     assert!(drift.abs() < 1e-4, "energy drift {drift}");
     assert!(end.bond_elastic < 1e-4 * ke);
     assert_eq!(e.bond_counts().0, 0);
+}
+
+/// Checkpoints carry the release: a snapshot from before the release, restored into the engine
+/// that has since released the block, and one from after it, restored into a fresh engine, both
+/// continue bit for bit.
+#[test]
+fn checkpoints_before_and_after_the_release_continue_bit_for_bit() {
+    let (_, b) = scene_above_floor(&drop_template(Some(0.05)), 2e-3);
+    let mut e = Engine::<f64>::new(&b.model).unwrap();
+    e.advance_to(5e-4).unwrap();
+    assert_eq!(e.clump_releases(), vec![None]);
+    let before = e.snapshot();
+    e.advance_to(2e-3).unwrap();
+    assert!(e.clump_releases()[0].is_some());
+    let after = e.snapshot();
+    e.advance_to(4e-3).unwrap();
+    let reference = e.view().x.to_vec();
+    let failed = e.bond_counts();
+    // Back to before the release, in the released engine.
+    e.restore(before).unwrap();
+    assert_eq!(e.clump_releases(), vec![None]);
+    // The same landing times as the reference (a landing shortens a step).
+    e.advance_to(2e-3).unwrap();
+    e.advance_to(4e-3).unwrap();
+    assert_eq!(e.view().x.to_vec(), reference);
+    assert_eq!(e.bond_counts(), failed);
+    // After the release, in a fresh engine.
+    let mut f = Engine::<f64>::new(&b.model).unwrap();
+    f.restore(after).unwrap();
+    assert!(f.clump_releases()[0].is_some());
+    f.advance_to(4e-3).unwrap();
+    assert_eq!(f.view().x.to_vec(), reference);
+    assert_eq!(f.bond_counts(), failed);
+}
+
+/// A small breakwater (three 5t blocks of 40 particles before a wall of 599 particles) under
+/// the first 0.25 s of the Goda pulse on the blocks at full pressure (armour_factor 1): with
+/// `deform_at = 0.5` the blocks start rigid (the packed layer loads none past half its leg's
+/// crack force) and the wave releases them; failed bonds, every block's motion, the caisson's
+/// reaction and the wall's load agree with the all-deformable run within the tolerances of
+/// `driver::fidelity`.
+#[test]
+fn a_small_breakwater_rigid_until_loaded_moves_like_the_deformable_one() {
+    let text = r#"
+title = "small breakwater: rigid until loaded against deformable"
+seed = 3
+[time]
+end = 0.25
+output_interval = 0.05
+[effects]
+gravity = true
+contacts = true
+bonds = "fracture"
+[breakwater]
+block_type = "5t"
+block_particles = 40
+tiers = 2
+crown_columns = 1
+width = 4.5
+wall_thickness = 0.6
+wall_diameter = 0.3
+support_width = 0.3
+[wave]
+armour_factor = 1.0
+[wave.goda]
+hd = 3.0
+t = 8.0
+h = 5.0
+h_prime = 3.0
+d = 2.5
+hc = 1.5
+"#;
+    let scene = breakwater::scene::parse(text, "small.toml").unwrap();
+    let raw = breakwater::driver::breakwater::unexpanded(&scene);
+    let dir = std::env::temp_dir().join(format!("bw-fidelity-test-{}", std::process::id()));
+    let opts = breakwater::driver::RunOptions {
+        precision: breakwater::driver::Precision::F64,
+        threads: 2,
+        out: None,
+        progress: false,
+        backend: breakwater::engine::Backend::Cpu,
+        checkpoint_every: None,
+        stop: None,
+        scene_text: text.into(),
+        scene_file: "small.toml".into(),
+    };
+    let run = |deform_at: Option<f64>, name: &str| {
+        let mut s = raw.clone();
+        s.breakwater.as_mut().unwrap().deform_at = deform_at;
+        breakwater::driver::breakwater::realisation(&s, "small.toml", 3, &dir.join(name), &opts)
+            .unwrap()
+    };
+    let reference = run(None, "deformable");
+    let adaptive = run(Some(0.5), "adaptive");
+    let cmp = breakwater::driver::fidelity::Comparison::of(&reference, &adaptive).unwrap();
+    eprint!("{}", cmp.table());
+    let when: Vec<Option<f64>> = adaptive.blocks.iter().map(|b| b.deformable_from).collect();
+    eprintln!(
+        "released at {when:?}; run {:.1} s deformable, {:.1} s rigid until loaded",
+        reference.seconds.1, adaptive.seconds.1
+    );
+    // Every block starts rigid; the wave releases at least two within the 0.25 s.
+    assert!(when.iter().all(|t| t.is_none_or(|t| t > 0.01)), "{when:?}");
+    assert!(when.iter().filter(|t| t.is_some()).count() >= 2, "{when:?}");
+    assert!(
+        reference
+            .blocks
+            .iter()
+            .all(|b| b.deformable_from == Some(0.0)),
+        "the reference is deformable throughout"
+    );
+    assert_eq!(cmp.excesses(), vec![], "beyond tolerance");
+    // The blocks did move: the comparison is not of two states at rest.
+    assert!(reference.blocks.iter().any(|b| b.max_rotation_deg > 0.2));
+    // Neither run creates energy.
+    assert!(reference.energy_remainder < 0.0 && adaptive.energy_remainder < 0.0);
+    std::fs::remove_dir_all(&dir).ok();
 }

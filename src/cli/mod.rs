@@ -72,6 +72,14 @@ pub fn print_bodies(b: &crate::setup::Built) {
         if r.rebar_bonds > 0 {
             extra += &format!("  rebar bonds {}", r.rebar_bonds);
         }
+        if let (Some(p), Some(f)) = (r.crack_force, r.release_force) {
+            extra += &format!(
+                "  rigid until loaded to {:.3} MN ({:.2} of the leg's crack force {:.3} MN)",
+                f / 1e6,
+                f / p,
+                p / 1e6
+            );
+        }
         println!(
             "  {:<12} {:<16} particles {:>6}  bonds {:>7}  d {:.4} m  volume {:.3} m^3  mass {:.2} t{}{}",
             r.name, r.kind, r.particles, r.bonds, r.diameter, r.volume, r.mass / 1e3, nominal, extra

@@ -32,6 +32,8 @@ pub struct RunArgs {
     pub realisations: usize,
     /// The first realisation's seed.
     pub seed: Option<u64>,
+    /// Realisations run at once.
+    pub jobs: Option<usize>,
 }
 
 /// Runs; returns the process exit code (0, or 130 after an interrupt with its checkpoint
@@ -49,6 +51,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         end,
         realisations,
         seed,
+        jobs,
     } = args;
 
     let mut backend: Option<Backend> = backend;
@@ -106,6 +109,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             file,
             realisations,
             seed,
+            jobs,
             precision,
             threads,
             out,
@@ -113,8 +117,8 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             checkpoint_every,
         });
     }
-    if realisations != 1 || seed.is_some() {
-        bail!("--realisations and --seed are for scenes with a [breakwater] table");
+    if realisations != 1 || seed.is_some() || jobs.is_some() {
+        bail!("--realisations, --seed and --jobs are for scenes with a [breakwater] table");
     }
     let b = crate::setup::build(&s, &file)?;
     // SIGINT / SIGTERM: finish the current step, write a checkpoint, flush, exit 130.

@@ -1,5 +1,6 @@
-//! `breakwater run` of a `[breakwater]` scene: realisations packed and run one after another
-//! (each on all the worker threads), a folder per realisation and a table over all of them.
+//! `breakwater run` of a `[breakwater]` scene: realisations packed and run, `jobs` at once on
+//! threads / jobs worker threads each (the results do not depend on the thread count), a folder
+//! per realisation and a table over all of them.
 
 use crate::driver::breakwater::{realisation, Realisation};
 use crate::driver::{Precision, RunOptions};
@@ -24,6 +25,8 @@ pub struct StudyArgs {
     pub precision: Precision,
     /// Worker threads.
     pub threads: usize,
+    /// Realisations run at once (default: min(realisations, threads)).
+    pub jobs: Option<usize>,
     /// Output folder.
     pub out: PathBuf,
     /// Backend.
@@ -33,7 +36,7 @@ pub struct StudyArgs {
 }
 
 /// The columns of `summary.csv`, one row per realisation and one over all (means).
-pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,packing_s,run_wall_s";
+pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,deformable_blocks,steps,energy_remainder_J,packing_s,run_wall_s";
 
 fn summary_row(r: &Realisation) -> Vec<f64> {
     let sum = |f: &dyn Fn(&crate::driver::breakwater::BlockRecord) -> f64| -> f64 {
@@ -63,6 +66,12 @@ fn summary_row(r: &Realisation) -> Vec<f64> {
         r.peak_wave_force,
         r.peak_wall_force,
         r.peak_caisson_reaction,
+        r.blocks
+            .iter()
+            .filter(|b| b.deformable_from.is_some())
+            .count() as f64,
+        r.stats.steps as f64,
+        r.energy_remainder,
         r.seconds.0,
         r.seconds.1,
     ]
@@ -99,17 +108,76 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
         scene_text: a.text.clone(),
         scene_file: a.file.clone(),
     };
+    let jobs = a
+        .jobs
+        .unwrap_or(a.realisations.min(a.threads))
+        .clamp(1, a.realisations);
+    if jobs > a.threads {
+        bail!(
+            "--jobs {jobs} is more than the {} worker threads",
+            a.threads
+        );
+    }
+    let opts = RunOptions {
+        threads: a.threads / jobs,
+        progress: opts.progress && jobs == 1,
+        ..opts
+    };
+    if jobs > 1 {
+        println!(
+            "{jobs} realisations at a time, {} worker thread(s) each",
+            opts.threads
+        );
+    }
+    // Realisations taken from a shared counter by `jobs` workers; results by index.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<Realisation, crate::driver::RunError>>>> = (0
+        ..a.realisations)
+        .map(|_| std::sync::Mutex::new(None))
+        .collect();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                if k >= a.realisations {
+                    break;
+                }
+                let seed = first + k as u64;
+                let dir = a.out.join(format!("realisation_seed{seed}"));
+                // The packing too runs on this job's share of the threads.
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(opts.threads)
+                    .build()
+                    .expect("thread pool");
+                let r = pool.install(|| realisation(&a.scene, &a.file, seed, &dir, &opts));
+                let failed = r.is_err();
+                *results[k].lock().expect("no poisoning") = Some(r);
+                if failed {
+                    // Stop the others at their next step (an error or an interrupt).
+                    if let Some(s) = &opts.stop {
+                        s.store(true, std::sync::atomic::Ordering::SeqCst);
+                    }
+                    break;
+                }
+            });
+        }
+    });
     let mut rows = Vec::new();
-    for k in 0..a.realisations {
+    let mut interrupted = false;
+    for (k, slot) in results.into_iter().enumerate() {
         let seed = first + k as u64;
         let dir = a.out.join(format!("realisation_seed{seed}"));
-        let r = match realisation(&a.scene, &a.file, seed, &dir, &opts) {
-            Ok(r) => r,
-            Err(e @ crate::driver::RunError::Interrupted { .. }) => {
+        let r = match slot.into_inner().expect("no poisoning") {
+            None => continue,
+            Some(Ok(r)) => r,
+            Some(Err(e @ crate::driver::RunError::Interrupted { .. })) => {
                 eprintln!("{e}");
-                return Ok(130);
+                interrupted = true;
+                continue;
             }
-            Err(e) => return Err(anyhow::Error::new(e).context(format!("realisation seed {seed}"))),
+            Some(Err(e)) => {
+                return Err(anyhow::Error::new(e).context(format!("realisation seed {seed}")))
+            }
         };
         println!(
             "seed {seed}: packed in {:.2} s simulated ({}), run {:.1} s wall; {} of {} blocks damaged, wall {} failed bonds, {} impacts; {}",
@@ -132,6 +200,10 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
             println!("    split: {}", r.split_blocks.join(", "));
         }
         rows.push((seed, summary_row(&r)));
+    }
+    if interrupted || rows.len() < a.realisations {
+        // The finished realisations keep their folders; no table over an incomplete set.
+        return Ok(130);
     }
     let n = rows.len() as f64;
     let cols = rows[0].1.len();

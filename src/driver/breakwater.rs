@@ -79,6 +79,9 @@ pub struct BlockRecord {
     pub failures_by_cause: [u32; 4],
     /// The cause with the most failures (empty if none failed).
     pub how: String,
+    /// When it turned deformable \[s\]: 0 for a block deformable from the start, the release
+    /// time of one rigid until loaded, None for one that stayed rigid.
+    pub deformable_from: Option<f64>,
 }
 
 /// One row of the time series.
@@ -130,6 +133,12 @@ pub struct Realisation {
     pub split_blocks: Vec<String>,
     /// Wall-clock seconds: packing, run.
     pub seconds: (f64, f64),
+    /// The run's step statistics (steps, dt range, what limited dt).
+    pub stats: crate::engine::RunStats,
+    /// The energy balance's remainder over the run, (E - W_ext)_end - (E - W_ext)_start \[J\]:
+    /// the energy dissipated (damping, fracture, friction) with a minus sign; positive would
+    /// be energy created.
+    pub energy_remainder: f64,
 }
 
 struct Episode {
@@ -155,6 +164,8 @@ struct Observer {
     last_z: Vec<f64>,
     dots: Vec<crate::output::plot::FaceDot>,
     split: Vec<String>,
+    /// Per body: its clump (rigid or rigid until loaded), if any.
+    clump_of_body: Vec<Option<usize>>,
 }
 
 impl Observer {
@@ -202,8 +213,13 @@ impl Observer {
                 self.impacts[k].peak_force = self.impacts[k].peak_force.max(force);
             }
         }
+        let releases = sim.clump_releases();
         // Per block: motion, rocking, damage and its cause.
         for (k, b) in blocks.iter().enumerate() {
+            self.records[k].deformable_from = match self.clump_of_body[k] {
+                None => Some(0.0),
+                Some(c) => releases.get(c).copied().flatten(),
+            };
             self.records[k].failed = b.failed;
             self.records[k].broken = b.broken;
             if !self.is_block[k] {
@@ -452,11 +468,23 @@ pub fn realisation(
             .position(|p| p.name.as_deref() == Some(crate::scene::breakwater::CAISSON_BODY)),
         dots: vec![],
         split: vec![],
+        clump_of_body: built
+            .bodies
+            .iter()
+            .map(|b| {
+                built
+                    .model
+                    .clumps
+                    .iter()
+                    .position(|c| c.first as usize == b.first_particle && b.particles > 0)
+            })
+            .collect(),
     };
     let t1 = std::time::Instant::now();
     let summary = run_observed(&s, &built, &opts, &mut obs)?;
     let t_run = t1.elapsed().as_secs_f64();
-    let _ = summary;
+    let balance = |e: &crate::engine::Energy| e.total() - e.external_work;
+    let energy_remainder = balance(&summary.energy_end) - balance(&summary.energy_start);
     let mut blocks: Vec<BlockRecord> = obs
         .records
         .iter()
@@ -506,6 +534,8 @@ pub fn realisation(
         series: obs.series,
         split_blocks: obs.split.clone(),
         seconds: (t_pack, t_run),
+        stats: summary.stats.clone(),
+        energy_remainder,
     };
     crate::output::plot::plate_faces_png(
         &dir.join("cross_section.png"),
@@ -545,10 +575,10 @@ fn write_realisation(dir: &Path, r: &Realisation) -> Result<(), (String, std::io
         "blocks.csv",
         csv_of(
             &r.blocks,
-            "block,failed_bonds,broken_bonds,max_displacement_m,max_rotation_deg,rocking_deg,impacts,failed_dropping,failed_rocking,failed_hit,failed_wave,how",
+            "block,failed_bonds,broken_bonds,max_displacement_m,max_rotation_deg,rocking_deg,impacts,failed_dropping,failed_rocking,failed_hit,failed_wave,how,deformable_from_s",
             |b| {
                 format!(
-                    "{},{},{},{:.4},{:.3},{:.3},{},{},{},{},{},{}",
+                    "{},{},{},{:.4},{:.3},{:.3},{},{},{},{},{},{},{}",
                     b.name,
                     b.failed,
                     b.broken,
@@ -560,7 +590,8 @@ fn write_realisation(dir: &Path, r: &Realisation) -> Result<(), (String, std::io
                     b.failures_by_cause[1],
                     b.failures_by_cause[2],
                     b.failures_by_cause[3],
-                    b.how
+                    b.how,
+                    b.deformable_from.map_or(String::new(), |t| format!("{t:.5}"))
                 )
             },
         ),

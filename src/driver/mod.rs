@@ -14,6 +14,7 @@ use crate::setup::Built;
 use std::path::PathBuf;
 
 pub mod breakwater;
+pub mod fidelity;
 pub mod pack;
 
 /// Floating-point precision of a run.

@@ -104,6 +104,8 @@ fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
         .with_min_len(256)
         .map(|(k, (st, out))| {
             if st.status & status::INACTIVE != 0 {
+                // No force, also when a restore has made a woken bond dormant again.
+                *out = [[T::zero(); 3]; 2];
                 return BondPartial::ZERO;
             }
             let (i, j) = (bi[k] as usize, bj[k] as usize);
