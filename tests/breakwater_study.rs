@@ -92,6 +92,28 @@ fn a_study_writes_its_tables_plots_and_a_restartable_scene() {
     let a = std::fs::read_to_string(out.join("realisation_seed11/packed.json")).unwrap();
     let b = std::fs::read_to_string(out.join("realisation_seed12/packed.json")).unwrap();
     assert_ne!(a, b);
+    // The two ran at once (--jobs defaults to 2 here, one thread each); seed 12 alone on two
+    // threads gives the same tables byte for byte.
+    assert!(text.contains("2 realisations at a time"), "{text}");
+    let alone = dir.join("alone");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            alone.to_str().unwrap(),
+        ])
+        .args(["--seed", "12", "--threads", "2"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["packed.json", "blocks.csv", "forces.csv", "impacts.csv"] {
+        assert_eq!(
+            std::fs::read(out.join("realisation_seed12").join(f)).unwrap(),
+            std::fs::read(alone.join("realisation_seed12").join(f)).unwrap(),
+            "{f}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
