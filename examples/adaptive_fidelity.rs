@@ -66,6 +66,7 @@ fn main() {
         stop: None,
         scene_text: text.clone(),
         scene_file: file.clone(),
+        overwrite: true,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -55,6 +55,7 @@ fn main() {
                 stop: None,
                 scene_text: String::new(),
                 scene_file: "<freefall>".into(),
+                overwrite: false,
             };
             let t0 = Instant::now();
             let s = run(&scene, &built, &opts).unwrap();

@@ -28,15 +28,16 @@ enum Command {
         /// Run the built-in default scene (a small breakwater slice under one Goda wave cycle).
         #[arg(long)]
         default: bool,
-        /// Floating-point precision.
-        #[arg(long, value_enum, default_value = "f64")]
-        precision: PrecisionArg,
+        /// Floating-point precision (default f64; a restart takes its checkpoint's).
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// Output folder for timeseries.csv and summary.json.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
+        /// Output folder for run.nc, timeseries.csv and summary.json (default "out"; a restart
+        /// continues in its checkpoint's folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Backend (overrides the scene's `backend`).
         #[arg(long, value_enum)]
         backend: Option<BackendArg>,
@@ -60,6 +61,9 @@ enum Command {
         /// threads (default: as many as there are realisations and threads).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Replace an earlier run's outputs in --out (without it such a folder is refused).
+        #[arg(long)]
+        overwrite: bool,
     },
     /// Settles a breakwater scene's blocks as rigid clumps and writes the packed state (the
     /// blocks' poses) that `run` starts from with `breakwater.packed`.
@@ -340,13 +344,15 @@ fn real_main() -> Result<i32> {
             realisations,
             seed,
             jobs,
+            overwrite,
         } => cli::run::execute(cli::run::RunArgs {
             realisations,
             seed,
             jobs,
+            overwrite,
             scene,
             default,
-            precision: precision.into(),
+            precision: precision.map(Into::into),
             threads,
             out,
             backend: backend.map(Into::into),

@@ -56,6 +56,7 @@ fn opts(out: &Path, every: Option<f64>, backend: Backend) -> RunOptions {
         stop: None,
         scene_text: SCENE.to_string(),
         scene_file: "test.toml".to_string(),
+        overwrite: false,
     }
 }
 
@@ -315,8 +316,18 @@ fn restart_from_a_checkpoint_continues_bit_for_bit_on(backend: Backend) {
     assert!(ck.exists());
     // B: A's folder as it stood at t0 - its records after the checkpoint spoiled - restarted.
     let bdir = tmp(&format!("restart-b-{}", backend.name()));
-    for f in ["checkpoint.json", "run.nc"] {
+    for f in ["checkpoint.json", "run.nc", "timeseries.csv"] {
         std::fs::copy(a.join(f), bdir.join(f)).unwrap();
+    }
+    // A torn last line, as a kill in the middle of a write leaves it: the restart cuts the CSV
+    // back to the checkpoint's length.
+    {
+        use std::io::Write;
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(bdir.join("timeseries.csv"))
+            .unwrap();
+        f.write_all(b"6.1e-3,1.0e-6,12").unwrap();
     }
     {
         let c: serde_json::Value =

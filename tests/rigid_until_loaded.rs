@@ -262,6 +262,7 @@ hc = 1.5
         stop: None,
         scene_text: text.into(),
         scene_file: "small.toml".into(),
+        overwrite: false,
     };
     let run = |deform_at: Option<f64>, name: &str| {
         let mut s = raw.clone();

@@ -14,12 +14,12 @@ pub struct RunArgs {
     pub scene: Option<PathBuf>,
     /// Run the built-in default scene.
     pub default: bool,
-    /// Precision.
-    pub precision: Precision,
+    /// Precision (default f64).
+    pub precision: Option<Precision>,
     /// Worker threads (default: all cores).
     pub threads: Option<usize>,
-    /// Output folder.
-    pub out: PathBuf,
+    /// Output folder (default "out").
+    pub out: Option<PathBuf>,
     /// Backend, overriding the scene's.
     pub backend: Option<Backend>,
     /// Checkpoint interval \[s\] of simulated time.
@@ -34,6 +34,8 @@ pub struct RunArgs {
     pub seed: Option<u64>,
     /// Realisations run at once.
     pub jobs: Option<usize>,
+    /// Replace an earlier run's outputs in `out`.
+    pub overwrite: bool,
 }
 
 /// Runs; returns the process exit code (0, or 130 after an interrupt with its checkpoint
@@ -52,13 +54,19 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         realisations,
         seed,
         jobs,
+        overwrite,
     } = args;
 
     let mut backend: Option<Backend> = backend;
     let (mut s, text, file, precision) = match (scene, default, &restart) {
         (Some(p), false, None) => {
             let (s, text) = scene::load_with_text(&p)?;
-            (s, text, p.display().to_string(), precision)
+            (
+                s,
+                text,
+                p.display().to_string(),
+                precision.unwrap_or(Precision::F64),
+            )
         }
         (None, true, None) => {
             let s = scene::parse(scene::DEFAULT_SCENE, "<built-in default>")?;
@@ -66,19 +74,50 @@ pub fn execute(args: RunArgs) -> Result<i32> {
                 s,
                 scene::DEFAULT_SCENE.to_string(),
                 "<built-in default>".to_string(),
-                precision,
+                precision.unwrap_or(Precision::F64),
             )
         }
         (None, false, Some(ck)) => {
             let h = crate::driver::checkpoint_header(ck).map_err(anyhow::Error::msg)?;
+            // What a restart continues is the checkpoint's: a flag that says otherwise is an
+            // error, not ignored.
             if let Some(b) = backend {
                 if b != h.backend {
                     bail!(
-                                "{}: the checkpoint is of the {} backend; a restart continues on it (leave out --backend)",
-                                ck.display(),
-                                h.backend.name()
-                            );
+                        "{}: the checkpoint is of the {} backend; a restart continues on it (leave out --backend)",
+                        ck.display(),
+                        h.backend.name()
+                    );
                 }
+            }
+            if let Some(p) = precision {
+                if p != h.precision {
+                    bail!(
+                        "{}: the checkpoint is in {}; a restart continues in it (leave out --precision)",
+                        ck.display(),
+                        h.precision.name()
+                    );
+                }
+            }
+            let folder = ck.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+            if let Some(o) = &out {
+                let same = |a: &std::path::Path| std::fs::canonicalize(a).ok();
+                if same(o).is_none() || same(o) != same(&folder) {
+                    bail!(
+                        "{}: a restart continues in the checkpoint's folder {}; leave out --out {}",
+                        ck.display(),
+                        folder.display(),
+                        o.display()
+                    );
+                }
+            }
+            if overwrite {
+                bail!("--overwrite starts a new run; --restart continues one (give one of them)");
+            }
+            if realisations != 1 || seed.is_some() || jobs.is_some() {
+                bail!(
+                    "--realisations, --seed and --jobs start a study; --restart continues one run"
+                );
             }
             backend = Some(h.backend);
             (
@@ -102,6 +141,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         }
     }
     let threads = worker_threads(threads)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out"));
     if s.breakwater.is_some() && restart.is_none() {
         return super::study::execute(super::study::StudyArgs {
             scene: s,
@@ -110,6 +150,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             realisations,
             seed,
             jobs,
+            overwrite,
             precision,
             threads,
             out,
@@ -139,6 +180,8 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         stop: Some(stop),
         scene_text: text,
         scene_file: file,
+
+        overwrite,
     };
     let result = match &restart {
         Some(ck) => crate::driver::restart(&s, &b, &opts, ck),

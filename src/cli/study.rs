@@ -27,6 +27,8 @@ pub struct StudyArgs {
     pub threads: usize,
     /// Realisations run at once (default: min(realisations, threads)).
     pub jobs: Option<usize>,
+    /// Replace an earlier study's outputs in `out`.
+    pub overwrite: bool,
     /// Output folder.
     pub out: PathBuf,
     /// Backend.
@@ -85,11 +87,13 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
     if a.realisations == 0 || a.realisations > 100 {
         bail!("--realisations must be 1 to 100, got {}", a.realisations);
     }
-    // The folder first: a bad --out is an error before minutes of packing.
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let probe = a.out.join(".breakwater-write-test");
-    std::fs::write(&probe, b"").with_context(|| format!("writing into {}", a.out.display()))?;
-    std::fs::remove_file(&probe).ok();
+    // The folder first: a bad or busy --out is an error before minutes of packing.
+    let mode = if a.overwrite {
+        crate::output::folder::Mode::Overwrite
+    } else {
+        crate::output::folder::Mode::New
+    };
+    let _claim = crate::output::folder::Claim::take(&a.out, mode)?;
     let first = a.seed.unwrap_or(a.scene.seed);
     let stop = super::stop_on_signals()?;
     println!("{}", a.scene.title);
@@ -107,6 +111,8 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
         stop: Some(stop),
         scene_text: a.text.clone(),
         scene_file: a.file.clone(),
+        // The study's folder was cleared above; each realisation's folder is new.
+        overwrite: false,
     };
     let jobs = a
         .jobs

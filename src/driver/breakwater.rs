@@ -404,6 +404,8 @@ pub fn realisation(
         let path = p.display().to_string();
         move |source| RunError::Output { path, source }
     };
+    // The realisation's folder is its own from the packed state on.
+    let _claim = crate::output::folder::Claim::take(dir, super::claim_mode(opts, false))?;
     let mut s = unexpanded(raw);
     s.seed = seed;
     if let Some(b) = s.breakwater.as_mut() {

@@ -5,6 +5,7 @@
 use crate::engine::gpu::GpuReal;
 use crate::engine::{self, Backend, BlockFrame, Energy, EngineError, SimSnapshot, Simulator};
 use crate::output::csv::{CsvSeries, Row};
+use crate::output::folder::{Claim, Mode};
 use crate::output::netcdf::{Frame, NcHeader, NcWriter, SeriesRecord};
 use crate::output::summary::Summary;
 use crate::output::vtk::{VtkFrame, VtkSeries};
@@ -24,6 +25,16 @@ pub enum Precision {
     F64,
     /// Single precision.
     F32,
+}
+
+impl Precision {
+    /// "f64" or "f32".
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+        }
+    }
 }
 
 /// How to run.
@@ -47,6 +58,8 @@ pub struct RunOptions {
     pub scene_text: String,
     /// The scene file's name.
     pub scene_file: String,
+    /// A new run replaces an earlier run's outputs in `out` (else it refuses them).
+    pub overwrite: bool,
 }
 
 /// A checkpoint: the scene, where the output loop stands, the outputs' progress and the engine's
@@ -63,14 +76,24 @@ pub struct Checkpoint<T> {
     pub scene_text: String,
     /// The scene file's name.
     pub scene_file: String,
+    /// FNV-1a of the scene text (hex), to name the scene in messages and compare it.
+    pub scene_hash: String,
+    /// The run's identity: also in its run.nc (`run_id`), so a restart knows its own files.
+    pub run_id: String,
+    /// Simulated time of the snapshot \[s\].
+    pub time: f64,
     /// Index of the next output time.
     pub next_output: u64,
     /// NetCDF frames and series records written.
     pub nc_frames: usize,
     /// NetCDF series records written.
     pub nc_records: usize,
-    /// The CSV so far.
-    pub csv_text: String,
+    /// Bytes of timeseries.csv written (synced before the checkpoint).
+    pub csv_bytes: u64,
+    /// Rows of timeseries.csv written.
+    pub csv_rows: u64,
+    /// FNV-1a of those bytes.
+    pub csv_hash: u64,
     /// Energy at the start of the run.
     pub e_start: Option<Energy>,
     /// Next checkpoint time (None: no periodic checkpoints; JSON has no infinity).
@@ -82,8 +105,26 @@ pub struct Checkpoint<T> {
 }
 
 /// The checkpoint format this version writes and reads (3: bonds carry their largest tensile
-/// opening, the fracture-energy softening's memory).
-pub const CHECKPOINT_VERSION: u32 = 3;
+/// opening, the fracture-energy softening's memory; 4: the run's identity, the scene's hash and
+/// the CSV's length and hash instead of its text).
+pub const CHECKPOINT_VERSION: u32 = 4;
+
+/// A new run's identity: the wall-clock time in nanoseconds and the process id (unique on a
+/// host; it labels files, it enters no result).
+pub fn new_run_id() -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    format!("{nanos:x}-{}", std::process::id())
+}
+
+/// The scene text's FNV-1a, hex.
+pub fn scene_hash(text: &str) -> String {
+    format!(
+        "{:016x}",
+        crate::output::csv::fnv1a(crate::output::csv::FNV_START, text.as_bytes())
+    )
+}
 
 /// What a checkpoint says about itself: the scene text and file name, precision and backend
 /// (read before the typed load, to build the scene and the engine it needs).
@@ -179,6 +220,9 @@ pub enum RunError {
     /// A checkpoint could not be read.
     #[error("checkpoint: {0}")]
     Checkpoint(String),
+    /// The output folder is another run's, or holds an earlier run's outputs.
+    #[error(transparent)]
+    Folder(#[from] crate::output::folder::ClaimError),
     /// An output could not be written.
     #[error("output {path}: {source}")]
     Output {
@@ -304,7 +348,6 @@ fn write_record(
     e_last: &mut Energy,
     nc: &mut Option<NcWriter>,
     csv: &mut Option<CsvSeries>,
-    opts: &RunOptions,
 ) -> Result<(), RunError> {
     let e0 = *e_start.get_or_insert(en);
     *e_last = en;
@@ -326,8 +369,10 @@ fn write_record(
         row.bond_elastic = Some(en.bond_elastic);
         row.contact_elastic = Some(en.contact_elastic);
         row.external_work = en.external_work;
-        c.push(&row);
-        flush_csv(c, opts)?;
+        c.push(&row).map_err(|source| RunError::Output {
+            path: c.path().display().to_string(),
+            source,
+        })?;
     }
     Ok(())
 }
@@ -433,24 +478,61 @@ fn run_typed<T: GpuReal>(
     resume: Option<Checkpoint<T>>,
     mut observer: Option<&mut dyn StepObserver<T>>,
 ) -> Result<Summary, RunError> {
+    // The folder is this run's from before anything in it is opened until every return.
+    let _claim = match &opts.out {
+        Some(dir) => Some(Claim::take(dir, claim_mode(opts, resume.is_some()))?),
+        None => None,
+    };
     let mut sim = engine::build::<T>(&built.model, opts.backend)?;
     if opts.backend == Backend::Gpu {
         eprintln!("GPU adapter: {}", sim.device());
     }
-    let mut csv = open_outputs(opts)?;
     let end = scene.time.end;
     let interval = scene.time.output_interval;
     let times = output_times(end, interval);
+    if let Some(c) = &resume {
+        verify_checkpoint(c, scene, built, opts, times.len())?;
+    }
+    let run_id = resume
+        .as_ref()
+        .map_or_else(new_run_id, |c| c.run_id.clone());
     let frame_every = (scene.time.frame_interval.unwrap_or(10.0 * interval) / interval)
         .round()
         .max(1.0) as usize;
     let nc_path = opts.out.as_ref().map(|d| d.join("run.nc"));
     let ck_path = opts.out.as_ref().map(|d| d.join("checkpoint.json"));
     let mut k0 = 0;
+    let mut restored_loop = None;
     let mut e_start = None;
     let mut next_checkpoint = opts.checkpoint_every.unwrap_or(f64::INFINITY);
-    let mut nc = match (&nc_path, &resume) {
-        (Some(p), Some(c)) => Some(NcWriter::reopen(p, c.nc_frames, c.nc_records)?),
+    // A restart's engine state first (it checks its arrays), then its files.
+    let resumed = resume.is_some();
+    let mut restored = None;
+    if let Some(c) = resume {
+        sim.restore(c.snapshot)?;
+        restored = Some((
+            c.nc_frames,
+            c.nc_records,
+            c.csv_bytes,
+            c.csv_rows,
+            c.csv_hash,
+        ));
+        restored_loop = Some((c.vtk, c.next_output, c.e_start, c.next_checkpoint));
+    }
+    let mut csv = match (&opts.out, restored) {
+        (Some(dir), Some((_, _, bytes, rows, hash))) => {
+            let p = dir.join("timeseries.csv");
+            Some(
+                CsvSeries::resume(&p, bytes, rows, hash).map_err(|source| RunError::Output {
+                    path: p.display().to_string(),
+                    source,
+                })?,
+            )
+        }
+        _ => open_outputs(opts)?,
+    };
+    let mut nc = match (&nc_path, restored) {
+        (Some(p), Some((frames, records, ..))) => Some(NcWriter::reopen(p, frames, records)?),
         (Some(p), None) => Some(NcWriter::create(
             p,
             &NcHeader {
@@ -469,6 +551,7 @@ fn run_typed<T: GpuReal>(
                 block_id: built.model.particles.iter().map(|p| p.body).collect(),
                 radius: built.model.particles.iter().map(|p| p.radius).collect(),
                 frames_f32: scene.output.frames_f32,
+                run_id: run_id.clone(),
             },
         )?),
         _ => None,
@@ -480,23 +563,11 @@ fn run_typed<T: GpuReal>(
         })?,
         None => VtkSeries::default(),
     };
-    let resumed = resume.is_some();
-    if let Some(c) = resume {
-        if c.backend != opts.backend {
-            return Err(RunError::Checkpoint(format!(
-                "the checkpoint is of the {} backend; restart it with --backend {}",
-                c.backend.name(),
-                c.backend.name()
-            )));
-        }
-        sim.restore(c.snapshot)?;
-        vtk.frames = c.vtk.frames;
-        k0 = c.next_output as usize;
-        e_start = c.e_start;
-        next_checkpoint = c.next_checkpoint.unwrap_or(f64::INFINITY);
-        if let (Some(dir), Some(_)) = (&opts.out, &csv) {
-            csv = Some(CsvSeries::resume(&dir.join("timeseries.csv"), c.csv_text));
-        }
+    if let Some((v, next_output, e0, next_ck)) = restored_loop {
+        vtk.frames = v.frames;
+        k0 = next_output as usize;
+        e_start = e0;
+        next_checkpoint = next_ck.unwrap_or(f64::INFINITY);
     }
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::new(times.len() as u64 - 1);
@@ -527,19 +598,25 @@ fn run_typed<T: GpuReal>(
                       next_checkpoint: f64|
      -> Result<(), RunError> {
         let Some(path) = &ck_path else { return Ok(()) };
+        // The outputs on the disk first: the checkpoint never names more than they hold.
+        if let Some(c) = csv {
+            flush_csv(c)?;
+        }
         let c = Checkpoint {
             version: CHECKPOINT_VERSION,
             backend: sim.backend(),
             precision: T::NAME.into(),
             scene_text: opts.scene_text.clone(),
             scene_file: opts.scene_file.clone(),
+            scene_hash: scene_hash(&opts.scene_text),
+            run_id: run_id.clone(),
+            time: sim.time(),
             next_output: next_output as u64,
             nc_frames: nc.as_ref().map_or(0, |w| w.frames),
             nc_records: nc.as_ref().map_or(0, |w| w.records),
-            csv_text: csv
-                .as_ref()
-                .map(|c| c.text().to_string())
-                .unwrap_or_default(),
+            csv_bytes: csv.as_ref().map_or(0, |c| c.bytes()),
+            csv_rows: csv.as_ref().map_or(0, |c| c.rows()),
+            csv_hash: csv.as_ref().map_or(0, |c| c.hash()),
             e_start,
             next_checkpoint: next_checkpoint.is_finite().then_some(next_checkpoint),
             vtk: vtk.clone(),
@@ -579,15 +656,7 @@ fn run_typed<T: GpuReal>(
                 Some(en) => en,
                 None => sim.energy()?,
             };
-            write_record(
-                record,
-                en,
-                &mut e_start,
-                &mut e_last,
-                &mut nc,
-                &mut csv,
-                opts,
-            )?;
+            write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
         }
         if !reached {
             checkpoint(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint)?;
@@ -617,15 +686,7 @@ fn run_typed<T: GpuReal>(
             pending = Some(record);
         } else {
             let en = sim.energy()?;
-            write_record(
-                record,
-                en,
-                &mut e_start,
-                &mut e_last,
-                &mut nc,
-                &mut csv,
-                opts,
-            )?;
+            write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
         }
         if checkpoint_due {
             while next_checkpoint <= t {
@@ -672,20 +733,101 @@ fn run_typed<T: GpuReal>(
     );
     summary.crack_area =
         engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
+    if let Some(c) = &csv {
+        flush_csv(c)?;
+    }
     write_summary(opts, &summary)?;
     Ok(summary)
 }
 
-/// Writes the CSV so far (atomically), naming the file in the error.
-fn flush_csv(c: &CsvSeries, opts: &RunOptions) -> Result<(), RunError> {
+/// How a run claims its folder: a restart continues it, a new run refuses or replaces earlier
+/// outputs.
+pub fn claim_mode(opts: &RunOptions, resuming: bool) -> Mode {
+    match (resuming, opts.overwrite) {
+        (true, _) => Mode::Resume,
+        (false, true) => Mode::Overwrite,
+        (false, false) => Mode::New,
+    }
+}
+
+/// Syncs the CSV to the disk, naming the file in the error.
+fn flush_csv(c: &CsvSeries) -> Result<(), RunError> {
     c.flush().map_err(|source| RunError::Output {
-        path: opts
-            .out
-            .as_ref()
-            .map(|d| d.join("timeseries.csv").display().to_string())
-            .unwrap_or_default(),
+        path: c.path().display().to_string(),
         source,
     })
+}
+
+/// Checks that a checkpoint can continue this scene into these outputs, before anything is
+/// restored or written: its format, backend and precision, its scene, its time against the
+/// scene's end, and that the output files in the folder are the ones it was written with.
+fn verify_checkpoint<T: Real>(
+    c: &Checkpoint<T>,
+    scene: &Scene,
+    built: &Built,
+    opts: &RunOptions,
+    n_times: usize,
+) -> Result<(), RunError> {
+    let bad = |m: String| Err(RunError::Checkpoint(m));
+    if c.version != CHECKPOINT_VERSION {
+        return bad(format!(
+            "format version {} (this breakwater reads {CHECKPOINT_VERSION})",
+            c.version
+        ));
+    }
+    if c.precision != T::NAME {
+        return bad(format!(
+            "field precision is {:?}, but its snapshot was read as {}",
+            c.precision,
+            T::NAME
+        ));
+    }
+    let snap_backend = match &c.snapshot {
+        SimSnapshot::Cpu(_) => Backend::Cpu,
+        SimSnapshot::Gpu(_) => Backend::Gpu,
+    };
+    if c.backend != snap_backend || c.backend != opts.backend {
+        return bad(format!(
+            "field backend is {}, its snapshot is of the {} backend, the run is on {}",
+            c.backend.name(),
+            snap_backend.name(),
+            opts.backend.name()
+        ));
+    }
+    if c.scene_hash != scene_hash(&c.scene_text) || c.scene_text != opts.scene_text {
+        return bad("its scene text does not match its scene hash or this run's scene".into());
+    }
+    if !(c.time.is_finite() && c.time >= 0.0) {
+        return bad(format!("field time is {}, not a time reached", c.time));
+    }
+    if c.time >= scene.time.end {
+        return bad(format!(
+            "it stands at t = {} s, not before the end time {} s: give a later --end to go on",
+            c.time, scene.time.end
+        ));
+    }
+    if c.next_output as usize > n_times || (c.next_output == 0 && c.time > 0.0) {
+        return bad(format!(
+            "field next_output is {}, outside the scene's {n_times} output times",
+            c.next_output
+        ));
+    }
+    if let Some(dir) = &opts.out {
+        let nc = dir.join("run.nc");
+        NcWriter::verify(
+            &nc,
+            &c.run_id,
+            built.model.particles.len(),
+            c.nc_frames,
+            c.nc_records,
+        )?;
+        let p = dir.join("timeseries.csv");
+        CsvSeries::verify(&p, c.csv_bytes, c.csv_hash).map_err(|source| RunError::Output {
+            path: p.display().to_string(),
+            source,
+        })?;
+    }
+    Ok(())
 }
 
 /// Output folder and CSV writer, created if asked for.
@@ -696,7 +838,13 @@ fn open_outputs(opts: &RunOptions) -> Result<Option<CsvSeries>, RunError> {
                 path: dir.display().to_string(),
                 source,
             })?;
-            Ok(Some(CsvSeries::new(&dir.join("timeseries.csv"))))
+            let p = dir.join("timeseries.csv");
+            Ok(Some(CsvSeries::new(&p).map_err(|source| {
+                RunError::Output {
+                    path: p.display().to_string(),
+                    source,
+                }
+            })?))
         }
         None => Ok(None),
     }

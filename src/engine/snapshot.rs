@@ -125,6 +125,57 @@ impl<T: Real> Engine<T> {
                     .into(),
             );
         }
+        // Every array its length (a damaged or edited checkpoint is an error, not a panic).
+        let (n, nb, nc) = (self.p.len(), self.bonds.len(), self.clumps.len());
+        let b = &s.bonds;
+        let lengths = [
+            ("v", s.v.len(), n),
+            ("w", s.w.len(), n),
+            ("f_ext", s.f_ext.len(), n),
+            ("bonds.q_e", b.q_e.len(), nb),
+            ("bonds.q_sp", b.q_sp.len(), nb),
+            ("bonds.q_sy", b.q_sy.len(), nb),
+            ("bonds.q_tmax", b.q_tmax.len(), nb),
+            ("bonds.rate_max", b.rate_max.len(), nb),
+            ("grid_xi", s.grid_xi.len(), s.grid_pairs.len()),
+            ("wall_xi", s.wall_xi.len(), self.wall_xi.len()),
+            ("clump_v", s.clump_v.len(), nc),
+            ("clump_q", s.clump_q.len(), nc),
+            ("clump_l", s.clump_l.len(), nc),
+            ("clump_w", s.clump_w.len(), nc),
+        ];
+        for (name, got, want) in lengths {
+            if got != want {
+                return Err(format!(
+                    "the checkpoint's {name} has {got} entries, the scene needs {want}"
+                ));
+            }
+        }
+        if !(s.grid_x_ref.is_empty() || s.grid_x_ref.len() == n) {
+            return Err(format!(
+                "the checkpoint's grid_x_ref has {} entries, the scene needs {n} (or none)",
+                s.grid_x_ref.len()
+            ));
+        }
+        if let Some(&(i, j)) = s
+            .grid_pairs
+            .iter()
+            .find(|&&(i, j)| i as usize >= n || j as usize >= n)
+        {
+            return Err(format!(
+                "the checkpoint's neighbour list names particle {} of {n}",
+                i.max(j)
+            ));
+        }
+        if s.clump_released_at.len() > nc {
+            return Err("the checkpoint has release times of more clumps than the scene".into());
+        }
+        if !(s.time.is_finite() && s.time >= 0.0 && s.dt_drift.f64().is_finite()) {
+            return Err(format!(
+                "the checkpoint's time ({}) or last step is not a finite time",
+                s.time
+            ));
+        }
         self.p.x = s.x;
         self.p.v = s.v;
         self.p.w = s.w;

@@ -1,6 +1,12 @@
-//! Whole-structure time series as CSV, written through a temporary file and renamed into place
-//! on every flush, so a reader never sees a half-written file and an interruption loses nothing
-//! already flushed.
+//! Whole-structure time series as CSV, appended a row at a time (O(1) per record).
+//!
+//! Crash safety: each row goes to the file with one `write` as it is recorded, so a killed
+//! process loses nothing already recorded (the kernel has it); `flush` syncs it to the disk,
+//! which the driver does before every checkpoint and at the end, so a checkpoint never names
+//! more bytes than the disk holds. A crash in the middle of a write can leave a torn last line:
+//! it is the one line that does not end in a newline, and a restart drops it, since it cuts the
+//! file back to the length its checkpoint recorded (and the rows after it are computed again,
+//! bit for bit).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -38,39 +44,108 @@ const HEADER: &str = "time_s,dt_s,kinetic_J,gravity_J,bond_elastic_J,contact_ela
 /// A CSV time-series writer.
 pub struct CsvSeries {
     path: PathBuf,
-    text: String,
+    file: std::fs::File,
+    bytes: u64,
+    rows: u64,
+    hash: u64,
 }
 
+/// FNV-1a (64 bit) of `bytes` continued from `h` (start from [`FNV_START`]): the checkpoint's
+/// fingerprint of the CSV it continues.
+pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The FNV-1a offset basis.
+pub const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+
 impl CsvSeries {
-    /// A series that will be written to `path`.
-    pub fn new(path: &Path) -> Self {
-        CsvSeries {
+    /// A new series at `path` (created, or emptied: the caller owns the folder), with its header.
+    pub fn new(path: &Path) -> std::io::Result<Self> {
+        let mut file = std::fs::File::create(path)?;
+        let header = format!("{HEADER}\n");
+        file.write_all(header.as_bytes())?;
+        Ok(CsvSeries {
             path: path.to_path_buf(),
-            text: format!("{HEADER}\n"),
-        }
+            file,
+            bytes: header.len() as u64,
+            rows: 0,
+            hash: fnv1a(FNV_START, header.as_bytes()),
+        })
     }
 
-    /// A series that continues `text` (a restart), written to `path`.
-    pub fn resume(path: &Path, text: String) -> Self {
-        CsvSeries {
+    /// Checks, reading only, that `path` holds the series a checkpoint recorded: at least
+    /// `bytes` bytes, the header first, and the first `bytes` bytes hashing to `hash`.
+    pub fn verify(path: &Path, bytes: u64, hash: u64) -> std::io::Result<()> {
+        let data = std::fs::read(path)?;
+        if (data.len() as u64) < bytes {
+            return Err(std::io::Error::other(format!(
+                "{} bytes, but the checkpoint recorded {bytes}: it is not the file the checkpoint was written with",
+                data.len()
+            )));
+        }
+        if !data.starts_with(format!("{HEADER}\n").as_bytes()) {
+            return Err(std::io::Error::other(
+                "its first line is not the time-series header",
+            ));
+        }
+        if fnv1a(FNV_START, &data[..bytes as usize]) != hash {
+            return Err(std::io::Error::other(
+                "its rows differ from the ones the checkpoint recorded: another run wrote it",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Continues the series at `path` from a checkpoint that recorded `bytes`, `rows` and
+    /// `hash` (check it with [`CsvSeries::verify`] first): the file is cut back to `bytes`, so
+    /// rows after the checkpoint and a torn last line go.
+    pub fn resume(path: &Path, bytes: u64, rows: u64, hash: u64) -> std::io::Result<Self> {
+        use std::io::Seek;
+        let mut file = std::fs::OpenOptions::new().write(true).open(path)?;
+        file.set_len(bytes)?;
+        file.seek(std::io::SeekFrom::End(0))?;
+        Ok(CsvSeries {
             path: path.to_path_buf(),
-            text,
-        }
+            file,
+            bytes,
+            rows,
+            hash,
+        })
     }
 
-    /// The text so far (kept in checkpoints).
-    pub fn text(&self) -> &str {
-        &self.text
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
-    /// Appends a row (kept in memory until `flush`).
-    pub fn push(&mut self, r: &Row) {
+    /// Bytes written (the header included).
+    pub fn bytes(&self) -> u64 {
+        self.bytes
+    }
+
+    /// Rows written.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// FNV-1a of every byte written.
+    pub fn hash(&self) -> u64 {
+        self.hash
+    }
+
+    /// Appends a row to the file.
+    pub fn push(&mut self, r: &Row) -> std::io::Result<()> {
         let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
         let total = match (r.bond_elastic, r.contact_elastic) {
             (Some(b), Some(c)) => Some(r.kinetic + r.gravity + b + c),
             _ => None,
         };
-        self.text.push_str(&format!(
+        let line = format!(
             "{:.9e},{:.6e},{:.9e},{:.9e},{},{},{:.9e},{},{},{},{:.6e},{:.9e}\n",
             r.time,
             r.dt,
@@ -84,12 +159,17 @@ impl CsvSeries {
             r.broken,
             r.max_speed,
             r.mean_z
-        ));
+        );
+        self.file.write_all(line.as_bytes())?;
+        self.hash = fnv1a(self.hash, line.as_bytes());
+        self.bytes += line.len() as u64;
+        self.rows += 1;
+        Ok(())
     }
 
-    /// Writes the whole series atomically (temporary file, fsync, rename).
+    /// Syncs what was appended to the disk.
     pub fn flush(&self) -> std::io::Result<()> {
-        write_atomic(&self.path, self.text.as_bytes())
+        self.file.sync_data()
     }
 }
 

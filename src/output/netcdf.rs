@@ -56,6 +56,9 @@ pub struct NcHeader {
     pub radius: Vec<f64>,
     /// Store particle frames in single precision (halves the file; series stay double).
     pub frames_f32: bool,
+    /// The run's identity (global attribute `run_id`): a restart checks that the file it
+    /// continues is its run's.
+    pub run_id: String,
 }
 
 /// One particle frame.
@@ -162,6 +165,7 @@ impl NcWriter {
             f.add_attribute("seed", h.seed as i64)?;
             f.add_attribute("backend", h.backend.as_str())?;
             f.add_attribute("precision", h.precision.as_str())?;
+            f.add_attribute("run_id", h.run_id.as_str())?;
             f.add_attribute("block_names", h.blocks.join(", ").as_str())?;
             f.add_attribute("wall_names", h.walls.join(", ").as_str())?;
             f.add_unlimited_dimension("time")?;
@@ -313,6 +317,59 @@ impl NcWriter {
     }
 
     /// Reopens an existing file to continue at the given record counts (restart).
+    /// Checks, reading only, that `path` is the file of run `run_id` with `particles`
+    /// particles and at least `frames` frames and `records` series records (what a checkpoint
+    /// recorded); nothing is written.
+    pub fn verify(
+        path: &Path,
+        run_id: &str,
+        particles: usize,
+        frames: usize,
+        records: usize,
+    ) -> Result<(), NcError> {
+        let file = netcdf::open(path).map_err(|e| err(path, e))?;
+        let id = file
+            .attribute("run_id")
+            .and_then(|a| a.value().ok())
+            .and_then(|v| match v {
+                netcdf::AttributeValue::Str(s) => Some(s),
+                _ => None,
+            })
+            .unwrap_or_default();
+        if id != run_id {
+            return Err(err(
+                path,
+                format!(
+                    "it is the output of another run (run_id {:?}, the checkpoint's is {run_id:?}): a later run wrote over this folder",
+                    id
+                ),
+            ));
+        }
+        let dim = |name: &str| file.dimension(name).map_or(0, |d| d.len());
+        if dim("particle") != particles {
+            return Err(err(
+                path,
+                format!(
+                    "{} particles, the checkpoint's scene {particles}",
+                    dim("particle")
+                ),
+            ));
+        }
+        if dim("time") < frames || dim("series_time") < records {
+            return Err(err(
+                path,
+                format!(
+                    "{} frames and {} records, fewer than the checkpoint's {frames} and {records}",
+                    dim("time"),
+                    dim("series_time")
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Opens the file of a checkpointed run to go on writing after `frames` frames and
+    /// `records` records (see [`NcWriter::verify`]).
     pub fn reopen(path: &Path, frames: usize, records: usize) -> Result<Self, NcError> {
         let file = netcdf::append(path).map_err(|e| err(path, e))?;
         let frames_f32 = file

@@ -359,6 +359,8 @@ pub fn run_plate(mut s: Scene, file: &str, opt: PlateOptions) -> Result<PlateRun
         stop: opt.stop.clone(),
         scene_text: String::new(),
         scene_file: file.into(),
+
+        overwrite: false,
     };
     // No output files: two records (start and end) are all the driver needs, and no landing
     // on intermediate record times changes the step sequence.

@@ -171,6 +171,8 @@ pub fn impact_on(
         stop: None,
         scene_text: String::new(),
         scene_file: "<wall>".into(),
+
+        overwrite: false,
     };
     let summary = crate::driver::run_observed(&s, &built, &opts, &mut obs).expect("stable");
     let WallPeak {

@@ -1,0 +1,324 @@
+//! Runs that never lose data (issue 14): each defect a hostile but ordinary user found,
+//! reproduced through the command line and shown fixed.
+//!
+//! - an output folder is one run's at a time; a second run into it is refused and the first
+//!   one's files stay whole; earlier outputs are refused without `--overwrite`; a stale lock
+//!   from a killed run is reported and taken over;
+//! - a restart checks what it continues before it touches a file: the folder's outputs must be
+//!   its run's, `--end` after its time, its fields sane, its arrays the scene's, and flags that
+//!   contradict it are errors;
+//! - SIGINT with records closer than the time step still ends in a checkpoint and exit 130.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const SCENE: &str = r#"
+title = "data safety"
+[time]
+end = 0.02
+output_interval = 0.001
+[effects]
+bonds = "fracture"
+[[bodies]]
+shape = "tetrapod"
+type = "0.5t"
+particles = 100
+position = [0.0, 0.0, 0.0]
+lowest_surface = 0.002
+velocity = [0.0, 0.0, -2.0]
+[[planes]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+"#;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bw-safety-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn bw(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn scene_file(dir: &Path, text: &str) -> String {
+    let p = dir.join("s.toml");
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The error of a refused command: exit code 2, the message, no panic.
+fn refused(o: &Output, want: &str) {
+    let e = err(o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains(want), "expected {want:?} in: {e}");
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+fn ncdump_ok(path: &Path) {
+    let o = Command::new("ncdump").arg("-h").arg(path).output().unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+}
+
+#[test]
+fn a_second_run_into_a_busy_folder_is_refused_and_the_first_keeps_its_files() {
+    let d = tmp("busy");
+    let long = scene_file(&d, &SCENE.replace("end = 0.02", "end = 0.2"));
+    let out = d.join("out");
+    let mut first = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(["run", &long, "--out", out.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !out.join("timeseries.csv").exists() {
+        assert!(t0.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let second = bw(&["run", &long, "--out", out.to_str().unwrap()]);
+    refused(&second, "is in use by another run");
+    assert!(err(&second).contains(&format!("pid {}", first.id())));
+    // Not even --overwrite takes a live run's folder.
+    let third = bw(&["run", &long, "--out", out.to_str().unwrap(), "--overwrite"]);
+    refused(&third, "is in use by another run");
+    assert!(first.wait().unwrap().success());
+    ncdump_ok(&out.join("run.nc"));
+    assert!(
+        !out.join(".breakwater.lock").exists(),
+        "the lock is released"
+    );
+    // Now the folder holds a finished run: refused without --overwrite, replaced with it.
+    let again = bw(&["run", &long, "--out", out.to_str().unwrap()]);
+    refused(&again, "holds an earlier run's outputs (run.nc");
+    let short = scene_file(&d, SCENE);
+    let o = bw(&["run", &short, "--out", out.to_str().unwrap(), "--overwrite"]);
+    assert!(o.status.success(), "{}", err(&o));
+    ncdump_ok(&out.join("run.nc"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_stale_lock_of_a_killed_run_is_reported_and_taken_over() {
+    let d = tmp("stale");
+    let s = scene_file(&d, SCENE);
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    std::fs::write(
+        out.join(".breakwater.lock"),
+        format!("pid 4294967290\nhost {}\nstarted 0\n", host.trim()),
+    )
+    .unwrap();
+    let o = bw(&["run", &s, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("a stale lock (pid 4294967290"),
+        "{}",
+        err(&o)
+    );
+    assert!(!out.join(".breakwater.lock").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A finished run with a checkpoint at 0.01 s, for the restart checks.
+fn checkpointed(name: &str) -> (PathBuf, PathBuf, String) {
+    let d = tmp(name);
+    let s = scene_file(&d, SCENE);
+    let out = d.join("out");
+    let o = bw(&[
+        "run",
+        &s,
+        "--out",
+        out.to_str().unwrap(),
+        "--checkpoint-every",
+        "0.01",
+    ]);
+    assert!(o.status.success(), "{}", err(&o));
+    let ck = out.join("checkpoint.json");
+    assert!(ck.is_file());
+    (d, out, s)
+}
+
+#[test]
+fn a_restart_refuses_a_folder_another_run_wrote_and_touches_nothing() {
+    let (d, out, _) = checkpointed("mixed");
+    // Another run's outputs in a second folder, with the first run's checkpoint copied in.
+    let other = d.join("other");
+    std::fs::write(
+        d.join("s2.toml"),
+        SCENE
+            .replace("title = \"data safety\"", "title = \"another\"")
+            .replace("velocity = [0.0, 0.0, -2.0]", "velocity = [0.0, 0.0, -2.5]"),
+    )
+    .unwrap();
+    let o = bw(&[
+        "run",
+        d.join("s2.toml").to_str().unwrap(),
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", err(&o));
+    std::fs::copy(out.join("checkpoint.json"), other.join("checkpoint.json")).unwrap();
+    let before = (
+        std::fs::read(other.join("run.nc")).unwrap(),
+        std::fs::read(other.join("timeseries.csv")).unwrap(),
+    );
+    let o = bw(&[
+        "run",
+        "--restart",
+        other.join("checkpoint.json").to_str().unwrap(),
+        "--end",
+        "0.03",
+    ]);
+    refused(&o, "it is the output of another run");
+    let after = (
+        std::fs::read(other.join("run.nc")).unwrap(),
+        std::fs::read(other.join("timeseries.csv")).unwrap(),
+    );
+    assert!(before == after, "a refused restart wrote to the folder");
+    // The CSV alone from another run (the NetCDF file its own) is caught by its hash.
+    let mixed = d.join("mixed");
+    std::fs::create_dir_all(&mixed).unwrap();
+    for f in ["checkpoint.json", "run.nc"] {
+        std::fs::copy(out.join(f), mixed.join(f)).unwrap();
+    }
+    let mut csv = std::fs::read(other.join("timeseries.csv")).unwrap();
+    csv.extend_from_slice(&std::fs::read(other.join("timeseries.csv")).unwrap());
+    std::fs::write(mixed.join("timeseries.csv"), csv).unwrap();
+    let o = bw(&[
+        "run",
+        "--restart",
+        mixed.join("checkpoint.json").to_str().unwrap(),
+        "--end",
+        "0.03",
+    ]);
+    refused(&o, "another run wrote it");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_restart_checks_its_time_fields_arrays_and_flags() {
+    let (d, out, _) = checkpointed("fields");
+    let ck = out.join("checkpoint.json");
+    let ck_s = ck.to_str().unwrap().to_string();
+    // --end not after the checkpoint's time (0.01 s).
+    refused(
+        &bw(&["run", "--restart", &ck_s, "--end", "0.005"]),
+        "give a later --end",
+    );
+    refused(
+        &bw(&["run", "--restart", &ck_s, "--end", "0.01"]),
+        "give a later --end",
+    );
+    // Flags that contradict the checkpoint.
+    refused(
+        &bw(&["run", "--restart", &ck_s, "--precision", "f32"]),
+        "leave out --precision",
+    );
+    refused(
+        &bw(&["run", "--restart", &ck_s, "--backend", "gpu"]),
+        "leave out --backend",
+    );
+    refused(
+        &bw(&["run", "--restart", &ck_s, "--out", d.to_str().unwrap()]),
+        "leave out --out",
+    );
+    refused(
+        &bw(&["run", "--restart", &ck_s, "--overwrite"]),
+        "--overwrite starts a new run",
+    );
+    // Edited fields: each an error naming it, the folder untouched.
+    let original = std::fs::read_to_string(&ck).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&original).unwrap();
+    let count = std::cell::Cell::new(0);
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut w = v.clone();
+        f(&mut w);
+        count.set(count.get() + 1);
+        // The edited checkpoint sits in the run's folder so the outputs match.
+        let p = out.join(format!("edited{}.json", count.get()));
+        std::fs::write(&p, serde_json::to_string(&w).unwrap()).unwrap();
+        p.display().to_string()
+    };
+    let csv_before = std::fs::read(out.join("timeseries.csv")).unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        (edit(&|w| w["version"] = 99.into()), "version 99"),
+        (edit(&|w| w["time"] = (-1.0).into()), "field time is -1"),
+        (
+            edit(&|w| w["precision"] = "f32".into()),
+            "the checkpoint is f64, the engine f32",
+        ),
+        (
+            edit(&|w| {
+                let x = w["snapshot"]["Cpu"]["v"].as_array_mut().unwrap();
+                x.pop();
+            }),
+            "the checkpoint's v has 100 entries, the scene needs 101",
+        ),
+        (
+            edit(&|w| w["backend"] = "tpu".into()),
+            "field backend: Some(\"tpu\")",
+        ),
+        (edit(&|w| w["scene_text"] = "title = 1".into()), "s.toml"),
+    ];
+    for (p, want) in &cases {
+        let o = bw(&["run", "--restart", p, "--end", "0.03"]);
+        let e = err(&o);
+        assert_eq!(o.status.code(), Some(2), "{want}: {e}");
+        assert!(e.contains(want), "{want:?} not in: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    assert_eq!(
+        std::fs::read(out.join("timeseries.csv")).unwrap(),
+        csv_before
+    );
+    // The untouched checkpoint still continues.
+    let o = bw(&["run", "--restart", &ck_s, "--end", "0.03"]);
+    assert!(o.status.success(), "{}", err(&o));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn sigint_with_records_closer_than_the_time_step_ends_in_a_checkpoint() {
+    let d = tmp("sigint-dense");
+    // Records every 1e-8 s, a hundredth of the step.
+    let s = scene_file(
+        &d,
+        &SCENE
+            .replace("output_interval = 0.001", "output_interval = 1e-8")
+            .replace("end = 0.02", "end = 1.0"),
+    );
+    let out = d.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(["run", &s, "--out", out.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(out.join("timeseries.csv")).map_or(0, |t| t.lines().count()) < 50
+    {
+        assert!(t0.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", err(&o));
+    assert!(out.join("checkpoint.json").is_file());
+    ncdump_ok(&out.join("run.nc"));
+    assert!(!out.join(".breakwater.lock").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
