@@ -322,3 +322,70 @@ fn sigint_with_records_closer_than_the_time_step_ends_in_a_checkpoint() {
     assert!(!out.join(".breakwater.lock").exists());
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A fixed time step is checked against every law that limits it, before the run, on both
+/// backends (they share the check): bonds, contacts of loose particles, contacts of a rigid
+/// block, a spinning rigid block.
+#[test]
+fn an_unstable_fixed_step_is_refused_for_each_law_on_both_backends() {
+    let d = tmp("fixed-dt");
+    let with = |bonds: &str, body: &str, dt: &str| {
+        format!(
+            "[time]\nend = 0.01\nfixed_dt = {dt}\n[effects]\nbonds = \"{bonds}\"\n[[bodies]]\nshape = \"tetrapod\"\ntype = \"80t\"\nparticles = 100\nposition = [0.0, 0.0, 0.0]\nlowest_surface = 0.01\nvelocity = [0.0, 0.0, -3.0]\n{body}\n[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n"
+        )
+    };
+    for (name, text, want) in [
+        (
+            "bonds",
+            with("elastic", "", "1e-3"),
+            "the bonds' elastic stability limit",
+        ),
+        (
+            "loose",
+            with("none", "", "1e-3"),
+            "a tenth of the Hertz contact duration",
+        ),
+        (
+            "rigid",
+            with("none", "rigid = true", "1e-3"),
+            "a tenth of the Hertz contact duration",
+        ),
+        (
+            "spinning",
+            with(
+                "none",
+                "rigid = true\nangular_velocity = [0.0, 0.0, 200.0]",
+                "5e-4",
+            ),
+            "0.05 rad per step for rigid body 0",
+        ),
+    ] {
+        let f = d.join(format!("{name}.toml"));
+        std::fs::write(&f, &text).unwrap();
+        for backend in ["cpu", "gpu"] {
+            for cmd in [vec!["check"], vec!["run", "--backend", backend, "--out"]] {
+                let mut args: Vec<String> = cmd.iter().map(|s| s.to_string()).collect();
+                if cmd[0] == "run" {
+                    args.push(d.join(format!("out-{name}")).display().to_string());
+                }
+                args.push(f.display().to_string());
+                let o = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+                    .args(&args)
+                    .output()
+                    .unwrap();
+                let e = err(&o);
+                assert_eq!(o.status.code(), Some(2), "{name} {args:?}: {e}");
+                assert!(
+                    e.contains("time.fixed_dt") && e.contains(want),
+                    "{name}: {e}"
+                );
+            }
+        }
+    }
+    // A step within every limit runs.
+    let f = d.join("ok.toml");
+    std::fs::write(&f, with("none", "rigid = true", "5e-5")).unwrap();
+    let o = bw(&["check", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", err(&o));
+    std::fs::remove_dir_all(&d).ok();
+}

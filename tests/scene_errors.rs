@@ -128,7 +128,7 @@ fn fixed_dt_above_the_stability_limit() {
         &m,
         &[
             "time.fixed_dt",
-            "above the elastic stability limit",
+            "above the bonds' elastic stability limit",
             "adaptive",
         ],
     );

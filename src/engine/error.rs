@@ -4,7 +4,7 @@
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {
     /// A position or velocity became NaN or infinite.
-    #[error("numerical instability at t = {time:.6e} s (step {step}): particle {particle} has a non-finite position or velocity; lower the time step safety factor")]
+    #[error("numerical blow-up at t = {time:.6e} s (step {step}): particle {particle} has a non-finite position or velocity (a time step too large for the scene's stiffest law, or a state or load out of range: check positions, speeds, g and the material constants)")]
     NonFinite {
         /// Simulated time (on the GPU: the end of the batch of steps that went bad).
         time: f64,
@@ -16,15 +16,15 @@ pub enum EngineError {
     /// The model cannot be run.
     #[error("invalid model: {0}")]
     Invalid(String),
-    /// A fixed time step above the elastic stability limit.
-    #[error(
-        "fixed time step {dt:.3e} s is above the elastic stability limit sqrt(m/k) = {limit:.3e} s"
-    )]
+    /// A fixed time step above a stability limit of the model's laws.
+    #[error("fixed time step {dt:.3e} s is above {law} = {limit:.3e} s")]
     FixedDtUnstable {
         /// The requested step \[s\].
         dt: f64,
         /// The limit \[s\].
         limit: f64,
+        /// Which limit, in words.
+        law: String,
     },
     /// A snapshot that does not belong to this engine.
     #[error("cannot restore: {0}")]

@@ -109,12 +109,62 @@ impl<T: Real> Prepared<T> {
             prep.hertz_time = timestep::hertz_time_constant(&prep.p, &prep.laws, &prep.wall_laws);
         }
         if let DtControl::Fixed(dt) = prep.dt_control {
-            let limit = prep.elastic_limit_from_bonds(1.0);
-            if dt > limit {
-                return Err(EngineError::FixedDtUnstable { dt, limit });
-            }
+            prep.check_fixed_dt(dt, model)?;
         }
         Ok(prep)
+    }
+
+    /// A fixed step is checked against every law that limits it, before the run: the bonds'
+    /// elastic limit sqrt(m/K); with contacts, a tenth of the Hertz contact duration at a
+    /// reference closing speed (twice the larger of the fastest initial particle speed, the
+    /// speed of a fall across the scene's extent, and 1 m/s: ten steps per impact, with the
+    /// lightest effective mass, a clump's included); for a spinning clump, a turn of at most
+    /// 0.05 rad per step.
+    fn check_fixed_dt(&self, dt: f64, model: &Model) -> Result<(), EngineError> {
+        let unstable =
+            |limit: f64, law: String| Err(EngineError::FixedDtUnstable { dt, limit, law });
+        let limit = self.elastic_limit_from_bonds(1.0);
+        if dt > limit {
+            return unstable(limit, "the bonds' elastic stability limit sqrt(m/k)".into());
+        }
+        for (k, c) in model.clumps.iter().enumerate() {
+            let first = c.first as usize;
+            let w = model.particles[first].w;
+            let omega = w.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if omega > 0.0 && omega * dt > 0.05 {
+                return unstable(
+                    0.05 / omega,
+                    format!("0.05 rad per step for rigid body {k} spinning at {omega:.3} rad/s"),
+                );
+            }
+        }
+        if self.effects.contacts && self.hertz_time.is_finite() {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            let mut v0: f64 = 0.0;
+            for p in &model.particles {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p.x[k]);
+                    hi[k] = hi[k].max(p.x[k]);
+                }
+                v0 = v0.max(p.v.iter().map(|c| c * c).sum::<f64>().sqrt());
+            }
+            let span = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+            let g = if self.effects.gravity {
+                model.gravity.iter().map(|c| c * c).sum::<f64>().sqrt()
+            } else {
+                0.0
+            };
+            let v_ref = v0.max((2.0 * g * span).sqrt()).max(1.0);
+            let limit = 0.1 * self.hertz_time * (2.0 * v_ref).powf(-0.2);
+            if dt > limit {
+                return unstable(
+                    limit,
+                    format!("a tenth of the Hertz contact duration at a closing speed of {:.3} m/s (twice the fastest body's or a fall across the scene)", 2.0 * v_ref),
+                );
+            }
+        }
+        Ok(())
     }
 
     /// The elastic limit sqrt(m/K) times `safety` from the particles' bond stiffness alone (the

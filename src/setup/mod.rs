@@ -382,13 +382,14 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         },
         skin_factor: s.resolution.skin,
     };
-    // A fixed time step must be stable: the engine checks it against the elastic limit.
+    // A fixed time step must be stable: the engine checks it against every law that limits
+    // it (the same check on both backends: they share the prepared model).
     if s.time.fixed_dt.is_some() {
-        if let Err(EngineError::FixedDtUnstable { dt, limit }) = Engine::<f64>::new(&model) {
+        if let Err(EngineError::FixedDtUnstable { dt, limit, law }) = Engine::<f64>::new(&model) {
             return Err(SceneError::new(
                 file,
                 "time.fixed_dt",
-                format!("{dt:.3e} s is above the elastic stability limit sqrt(m/k) = {limit:.3e} s of this scene; use a smaller step or leave it out for the adaptive step"),
+                format!("{dt:.3e} s is above {law} = {limit:.3e} s of this scene; use a smaller step or leave it out for the adaptive step"),
             ));
         }
     }
