@@ -389,3 +389,112 @@ fn an_unstable_fixed_step_is_refused_for_each_law_on_both_backends() {
     assert!(o.status.success(), "{}", err(&o));
     std::fs::remove_dir_all(&d).ok();
 }
+
+fn read_all(path: &Path) -> Vec<(String, Vec<u8>)> {
+    let f = netcdf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out: Vec<(String, Vec<u8>)> = f
+        .variables()
+        .map(|v| {
+            let data = v
+                .get_raw_values(..)
+                .unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), v.name()));
+            (v.name(), data)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// kill -9 at 20 moments of a run with checkpoints (spread over the run by a fixed
+/// pseudo-random sequence): every time the NetCDF file, the CSV (all but a torn last line) and
+/// the checkpoint are readable and agree, and the restart ends bit for bit where the
+/// uninterrupted run ended.
+#[test]
+fn kill_9_at_twenty_moments_and_every_restart_is_bitwise() {
+    let d = tmp("kill9");
+    let text = SCENE
+        .replace("end = 0.02", "end = 0.03")
+        .replace("output_interval = 0.001", "output_interval = 0.0002");
+    let s = scene_file(&d, &text);
+    let run = |out: &Path| {
+        vec![
+            "run".to_string(),
+            s.clone(),
+            "--out".into(),
+            out.display().to_string(),
+            "--checkpoint-every".into(),
+            "0.002".into(),
+        ]
+    };
+    let reference = d.join("reference");
+    let t0 = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(run(&reference))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    let wall = t0.elapsed().as_secs_f64();
+    let ref_nc = read_all(&reference.join("run.nc"));
+    let ref_csv = std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut killed_with_checkpoint = 0;
+    for k in 0..20 {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let at = wall * (0.05 + 0.9 * ((seed >> 11) as f64 / (1u64 << 53) as f64));
+        let out = d.join(format!("killed{k}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+            .args(run(&out))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_secs_f64(at));
+        let _ = child.kill(); // SIGKILL
+        let status = child.wait().unwrap();
+        let ck = out.join("checkpoint.json");
+        if !ck.exists() {
+            // Killed before the first checkpoint: nothing to continue; a new run replaces it.
+            let o = bw(&[
+                "run",
+                &s,
+                "--out",
+                out.to_str().unwrap(),
+                "--overwrite",
+                "--checkpoint-every",
+                "0.002",
+            ]);
+            assert!(o.status.success(), "{k}: {}", err(&o));
+        } else {
+            killed_with_checkpoint += 1;
+            // Readable and consistent as left.
+            ncdump_ok(&out.join("run.nc"));
+            let c: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+            let csv = std::fs::read(out.join("timeseries.csv")).unwrap();
+            assert!(csv.len() as u64 >= c["csv_bytes"].as_u64().unwrap(), "{k}");
+            let whole = csv.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            assert_eq!(
+                &csv[..whole],
+                &ref_csv[..whole],
+                "{k}: the CSV's whole lines"
+            );
+            let o = bw(&["run", "--restart", ck.to_str().unwrap()]);
+            assert!(o.status.success(), "{k} ({status}): {}", err(&o));
+        }
+        assert!(
+            read_all(&out.join("run.nc")) == ref_nc,
+            "{k}: run.nc differs from the uninterrupted run's"
+        );
+        assert_eq!(
+            std::fs::read(out.join("timeseries.csv")).unwrap(),
+            ref_csv,
+            "{k}: CSV"
+        );
+        std::fs::remove_dir_all(&out).ok();
+    }
+    eprintln!("20 kills in a {wall:.2} s run, {killed_with_checkpoint} after a checkpoint");
+    assert!(killed_with_checkpoint >= 10, "{killed_with_checkpoint}");
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -361,7 +361,7 @@ fn write_record(
             en.external_work,
             dissipated,
         ];
-        w.series(&series)?;
+        w.series(series)?;
     }
     if let (Some(c), Some(mut row)) = (csv.as_mut(), r.row) {
         row.kinetic = en.kinetic;
@@ -591,7 +591,7 @@ fn run_typed<T: GpuReal>(
     let mut e_last = Energy::default();
     let checkpoint = |sim: &dyn Simulator<T>,
                       next_output: usize,
-                      nc: &Option<NcWriter>,
+                      nc: &mut Option<NcWriter>,
                       csv: &Option<CsvSeries>,
                       vtk: &VtkSeries,
                       e_start: Option<Energy>,
@@ -601,6 +601,9 @@ fn run_typed<T: GpuReal>(
         // The outputs on the disk first: the checkpoint never names more than they hold.
         if let Some(c) = csv {
             flush_csv(c)?;
+        }
+        if let Some(w) = nc.as_mut() {
+            w.sync()?;
         }
         let c = Checkpoint {
             version: CHECKPOINT_VERSION,
@@ -631,7 +634,10 @@ fn run_typed<T: GpuReal>(
     let mut ended = false;
     let mut pending: Option<PendingRecord> = None;
     for (k, &t) in times.iter().enumerate().skip(k0) {
+        // An interrupt is honoured at every record too, also where a window takes no step.
+        let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
         let reached = match observer.as_mut() {
+            _ if interrupted => false,
             None => sim.advance_to_or_stop(t, stop)?,
             Some(obs) => {
                 let mut go_on = true;
@@ -659,7 +665,7 @@ fn run_typed<T: GpuReal>(
             write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
         }
         if !reached {
-            checkpoint(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint)?;
+            checkpoint(&*sim, k, &mut nc, &csv, &vtk, e_start, next_checkpoint)?;
             bar.finish_and_clear();
             return Err(RunError::Interrupted {
                 time: sim.time(),
@@ -692,7 +698,7 @@ fn run_typed<T: GpuReal>(
             while next_checkpoint <= t {
                 next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
             }
-            checkpoint(&*sim, k + 1, &nc, &csv, &vtk, e_start, next_checkpoint)?;
+            checkpoint(&*sim, k + 1, &mut nc, &csv, &vtk, e_start, next_checkpoint)?;
         }
         // The wave's exposure follows the blocks: new areas from the positions at each record.
         if let Some(w) = &built.wave {
@@ -735,6 +741,9 @@ fn run_typed<T: GpuReal>(
         engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
     if let Some(c) = &csv {
         flush_csv(c)?;
+    }
+    if let Some(w) = nc.as_mut() {
+        w.sync()?;
     }
     write_summary(opts, &summary)?;
     Ok(summary)

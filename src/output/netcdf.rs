@@ -16,9 +16,19 @@
 //!   wall, spatial: the contact force each plane, floor or caisson wall, takes).
 //!
 //! Global attributes make the file self-describing: Conventions, title, source (program and
-//! version), the scene file's text, seed, backend, precision. The file is synced after every
-//! record, so a reader (or a crash) never finds a half-written record; on restart the writer
-//! reopens the file and continues at the record counts stored in the checkpoint.
+//! version), the scene file's text, seed, backend, precision, run_id.
+//!
+//! Writing and syncing: time-series records are kept in memory and written together, one call
+//! per variable, when [`SERIES_CHUNK`] are pending or a sync is due; a sync writes them and
+//! flushes the file, after every particle frame, before every checkpoint, at the end (the driver
+//! calls [`NcWriter::sync`]), when the writer is dropped (an error path), and otherwise when the
+//! time since the last sync is [`SYNC_SHARE`]⁻¹ times that sync's own cost (at most
+//! [`SYNC_MAX_INTERVAL`]). One write call per variable per record cost about 0.3 ms, a flush
+//! 0.5 ms; batched, 100,000 records of a small scene cost a few per cent of its run
+//! (BENCHMARKS.md). The CSV has every record at once (it is appended a row at a time). A crash (kill -9) between syncs leaves the file as of the last sync plus raw data
+//! past its recorded extent, which readers ignore (`tests/data_safety.rs` kills a run at 20
+//! moments and reads the file each time); a restart reopens it and writes from the record counts
+//! its checkpoint stored, all of which were synced before the checkpoint was written.
 
 use crate::engine::cracks::BondCrack;
 use std::path::{Path, PathBuf};
@@ -107,6 +117,18 @@ pub struct SeriesRecord {
     pub block_contact_force: Vec<[f64; 3]>,
 }
 
+/// Records per chunk of the time-series variables, and the most kept in memory.
+pub const SERIES_CHUNK: usize = 256;
+
+impl Drop for NcWriter {
+    fn drop(&mut self) {
+        // An error path: what was recorded still reaches the file.
+        if !self.pending.is_empty() {
+            let _ = self.sync();
+        }
+    }
+}
+
 /// The NetCDF writer.
 pub struct NcWriter {
     path: PathBuf,
@@ -118,13 +140,42 @@ pub struct NcWriter {
     /// Rows written on the `crack` axis.
     crack_rows: usize,
     frames_f32: bool,
+    /// When the file was last synced and what that cost.
+    last_sync: std::time::Instant,
+    sync_cost: std::time::Duration,
+    /// Records added but not yet written (they count in `records`).
+    pending: Vec<SeriesRecord>,
 }
+
+/// The largest share of the run's wall time the record syncs may take.
+pub const SYNC_SHARE: f64 = 0.02;
+
+/// The longest time records go unsynced \[s\].
+pub const SYNC_MAX_INTERVAL: f64 = 1.0;
 
 fn err(path: &Path, e: impl std::fmt::Display) -> NcError {
     NcError {
         path: path.display().to_string(),
         message: e.to_string(),
     }
+}
+
+/// Chunks of [`SERIES_CHUNK`] records along the series axis (set right after the variable is
+/// defined): the default of one record per chunk makes every append and sync cost more as the
+/// file grows (10,000 records took 58 s instead of 1 s).
+fn chunk_series(v: &mut netcdf::VariableMut<'_>) -> netcdf::Result<()> {
+    let chunk: Vec<usize> = v
+        .dimensions()
+        .iter()
+        .map(|d| {
+            if d.is_unlimited() {
+                SERIES_CHUNK
+            } else {
+                d.len()
+            }
+        })
+        .collect();
+    v.set_chunking(&chunk)
 }
 
 fn var_attrs(
@@ -180,6 +231,7 @@ impl NcWriter {
             var_attrs(&mut t, "s", "time of the particle frame", Some("time"))?;
             t.put_attribute("axis", "T")?;
             let mut t = f.add_variable::<f64>("series_time", &["series_time"])?;
+            chunk_series(&mut t)?;
             var_attrs(&mut t, "s", "time of the time-series record", Some("time"))?;
             let mut s = f.add_variable::<u8>("spatial", &["spatial"])?;
             var_attrs(&mut s, "", "Cartesian axis (0 x, 1 y, 2 z up)", None)?;
@@ -257,11 +309,14 @@ impl NcWriter {
                 ),
             ] {
                 let mut v = f.add_variable::<f64>(name, &["series_time", "block", "spatial"])?;
+            chunk_series(&mut v)?;
                 var_attrs(&mut v, units, long, None)?;
             }
             let mut v = f.add_variable::<f64>("block_orientation", &["series_time", "block", "quaternion"])?;
+            chunk_series(&mut v)?;
             var_attrs(&mut v, "1", "block rotation from its initial orientation, unit quaternion (w, x, y, z), mass-weighted best fit of its particles (Horn 1987)", None)?;
             let mut v = f.add_variable::<f64>("block_kinetic_energy", &["series_time", "block"])?;
+            chunk_series(&mut v)?;
             var_attrs(
                 &mut v,
                 "J",
@@ -269,8 +324,10 @@ impl NcWriter {
                 None,
             )?;
             let mut v = f.add_variable::<u32>("block_failed_bonds", &["series_time", "block"])?;
+            chunk_series(&mut v)?;
             var_attrs(&mut v, "1", "bonds of the block past their peak", None)?;
             let mut v = f.add_variable::<u32>("block_broken_bonds", &["series_time", "block"])?;
+            chunk_series(&mut v)?;
             var_attrs(&mut v, "1", "bonds of the block broken", None)?;
             for (name, long) in [
                 ("kinetic_energy", "kinetic energy of all particles"),
@@ -284,11 +341,14 @@ impl NcWriter {
                 ("dissipated_energy", "energy dissipated since the start by damping, friction, plastic slip and breaking (the balance E0 + W_ext - E)"),
             ] {
                 let mut v = f.add_variable::<f64>(name, &["series_time"])?;
+            chunk_series(&mut v)?;
                 var_attrs(&mut v, "J", long, None)?;
             }
             let mut v = f.add_variable::<f64>("dt", &["series_time"])?;
+            chunk_series(&mut v)?;
             var_attrs(&mut v, "s", "time step", None)?;
             let mut v = f.add_variable::<f64>("external_force", &["series_time", "spatial"])?;
+            chunk_series(&mut v)?;
             var_attrs(
                 &mut v,
                 "N",
@@ -296,6 +356,7 @@ impl NcWriter {
                 None,
             )?;
             let mut v = f.add_variable::<f64>("wall_force", &["series_time", "wall", "spatial"])?;
+            chunk_series(&mut v)?;
             var_attrs(
                 &mut v,
                 "N",
@@ -313,6 +374,9 @@ impl NcWriter {
             records: 0,
             crack_rows: 0,
             frames_f32: h.frames_f32,
+            last_sync: std::time::Instant::now(),
+            sync_cost: std::time::Duration::ZERO,
+            pending: Vec::new(),
         })
     }
 
@@ -395,6 +459,9 @@ impl NcWriter {
             records,
             crack_rows,
             frames_f32,
+            last_sync: std::time::Instant::now(),
+            sync_cost: std::time::Duration::ZERO,
+            pending: Vec::new(),
         })
     }
 
@@ -452,15 +519,52 @@ impl NcWriter {
         self.put("crack_count", &[n as u32], vec![k.into()])?;
         self.crack_rows += n;
         self.frames += 1;
-        self.file.sync().map_err(|e| err(&self.path, e))
+        self.sync()
     }
 
-    /// Appends a time-series record and syncs the file.
-    pub fn series(&mut self, r: &SeriesRecord) -> Result<(), NcError> {
-        let k = self.records;
-        self.put("series_time", &[r.time], vec![k.into()])?;
-        self.put("dt", &[r.dt], vec![k.into()])?;
-        for (name, v) in [
+    /// Writes the pending records and syncs the file to the disk now (HDF5 flush).
+    pub fn sync(&mut self) -> Result<(), NcError> {
+        let t0 = std::time::Instant::now();
+        self.write_pending()?;
+        self.file.sync().map_err(|e| err(&self.path, e))?;
+        self.sync_cost = t0.elapsed();
+        self.last_sync = std::time::Instant::now();
+        Ok(())
+    }
+
+    /// Adds a time-series record: kept in memory and written with the others in one call per
+    /// variable when [`SERIES_CHUNK`] are pending or a sync is due (see the module docs).
+    pub fn series(&mut self, r: SeriesRecord) -> Result<(), NcError> {
+        self.pending.push(r);
+        self.records += 1;
+        let since = self.last_sync.elapsed().as_secs_f64();
+        if self.pending.len() >= SERIES_CHUNK
+            || since >= SYNC_MAX_INTERVAL
+            || since * SYNC_SHARE >= self.sync_cost.as_secs_f64()
+        {
+            self.sync()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the pending records, one call per variable.
+    fn write_pending(&mut self) -> Result<(), NcError> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let rs = std::mem::take(&mut self.pending);
+        let m = rs.len();
+        let k = self.records - m;
+        let rows = || vec![netcdf::Extent::from(k..k + m)];
+        let rows_all = |n: usize| {
+            let mut e = vec![netcdf::Extent::from(k..k + m)];
+            e.extend((0..n).map(|_| netcdf::Extent::from(..)));
+            e
+        };
+        let col = |f: &dyn Fn(&SeriesRecord) -> f64| -> Vec<f64> { rs.iter().map(f).collect() };
+        self.put("series_time", &col(&|r| r.time), rows())?;
+        self.put("dt", &col(&|r| r.dt), rows())?;
+        for (e, name) in [
             "kinetic_energy",
             "gravity_energy",
             "bond_elastic_energy",
@@ -469,63 +573,55 @@ impl NcWriter {
             "dissipated_energy",
         ]
         .iter()
-        .zip(r.energy)
+        .enumerate()
         {
-            self.put(name, &[v], vec![k.into()])?;
+            self.put(name, &col(&|r| r.energy[e]), rows())?;
         }
-        self.put(
-            "external_force",
-            &r.external_force,
-            vec![k.into(), (..).into()],
-        )?;
-        if !r.wall_force.is_empty() {
-            let flat: Vec<f64> = r.wall_force.iter().flatten().copied().collect();
-            self.put(
-                "wall_force",
-                &flat,
-                vec![k.into(), (..).into(), (..).into()],
-            )?;
+        let flat3 = |f: &dyn Fn(&SeriesRecord) -> &[[f64; 3]]| -> Vec<f64> {
+            rs.iter()
+                .flat_map(|r| f(r).iter().flatten().copied())
+                .collect()
+        };
+        let ext: Vec<f64> = rs.iter().flat_map(|r| r.external_force).collect();
+        self.put("external_force", &ext, rows_all(1))?;
+        if !rs[0].wall_force.is_empty() {
+            self.put("wall_force", &flat3(&|r| &r.wall_force), rows_all(2))?;
         }
-        let flat: Vec<f64> = r.block_centroid.iter().flatten().copied().collect();
         self.put(
             "block_centroid",
-            &flat,
-            vec![k.into(), (..).into(), (..).into()],
+            &flat3(&|r| &r.block_centroid),
+            rows_all(2),
         )?;
-        let flat: Vec<f64> = r.block_velocity.iter().flatten().copied().collect();
         self.put(
             "block_velocity",
-            &flat,
-            vec![k.into(), (..).into(), (..).into()],
+            &flat3(&|r| &r.block_velocity),
+            rows_all(2),
         )?;
-        let flat: Vec<f64> = r.block_contact_force.iter().flatten().copied().collect();
         self.put(
             "block_contact_force",
-            &flat,
-            vec![k.into(), (..).into(), (..).into()],
+            &flat3(&|r| &r.block_contact_force),
+            rows_all(2),
         )?;
-        let flat: Vec<f64> = r.block_orientation.iter().flatten().copied().collect();
-        self.put(
-            "block_orientation",
-            &flat,
-            vec![k.into(), (..).into(), (..).into()],
-        )?;
-        self.put(
-            "block_kinetic_energy",
-            &r.block_kinetic,
-            vec![k.into(), (..).into()],
-        )?;
-        self.put(
-            "block_failed_bonds",
-            &r.block_failed,
-            vec![k.into(), (..).into()],
-        )?;
-        self.put(
-            "block_broken_bonds",
-            &r.block_broken,
-            vec![k.into(), (..).into()],
-        )?;
-        self.records += 1;
-        self.file.sync().map_err(|e| err(&self.path, e))
+        let q: Vec<f64> = rs
+            .iter()
+            .flat_map(|r| r.block_orientation.iter().flatten().copied())
+            .collect();
+        self.put("block_orientation", &q, rows_all(2))?;
+        let kin: Vec<f64> = rs
+            .iter()
+            .flat_map(|r| r.block_kinetic.iter().copied())
+            .collect();
+        self.put("block_kinetic_energy", &kin, rows_all(1))?;
+        let failed: Vec<u32> = rs
+            .iter()
+            .flat_map(|r| r.block_failed.iter().copied())
+            .collect();
+        self.put("block_failed_bonds", &failed, rows_all(1))?;
+        let broken: Vec<u32> = rs
+            .iter()
+            .flat_map(|r| r.block_broken.iter().copied())
+            .collect();
+        self.put("block_broken_bonds", &broken, rows_all(1))?;
+        Ok(())
     }
 }
