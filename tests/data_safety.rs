@@ -9,6 +9,8 @@
 //!   contradict it are errors;
 //! - SIGINT with records closer than the time step still ends in a checkpoint and exit 130.
 
+mod common;
+use common::read_all;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -388,21 +390,6 @@ fn an_unstable_fixed_step_is_refused_for_each_law_on_both_backends() {
     let o = bw(&["check", f.to_str().unwrap()]);
     assert!(o.status.success(), "{}", err(&o));
     std::fs::remove_dir_all(&d).ok();
-}
-
-fn read_all(path: &Path) -> Vec<(String, Vec<u8>)> {
-    let f = netcdf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut out: Vec<(String, Vec<u8>)> = f
-        .variables()
-        .map(|v| {
-            let data = v
-                .get_raw_values(..)
-                .unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), v.name()));
-            (v.name(), data)
-        })
-        .collect();
-    out.sort();
-    out
 }
 
 /// kill -9 at 20 moments of a run with checkpoints (spread over the run by a fixed

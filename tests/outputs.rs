@@ -6,6 +6,7 @@
 mod common;
 use breakwater::driver::{run, Precision, RunOptions};
 use breakwater::engine::{self, Backend};
+use common::read_all;
 use std::path::{Path, PathBuf};
 
 const SCENE: &str = r#"
@@ -278,21 +279,6 @@ fn python(script: &str) {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
-}
-
-fn read_all(path: &Path) -> Vec<(String, Vec<u8>)> {
-    let f = netcdf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut out: Vec<(String, Vec<u8>)> = f
-        .variables()
-        .map(|v| {
-            let data = v
-                .get_raw_values(..)
-                .unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), v.name()));
-            (v.name(), data)
-        })
-        .collect();
-    out.sort();
-    out
 }
 
 #[test]

@@ -141,3 +141,20 @@ pub fn gpu_available(f64_needed: bool) -> bool {
         }
     }
 }
+
+/// Every variable of a NetCDF file as raw bytes, by name (to compare two runs' files bit for
+/// bit, whatever their attributes).
+pub fn read_all(path: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let f = netcdf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out: Vec<(String, Vec<u8>)> = f
+        .variables()
+        .map(|v| {
+            let data = v
+                .get_raw_values(..)
+                .unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), v.name()));
+            (v.name(), data)
+        })
+        .collect();
+    out.sort();
+    out
+}

@@ -129,19 +129,10 @@ impl<T: Real> Engine<T> {
         self.bonds.state[b].status & status::BROKEN != 0
     }
 
-    /// Bonds not broken (the bonds a step evaluates, dormant ones included: see
-    /// [`Engine::n_active_bonds`]).
+    /// Bonds not broken (the bonds a step evaluates, unless they are dormant in a block that
+    /// is rigid until loaded).
     pub fn n_intact_bonds(&self) -> usize {
         self.bonds.len() - self.n_broken
-    }
-
-    /// Bonds neither broken nor dormant (the bonds a step evaluates).
-    pub fn n_active_bonds(&self) -> usize {
-        self.bonds
-            .state
-            .iter()
-            .filter(|s| s.status & status::INACTIVE == 0)
-            .count()
     }
 
     /// Energy terms from the current (unsynchronised) state: kinetic energy of the half-step
