@@ -485,3 +485,122 @@ fn kill_9_at_twenty_moments_and_every_restart_is_bitwise() {
     assert!(killed_with_checkpoint >= 10, "{killed_with_checkpoint}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Resources are checked before anything is built or run: a thread count beyond the machine,
+/// a scene beyond its memory (refused in well under a second, not after minutes of filling),
+/// implausible material constants, gravity, positions and steps (each naming its key and
+/// range, and allowed when the scene says it means it), a run that cannot end, and a warning
+/// with the estimate for a very long one.
+#[test]
+fn resources_and_implausible_values_are_refused_up_front_naming_the_cause() {
+    let d = tmp("resources");
+    let s = scene_file(&d, SCENE);
+    refused(
+        &bw(&[
+            "run",
+            &s,
+            "--threads",
+            "100000",
+            "--out",
+            d.join("o1").to_str().unwrap(),
+        ]),
+        "--threads 100000: this machine runs",
+    );
+    assert!(
+        !d.join("o1").exists(),
+        "nothing is created for a refused run"
+    );
+    let t0 = std::time::Instant::now();
+    let big = SCENE.replace("particles = 100", "particles = 10000000000");
+    let f = scene_file(&d, &big);
+    refused(
+        &bw(&["check", &f]),
+        "bodies[0].particles: the scene needs about 1.000e10 particles",
+    );
+    assert!(t0.elapsed().as_secs_f64() < 5.0, "{:?}", t0.elapsed());
+    let with_material = |extra: &str| {
+        format!(
+            "{}\n[materials.concrete]\n{extra}\n{}",
+            SCENE.split("[time]").next().unwrap(),
+            &SCENE[SCENE.find("[time]").unwrap()..]
+        )
+    };
+    for (text, want) in [
+        (
+            with_material("density = 1e300"),
+            "materials.concrete.density: 1e300 kg/m^3 is outside the plausible range",
+        ),
+        (
+            with_material("young = 1e300"),
+            "materials.concrete.young: 1e300 Pa is outside the plausible range",
+        ),
+        (
+            SCENE.replace(
+                "output_interval = 0.001",
+                "output_interval = 0.001\ndt_max = 1e-300",
+            ),
+            "time.dt_max: 1e-300 s is outside",
+        ),
+        (
+            SCENE.replace("bonds = \"fracture\"", "bonds = \"fracture\"\ng = 1e30"),
+            "effects.g: 1e30 m/s^2 is outside",
+        ),
+        (
+            SCENE.replace("position = [0.0, 0.0, 0.0]", "position = [1e300, 0.0, 0.0]"),
+            "bodies[0].position: 1e300 m is outside",
+        ),
+    ] {
+        let f = scene_file(&d, &text);
+        refused(&bw(&["check", &f]), want);
+        refused(
+            &bw(&["run", &f, "--out", d.join("o2").to_str().unwrap()]),
+            want,
+        );
+        assert!(!d.join("o2").join("run.nc").exists());
+    }
+    // Meant: allowed per key, and then the run that cannot end is refused for what it is.
+    let meant = format!(
+        "allow_implausible = [\"materials.concrete.young\"]\n{}",
+        with_material("young = 1e300")
+    );
+    let f = scene_file(&d, &meant);
+    refused(&bw(&["check", &f]), "more than any run can take");
+    let dense = format!(
+        "allow_implausible = [\"materials.concrete.density\"]\n{}",
+        with_material("density = 30000.0")
+    );
+    let o = bw(&["check", &scene_file(&d, &dense)]);
+    assert!(o.status.success(), "{}", err(&o));
+    // A long run is warned of, with its estimate, and still allowed.
+    let long = SCENE.replace("end = 0.02", "end = 20000.0");
+    let o = bw(&["check", &scene_file(&d, &long)]);
+    assert!(o.status.success(), "{}", err(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("estimate: ") && out.contains("steps per simulated second"),
+        "{out}"
+    );
+    assert!(
+        err(&o).contains("warning: this run will take about"),
+        "{}",
+        err(&o)
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// An output folder that cannot be made says so once, with what was being done.
+#[test]
+fn an_output_folder_that_cannot_be_made_says_why_once() {
+    let d = tmp("notdir");
+    let s = scene_file(&d, SCENE);
+    std::fs::write(d.join("file"), "x").unwrap();
+    let o = bw(&[
+        "run",
+        &s,
+        "--out",
+        d.join("file").join("out").to_str().unwrap(),
+    ]);
+    refused(&o, "cannot create the output folder: Not a directory");
+    assert_eq!(err(&o).matches("Not a directory").count(), 1, "{}", err(&o));
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -43,6 +43,9 @@ pub fn freefall(args: FreefallArgs) -> Result<()> {
         load,
         random_packing,
     } = args;
+    for &t in &threads {
+        super::worker_threads(Some(t))?;
+    }
 
     if !json {
         println!(

@@ -13,17 +13,88 @@ pub mod sweep;
 use crate::scene;
 use anyhow::{bail, Result};
 
-/// The --threads value: all cores when absent; at least 1.
+/// The threads this machine runs at once.
+pub fn hardware_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// The --threads value: all hardware threads when absent; at least 1 and at most the
+/// machine's hardware threads (more only share the same cores, and tens of thousands of
+/// threads exhaust the process's resources before the first step).
 pub fn worker_threads(threads: Option<usize>) -> Result<usize> {
-    let n = threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    let hw = hardware_threads();
+    let n = threads.unwrap_or(hw);
     if n == 0 {
         bail!("--threads must be at least 1");
     }
+    if n > hw {
+        bail!("--threads {n}: this machine runs {hw} threads at once; give at most {hw}");
+    }
     Ok(n)
+}
+
+/// Prints what a built scene will cost before it runs (memory; the longest step, steps per
+/// simulated second and steps to `end`; a wall-time estimate on the CPU), warns when the
+/// run will take very long and refuses one that cannot end.
+pub fn report_estimate(
+    b: &crate::setup::Built,
+    end: f64,
+    threads: usize,
+    backend: crate::engine::Backend,
+) -> Result<()> {
+    use crate::setup::estimate::*;
+    let particles = b.model.particles.len() as f64;
+    let prep = crate::engine::prepared::Prepared::<f64>::new(&b.model)?;
+    let (dt, law, contact_dt) = prep.largest_dt(&b.model);
+    let steps = end / dt;
+    let wall = |steps: f64| match backend {
+        crate::engine::Backend::Cpu => {
+            Some(steps * particles / (PARTICLE_STEPS_PER_THREAD_S * threads as f64))
+        }
+        // No rate of a real GPU is measured yet (BENCHMARKS.md).
+        crate::engine::Backend::Gpu => None,
+    };
+    let took = |steps: f64| match wall(steps) {
+        Some(w) => format!(" (about {})", human_seconds(w)),
+        None => String::new(),
+    };
+    let mut line = format!(
+        "estimate: {} of memory; steps of at most {dt:.3e} s ({law}): at least {:.2e} steps per simulated second, {:.2e} steps to {end} s{}",
+        human_bytes(particles * BYTES_PER_PARTICLE),
+        1.0 / dt,
+        steps,
+        took(steps)
+    );
+    if let Some(c) = contact_dt {
+        line += &format!(
+            "; in contact steps of about {c:.3e} s, {:.2e} steps{} if contacts last throughout",
+            end / c,
+            took(end / c)
+        );
+    }
+    if wall(1.0).is_some() {
+        line += &format!(
+            "; times on {threads} thread(s) at {PARTICLE_STEPS_PER_THREAD_S:.0e} particle-steps/s each"
+        );
+    }
+    println!("{line}");
+    if steps > MAX_STEPS {
+        bail!(
+            "the run needs at least {steps:.2e} steps (steps of at most {dt:.3e} s, set by {law}, to {end} s), more than any run can take ({MAX_STEPS:.0e}); check the time step's keys and the materials' moduli"
+        );
+    }
+    if let Some(w) = wall(steps) {
+        if w > LONG_RUN_HOURS * 3600.0 {
+            eprintln!(
+                "warning: this run will take about {} (estimated, {:.2e} steps of {particles} particles); a coarser resolution or a shorter end time shortens it",
+                human_seconds(w),
+                steps
+            );
+        }
+    }
+    Ok(())
 }
 
 /// A flag that SIGINT and SIGTERM set: a run given it finishes its step, flushes its outputs
@@ -49,7 +120,7 @@ pub fn check(path: &std::path::Path) -> Result<()> {
     let (s, b) = load(path)?;
     println!("{}: ok ({})", path.display(), s.title);
     print_bodies(&b);
-    Ok(())
+    report_estimate(&b, s.time.end, hardware_threads(), s.backend)
 }
 
 /// Prints the bodies of a built scene: particles, bonds, diameter, volume, mass against nominal.

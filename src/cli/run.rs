@@ -166,6 +166,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     let stop = super::stop_on_signals()?;
     println!("{}", s.title);
     print_bodies(&b);
+    super::report_estimate(&b, s.time.end, threads, backend.unwrap_or(s.backend))?;
     let out = restart
         .as_ref()
         .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))

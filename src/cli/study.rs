@@ -101,6 +101,10 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
         "{} realisation(s) from seed {first}: each packs its blocks (rigid, dropped to rest), then runs {:.2} s under the wave load",
         a.realisations, a.scene.time.end
     );
+    // The run phase's cost, from the scene as laid out (before packing).
+    let laid_out = crate::setup::build(&a.scene, &a.file)?;
+    super::report_estimate(&laid_out, a.scene.time.end, a.threads, a.backend)?;
+    drop(laid_out);
     let opts = RunOptions {
         precision: a.precision,
         threads: a.threads,

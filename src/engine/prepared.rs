@@ -138,33 +138,72 @@ impl<T: Real> Prepared<T> {
                 );
             }
         }
-        if self.effects.contacts && self.hertz_time.is_finite() {
-            let mut lo = [f64::INFINITY; 3];
-            let mut hi = [f64::NEG_INFINITY; 3];
-            let mut v0: f64 = 0.0;
-            for p in &model.particles {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p.x[k]);
-                    hi[k] = hi[k].max(p.x[k]);
-                }
-                v0 = v0.max(p.v.iter().map(|c| c * c).sum::<f64>().sqrt());
-            }
-            let span = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
-            let g = if self.effects.gravity {
-                model.gravity.iter().map(|c| c * c).sum::<f64>().sqrt()
-            } else {
-                0.0
-            };
-            let v_ref = v0.max((2.0 * g * span).sqrt()).max(1.0);
-            let limit = 0.1 * self.hertz_time * (2.0 * v_ref).powf(-0.2);
+        if let Some((duration, v_close)) = self.reference_contact_duration(model) {
+            let limit = 0.1 * duration;
             if dt > limit {
                 return unstable(
                     limit,
-                    format!("a tenth of the Hertz contact duration at a closing speed of {:.3} m/s (twice the fastest body's or a fall across the scene)", 2.0 * v_ref),
+                    format!("a tenth of the Hertz contact duration at a closing speed of {v_close:.3} m/s (twice the fastest body's or a fall across the scene)"),
                 );
             }
         }
         Ok(())
+    }
+
+    /// The Hertz contact duration \[s\] at a reference closing speed and that speed [m/s]: twice
+    /// the larger of the fastest initial particle speed, the speed of a fall across the scene's
+    /// extent, and 1 m/s. None without contacts.
+    fn reference_contact_duration(&self, model: &Model) -> Option<(f64, f64)> {
+        if !(self.effects.contacts && self.hertz_time.is_finite()) {
+            return None;
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut v0: f64 = 0.0;
+        for p in &model.particles {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p.x[k]);
+                hi[k] = hi[k].max(p.x[k]);
+            }
+            v0 = v0.max(p.v.iter().map(|c| c * c).sum::<f64>().sqrt());
+        }
+        let span = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+        let g = if self.effects.gravity {
+            model.gravity.iter().map(|c| c * c).sum::<f64>().sqrt()
+        } else {
+            0.0
+        };
+        let v_close = 2.0 * v0.max((2.0 * g * span).sqrt()).max(1.0);
+        Some((self.hertz_time * v_close.powf(-0.2), v_close))
+    }
+
+    /// The largest step the run will take \[s\] and the law that sets it, known before the
+    /// first step: a fixed step, or the adaptive one's bound from the bonds' elastic limit and
+    /// dt_max (the run's steps are at most this long, so end / dt bounds their number from
+    /// below). Also the adaptive step during contacts, at the reference closing speed (None
+    /// without contacts or when it is not the smaller).
+    pub fn largest_dt(&self, model: &Model) -> (f64, String, Option<f64>) {
+        match self.dt_control {
+            DtControl::Fixed(dt) => (dt, "time.fixed_dt".into(), None),
+            DtControl::Adaptive {
+                elastic_safety,
+                contact_fraction,
+                dt_max,
+                ..
+            } => {
+                let elastic = self.elastic_limit_from_bonds(elastic_safety);
+                let (dt, law) = if elastic < dt_max {
+                    (elastic, "the bonds' elastic limit")
+                } else {
+                    (dt_max, "time.dt_max")
+                };
+                let contact = self
+                    .reference_contact_duration(model)
+                    .map(|(duration, _)| contact_fraction * duration)
+                    .filter(|&c| c < dt);
+                (dt, law.into(), contact)
+            }
+        }
     }
 
     /// The elastic limit sqrt(m/K) times `safety` from the particles' bond stiffness alone (the

@@ -74,6 +74,8 @@ pub enum ClaimError {
     Io {
         /// The path.
         path: String,
+        /// What was being done.
+        what: &'static str,
         /// The error.
         source: std::io::Error,
     },
@@ -95,7 +97,7 @@ impl std::fmt::Display for ClaimError {
                 "{dir} holds an earlier run's outputs ({}); give another --out, pass --overwrite to replace them, or --restart DIR/checkpoint.json to continue that run",
                 found.join(", ")
             ),
-            ClaimError::Io { path, source } => write!(f, "{path}: {source}"),
+            ClaimError::Io { path, what, source } => write!(f, "{path}: {what}: {source}"),
         }
     }
 }
@@ -133,9 +135,10 @@ fn alive(pid: u32) -> bool {
     Path::new(&format!("/proc/{pid}")).exists()
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ClaimError + '_ {
+fn io<'a>(path: &'a Path, what: &'static str) -> impl FnOnce(std::io::Error) -> ClaimError + 'a {
     move |source| ClaimError::Io {
         path: path.display().to_string(),
+        what,
         source,
     }
 }
@@ -166,7 +169,7 @@ fn canonical(dir: &Path) -> PathBuf {
 impl Claim {
     /// Claims `dir` (created if missing) for a run.
     pub fn take(dir: &Path, mode: Mode) -> Result<Claim, ClaimError> {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        std::fs::create_dir_all(dir).map_err(io(dir, "cannot create the output folder"))?;
         let key = canonical(dir);
         {
             let mut held = HELD.lock().expect("no poisoning");
@@ -196,8 +199,10 @@ impl Claim {
             {
                 Ok(mut f) => {
                     use std::io::Write;
-                    f.write_all(me.as_bytes()).map_err(io(&lock))?;
-                    f.sync_all().map_err(io(&lock))?;
+                    f.write_all(me.as_bytes())
+                        .map_err(io(&lock, "cannot write the folder's lock file"))?;
+                    f.sync_all()
+                        .map_err(io(&lock, "cannot write the folder's lock file"))?;
                     break;
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && tries < 3 => {
@@ -242,7 +247,7 @@ impl Claim {
                         }
                     }
                 }
-                Err(e) => return Err(io(&lock)(e)),
+                Err(e) => return Err(io(&lock, "cannot create the folder's lock file")(e)),
             }
         }
         let claim = Claim {
@@ -272,7 +277,7 @@ impl Claim {
                     } else {
                         std::fs::remove_file(&p)
                     };
-                    r.map_err(io(&p))?;
+                    r.map_err(io(&p, "cannot remove an earlier output (--overwrite)"))?;
                 }
             }
         }

@@ -5,6 +5,7 @@
 //! engine's [`Model`](crate::engine::Model).
 
 pub mod breakwater;
+pub mod plausible;
 mod types;
 mod validate;
 
@@ -52,6 +53,7 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mut scene = scene;
     breakwater::expand_scene(&mut scene, file)?;
     validate::validate(&scene, file)?;
+    plausible::check(&scene, file)?;
     Ok(scene)
 }
 

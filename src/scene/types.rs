@@ -48,6 +48,10 @@ pub struct Scene {
     /// Output options.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Keys whose values are meant although outside their plausible range (see
+    /// [`super::plausible`]), e.g. `["materials.concrete.density"]`. Default empty.
+    #[serde(default)]
+    pub allow_implausible: Vec<String>,
 }
 
 /// Output options (intervals are in `[time]`).

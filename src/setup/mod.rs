@@ -15,6 +15,8 @@ use crate::physics::concrete::{weibull_strength_factor, Material};
 use crate::real::{mat_vec, rotation_matrix};
 use crate::scene::*;
 
+pub mod estimate;
+
 /// What `build` reports per body.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BodyReport {
@@ -68,6 +70,7 @@ pub struct Built {
 
 /// Builds the engine model of a validated scene.
 pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
+    estimate::check_memory(s, file, estimate::available_memory())?;
     // Materials: index 0 is "concrete" (defaults unless redefined), then the others by name.
     let mut names = vec!["concrete".to_string()];
     let mut mats = vec![s.materials.get("concrete").cloned().unwrap_or_default()];
