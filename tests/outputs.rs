@@ -413,14 +413,20 @@ fn sigint_on(backend: Backend) {
     assert!(t.len() >= 4);
     // HDF5 locks the file: close it before a writer reopens it.
     drop(f);
-    // And the run goes on from the checkpoint.
+    // And the run goes on from the checkpoint, for 2 ms more (the CSV reaches the disk in
+    // batches at least every second, so the checkpoint's time varies).
+    let ck: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("out").join("checkpoint.json")).unwrap(),
+    )
+    .unwrap();
+    let end = format!("{}", ck["time"].as_f64().unwrap() + 0.002);
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
         .args([
             "run",
             "--restart",
             dir.join("out").join("checkpoint.json").to_str().unwrap(),
             "--end",
-            "0.004",
+            &end,
         ])
         .output()
         .unwrap();

@@ -592,19 +592,20 @@ fn run_typed<T: GpuReal>(
     let checkpoint = |sim: &dyn Simulator<T>,
                       next_output: usize,
                       nc: &mut Option<NcWriter>,
-                      csv: &Option<CsvSeries>,
+                      csv: &mut Option<CsvSeries>,
                       vtk: &VtkSeries,
                       e_start: Option<Energy>,
                       next_checkpoint: f64|
      -> Result<(), RunError> {
         let Some(path) = &ck_path else { return Ok(()) };
         // The outputs on the disk first: the checkpoint never names more than they hold.
-        if let Some(c) = csv {
+        if let Some(c) = csv.as_mut() {
             flush_csv(c)?;
         }
         if let Some(w) = nc.as_mut() {
             w.sync()?;
         }
+        let csv = &*csv;
         let c = Checkpoint {
             version: CHECKPOINT_VERSION,
             backend: sim.backend(),
@@ -665,7 +666,7 @@ fn run_typed<T: GpuReal>(
             write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
         }
         if !reached {
-            checkpoint(&*sim, k, &mut nc, &csv, &vtk, e_start, next_checkpoint)?;
+            checkpoint(&*sim, k, &mut nc, &mut csv, &vtk, e_start, next_checkpoint)?;
             bar.finish_and_clear();
             return Err(RunError::Interrupted {
                 time: sim.time(),
@@ -698,7 +699,15 @@ fn run_typed<T: GpuReal>(
             while next_checkpoint <= t {
                 next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
             }
-            checkpoint(&*sim, k + 1, &mut nc, &csv, &vtk, e_start, next_checkpoint)?;
+            checkpoint(
+                &*sim,
+                k + 1,
+                &mut nc,
+                &mut csv,
+                &vtk,
+                e_start,
+                next_checkpoint,
+            )?;
         }
         // The wave's exposure follows the blocks: new areas from the positions at each record.
         if let Some(w) = &built.wave {
@@ -739,7 +748,7 @@ fn run_typed<T: GpuReal>(
     );
     summary.crack_area =
         engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
-    if let Some(c) = &csv {
+    if let Some(c) = csv.as_mut() {
         flush_csv(c)?;
     }
     if let Some(w) = nc.as_mut() {
@@ -760,7 +769,7 @@ pub fn claim_mode(opts: &RunOptions, resuming: bool) -> Mode {
 }
 
 /// Syncs the CSV to the disk, naming the file in the error.
-fn flush_csv(c: &CsvSeries) -> Result<(), RunError> {
+fn flush_csv(c: &mut CsvSeries) -> Result<(), RunError> {
     c.flush().map_err(|source| RunError::Output {
         path: c.path().display().to_string(),
         source,

@@ -45,6 +45,11 @@ const HEADER: &str = "time_s,dt_s,kinetic_J,gravity_J,bond_elastic_J,contact_ela
 pub struct CsvSeries {
     path: PathBuf,
     file: std::fs::File,
+    /// Rows not yet handed to the file (written in batches: one system call per row was a
+    /// third of a record's cost).
+    pending: Vec<u8>,
+    /// When the pending rows were last handed over.
+    last_write: std::time::Instant,
     bytes: u64,
     rows: u64,
     hash: u64,
@@ -72,6 +77,8 @@ impl CsvSeries {
         Ok(CsvSeries {
             path: path.to_path_buf(),
             file,
+            pending: Vec::new(),
+            last_write: std::time::Instant::now(),
             bytes: header.len() as u64,
             rows: 0,
             hash: fnv1a(FNV_START, header.as_bytes()),
@@ -112,6 +119,8 @@ impl CsvSeries {
         Ok(CsvSeries {
             path: path.to_path_buf(),
             file,
+            pending: Vec::new(),
+            last_write: std::time::Instant::now(),
             bytes,
             rows,
             hash,
@@ -138,15 +147,20 @@ impl CsvSeries {
         self.hash
     }
 
-    /// Appends a row to the file.
+    /// Appends a row: to the file when 64 KiB are pending or a second has passed since the
+    /// last write, else kept for the next ([`CsvSeries::flush`] and dropping the series write
+    /// them too). Bytes, rows and hash count it at once.
     pub fn push(&mut self, r: &Row) -> std::io::Result<()> {
+        use std::fmt::Write as _;
         let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
         let total = match (r.bond_elastic, r.contact_elastic) {
             (Some(b), Some(c)) => Some(r.kinetic + r.gravity + b + c),
             _ => None,
         };
-        let line = format!(
-            "{:.9e},{:.6e},{:.9e},{:.9e},{},{},{:.9e},{},{},{},{:.6e},{:.9e}\n",
+        let mut line = String::with_capacity(200);
+        writeln!(
+            line,
+            "{:.9e},{:.6e},{:.9e},{:.9e},{},{},{:.9e},{},{},{},{:.6e},{:.9e}",
             r.time,
             r.dt,
             r.kinetic,
@@ -159,17 +173,36 @@ impl CsvSeries {
             r.broken,
             r.max_speed,
             r.mean_z
-        );
-        self.file.write_all(line.as_bytes())?;
+        )
+        .expect("writing to a String");
+        self.pending.extend_from_slice(line.as_bytes());
         self.hash = fnv1a(self.hash, line.as_bytes());
         self.bytes += line.len() as u64;
         self.rows += 1;
+        if self.pending.len() >= 64 * 1024 || self.last_write.elapsed().as_secs_f64() >= 1.0 {
+            self.write_pending()?;
+        }
         Ok(())
     }
 
-    /// Syncs what was appended to the disk.
-    pub fn flush(&self) -> std::io::Result<()> {
+    fn write_pending(&mut self) -> std::io::Result<()> {
+        self.file.write_all(&self.pending)?;
+        self.pending.clear();
+        self.last_write = std::time::Instant::now();
+        Ok(())
+    }
+
+    /// Writes the pending rows and syncs the file to the disk.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.write_pending()?;
         self.file.sync_data()
+    }
+}
+
+impl Drop for CsvSeries {
+    /// The pending rows reach the file on every way out of a run (an error included).
+    fn drop(&mut self) {
+        let _ = self.write_pending();
     }
 }
 

@@ -425,6 +425,34 @@ pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T, ra
         let f = tension_force(u, q_tmax, p.f_t, p.q_t, p.n_t, p.q_u);
         return 0.5 * f.f64() * u.f64() + shear;
     }
+    let q = q_n.f64();
+    let u = if q >= 0.0 {
+        popovics_energy(q, p.f_c.f64(), p.q_c.f64(), p.n_c.f64())
+    } else {
+        popovics_energy(-q, p.f_t.f64(), p.q_t.f64(), p.n_t.f64())
+    };
+    u + shear
+}
+
+/// The work of eq 5 on one side of the origin, int_0^u f_p (s/q_p) N / (N - 1 + (s/q_p)^N) ds
+/// for an opening or closing `u` >= 0 with peak force `f_p` at `q_p` and Popovics exponent
+/// `n` > 1.
+///
+/// With x = u / q_p and y = x^N / (N - 1), the integral is f_p q_p N/(N-1) x^2
+/// sum_j (-y)^j / (2 + j N): an alternating series, summed to the last bit while y <= 1/4 (the
+/// strains of intact concrete, well below the peak: one power and a few terms instead of the
+/// eight powers of a quadrature). Beyond, the series to where y = 1/4 and 8-point
+/// Gauss-Legendre panels from there (eq 5 has no elementary antiderivative for non-integer N).
+/// Within 1e-10 of an independent integral for N from 1.3 to 15 and u up to 3 q_p (test).
+pub fn popovics_energy(u: f64, f_p: f64, q_p: f64, n: f64) -> f64 {
+    let x = u / q_p;
+    let y = x.powf(n) / (n - 1.0);
+    if y <= 0.25 {
+        return f_p * q_p * n / (n - 1.0) * popovics_series(x, y, n);
+    }
+    // The series up to x0 where y = 1/4, then the quadrature on [x0, x], where eq 5 is smooth
+    // (its t^N has a kink at 0 that costs Gauss-Legendre six digits on [0, x]).
+    let x0 = (0.25 * (n - 1.0)).powf(1.0 / n);
     const X: [f64; 4] = [
         0.183434642495650,
         0.525532409916329,
@@ -437,21 +465,94 @@ pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T, ra
         0.222381034453374,
         0.101228536290376,
     ];
-    let q = q_n.f64();
-    let f = |s: f64| {
-        popovics(
-            s,
-            p.f_c.f64(),
-            p.q_c.f64(),
-            p.n_c.f64(),
-            p.f_t.f64(),
-            p.q_t.f64(),
-            p.n_t.f64(),
-        )
+    let g = |t: f64| t * n / (n - 1.0 + t.powf(n));
+    // Panels of equal ratio r with r^N <= 4 (t^N, the steep part of eq 5, grows at most
+    // fourfold across one), on each side of the peak at t = 1.
+    let mut quad = 0.0;
+    let sides = if x0 < 1.0 && x > 1.0 {
+        [(x0, 1.0), (1.0, x)]
+    } else {
+        [(x0, x), (x, x)]
     };
-    let mut u = 0.0;
-    for k in 0..4 {
-        u += W[k] * (f(0.5 * q * (1.0 + X[k])) + f(0.5 * q * (1.0 - X[k])));
+    for (lo, hi) in sides {
+        if hi <= lo {
+            continue;
+        }
+        let panels = (n * (hi / lo).ln() / 4f64.ln()).ceil().max(1.0) as i32;
+        let ratio = (hi / lo).powf(1.0 / panels as f64);
+        for p in 0..panels {
+            let a = lo * ratio.powi(p);
+            let b = if p + 1 == panels { hi } else { a * ratio };
+            let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+            for k in 0..4 {
+                quad += half * W[k] * (g(mid + half * X[k]) + g(mid - half * X[k]));
+            }
+        }
     }
-    0.5 * q * u + shear
+    f_p * q_p * (n / (n - 1.0) * popovics_series(x0, 0.25, n) + quad)
+}
+
+/// sum_j (-y)^j x^2 / (2 + j N) for y <= 1/4: an alternating series with falling terms,
+/// summed until the first term left out is below the last bit.
+fn popovics_series(x: f64, y: f64, n: f64) -> f64 {
+    let mut sum = 0.0f64;
+    let mut term = 1.0f64;
+    let mut j = 0.0;
+    while term != 0.0 && term.abs() > 1e-17 * sum.abs() {
+        sum += term / (2.0 + j * n);
+        term *= -y;
+        j += 1.0;
+    }
+    x * x * sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::popovics_energy;
+
+    /// The integral of eq 5 by composite Simpson on 2e5 panels with the substitution s = t^2
+    /// (it smooths the t^N kink at 0): an independent reference.
+    fn reference(u: f64, f_p: f64, q_p: f64, n: f64) -> f64 {
+        let m = 200_000;
+        let h = u.sqrt() / m as f64;
+        let g = |t: f64| {
+            let s = t * t;
+            let x = s / q_p;
+            f_p * x * n / (n - 1.0 + x.powf(n)) * 2.0 * t
+        };
+        let mut sum = g(0.0) + g(u.sqrt());
+        for k in 1..m {
+            sum += g(k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        sum * h / 3.0
+    }
+
+    #[test]
+    fn the_series_and_the_quadrature_agree_with_an_independent_integral() {
+        // Concrete's exponents (compression about 1.9, tension up to about 10 and more) and
+        // strains from far below the peak to past it, both sides of the switch at y = 1/4.
+        for n in [1.3, 1.92, 3.0, 7.5, 15.0] {
+            for x in [1e-4, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0, 1.5, 3.0] {
+                // Within 1e-10 (the former 8-point rule on [0, x] missed by 1.7e-7 at N 1.3).
+                let (f_p, q_p) = (2.0e5, 3.0e-5);
+                let e = popovics_energy(x * q_p, f_p, q_p, n);
+                let r = reference(x * q_p, f_p, q_p, n);
+                assert!((e / r - 1.0).abs() < 1e-10, "N {n} x {x}: {e} vs {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_energy_is_continuous_where_the_series_hands_over() {
+        for n in [1.3f64, 1.92, 7.5] {
+            // y = x^N / (N - 1) = 1/4.
+            let x = (0.25 * (n - 1.0)).powf(1.0 / n);
+            let below = popovics_energy(x * (1.0 - 1e-12), 1.0, 1.0, n);
+            let above = popovics_energy(x * (1.0 + 1e-12), 1.0, 1.0, n);
+            assert!(
+                (above / below - 1.0).abs() < 1e-10,
+                "N {n}: {below} {above}"
+            );
+        }
+    }
 }
