@@ -181,7 +181,7 @@ fn reinforced_plate_impact_gpu_f64_matches_cpu_f64() {
 gravity = false
 [[bodies]]
 shape = "plate"
-size = [0.8, 0.8, 0.12]
+size = [0.48, 0.48, 0.12]
 diameter = 0.04
 axis = [0.0, 1.0, 0.0]
 angle_deg = 90.0

@@ -59,8 +59,22 @@ fn coarse(case: &str) -> PlateRun {
 
 #[test]
 fn plate_impacts_at_1_2_and_3_0_m_s() {
-    let slow = coarse("cases/plate_impact_1.2.toml");
-    let fast = coarse("cases/plate_impact_3.0.toml");
+    // The two cases at once, on a thread each (the results do not depend on the thread
+    // count; two small runs side by side use two cores better than one after the other).
+    let on_one_thread = |case: &'static str| {
+        move || {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap()
+                .install(|| coarse(case))
+        }
+    };
+    let (slow, fast) = std::thread::scope(|s| {
+        let slow = s.spawn(on_one_thread("cases/plate_impact_1.2.toml"));
+        let fast = s.spawn(on_one_thread("cases/plate_impact_3.0.toml"));
+        (slow.join().unwrap(), fast.join().unwrap())
+    });
     for r in [&slow, &fast] {
         assert!(r.time >= 0.01 && r.time < 0.01 + 1e-4, "{}", r.time);
         assert!(r.rebar_bonds > 0 && r.plate_bonds > 5000);

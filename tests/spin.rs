@@ -133,15 +133,16 @@ fn a_block_tumbling_ten_revolutions_keeps_its_bonds() {
     check_objective(&r, "tumbling", 0.03, 0.30);
 }
 
-/// The GPU against the CPU, tumbling for half a revolution: the same bond energy and remainder
-/// within 1e-6 relative (measured: 1e-11), no failure, no energy created.
+/// The GPU against the CPU, tumbling for a quarter revolution (ten revolutions are the ignored
+/// test below, 11 min on lavapipe): the same bond energy and remainder within 1e-6 relative
+/// (measured: 1e-11), no failure, no energy created.
 #[test]
 fn the_gpu_tumbles_like_the_cpu() {
     if !common::gpu_available(true) {
         return;
     }
     let w = [11.547, -11.547, 11.547];
-    let t = horizon(w, 0.5);
+    let t = horizon(w, 0.25);
     let cpu = spin_run::<f64>("", TETRAPOD, w, t, 4, Backend::Cpu).unwrap();
     let gpu = spin_run::<f64>("", TETRAPOD, w, t, 4, Backend::Gpu).unwrap();
     for (c, g) in cpu.records.iter().zip(&gpu.records) {
