@@ -9,11 +9,13 @@
 //! - [`scene`]: the scene file as data (it uses the engine's plain enums as value types);
 //!   [`setup`]: scene -> geometry -> [`engine::Model`];
 //! - [`output`] (NetCDF, VTK, CSV, plots) and [`driver`], the one run loop over a simulator;
+//! - [`cosim`]: the co-simulation master over partners that exchange signals per window;
 //! - [`validation`] and [`mod@bench`]: the paper's cases and the performance case;
 //! - [`cli`]: the sub-commands' work; `main.rs` only parses the command line and dispatches.
 
 pub mod bench;
 pub mod cli;
+pub mod cosim;
 pub mod driver;
 pub mod engine;
 pub mod geometry;

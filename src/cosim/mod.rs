@@ -1,0 +1,408 @@
+//! The co-simulation master: partners (the DEM, a wave load, FMUs, a CFD case) advance in
+//! coupling windows and exchange named signals at the windows' ends.
+//!
+//! - A [`Partner`] declares its input and output [`SignalSpec`]s (a name, a unit, a length:
+//!   scalars and arrays such as a pressure profile sampled at elevations), takes its inputs for
+//!   a window, advances across it ([`Partner::do_step`], landing exactly on its end) and gives
+//!   its outputs at the end.
+//! - A [`Connection`] takes one partner's output to another's input; [`Master::new`] checks
+//!   that both exist, that the units are the same and the lengths agree, and that every input
+//!   is fed at most once (an input left unconnected keeps its partner's own value).
+//! - [`Ordering::Jacobi`]: every partner steps on the inputs known at the window's start (they
+//!   could run at once). [`Ordering::GaussSeidel`]: partners step in their order, and a
+//!   partner takes the outputs its predecessors have just produced for the window's end.
+//! - [`Extrapolation`]: what an input does inside a window, given with its slope the way FMI's
+//!   `fmi2SetRealInputDerivatives` gives it. Constant: held at its last value (under
+//!   Gauss-Seidel, an output its giver has already produced for the window's end is held at
+//!   that new value); first order in the window size. Linear: continued along the line through
+//!   its last two values (under Gauss-Seidel, for an output already produced, the line from the
+//!   window's start value to the new one); second order. Both remove the lag of using the
+//!   previous window's value only up to their order.
+//!
+//! `tests/cosim_master.rs` checks the orders on two linear oscillators coupled by a spring and
+//! split across two partners, against their exact solution.
+
+use std::fmt;
+
+/// One signal a partner takes or gives: a name, a unit and a length (1: a scalar).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SignalSpec {
+    /// The name, unique among the partner's inputs (or outputs).
+    pub name: String,
+    /// The unit, as written in the scene ("Pa", "m", "N"; "1" for none).
+    pub unit: String,
+    /// The number of values.
+    pub len: usize,
+}
+
+impl SignalSpec {
+    /// A signal of `len` values in `unit`.
+    pub fn new(name: &str, unit: &str, len: usize) -> Self {
+        SignalSpec {
+            name: name.into(),
+            unit: unit.into(),
+            len,
+        }
+    }
+}
+
+/// An input for one window: its values at the window's start and their rates of change \[per
+/// s\] across it (zero for a held value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowInput {
+    /// The values at the window's start.
+    pub value: Vec<f64>,
+    /// Their slopes inside the window.
+    pub slope: Vec<f64>,
+}
+
+impl WindowInput {
+    /// The input at `dt` after the window's start.
+    pub fn at(&self, dt: f64) -> Vec<f64> {
+        self.value
+            .iter()
+            .zip(&self.slope)
+            .map(|(v, s)| v + s * dt)
+            .collect()
+    }
+}
+
+/// Why a co-simulation cannot be set up or stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CosimError {
+    /// A connection or setting that does not fit the partners.
+    Setup(String),
+    /// A partner failed in a window.
+    Partner {
+        /// The partner's name.
+        partner: String,
+        /// The window's start \[s\].
+        time: f64,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl fmt::Display for CosimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CosimError::Setup(m) => write!(f, "co-simulation: {m}"),
+            CosimError::Partner {
+                partner,
+                time,
+                message,
+            } => write!(
+                f,
+                "co-simulation partner \"{partner}\" failed in the window from t = {time:.6e} s: {message}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CosimError {}
+
+/// A co-simulation partner.
+pub trait Partner {
+    /// The partner's name (unique in a master).
+    fn name(&self) -> &str;
+    /// The signals it takes.
+    fn inputs(&self) -> Vec<SignalSpec>;
+    /// The signals it gives.
+    fn outputs(&self) -> Vec<SignalSpec>;
+    /// Sets input `index` (into [`Partner::inputs`]) for the next window.
+    fn set_input(&mut self, index: usize, input: &WindowInput) -> Result<(), String>;
+    /// Advances from `t` across a window of `h` seconds, landing exactly on `t + h`.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+    /// Output `index` (into [`Partner::outputs`]) at the end of the last window (or at the
+    /// start, before the first).
+    fn output(&self, index: usize) -> Vec<f64>;
+}
+
+/// One partner's output feeding another's input, by partner and signal names.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connection {
+    /// The giving partner.
+    pub from: String,
+    /// Its output signal.
+    pub output: String,
+    /// The taking partner.
+    pub to: String,
+    /// Its input signal.
+    pub input: String,
+}
+
+impl Connection {
+    /// `from.output -> to.input`.
+    pub fn new(from: &str, output: &str, to: &str, input: &str) -> Self {
+        Connection {
+            from: from.into(),
+            output: output.into(),
+            to: to.into(),
+            input: input.into(),
+        }
+    }
+}
+
+/// The order partners step in within a window.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ordering {
+    /// All on the inputs known at the window's start.
+    Jacobi,
+    /// One after the other, each on its predecessors' new outputs.
+    GaussSeidel,
+}
+
+/// What an input does inside a window where its new value is not yet known.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extrapolation {
+    /// Held at its last value.
+    Constant,
+    /// Continued along the line through its last two values.
+    Linear,
+}
+
+/// A connection resolved to indices.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    from: usize,
+    output: usize,
+    to: usize,
+    input: usize,
+}
+
+/// The master: partners, their connections, the window and the orderings.
+pub struct Master {
+    partners: Vec<Box<dyn Partner>>,
+    links: Vec<Link>,
+    /// The coupling window \[s\].
+    pub window: f64,
+    /// The stepping order.
+    pub ordering: Ordering,
+    /// The inputs' behaviour inside a window.
+    pub extrapolation: Extrapolation,
+    /// Each link's value at the last two window ends (newest last).
+    history: Vec<Vec<Vec<f64>>>,
+    time: f64,
+    windows: u64,
+    /// Wall time spent in each partner's do_step \[s\].
+    partner_seconds: Vec<f64>,
+    /// Wall time of the master's own work (exchange, extrapolation) \[s\].
+    master_seconds: f64,
+}
+
+impl Master {
+    /// A master over `partners` joined by `connections`, checked: names exist, units are the
+    /// same and lengths agree, each input is fed at most once, the window is positive.
+    pub fn new(
+        partners: Vec<Box<dyn Partner>>,
+        connections: &[Connection],
+        window: f64,
+        ordering: Ordering,
+        extrapolation: Extrapolation,
+    ) -> Result<Self, CosimError> {
+        let setup = |m: String| Err(CosimError::Setup(m));
+        if !(window.is_finite() && window > 0.0) {
+            return setup(format!(
+                "the coupling window must be a positive time in seconds, got {window}"
+            ));
+        }
+        let names: Vec<String> = partners.iter().map(|p| p.name().to_string()).collect();
+        for (k, n) in names.iter().enumerate() {
+            if names[..k].contains(n) {
+                return setup(format!("two partners are named \"{n}\""));
+            }
+        }
+        let find = |n: &str| {
+            names.iter().position(|m| m == n).ok_or_else(|| {
+                CosimError::Setup(format!(
+                    "no partner is named \"{n}\"; the partners are {}",
+                    names
+                        .iter()
+                        .map(|m| format!("\"{m}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })
+        };
+        let signal = |list: &[SignalSpec], partner: &str, what: &str, n: &str| {
+            list.iter().position(|s| s.name == n).ok_or_else(|| {
+                CosimError::Setup(format!(
+                    "partner \"{partner}\" has no {what} \"{n}\"; its {what}s are {}",
+                    if list.is_empty() {
+                        "none".to_string()
+                    } else {
+                        list.iter()
+                            .map(|s| format!("\"{}\" [{}]", s.name, s.unit))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    }
+                ))
+            })
+        };
+        let mut links = Vec::new();
+        for c in connections {
+            let from = find(&c.from)?;
+            let to = find(&c.to)?;
+            let outs = partners[from].outputs();
+            let ins = partners[to].inputs();
+            let output = signal(&outs, &c.from, "output", &c.output)?;
+            let input = signal(&ins, &c.to, "input", &c.input)?;
+            let (o, i) = (&outs[output], &ins[input]);
+            let what = format!("{}.{} -> {}.{}", c.from, c.output, c.to, c.input);
+            if o.unit != i.unit {
+                return setup(format!(
+                    "{what}: the output is in {} but the input wants {}",
+                    o.unit, i.unit
+                ));
+            }
+            if o.len != i.len {
+                return setup(format!(
+                    "{what}: the output has {} value(s) but the input takes {}",
+                    o.len, i.len
+                ));
+            }
+            if links.iter().any(|l: &Link| l.to == to && l.input == input) {
+                return setup(format!("{}.{} is fed twice", c.to, c.input));
+            }
+            links.push(Link {
+                from,
+                output,
+                to,
+                input,
+            });
+        }
+        let n = partners.len();
+        let history = links
+            .iter()
+            .map(|l| vec![partners[l.from].output(l.output)])
+            .collect();
+        Ok(Master {
+            partners,
+            links,
+            window,
+            ordering,
+            extrapolation,
+            history,
+            time: 0.0,
+            windows: 0,
+            partner_seconds: vec![0.0; n],
+            master_seconds: 0.0,
+        })
+    }
+
+    /// The time the partners stand at \[s\].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Windows taken.
+    pub fn windows(&self) -> u64 {
+        self.windows
+    }
+
+    /// The partners, in order.
+    pub fn partners(&self) -> &[Box<dyn Partner>] {
+        &self.partners
+    }
+
+    /// Wall time per partner (in do_step) and of the master itself \[s\].
+    pub fn cost(&self) -> (Vec<f64>, f64) {
+        (self.partner_seconds.clone(), self.master_seconds)
+    }
+
+    /// The input a link gives for the window from `self.time` of length `h`: extrapolated from
+    /// its history, or (Gauss-Seidel, the giver already stepped) interpolated toward `end`.
+    fn window_input(&self, k: usize, h: f64, end: Option<&[f64]>) -> WindowInput {
+        let hist = &self.history[k];
+        let last = hist
+            .last()
+            .expect("a link's history starts with its initial value");
+        let slope = match (end, self.extrapolation, hist.len()) {
+            // Gauss-Seidel, constant: the giver's new value, held.
+            (Some(e), Extrapolation::Constant, _) => {
+                return WindowInput {
+                    value: e.to_vec(),
+                    slope: vec![0.0; e.len()],
+                }
+            }
+            // Gauss-Seidel, linear: the line from its value at the window's start to the new.
+            (Some(e), Extrapolation::Linear, _) => {
+                e.iter().zip(last).map(|(e, l)| (e - l) / h).collect()
+            }
+            (None, Extrapolation::Linear, n) if n >= 2 => {
+                let prev = &hist[n - 2];
+                last.iter()
+                    .zip(prev)
+                    .map(|(l, p)| (l - p) / self.window)
+                    .collect()
+            }
+            _ => vec![0.0; last.len()],
+        };
+        WindowInput {
+            value: last.clone(),
+            slope,
+        }
+    }
+
+    /// Takes one window of `h` seconds (the last may be shorter).
+    fn step_window(&mut self, h: f64) -> Result<(), CosimError> {
+        let t = self.time;
+        let fail = |p: &dyn Partner, message: String| CosimError::Partner {
+            partner: p.name().to_string(),
+            time: t,
+            message,
+        };
+        let mut stepped = vec![false; self.partners.len()];
+        for p in 0..self.partners.len() {
+            let t0 = std::time::Instant::now();
+            for k in 0..self.links.len() {
+                let l = self.links[k];
+                if l.to != p {
+                    continue;
+                }
+                let end = (self.ordering == Ordering::GaussSeidel && stepped[l.from])
+                    .then(|| self.partners[l.from].output(l.output));
+                let input = self.window_input(k, h, end.as_deref());
+                self.partners[p]
+                    .set_input(l.input, &input)
+                    .map_err(|m| fail(&*self.partners[p], m))?;
+            }
+            self.master_seconds += t0.elapsed().as_secs_f64();
+            let t0 = std::time::Instant::now();
+            self.partners[p]
+                .do_step(t, h)
+                .map_err(|m| fail(&*self.partners[p], m))?;
+            self.partner_seconds[p] += t0.elapsed().as_secs_f64();
+            stepped[p] = true;
+        }
+        let t0 = std::time::Instant::now();
+        for (k, l) in self.links.iter().enumerate() {
+            let v = self.partners[l.from].output(l.output);
+            let hist = &mut self.history[k];
+            hist.push(v);
+            if hist.len() > 2 {
+                hist.remove(0);
+            }
+        }
+        self.time = t + h;
+        self.windows += 1;
+        self.master_seconds += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Advances every partner to `t_end` in windows of [`Master::window`] (the last one
+    /// shortened to land on `t_end`).
+    pub fn run_to(&mut self, t_end: f64) -> Result<(), CosimError> {
+        while !crate::engine::reached(self.time, t_end) {
+            let h = self.window.min(t_end - self.time);
+            // A sliver left by rounding joins the window before it.
+            let h = if t_end - (self.time + h) < 1e-9 * self.window {
+                t_end - self.time
+            } else {
+                h
+            };
+            self.step_window(h)?;
+        }
+        Ok(())
+    }
+}

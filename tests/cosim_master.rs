@@ -1,0 +1,267 @@
+//! The co-simulation master checked on a system with a known solution: two unit masses on
+//! springs k, joined by a spring k_c, split across two partners (each integrates its own mass
+//! with RK4 at a fine internal step and takes the other's position as its input). Started from
+//! x1 = 1, x2 = 0 at rest: x1 = (cos w1 t + cos w2 t) / 2, x2 = (cos w1 t - cos w2 t) / 2 with
+//! w1 = sqrt(k), w2 = sqrt(k + 2 k_c). As the window halves, the error at t = 2 s falls like
+//! H^1 with inputs held constant and like H^2 with linear extrapolation, under both orderings.
+//! Also every setup error the master names.
+
+use breakwater::cosim::{
+    Connection, CosimError, Extrapolation, Master, Ordering, Partner, SignalSpec, WindowInput,
+};
+
+const K: f64 = 4.0;
+const KC: f64 = 1.0;
+
+/// One mass: m x'' = -k x - k_c (x - x_other(t)).
+struct Oscillator {
+    name: String,
+    x: f64,
+    v: f64,
+    other: WindowInput,
+}
+
+impl Oscillator {
+    fn new(name: &str, x: f64, other: f64) -> Self {
+        Oscillator {
+            name: name.into(),
+            x,
+            v: 0.0,
+            other: WindowInput {
+                value: vec![other],
+                slope: vec![0.0],
+            },
+        }
+    }
+}
+
+impl Partner for Oscillator {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn inputs(&self) -> Vec<SignalSpec> {
+        vec![SignalSpec::new("x_other", "m", 1)]
+    }
+    fn outputs(&self) -> Vec<SignalSpec> {
+        vec![SignalSpec::new("x", "m", 1)]
+    }
+    fn set_input(&mut self, index: usize, input: &WindowInput) -> Result<(), String> {
+        assert_eq!(index, 0);
+        self.other = input.clone();
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        // RK4 at a step of at most 1e-4 s: its own error (~1e-16) is far below the coupling's.
+        let n = (h / 1e-4).ceil().max(1.0) as usize;
+        let dt = h / n as f64;
+        let acc = |x: f64, s: f64| -K * x - KC * (x - self.other.at(s)[0]);
+        let (mut x, mut v) = (self.x, self.v);
+        for i in 0..n {
+            let s = i as f64 * dt;
+            let (k1x, k1v) = (v, acc(x, s));
+            let (k2x, k2v) = (v + 0.5 * dt * k1v, acc(x + 0.5 * dt * k1x, s + 0.5 * dt));
+            let (k3x, k3v) = (v + 0.5 * dt * k2v, acc(x + 0.5 * dt * k2x, s + 0.5 * dt));
+            let (k4x, k4v) = (v + dt * k3v, acc(x + dt * k3x, s + dt));
+            x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+            v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        }
+        self.x = x;
+        self.v = v;
+        Ok(())
+    }
+    fn output(&self, index: usize) -> Vec<f64> {
+        assert_eq!(index, 0);
+        vec![self.x]
+    }
+}
+
+fn pair() -> Vec<Box<dyn Partner>> {
+    vec![
+        Box::new(Oscillator::new("a", 1.0, 0.0)),
+        Box::new(Oscillator::new("b", 0.0, 1.0)),
+    ]
+}
+
+fn links() -> Vec<Connection> {
+    vec![
+        Connection::new("a", "x", "b", "x_other"),
+        Connection::new("b", "x", "a", "x_other"),
+    ]
+}
+
+/// |x1 - exact| + |x2 - exact| at t = 2 s with windows of 2/n s.
+fn error(n: usize, ordering: Ordering, extrapolation: Extrapolation) -> f64 {
+    let t = 2.0;
+    let mut m = Master::new(pair(), &links(), t / n as f64, ordering, extrapolation).unwrap();
+    m.run_to(t).unwrap();
+    assert!((m.time() - t).abs() < 1e-12 && m.windows() == n as u64);
+    let (w1, w2) = (K.sqrt(), (K + 2.0 * KC).sqrt());
+    let x1 = 0.5 * ((w1 * t).cos() + (w2 * t).cos());
+    let x2 = 0.5 * ((w1 * t).cos() - (w2 * t).cos());
+    let p = m.partners();
+    (p[0].output(0)[0] - x1).abs() + (p[1].output(0)[0] - x2).abs()
+}
+
+#[test]
+fn coupled_oscillators_converge_at_the_order_of_their_extrapolation() {
+    for ordering in [Ordering::Jacobi, Ordering::GaussSeidel] {
+        for (extrapolation, order) in [(Extrapolation::Constant, 1.0), (Extrapolation::Linear, 2.0)]
+        {
+            let e: Vec<f64> = [200, 400, 800]
+                .iter()
+                .map(|&n| error(n, ordering, extrapolation))
+                .collect();
+            let rates: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+            let shown: Vec<String> = e.iter().map(|x| format!("{x:.3e}")).collect();
+            eprintln!("{ordering:?} {extrapolation:?}: errors {shown:?}, orders {rates:.3?}");
+            for r in &rates {
+                assert!(
+                    (r - order).abs() < 0.15,
+                    "{ordering:?} {extrapolation:?}: {rates:?}"
+                );
+            }
+            // And the error is small in absolute terms at the finest window.
+            assert!(e[2] < if order == 1.0 { 2e-2 } else { 1e-4 }, "{e:?}");
+        }
+    }
+}
+
+#[test]
+fn a_window_that_does_not_divide_the_end_lands_on_it() {
+    let mut m = Master::new(
+        pair(),
+        &links(),
+        0.3,
+        Ordering::GaussSeidel,
+        Extrapolation::Linear,
+    )
+    .unwrap();
+    m.run_to(1.0).unwrap();
+    assert_eq!(m.windows(), 4);
+    assert!((m.time() - 1.0).abs() < 1e-15);
+}
+
+fn setup_error(connections: &[Connection], window: f64) -> String {
+    match Master::new(
+        pair(),
+        connections,
+        window,
+        Ordering::Jacobi,
+        Extrapolation::Constant,
+    ) {
+        Err(e @ CosimError::Setup(_)) => e.to_string(),
+        Err(e) => panic!("not a setup error: {e}"),
+        Ok(_) => panic!("accepted"),
+    }
+}
+
+/// A partner whose output is in another unit and of another length.
+struct Gauge;
+impl Partner for Gauge {
+    fn name(&self) -> &str {
+        "gauge"
+    }
+    fn inputs(&self) -> Vec<SignalSpec> {
+        vec![]
+    }
+    fn outputs(&self) -> Vec<SignalSpec> {
+        vec![
+            SignalSpec::new("p", "Pa", 1),
+            SignalSpec::new("profile", "m", 3),
+        ]
+    }
+    fn set_input(&mut self, _: usize, _: &WindowInput) -> Result<(), String> {
+        unreachable!()
+    }
+    fn do_step(&mut self, _: f64, _: f64) -> Result<(), String> {
+        Err("the gauge broke".into())
+    }
+    fn output(&self, index: usize) -> Vec<f64> {
+        vec![0.0; [1, 3][index]]
+    }
+}
+
+#[test]
+fn bad_connections_are_named() {
+    for (c, window, want) in [
+        (
+            vec![Connection::new("c", "x", "a", "x_other")],
+            0.1,
+            "no partner is named \"c\"; the partners are \"a\", \"b\"",
+        ),
+        (
+            vec![Connection::new("a", "v", "b", "x_other")],
+            0.1,
+            "partner \"a\" has no output \"v\"; its outputs are \"x\" [m]",
+        ),
+        (
+            vec![Connection::new("a", "x", "b", "force")],
+            0.1,
+            "partner \"b\" has no input \"force\"",
+        ),
+        (
+            vec![
+                Connection::new("a", "x", "b", "x_other"),
+                Connection::new("b", "x", "b", "x_other"),
+            ],
+            0.1,
+            "b.x_other is fed twice",
+        ),
+        (links(), 0.0, "the coupling window must be a positive time"),
+        (
+            links(),
+            f64::NAN,
+            "the coupling window must be a positive time",
+        ),
+    ] {
+        let e = setup_error(&c, window);
+        assert!(e.contains(want), "{e}");
+    }
+    let with_gauge = || -> Vec<Box<dyn Partner>> {
+        let mut p = pair();
+        p.push(Box::new(Gauge));
+        p
+    };
+    let unit = Master::new(
+        with_gauge(),
+        &[Connection::new("gauge", "p", "a", "x_other")],
+        0.1,
+        Ordering::Jacobi,
+        Extrapolation::Constant,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        unit.contains("gauge.p -> a.x_other: the output is in Pa but the input wants m"),
+        "{unit}"
+    );
+    let len = Master::new(
+        with_gauge(),
+        &[Connection::new("gauge", "profile", "a", "x_other")],
+        0.1,
+        Ordering::Jacobi,
+        Extrapolation::Constant,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        len.contains("the output has 3 value(s) but the input takes 1"),
+        "{len}"
+    );
+    // A partner's failure names it and the window.
+    let mut m = Master::new(
+        with_gauge(),
+        &links(),
+        0.1,
+        Ordering::Jacobi,
+        Extrapolation::Constant,
+    )
+    .unwrap();
+    let e = m.run_to(1.0).unwrap_err().to_string();
+    assert!(
+        e.contains("partner \"gauge\" failed in the window from t = 0.000000e0 s: the gauge broke"),
+        "{e}"
+    );
+}
