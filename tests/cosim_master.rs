@@ -7,7 +7,8 @@
 //! Also every setup error the master names.
 
 use breakwater::cosim::{
-    Connection, CosimError, Extrapolation, Master, Ordering, Partner, SignalSpec, WindowInput,
+    Connection, CosimError, Extrapolation, Iteration, Master, Ordering, Partner, SignalSpec,
+    WindowInput,
 };
 
 const K: f64 = 4.0;
@@ -19,6 +20,7 @@ struct Oscillator {
     x: f64,
     v: f64,
     other: WindowInput,
+    saved: Option<(f64, f64)>,
 }
 
 impl Oscillator {
@@ -31,6 +33,7 @@ impl Oscillator {
                 value: vec![other],
                 slope: vec![0.0],
             },
+            saved: None,
         }
     }
 }
@@ -73,6 +76,17 @@ impl Partner for Oscillator {
         assert_eq!(index, 0);
         vec![self.x]
     }
+    fn can_save(&self) -> bool {
+        true
+    }
+    fn save(&mut self) -> Result<(), String> {
+        self.saved = Some((self.x, self.v));
+        Ok(())
+    }
+    fn restore(&mut self) -> Result<(), String> {
+        (self.x, self.v) = self.saved.ok_or("nothing saved")?;
+        Ok(())
+    }
 }
 
 fn pair() -> Vec<Box<dyn Partner>> {
@@ -89,17 +103,69 @@ fn links() -> Vec<Connection> {
     ]
 }
 
-/// |x1 - exact| + |x2 - exact| at t = 2 s with windows of 2/n s.
-fn error(n: usize, ordering: Ordering, extrapolation: Extrapolation) -> f64 {
+/// |x1 - exact| + |x2 - exact| at t = 2 s with windows of 2/n s (iterated if `it`), and the
+/// window passes taken.
+fn error_with(
+    n: usize,
+    ordering: Ordering,
+    extrapolation: Extrapolation,
+    it: Option<Iteration>,
+) -> (f64, u64) {
     let t = 2.0;
     let mut m = Master::new(pair(), &links(), t / n as f64, ordering, extrapolation).unwrap();
+    if let Some(it) = it {
+        m.iterate(it).unwrap();
+    }
     m.run_to(t).unwrap();
     assert!((m.time() - t).abs() < 1e-12 && m.windows() == n as u64);
     let (w1, w2) = (K.sqrt(), (K + 2.0 * KC).sqrt());
     let x1 = 0.5 * ((w1 * t).cos() + (w2 * t).cos());
     let x2 = 0.5 * ((w1 * t).cos() - (w2 * t).cos());
     let p = m.partners();
-    (p[0].output(0)[0] - x1).abs() + (p[1].output(0)[0] - x2).abs()
+    (
+        (p[0].output(0)[0] - x1).abs() + (p[1].output(0)[0] - x2).abs(),
+        m.iterations(),
+    )
+}
+
+fn error(n: usize, ordering: Ordering, extrapolation: Extrapolation) -> f64 {
+    error_with(n, ordering, extrapolation, None).0
+}
+
+/// Iterated coupling: the windows' inputs follow the line to the converged end values, an
+/// implicit coupling of second order whatever the first guess; Aitken's relaxation needs fewer
+/// passes than a fixed factor.
+#[test]
+fn iterated_coupling_converges_at_second_order_and_aitken_saves_passes() {
+    let it = |aitken: bool, omega: f64| Iteration {
+        max: 50,
+        tol: 1e-12,
+        aitken,
+        omega,
+    };
+    for extrapolation in [Extrapolation::Constant, Extrapolation::Linear] {
+        let e: Vec<f64> = [20, 40, 80]
+            .iter()
+            .map(|&n| error_with(n, Ordering::Jacobi, extrapolation, Some(it(true, 0.5))).0)
+            .collect();
+        let rates: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        eprintln!("iterated, first guess {extrapolation:?}: errors {e:?}, orders {rates:.3?}");
+        for r in &rates {
+            assert!((r - 2.0).abs() < 0.1, "{rates:?}");
+        }
+    }
+    let passes = |aitken: bool, omega: f64| {
+        error_with(
+            20,
+            Ordering::Jacobi,
+            Extrapolation::Constant,
+            Some(it(aitken, omega)),
+        )
+        .1
+    };
+    let (aitken, fixed) = (passes(true, 0.5), passes(false, 0.5));
+    eprintln!("passes over 20 windows: Aitken {aitken}, fixed 0.5 {fixed}");
+    assert!(aitken < fixed, "{aitken} vs {fixed}");
 }
 
 #[test]
@@ -249,6 +315,28 @@ fn bad_connections_are_named() {
     assert!(
         len.contains("the output has 3 value(s) but the input takes 1"),
         "{len}"
+    );
+    // Iterated coupling needs every partner to save its state.
+    let mut m = Master::new(
+        with_gauge(),
+        &links(),
+        0.1,
+        Ordering::Jacobi,
+        Extrapolation::Constant,
+    )
+    .unwrap();
+    let e = m
+        .iterate(Iteration {
+            max: 10,
+            tol: 1e-9,
+            aitken: true,
+            omega: 0.5,
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("partner \"gauge\" cannot save and restore its state"),
+        "{e}"
     );
     // A partner's failure names it and the window.
     let mut m = Master::new(

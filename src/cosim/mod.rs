@@ -19,6 +19,9 @@
 //!   window's start value to the new one); second order. Both remove the lag of using the
 //!   previous window's value only up to their order.
 //!
+//! - [`Iteration`] (optional): each window repeated from saved partner states until the
+//!   exchanged values at its end reproduce themselves, with Aitken's dynamic relaxation.
+//!
 //! `tests/cosim_master.rs` checks the orders on two linear oscillators coupled by a spring and
 //! split across two partners, against their exact solution.
 
@@ -116,6 +119,35 @@ pub trait Partner {
     /// Output `index` (into [`Partner::outputs`]) at the end of the last window (or at the
     /// start, before the first).
     fn output(&self, index: usize) -> Vec<f64>;
+    /// Whether [`Partner::save`] and [`Partner::restore`] work (iterated coupling needs them).
+    fn can_save(&self) -> bool {
+        false
+    }
+    /// Keeps the current state (one slot; FMI 2's fmi2GetFMUstate, the engine's snapshot).
+    fn save(&mut self) -> Result<(), String> {
+        Err("this partner cannot save its state".into())
+    }
+    /// Goes back to the state last saved.
+    fn restore(&mut self) -> Result<(), String> {
+        Err("this partner cannot restore a state".into())
+    }
+}
+
+/// Iterated (implicit) coupling: each window is repeated from the saved states until the
+/// exchanged values at its end agree with the ones the partners were given, within `tol`
+/// (relative to the values, at least absolute), with Aitken's dynamic relaxation or a fixed
+/// factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Iteration {
+    /// Most repetitions of a window; more is an error.
+    pub max: usize,
+    /// Tolerance on the change of the exchanged values, relative to their size (and absolute
+    /// below 1).
+    pub tol: f64,
+    /// Aitken's dynamic relaxation (else the fixed factor `omega`).
+    pub aitken: bool,
+    /// The first (Aitken) or every (fixed) relaxation factor, in (0, 1].
+    pub omega: f64,
 }
 
 /// One partner's output feeding another's input, by partner and signal names.
@@ -180,6 +212,10 @@ pub struct Master {
     pub ordering: Ordering,
     /// The inputs' behaviour inside a window.
     pub extrapolation: Extrapolation,
+    /// Iterated coupling, if set (see [`Master::iterate`]).
+    iteration: Option<Iteration>,
+    /// Repetitions of windows in all (iterated coupling).
+    iterations: u64,
     /// Each link's value at the last two window ends (newest last).
     history: Vec<Vec<Vec<f64>>>,
     time: f64,
@@ -282,12 +318,39 @@ impl Master {
             window,
             ordering,
             extrapolation,
+            iteration: None,
+            iterations: 0,
             history,
             time: 0.0,
             windows: 0,
             partner_seconds: vec![0.0; n],
             master_seconds: 0.0,
         })
+    }
+
+    /// Iterates every window (implicit coupling); every partner must save and restore its
+    /// state. The extrapolation gives the first guess; the inputs then follow the line from
+    /// the window's start value to the latest guess of its end value (the ordering no longer
+    /// matters once converged).
+    pub fn iterate(&mut self, it: Iteration) -> Result<(), CosimError> {
+        if !(it.max >= 1 && it.tol > 0.0 && it.omega > 0.0 && it.omega <= 1.0) {
+            return Err(CosimError::Setup(format!(
+                "iterated coupling needs at least 1 iteration, a positive tolerance and a relaxation factor in (0, 1], got {it:?}"
+            )));
+        }
+        if let Some(p) = self.partners.iter().find(|p| !p.can_save()) {
+            return Err(CosimError::Setup(format!(
+                "partner \"{}\" cannot save and restore its state; iterated coupling repeats windows and needs it",
+                p.name()
+            )));
+        }
+        self.iteration = Some(it);
+        Ok(())
+    }
+
+    /// Window repetitions in all, first passes included (iterated coupling).
+    pub fn iterations(&self) -> u64 {
+        self.iterations
     }
 
     /// The time the partners stand at \[s\].
@@ -344,8 +407,122 @@ impl Master {
         }
     }
 
+    /// One iterated window: guesses of each link's end value, refined until they reproduce
+    /// themselves.
+    fn step_window_iterated(&mut self, h: f64, it: Iteration) -> Result<(), CosimError> {
+        let t = self.time;
+        let fail = |p: &dyn Partner, message: String| CosimError::Partner {
+            partner: p.name().to_string(),
+            time: t,
+            message,
+        };
+        for p in self.partners.iter_mut() {
+            p.save().map_err(|m| fail(&**p, m))?;
+        }
+        // First guesses: the extrapolated values at the window's end.
+        let mut guess: Vec<Vec<f64>> = (0..self.links.len())
+            .map(|k| self.window_input(k, h, None).at(h))
+            .collect();
+        let flat = |v: &[Vec<f64>]| v.iter().flatten().copied().collect::<Vec<f64>>();
+        let mut omega = it.omega;
+        let mut last_r: Option<Vec<f64>> = None;
+        for pass in 0..it.max {
+            if pass > 0 {
+                for p in self.partners.iter_mut() {
+                    p.restore().map_err(|m| fail(&**p, m))?;
+                }
+            }
+            for p in 0..self.partners.len() {
+                let t0 = std::time::Instant::now();
+                for k in 0..self.links.len() {
+                    let l = self.links[k];
+                    if l.to != p {
+                        continue;
+                    }
+                    let last = self.history[k].last().expect("initial value");
+                    let input = WindowInput {
+                        value: last.clone(),
+                        slope: guess[k]
+                            .iter()
+                            .zip(last)
+                            .map(|(g, l)| (g - l) / h)
+                            .collect(),
+                    };
+                    self.partners[p]
+                        .set_input(l.input, &input)
+                        .map_err(|m| fail(&*self.partners[p], m))?;
+                }
+                self.master_seconds += t0.elapsed().as_secs_f64();
+                let t0 = std::time::Instant::now();
+                self.partners[p]
+                    .do_step(t, h)
+                    .map_err(|m| fail(&*self.partners[p], m))?;
+                self.partner_seconds[p] += t0.elapsed().as_secs_f64();
+            }
+            self.iterations += 1;
+            let t0 = std::time::Instant::now();
+            let new: Vec<Vec<f64>> = self
+                .links
+                .iter()
+                .map(|l| self.partners[l.from].output(l.output))
+                .collect();
+            let (g, n) = (flat(&guess), flat(&new));
+            let r: Vec<f64> = n.iter().zip(&g).map(|(n, g)| n - g).collect();
+            let size = n.iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+            let change = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if change <= it.tol * size {
+                self.master_seconds += t0.elapsed().as_secs_f64();
+                return self.finish_window(h);
+            }
+            // Aitken: omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2.
+            if let (true, Some(prev)) = (it.aitken, &last_r) {
+                let d: Vec<f64> = r.iter().zip(prev).map(|(a, b)| a - b).collect();
+                let dd: f64 = d.iter().map(|v| v * v).sum();
+                if dd > 0.0 {
+                    let pd: f64 = prev.iter().zip(&d).map(|(a, b)| a * b).sum();
+                    omega = -omega * pd / dd;
+                }
+            }
+            let mut at = 0;
+            for gk in guess.iter_mut() {
+                for v in gk.iter_mut() {
+                    *v += omega * r[at];
+                    at += 1;
+                }
+            }
+            last_r = Some(r);
+            self.master_seconds += t0.elapsed().as_secs_f64();
+        }
+        Err(CosimError::Partner {
+            partner: "(all)".into(),
+            time: t,
+            message: format!(
+                "the iterated coupling did not converge in {} passes to a tolerance of {:e}",
+                it.max, it.tol
+            ),
+        })
+    }
+
+    /// Records the links' values at a window's end and moves the master's time on.
+    fn finish_window(&mut self, h: f64) -> Result<(), CosimError> {
+        for (k, l) in self.links.iter().enumerate() {
+            let v = self.partners[l.from].output(l.output);
+            let hist = &mut self.history[k];
+            hist.push(v);
+            if hist.len() > 2 {
+                hist.remove(0);
+            }
+        }
+        self.time += h;
+        self.windows += 1;
+        Ok(())
+    }
+
     /// Takes one window of `h` seconds (the last may be shorter).
     fn step_window(&mut self, h: f64) -> Result<(), CosimError> {
+        if let Some(it) = self.iteration {
+            return self.step_window_iterated(h, it);
+        }
         let t = self.time;
         let fail = |p: &dyn Partner, message: String| CosimError::Partner {
             partner: p.name().to_string(),
@@ -376,16 +553,7 @@ impl Master {
             stepped[p] = true;
         }
         let t0 = std::time::Instant::now();
-        for (k, l) in self.links.iter().enumerate() {
-            let v = self.partners[l.from].output(l.output);
-            let hist = &mut self.history[k];
-            hist.push(v);
-            if hist.len() > 2 {
-                hist.remove(0);
-            }
-        }
-        self.time = t + h;
-        self.windows += 1;
+        self.finish_window(h)?;
         self.master_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
