@@ -2,11 +2,14 @@
 # The cost of output records (issue 14, BENCHMARKS.md): a 0.5t tetrapod of 101 particles
 # dropped onto a floor at a fixed dt of 5e-6 s, run once with 100,001 time-series records and
 # once with 11, at two spacings: a record every 2 steps (1 s simulated) and every 10 steps
-# (5 s). Frames only at the start and end. Pairs interleaved; prints the wall times and the
-# medians. Usage: scripts/records-bench.sh [PAIRS]   (default 3; needs a release build)
+# (5 s). Frames only at the start and end. Pairs interleaved; prints the wall times (and the
+# CPU times, user + system, less disturbed by other load on a shared machine) and the medians.
+# Usage: scripts/records-bench.sh [PAIRS [SPACINGS]]   (default 3, "2 10"; needs a release
+# build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pairs="${1:-3}"
+spacings="${2:-2 10}"
 bin=./target/release/breakwater
 dir="$(mktemp -d)"
 scene() { # end output_interval
@@ -29,26 +32,36 @@ point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
 TOML
 }
-wall() { # scene file -> wall seconds of the whole run
+wall() { # scene file -> "wall cpu" seconds of the whole run
     rm -rf "$dir/out"
     local t0 t1
     t0=$(date +%s.%N)
-    "$bin" run "$1" --out "$dir/out" --threads 1 > /dev/null
+    /usr/bin/time -f "%U %S" -o "$dir/cpu" "$bin" run "$1" --out "$dir/out" --threads 1 > /dev/null \
+        || { echo "the run of $1 failed" >&2; exit 1; }
     t1=$(date +%s.%N)
-    echo "$t1 - $t0" | bc
+    echo "$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }') $(awk '{ printf "%.2f", $1 + $2 }' "$dir/cpu")"
 }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
-for spec in "1.0 1e-5 0.1" "5.0 5e-5 0.5"; do
-    read -r end many few <<< "$spec"
+cost() { # file of "wall cpu" lines, column -> median
+    awk -v c="$2" '{print $c}' "$1" | median
+}
+for n in $spacings; do
+    # 100,000 records n steps of 5e-6 s apart; 11 records over the same run.
+    end=$(awk -v n="$n" 'BEGIN { printf "%.6g", 100000 * n * 5e-6 }')
+    many=$(awk -v n="$n" 'BEGIN { printf "%.6e", n * 5e-6 }')
+    few=$(awk -v e="$end" 'BEGIN { printf "%.6g", e / 10 }')
     scene "$end" "$many" > "$dir/many.toml"
     scene "$end" "$few" > "$dir/few.toml"
     : > "$dir/many.txt"; : > "$dir/few.txt"
     for p in $(seq 1 "$pairs"); do
         a=$(wall "$dir/many.toml"); b=$(wall "$dir/few.toml")
         echo "$a" >> "$dir/many.txt"; echo "$b" >> "$dir/few.txt"
-        echo "end $end s, pair $p: 100,001 records $a s, 11 records $b s"
+        echo "a record every $n steps ($end s), pair $p: 100,001 records $a s, 11 records $b s (wall cpu)"
     done
-    ma=$(median < "$dir/many.txt"); mb=$(median < "$dir/few.txt")
-    echo "end $end s: medians $ma s and $mb s; the records cost $(echo "scale=1; 100 * ($ma - $mb) / $ma" | bc) % of the run (min..max $(sort -g "$dir/many.txt" | head -1)..$(sort -g "$dir/many.txt" | tail -1) s and $(sort -g "$dir/few.txt" | head -1)..$(sort -g "$dir/few.txt" | tail -1) s)"
+    for c in 1 2; do
+        what=$([ "$c" = 1 ] && echo wall || echo cpu)
+        ma=$(cost "$dir/many.txt" $c); mb=$(cost "$dir/few.txt" $c)
+        echo "a record every $n steps, $what: medians $ma s and $mb s; the records cost $(awk -v a="$ma" -v b="$mb" 'BEGIN { printf "%.1f", 100 * (a - b) / a }') % of the run"
+    done
 done
 rm -rf "$dir"

@@ -434,7 +434,7 @@ impl Master {
             }
             for p in 0..self.partners.len() {
                 let t0 = std::time::Instant::now();
-                for k in 0..self.links.len() {
+                for (k, g) in guess.iter().enumerate() {
                     let l = self.links[k];
                     if l.to != p {
                         continue;
@@ -442,11 +442,7 @@ impl Master {
                     let last = self.history[k].last().expect("initial value");
                     let input = WindowInput {
                         value: last.clone(),
-                        slope: guess[k]
-                            .iter()
-                            .zip(last)
-                            .map(|(g, l)| (g - l) / h)
-                            .collect(),
+                        slope: g.iter().zip(last).map(|(g, l)| (g - l) / h).collect(),
                     };
                     self.partners[p]
                         .set_input(l.input, &input)
