@@ -207,6 +207,11 @@ fn a_window_that_does_not_divide_the_end_lands_on_it() {
     assert!((m.time() - 1.0).abs() < 1e-15);
 }
 
+/// A Jacobi master with held inputs and windows of 0.1 s.
+fn jacobi(partners: Vec<Box<dyn Partner>>, c: &[Connection]) -> Result<Master, CosimError> {
+    Master::new(partners, c, 0.1, Ordering::Jacobi, Extrapolation::Constant)
+}
+
 fn setup_error(connections: &[Connection], window: f64) -> String {
     match Master::new(
         pair(),
@@ -288,12 +293,9 @@ fn bad_connections_are_named() {
         p.push(Box::new(Gauge));
         p
     };
-    let unit = Master::new(
+    let unit = jacobi(
         with_gauge(),
         &[Connection::new("gauge", "p", "a", "x_other")],
-        0.1,
-        Ordering::Jacobi,
-        Extrapolation::Constant,
     )
     .err()
     .unwrap()
@@ -302,12 +304,9 @@ fn bad_connections_are_named() {
         unit.contains("gauge.p -> a.x_other: the output is in Pa but the input wants m"),
         "{unit}"
     );
-    let len = Master::new(
+    let len = jacobi(
         with_gauge(),
         &[Connection::new("gauge", "profile", "a", "x_other")],
-        0.1,
-        Ordering::Jacobi,
-        Extrapolation::Constant,
     )
     .err()
     .unwrap()
@@ -317,14 +316,7 @@ fn bad_connections_are_named() {
         "{len}"
     );
     // Iterated coupling needs every partner to save its state.
-    let mut m = Master::new(
-        with_gauge(),
-        &links(),
-        0.1,
-        Ordering::Jacobi,
-        Extrapolation::Constant,
-    )
-    .unwrap();
+    let mut m = jacobi(with_gauge(), &links()).unwrap();
     let e = m
         .iterate(Iteration {
             max: 10,
@@ -339,14 +331,7 @@ fn bad_connections_are_named() {
         "{e}"
     );
     // A partner's failure names it and the window.
-    let mut m = Master::new(
-        with_gauge(),
-        &links(),
-        0.1,
-        Ordering::Jacobi,
-        Extrapolation::Constant,
-    )
-    .unwrap();
+    let mut m = jacobi(with_gauge(), &links()).unwrap();
     let e = m.run_to(1.0).unwrap_err().to_string();
     assert!(
         e.contains("partner \"gauge\" failed in the window from t = 0.000000e0 s: the gauge broke"),

@@ -434,26 +434,21 @@ impl Master {
             }
             for p in 0..self.partners.len() {
                 let t0 = std::time::Instant::now();
-                for (k, g) in guess.iter().enumerate() {
-                    let l = self.links[k];
-                    if l.to != p {
-                        continue;
-                    }
-                    let last = self.history[k].last().expect("initial value");
-                    let input = WindowInput {
-                        value: last.clone(),
-                        slope: g.iter().zip(last).map(|(g, l)| (g - l) / h).collect(),
-                    };
-                    self.partners[p]
-                        .set_input(l.input, &input)
-                        .map_err(|m| fail(&*self.partners[p], m))?;
-                }
+                let inputs = guess
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| self.links[*k].to == p)
+                    .map(|(k, g)| {
+                        let last = self.history[k].last().expect("initial value");
+                        let input = WindowInput {
+                            value: last.clone(),
+                            slope: g.iter().zip(last).map(|(g, l)| (g - l) / h).collect(),
+                        };
+                        (self.links[k].input, input)
+                    })
+                    .collect();
                 self.master_seconds += t0.elapsed().as_secs_f64();
-                let t0 = std::time::Instant::now();
-                self.partners[p]
-                    .do_step(t, h)
-                    .map_err(|m| fail(&*self.partners[p], m))?;
-                self.partner_seconds[p] += t0.elapsed().as_secs_f64();
+                self.step_partner(p, t, h, inputs)?;
             }
             self.iterations += 1;
             let t0 = std::time::Instant::now();
@@ -499,6 +494,34 @@ impl Master {
         })
     }
 
+    /// Gives partner `p` its `inputs` (by input index) and steps it across the window from `t`
+    /// of `h` seconds, booking the master's and the partner's wall time.
+    fn step_partner(
+        &mut self,
+        p: usize,
+        t: f64,
+        h: f64,
+        inputs: Vec<(usize, WindowInput)>,
+    ) -> Result<(), CosimError> {
+        let partner = &mut self.partners[p];
+        let fail = |name: &str, message: String| CosimError::Partner {
+            partner: name.to_string(),
+            time: t,
+            message,
+        };
+        let t0 = std::time::Instant::now();
+        for (i, input) in &inputs {
+            partner
+                .set_input(*i, input)
+                .map_err(|m| fail(partner.name(), m))?;
+        }
+        self.master_seconds += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
+        partner.do_step(t, h).map_err(|m| fail(partner.name(), m))?;
+        self.partner_seconds[p] += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
     /// Records the links' values at a window's end and moves the master's time on.
     fn finish_window(&mut self, h: f64) -> Result<(), CosimError> {
         for (k, l) in self.links.iter().enumerate() {
@@ -520,32 +543,20 @@ impl Master {
             return self.step_window_iterated(h, it);
         }
         let t = self.time;
-        let fail = |p: &dyn Partner, message: String| CosimError::Partner {
-            partner: p.name().to_string(),
-            time: t,
-            message,
-        };
         let mut stepped = vec![false; self.partners.len()];
         for p in 0..self.partners.len() {
             let t0 = std::time::Instant::now();
-            for k in 0..self.links.len() {
-                let l = self.links[k];
-                if l.to != p {
-                    continue;
-                }
-                let end = (self.ordering == Ordering::GaussSeidel && stepped[l.from])
-                    .then(|| self.partners[l.from].output(l.output));
-                let input = self.window_input(k, h, end.as_deref());
-                self.partners[p]
-                    .set_input(l.input, &input)
-                    .map_err(|m| fail(&*self.partners[p], m))?;
-            }
+            let inputs = (0..self.links.len())
+                .filter(|&k| self.links[k].to == p)
+                .map(|k| {
+                    let l = self.links[k];
+                    let end = (self.ordering == Ordering::GaussSeidel && stepped[l.from])
+                        .then(|| self.partners[l.from].output(l.output));
+                    (l.input, self.window_input(k, h, end.as_deref()))
+                })
+                .collect();
             self.master_seconds += t0.elapsed().as_secs_f64();
-            let t0 = std::time::Instant::now();
-            self.partners[p]
-                .do_step(t, h)
-                .map_err(|m| fail(&*self.partners[p], m))?;
-            self.partner_seconds[p] += t0.elapsed().as_secs_f64();
+            self.step_partner(p, t, h, inputs)?;
             stepped[p] = true;
         }
         let t0 = std::time::Instant::now();
