@@ -11,6 +11,9 @@ cd "$(dirname "$0")/.."
 pairs="${1:-3}"
 spacings="${2:-2 10}"
 bin=./target/release/breakwater
+# The CPU times come from GNU time, not installed on a fresh Debian.
+[ -x /usr/bin/time ] || { echo "needs /usr/bin/time: apt-get install -y time" >&2; exit 2; }
+[ -x "$bin" ] || { echo "needs a release build: cargo build --release" >&2; exit 2; }
 dir="$(mktemp -d)"
 scene() { # end output_interval
     cat <<TOML

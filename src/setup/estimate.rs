@@ -22,7 +22,9 @@ pub const LONG_RUN_HOURS: f64 = 12.0;
 pub const MAX_STEPS: f64 = 1e13;
 
 /// The particles a body will have, estimated from its resolution without filling it.
-fn body_particles(s: &Scene, k: usize) -> (f64, String) {
+/// `volumes` keeps the tetrapod volumes computed so far by dimensions (a breakwater repeats one
+/// block type many times).
+fn body_particles(s: &Scene, k: usize, volumes: &mut Vec<([f64; 5], f64)>) -> (f64, String) {
     let b = &s.bodies[k];
     if let Some(n) = b.particles {
         return (n as f64, format!("bodies[{k}].particles"));
@@ -40,9 +42,17 @@ fn body_particles(s: &Scene, k: usize) -> (f64, String) {
     let volume = match b.shape {
         Shape::Tetrapod => {
             let t = tetrapod_dims(b);
-            let (lo, hi) = t.bounds();
-            // A coarse grid: an estimate, not the fill's 160^3 volume.
-            grid_volume(&|p| t.inside(p), lo, hi, 40)
+            let key = [t.d, t.s, t.h, t.r1, t.r2];
+            match volumes.iter().find(|(k, _)| *k == key) {
+                Some(&(_, v)) => v,
+                None => {
+                    let (lo, hi) = t.bounds();
+                    // A coarse grid: an estimate, not the fill's 160^3 volume.
+                    let v = grid_volume(&|p| t.inside(p), lo, hi, 40);
+                    volumes.push((key, v));
+                    v
+                }
+            }
         }
         Shape::Plate => b.size.map_or(0.0, |z| z[0] * z[1] * z[2]),
         Shape::Cylinder => b
@@ -77,8 +87,9 @@ pub fn estimate(s: &Scene) -> Estimate {
     let mut particles = 0.0;
     let mut key = String::new();
     let mut largest = 0.0;
+    let mut volumes = Vec::new();
     for k in 0..s.bodies.len() {
-        let (n, kk) = body_particles(s, k);
+        let (n, kk) = body_particles(s, k, &mut volumes);
         particles += n;
         if n > largest {
             largest = n;
