@@ -249,7 +249,7 @@ impl WaveLoad {
         armour: &[bool],
     ) -> Result<Self, String> {
         let pressure = spec.pressure()?;
-        let mut profile = pressure.profile_table();
+        let mut profile = crate::physics::goda::profile_table(&pressure);
         for z in &mut profile.x {
             *z += spec.swl;
         }
