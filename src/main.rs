@@ -215,6 +215,25 @@ enum Command {
         #[command(subcommand)]
         which: Bench,
     },
+    /// FMUs (Functional Mock-up Units) for co-simulation.
+    Fmu {
+        #[command(subcommand)]
+        which: Fmu,
+    },
+}
+
+/// FMU commands.
+#[derive(Subcommand)]
+enum Fmu {
+    /// Prints an FMU's FMI version, model, generation tool, capabilities, default experiment
+    /// and every variable (causality, variability, type, unit, start), without loading it.
+    Inspect {
+        /// The .fmu archive.
+        file: std::path::PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Backend choices on the command line.
@@ -406,6 +425,9 @@ fn real_main() -> Result<i32> {
             json,
         )
         .map(|_| 0),
+        Command::Fmu {
+            which: Fmu::Inspect { file, json },
+        } => cli::fmu::inspect(&file, json).map(|_| 0),
         Command::Sweep {
             velocities,
             particles,

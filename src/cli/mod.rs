@@ -3,6 +3,7 @@
 //! options and dispatches; nothing here knows about clap.
 
 pub mod bench;
+pub mod fmu;
 pub mod goda;
 pub mod pack;
 pub mod plate;

@@ -27,6 +27,8 @@
 
 use std::fmt;
 
+pub mod fmu;
+
 /// One signal a partner takes or gives: a name, a unit and a length (1: a scalar).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SignalSpec {
@@ -114,6 +116,12 @@ pub trait Partner {
     fn outputs(&self) -> Vec<SignalSpec>;
     /// Sets input `index` (into [`Partner::inputs`]) for the next window.
     fn set_input(&mut self, index: usize, input: &WindowInput) -> Result<(), String>;
+    /// Whether the partner holds each input at one value across a window (an FMU: see
+    /// [`fmu`]); the master then gives it the input's value at the window's middle, with a
+    /// zero slope.
+    fn holds_inputs(&self) -> bool {
+        false
+    }
     /// Advances from `t` across a window of `h` seconds, landing exactly on `t + h`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
     /// Output `index` (into [`Partner::outputs`]) at the end of the last window (or at the
@@ -510,10 +518,20 @@ impl Master {
             message,
         };
         let t0 = std::time::Instant::now();
+        let held = partner.holds_inputs();
         for (i, input) in &inputs {
-            partner
-                .set_input(*i, input)
-                .map_err(|m| fail(partner.name(), m))?;
+            let r = if held {
+                partner.set_input(
+                    *i,
+                    &WindowInput {
+                        value: input.at(0.5 * h),
+                        slope: vec![0.0; input.slope.len()],
+                    },
+                )
+            } else {
+                partner.set_input(*i, input)
+            };
+            r.map_err(|m| fail(partner.name(), m))?;
         }
         self.master_seconds += t0.elapsed().as_secs_f64();
         let t0 = std::time::Instant::now();
