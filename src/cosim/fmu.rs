@@ -550,7 +550,8 @@ pub struct FmuSpec {
     pub stop_time: f64,
 }
 
-/// An instance of one FMI version.
+/// An instance of one FMI version (one per partner: the size difference does not matter).
+#[allow(clippy::large_enum_variant)]
 enum Instance {
     V2 {
         inst: fmi::fmi2::instance::InstanceCS,
@@ -601,7 +602,7 @@ fn check_spec(info: &FmuInfo, spec: &FmuSpec) -> Result<(CoSimCaps, Vec<Port>, V
         )
     })?;
     let binary = info.platform_binary(&caps.model_identifier);
-    if !info.binaries.iter().any(|b| *b == binary) {
+    if !info.binaries.contains(&binary) {
         return Err(format!(
             "{who} has no binary for this platform: {binary} is missing (the archive has {})",
             if info.binaries.is_empty() {
@@ -722,7 +723,7 @@ fn check_spec(info: &FmuInfo, spec: &FmuSpec) -> Result<(CoSimCaps, Vec<Port>, V
             ));
         }
     }
-    if !(spec.stop_time > spec.start_time) {
+    if spec.stop_time.partial_cmp(&spec.start_time) != Some(std::cmp::Ordering::Greater) {
         return Err(format!(
             "{who}: the co-simulation must end after it starts (from {} s to {} s)",
             spec.start_time, spec.stop_time

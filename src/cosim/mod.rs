@@ -27,6 +27,7 @@
 
 use std::fmt;
 
+pub mod dem;
 pub mod fmu;
 
 /// One signal a partner takes or gives: a name, a unit and a length (1: a scalar).
@@ -127,6 +128,11 @@ pub trait Partner {
     /// Output `index` (into [`Partner::outputs`]) at the end of the last window (or at the
     /// start, before the first).
     fn output(&self, index: usize) -> Vec<f64>;
+    /// The partner as `Any`, for a caller that knows its type (to read an engine back after a
+    /// run); None by default.
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        None
+    }
     /// Whether [`Partner::save`] and [`Partner::restore`] work (iterated coupling needs them).
     fn can_save(&self) -> bool {
         false

@@ -151,6 +151,15 @@ pub trait Simulator<T: Real> {
     /// the wall forces, re-evaluated at the current state from the stored springs).
     fn body_contacts(&self) -> Vec<BodyContact>;
 
+    /// The walls' points \[m\], in model order.
+    fn wall_points(&self) -> Vec<[f64; 3]>;
+
+    /// Moves wall `index` to pass through `point` (its normal kept), from the next step on: a
+    /// wall a co-simulation partner displaces (a caisson on its foundation). The stored
+    /// tangential springs of its contacts are kept. Not part of a snapshot: who moves a wall
+    /// restores its point.
+    fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError>;
+
     /// Sets a plain external force per particle \[N\], applied from the next step on until
     /// set again (loads come on top).
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError>;

@@ -9,6 +9,14 @@
 //! (`canGetAndSetFMUstate`, not serialisation), and a fixed communication step
 //! (`canHandleVariableCommunicationStepSize = false`): every step must have the first step's
 //! size. `modelDescription.xml` beside this crate declares the same.
+//!
+//! # Safety
+//! Every `unsafe` function here is an FMI 2 C entry point: its contract is the standard's
+//! (a component pointer that fmi2Instantiate returned and that was not freed, arrays of the
+//! lengths given). The functions check for null pointers and return fmi2Error instead.
+
+// The contract is the FMI standard's, stated once above.
+#![allow(clippy::missing_safety_doc)]
 
 pub mod model;
 

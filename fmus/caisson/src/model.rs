@@ -86,7 +86,9 @@ impl State {
 
     /// Advances `h` seconds under the force `force + slope (t - t0)`.
     pub fn advance(&mut self, p: &Params, h: f64, force: f64, slope: f64) {
-        let n = (h / p.internal_step).ceil().max(1.0) as u64;
+        // A step a rounding error longer than a multiple of the internal step (a master's
+        // t_end - t) takes no extra sub-step.
+        let n = (h / p.internal_step * (1.0 - 1e-12)).ceil().max(1.0) as u64;
         let dt = h / n as f64;
         for i in 0..n {
             let f = force + slope * (i as f64 * dt);

@@ -371,6 +371,19 @@ impl<T: Real> Simulator<T> for Engine<T> {
         forces::body_contacts(self)
     }
 
+    fn wall_points(&self) -> Vec<[f64; 3]> {
+        self.walls
+            .iter()
+            .map(|w| w.point.map(|c| c.f64()))
+            .collect()
+    }
+
+    fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError> {
+        super::check_wall_point(index, self.walls.len(), point)?;
+        self.walls[index].point = point.map(T::c);
+        Ok(())
+    }
+
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError> {
         if f.len() != self.p.len() {
             return Err(EngineError::Load(format!(

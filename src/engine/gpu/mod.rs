@@ -1076,6 +1076,27 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
         )
     }
 
+    fn wall_points(&self) -> Vec<[f64; 3]> {
+        self.host
+            .walls
+            .iter()
+            .map(|w| w.point.map(|c| c.f64()))
+            .collect()
+    }
+
+    fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError> {
+        crate::engine::cpu::check_wall_point(index, self.host.walls.len(), point)?;
+        let w = &mut self.host.walls[index];
+        w.point = point.map(T::c);
+        // The buffer holds point (3) and normal (3) per wall.
+        let row: Vec<T> = [w.point, w.normal].concat();
+        let offset = (6 * index * std::mem::size_of::<T>()) as u64;
+        self.ctx
+            .queue
+            .write_buffer(self.buf("walls"), offset, bytemuck::cast_slice(&row));
+        Ok(())
+    }
+
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError> {
         if f.len() != self.n as usize {
             return Err(EngineError::Load(format!(

@@ -1,0 +1,382 @@
+//! The DEM engine and the built-in Goda wave as co-simulation partners.
+//!
+//! [`DemPartner`] wraps an engine (either backend, either precision). It subcycles inside a
+//! window with its own adaptive step and lands exactly on the window's end
+//! ([`Simulator::advance_to`]). Its signals:
+//! - input `wave_elevation` (m, n) and `wave_pressure` (Pa, n): a pressure profile over
+//!   heights relative to the still water level, straight between the points and constant
+//!   beyond them, pushing along the wave's direction on the tributary areas of the positions at
+//!   the window's start (as the built-in load refreshes them at each record). Inside the window
+//!   the pressure follows the master's extrapolation exactly: value plus slope times the time
+//!   into the window (two surface loads, the second on a ramp schedule).
+//! - input `wall_displacement` (m, 1): the displacement of one wall (a caisson's face) along a
+//!   direction, applied at the window's start; outputs `wall_force` (N, 1): the force the
+//!   particles exert on that wall along the same direction, at the window's end, and
+//!   `wall_position` (m, 1): the wall's displacement the engine stands at (read back from it).
+//!
+//! [`GodaPartner`] gives Goda's profile (the corners -h, 0, eta* and their pressures) times the
+//! scene's pulse schedule at every window's end: the built-in load as one partner among others.
+
+use super::{Partner, SignalSpec, WindowInput};
+use crate::engine::{SimSnapshot, Simulator};
+use crate::loads::wave::WaveLoad;
+use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
+use crate::physics::goda::GodaPressure;
+use crate::real::Real;
+
+/// The wave the DEM partner takes as a profile.
+#[derive(Clone, Debug)]
+pub struct DemWave {
+    /// Which particles the wave loads, the armour factors, the direction and the exposure grid
+    /// (the profile and schedule of the built-in load are not used).
+    pub exposure: WaveLoad,
+    /// The still water level in scene z \[m\].
+    pub swl: f64,
+    /// The number of profile points the partner takes.
+    pub points: usize,
+}
+
+/// The wall the DEM partner lets another partner move.
+#[derive(Clone, Copy, Debug)]
+pub struct DemWall {
+    /// The wall's index in the model.
+    pub index: usize,
+    /// The unit direction of its displacement (and of the force given back).
+    pub direction: [f64; 3],
+}
+
+/// The DEM engine as a partner (see the module's documentation).
+pub struct DemPartner<T: Real> {
+    name: String,
+    sim: Box<dyn Simulator<T>>,
+    wave: Option<DemWave>,
+    wall: Option<(DemWall, [f64; 3])>,
+    elevation: Option<WindowInput>,
+    pressure: Option<WindowInput>,
+    displacement: f64,
+    saved: Option<(SimSnapshot<T>, f64)>,
+}
+
+impl<T: Real> DemPartner<T> {
+    /// A partner named `name` driving `sim`, with the wave profile and the moving wall it
+    /// takes, if any.
+    pub fn new(
+        name: &str,
+        sim: Box<dyn Simulator<T>>,
+        wave: Option<DemWave>,
+        wall: Option<DemWall>,
+    ) -> Result<Self, String> {
+        let wall = match wall {
+            Some(w) => {
+                let points = sim.wall_points();
+                let origin = *points.get(w.index).ok_or_else(|| {
+                    format!(
+                        "partner \"{name}\": wall {} does not exist (the model has {})",
+                        w.index,
+                        points.len()
+                    )
+                })?;
+                let d = w.direction;
+                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                if !(len.is_finite() && len > 0.0) {
+                    return Err(format!(
+                        "partner \"{name}\": the wall's displacement direction must be a nonzero vector"
+                    ));
+                }
+                Some((
+                    DemWall {
+                        index: w.index,
+                        direction: d.map(|c| c / len),
+                    },
+                    origin,
+                ))
+            }
+            None => None,
+        };
+        if let Some(w) = &wave {
+            if w.points < 2 {
+                return Err(format!(
+                    "partner \"{name}\": a wave profile needs at least 2 points (got {})",
+                    w.points
+                ));
+            }
+        }
+        Ok(DemPartner {
+            name: name.into(),
+            sim,
+            wave,
+            wall,
+            elevation: None,
+            pressure: None,
+            displacement: 0.0,
+            saved: None,
+        })
+    }
+
+    /// The engine.
+    pub fn sim(&self) -> &dyn Simulator<T> {
+        &*self.sim
+    }
+
+    /// The engine, to change (between windows).
+    pub fn sim_mut(&mut self) -> &mut dyn Simulator<T> {
+        &mut *self.sim
+    }
+
+    /// Gives the engine back.
+    pub fn into_sim(self) -> Box<dyn Simulator<T>> {
+        self.sim
+    }
+
+    /// The wave loads for a window from `t` of `h` seconds.
+    fn wave_loads(&self, t: f64, h: f64) -> Result<Vec<SurfaceLoad>, String> {
+        let (Some(w), Some(z), Some(p)) = (&self.wave, &self.elevation, &self.pressure) else {
+            return Ok(Vec::new());
+        };
+        let x: Vec<f64> = z.value.iter().map(|z| z + w.swl).collect();
+        if x.iter().any(|v| !v.is_finite()) || x.windows(2).any(|a| a[1] <= a[0]) {
+            return Err(format!(
+                "wave_elevation must be finite and strictly increasing (got {:?})",
+                z.value
+            ));
+        }
+        if p.value.iter().chain(&p.slope).any(|v| !v.is_finite()) {
+            return Err(format!("wave_pressure is not finite ({:?})", p.value));
+        }
+        let areas: Vec<f64> = {
+            let st = self.sim.state();
+            let pos: Vec<[f64; 3]> = st.x.iter().map(|q| q.map(|c| c.f64())).collect();
+            let r: Vec<f64> = st.radius.iter().map(|r| r.f64()).collect();
+            let e = &w.exposure;
+            shadow_areas(&pos, &r, &e.loaded, e.direction, e.cell)
+                .iter()
+                .zip(&e.factor)
+                .map(|(a, f)| a * f)
+                .collect()
+        };
+        let mut loads = vec![SurfaceLoad {
+            name: "wave".into(),
+            direction: w.exposure.direction,
+            profile: Table {
+                x: x.clone(),
+                y: p.value.clone(),
+            },
+            schedule: Schedule::steady(),
+            area: areas.clone(),
+        }];
+        if p.slope.iter().any(|s| *s != 0.0) {
+            // The change across the window: slope times the time since its start.
+            loads.push(SurfaceLoad {
+                name: "wave (change in the window)".into(),
+                direction: w.exposure.direction,
+                profile: Table {
+                    x,
+                    y: p.slope.clone(),
+                },
+                schedule: Schedule {
+                    table: Table {
+                        x: vec![t, t + h],
+                        y: vec![0.0, h],
+                    },
+                    period: None,
+                },
+                area: areas,
+            });
+        }
+        Ok(loads)
+    }
+
+    fn wall_point(&self) -> Option<(usize, [f64; 3])> {
+        self.wall.map(|(w, o)| {
+            (
+                w.index,
+                [0, 1, 2].map(|k| o[k] + self.displacement * w.direction[k]),
+            )
+        })
+    }
+}
+
+impl<T: Real + 'static> Partner for DemPartner<T> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn inputs(&self) -> Vec<SignalSpec> {
+        let mut v = Vec::new();
+        if let Some(w) = &self.wave {
+            v.push(SignalSpec::new("wave_elevation", "m", w.points));
+            v.push(SignalSpec::new("wave_pressure", "Pa", w.points));
+        }
+        if self.wall.is_some() {
+            v.push(SignalSpec::new("wall_displacement", "m", 1));
+        }
+        v
+    }
+
+    fn outputs(&self) -> Vec<SignalSpec> {
+        if self.wall.is_some() {
+            vec![
+                SignalSpec::new("wall_force", "N", 1),
+                SignalSpec::new("wall_position", "m", 1),
+            ]
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn set_input(&mut self, index: usize, input: &WindowInput) -> Result<(), String> {
+        let name = self.inputs()[index].name.clone();
+        match name.as_str() {
+            "wave_elevation" => self.elevation = Some(input.clone()),
+            "wave_pressure" => self.pressure = Some(input.clone()),
+            "wall_displacement" => {
+                let d = input.value[0];
+                if !d.is_finite() {
+                    return Err(format!("wall_displacement is not finite ({d})"));
+                }
+                self.displacement = d;
+            }
+            _ => unreachable!("inputs() lists only these"),
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        if !crate::engine::reached(self.sim.time(), t) {
+            return Err(format!(
+                "the engine stands at t = {} s, not at the window's start",
+                self.sim.time()
+            ));
+        }
+        let loads = self.wave_loads(t, h)?;
+        if self.wave.is_some() && self.pressure.is_some() {
+            self.sim.clear_loads();
+            for l in loads {
+                self.sim.add_load(l).map_err(|e| e.to_string())?;
+            }
+        }
+        if let Some((index, point)) = self.wall_point() {
+            self.sim
+                .set_wall_point(index, point)
+                .map_err(|e| e.to_string())?;
+        }
+        self.sim.advance_to(t + h).map_err(|e| e.to_string())
+    }
+
+    fn output(&self, index: usize) -> Vec<f64> {
+        let Some((w, origin)) = &self.wall else {
+            return Vec::new();
+        };
+        let d = w.direction;
+        let along = |v: [f64; 3]| v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
+        if index == 0 {
+            vec![along(self.sim.wall_forces()[w.index])]
+        } else {
+            // Where the engine's wall stands, read back from the engine.
+            let p = self.sim.wall_points()[w.index];
+            vec![along([
+                p[0] - origin[0],
+                p[1] - origin[1],
+                p[2] - origin[2],
+            ])]
+        }
+    }
+
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        Some(self)
+    }
+
+    fn can_save(&self) -> bool {
+        true
+    }
+
+    fn save(&mut self) -> Result<(), String> {
+        self.saved = Some((self.sim.snapshot(), self.displacement));
+        Ok(())
+    }
+
+    fn restore(&mut self) -> Result<(), String> {
+        let (snap, d) = self.saved.clone().ok_or("no saved state")?;
+        self.sim.restore(snap).map_err(|e| e.to_string())?;
+        self.displacement = d;
+        if let Some((index, point)) = self.wall_point() {
+            self.sim
+                .set_wall_point(index, point)
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+}
+
+/// The built-in Goda wave as a partner: outputs `elevation` (m, 3: -h, 0, eta*) and `pressure`
+/// (Pa, 3: s(t) [p2, p1, 0]) at every window's end.
+pub struct GodaPartner {
+    name: String,
+    pressure: GodaPressure,
+    schedule: Schedule,
+    time: f64,
+    saved: f64,
+}
+
+impl GodaPartner {
+    /// Goda's `pressure` scaled by `schedule`, from `t0`.
+    pub fn new(name: &str, pressure: GodaPressure, schedule: Schedule, t0: f64) -> Self {
+        GodaPartner {
+            name: name.into(),
+            pressure,
+            schedule,
+            time: t0,
+            saved: t0,
+        }
+    }
+}
+
+impl Partner for GodaPartner {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn inputs(&self) -> Vec<SignalSpec> {
+        Vec::new()
+    }
+
+    fn outputs(&self) -> Vec<SignalSpec> {
+        vec![
+            SignalSpec::new("elevation", "m", 3),
+            SignalSpec::new("pressure", "Pa", 3),
+        ]
+    }
+
+    fn set_input(&mut self, _index: usize, _input: &WindowInput) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.time = t + h;
+        Ok(())
+    }
+
+    fn output(&self, index: usize) -> Vec<f64> {
+        let (z, p) = self.pressure.profile_points();
+        if index == 0 {
+            z.to_vec()
+        } else {
+            let s = self.schedule.eval(self.time);
+            p.iter().map(|v| s * v).collect()
+        }
+    }
+
+    fn can_save(&self) -> bool {
+        true
+    }
+
+    fn save(&mut self) -> Result<(), String> {
+        self.saved = self.time;
+        Ok(())
+    }
+
+    fn restore(&mut self) -> Result<(), String> {
+        self.time = self.saved;
+        Ok(())
+    }
+}
