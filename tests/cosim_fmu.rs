@@ -238,6 +238,7 @@ fn the_goda_fmu_drives_the_dem_like_the_built_in_load() {
                 exposure: wave.clone(),
                 swl: 0.0,
                 points: 3,
+                factor: false,
             }),
             None,
         )
@@ -727,4 +728,76 @@ normal = [-1.0, 0.0, 0.0]
         .unwrap_err()
         .to_string()
         .contains("wall 3 does not exist (the model has 1 walls)"));
+}
+
+#[test]
+fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
+    // The slab under the built-in load, directly (exposure refreshed at each record, as the
+    // run does) and through the master with the Goda partner handing over its pulse's
+    // schedule; windows land on the records. Both backends where a GPU is there.
+    let s = breakwater::scene::parse(SLAB, "<slab>").unwrap();
+    let b = breakwater::setup::build(&s, "<slab>").unwrap();
+    let wave = b.wave.clone().unwrap();
+    let window = 0.01;
+    let mut backends = vec![Backend::Cpu];
+    match breakwater::engine::gpu::GpuContext::open(true) {
+        Ok(_) => backends.push(Backend::Gpu),
+        Err(e) => {
+            assert!(
+                std::env::var("BREAKWATER_REQUIRE_GPU").as_deref() != Ok("1"),
+                "GPU required but not available: {e}"
+            );
+        }
+    }
+    for backend in backends {
+        // lavapipe (the CI's GPU) is slow: fewer windows there.
+        let n = if backend == Backend::Cpu { 12 } else { 3 };
+        let mut direct = engine::build::<f64>(&b.model, backend).unwrap();
+        for k in 1..=n {
+            breakwater::driver::refresh_wave(&mut *direct, &wave).unwrap();
+            direct.advance_to(k as f64 * window).unwrap();
+        }
+        let dem = DemPartner::new(
+            "dem",
+            engine::build::<f64>(&b.model, backend).unwrap(),
+            Some(DemWave {
+                exposure: wave.clone(),
+                swl: 0.0,
+                points: 3,
+                factor: true,
+            }),
+            None,
+        )
+        .unwrap();
+        let goda = GodaPartner::new("goda", wave.pressure.clone(), wave.schedule.clone(), 0.0);
+        let mut m = Master::new(
+            vec![Box::new(goda), Box::new(dem)],
+            &[
+                Connection::new("goda", "elevation", "dem", "wave_elevation"),
+                Connection::new("goda", "peak_pressure", "dem", "wave_pressure"),
+                Connection::new("goda", "factor", "dem", "wave_factor"),
+            ],
+            window,
+            Ordering::GaussSeidel,
+            Extrapolation::Linear,
+        )
+        .unwrap();
+        for k in 1..=n {
+            m.run_to(k as f64 * window).unwrap();
+        }
+        let dem = m.partners()[1]
+            .as_any()
+            .unwrap()
+            .downcast_ref::<DemPartner<f64>>()
+            .unwrap();
+        let (a, c) = (direct.state(), dem.sim().state());
+        assert_eq!(direct.time(), dem.sim().time());
+        assert_eq!(direct.stats().steps, dem.sim().stats().steps, "{backend:?}");
+        assert!(a.x == c.x && a.v == c.v && a.w == c.w, "{backend:?}: the states differ");
+        assert!(momentum_x(&*direct) > 0.0);
+        println!(
+            "{backend:?}: {} steps, equal bit for bit",
+            direct.stats().steps
+        );
+    }
 }

@@ -14,8 +14,16 @@
 //!   particles exert on that wall along the same direction, at the window's end, and
 //!   `wall_position` (m, 1): the wall's displacement the engine stands at (read back from it).
 //!
-//! [`GodaPartner`] gives Goda's profile (the corners -h, 0, eta* and their pressures) times the
-//! scene's pulse schedule at every window's end: the built-in load as one partner among others.
+//! - input `wave_factor` ("1", 1, with [`DemWave::factor`]): a time factor on the profile. A
+//!   giver that knows its course ahead (the built-in Goda partner's pulse) hands the schedule
+//!   itself over ([`Partner::output_schedule`]); the load is then the built-in one operation
+//!   for operation, and a run with the Goda partner equals the direct run bit for bit (with
+//!   windows that land on the records). Otherwise the factor is straight across the window.
+//!
+//! [`GodaPartner`] gives Goda's profile: the corners -h, 0, eta* (`elevation`), their pressures
+//! times the scene's pulse at every window's end (`pressure`), the peak pressures
+//! (`peak_pressure`) and the pulse's factor (`factor`, with its schedule): the built-in load
+//! as one partner among others.
 
 use super::{Partner, SignalSpec, WindowInput};
 use crate::engine::{SimSnapshot, Simulator};
@@ -34,6 +42,8 @@ pub struct DemWave {
     pub swl: f64,
     /// The number of profile points the partner takes.
     pub points: usize,
+    /// Whether it also takes a time factor on the profile (`wave_factor`).
+    pub factor: bool,
 }
 
 /// The wall the DEM partner lets another partner move.
@@ -53,6 +63,9 @@ pub struct DemPartner<T: Real> {
     wall: Option<(DemWall, [f64; 3])>,
     elevation: Option<WindowInput>,
     pressure: Option<WindowInput>,
+    factor: Option<WindowInput>,
+    /// The factor's exact schedule for the coming window, if its giver knows it.
+    factor_schedule: Option<Schedule>,
     displacement: f64,
     saved: Option<(SimSnapshot<T>, f64)>,
 }
@@ -108,6 +121,8 @@ impl<T: Real> DemPartner<T> {
             wall,
             elevation: None,
             pressure: None,
+            factor: None,
+            factor_schedule: None,
             displacement: 0.0,
             saved: None,
         })
@@ -154,6 +169,31 @@ impl<T: Real> DemPartner<T> {
                 .map(|(a, f)| a * f)
                 .collect()
         };
+        if w.factor {
+            // The profile (at the window's start) times the factor: its giver's exact
+            // schedule, or value plus slope times the time into the window.
+            let schedule = match (&self.factor_schedule, &self.factor) {
+                (Some(s), _) => s.clone(),
+                (None, Some(f)) => Schedule {
+                    table: Table {
+                        x: vec![t, t + h],
+                        y: vec![f.value[0], f.at(h)[0]],
+                    },
+                    period: None,
+                },
+                (None, None) => Schedule::steady(),
+            };
+            return Ok(vec![SurfaceLoad {
+                name: "wave".into(),
+                direction: w.exposure.direction,
+                profile: Table {
+                    x,
+                    y: p.value.clone(),
+                },
+                schedule,
+                area: areas,
+            }]);
+        }
         let mut loads = vec![SurfaceLoad {
             name: "wave".into(),
             direction: w.exposure.direction,
@@ -206,6 +246,9 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         if let Some(w) = &self.wave {
             v.push(SignalSpec::new("wave_elevation", "m", w.points));
             v.push(SignalSpec::new("wave_pressure", "Pa", w.points));
+            if w.factor {
+                v.push(SignalSpec::new("wave_factor", "1", 1));
+            }
         }
         if self.wall.is_some() {
             v.push(SignalSpec::new("wall_displacement", "m", 1));
@@ -229,6 +272,10 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         match name.as_str() {
             "wave_elevation" => self.elevation = Some(input.clone()),
             "wave_pressure" => self.pressure = Some(input.clone()),
+            "wave_factor" => {
+                self.factor = Some(input.clone());
+                self.factor_schedule = None;
+            }
             "wall_displacement" => {
                 let d = input.value[0];
                 if !d.is_finite() {
@@ -282,6 +329,14 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         }
     }
 
+    fn set_input_schedule(&mut self, index: usize, schedule: &Schedule) -> Result<bool, String> {
+        if self.inputs()[index].name == "wave_factor" {
+            self.factor_schedule = Some(schedule.clone());
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         Some(self)
     }
@@ -308,8 +363,9 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
     }
 }
 
-/// The built-in Goda wave as a partner: outputs `elevation` (m, 3: -h, 0, eta*) and `pressure`
-/// (Pa, 3: s(t) [p2, p1, 0]) at every window's end.
+/// The built-in Goda wave as a partner: outputs `elevation` (m, 3: -h, 0, eta*), `pressure`
+/// (Pa, 3: s(t) [p2, p1, 0]), `peak_pressure` (Pa, 3: [p2, p1, 0]) and `factor` ("1": s(t),
+/// with its schedule) at every window's end.
 pub struct GodaPartner {
     name: String,
     pressure: GodaPressure,
@@ -344,7 +400,13 @@ impl Partner for GodaPartner {
         vec![
             SignalSpec::new("elevation", "m", 3),
             SignalSpec::new("pressure", "Pa", 3),
+            SignalSpec::new("peak_pressure", "Pa", 3),
+            SignalSpec::new("factor", "1", 1),
         ]
+    }
+
+    fn output_schedule(&self, index: usize) -> Option<Schedule> {
+        (index == 3).then(|| self.schedule.clone())
     }
 
     fn set_input(&mut self, _index: usize, _input: &WindowInput) -> Result<(), String> {
@@ -358,11 +420,12 @@ impl Partner for GodaPartner {
 
     fn output(&self, index: usize) -> Vec<f64> {
         let (z, p) = self.pressure.profile_points();
-        if index == 0 {
-            z.to_vec()
-        } else {
-            let s = self.schedule.eval(self.time);
-            p.iter().map(|v| s * v).collect()
+        let s = self.schedule.eval(self.time);
+        match index {
+            0 => z.to_vec(),
+            1 => p.iter().map(|v| s * v).collect(),
+            2 => p.to_vec(),
+            _ => vec![s],
         }
     }
 

@@ -128,6 +128,21 @@ pub trait Partner {
     /// Output `index` (into [`Partner::outputs`]) at the end of the last window (or at the
     /// start, before the first).
     fn output(&self, index: usize) -> Vec<f64>;
+    /// Output `index`'s exact course in time, where the partner knows it ahead (a prescribed
+    /// load's schedule): a taker that can follow it inside the window does, instead of the
+    /// master's extrapolation. None by default.
+    fn output_schedule(&self, _index: usize) -> Option<crate::loads::Schedule> {
+        None
+    }
+    /// Takes input `index`'s exact course in time for the coming window (after
+    /// [`Partner::set_input`]); returns whether it follows it. False by default.
+    fn set_input_schedule(
+        &mut self,
+        _index: usize,
+        _schedule: &crate::loads::Schedule,
+    ) -> Result<bool, String> {
+        Ok(false)
+    }
     /// The partner as `Any`, for a caller that knows its type (to read an engine back after a
     /// run); None by default.
     fn as_any(&self) -> Option<&dyn std::any::Any> {
@@ -517,12 +532,23 @@ impl Master {
         h: f64,
         inputs: Vec<(usize, WindowInput)>,
     ) -> Result<(), CosimError> {
-        let partner = &mut self.partners[p];
         let fail = |name: &str, message: String| CosimError::Partner {
             partner: name.to_string(),
             time: t,
             message,
         };
+        // Exact courses in time, where a giver knows them ahead.
+        let schedules: Vec<(usize, crate::loads::Schedule)> = self
+            .links
+            .iter()
+            .filter(|l| l.to == p)
+            .filter_map(|l| {
+                self.partners[l.from]
+                    .output_schedule(l.output)
+                    .map(|s| (l.input, s))
+            })
+            .collect();
+        let partner = &mut self.partners[p];
         let t0 = std::time::Instant::now();
         let held = partner.holds_inputs();
         for (i, input) in &inputs {
@@ -539,7 +565,13 @@ impl Master {
             };
             r.map_err(|m| fail(partner.name(), m))?;
         }
-        self.master_seconds += t0.elapsed().as_secs_f64();
+        for (i, s) in &schedules {
+            partner
+                .set_input_schedule(*i, s)
+                .map_err(|m| fail(partner.name(), m))?;
+        }
+        // Setting inputs is the partner's work (an FMU's fmi2SetReal), booked with its step.
+        self.partner_seconds[p] += t0.elapsed().as_secs_f64();
         let t0 = std::time::Instant::now();
         partner.do_step(t, h).map_err(|m| fail(partner.name(), m))?;
         self.partner_seconds[p] += t0.elapsed().as_secs_f64();
