@@ -793,11 +793,138 @@ fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
         let (a, c) = (direct.state(), dem.sim().state());
         assert_eq!(direct.time(), dem.sim().time());
         assert_eq!(direct.stats().steps, dem.sim().stats().steps, "{backend:?}");
-        assert!(a.x == c.x && a.v == c.v && a.w == c.w, "{backend:?}: the states differ");
+        assert!(
+            a.x == c.x && a.v == c.v && a.w == c.w,
+            "{backend:?}: the states differ"
+        );
         assert!(momentum_x(&*direct) > 0.0);
         println!(
             "{backend:?}: {} steps, equal bit for bit",
             direct.stats().steps
         );
     }
+}
+
+#[test]
+fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
+    // cases/cosim_caisson.toml with the FMUs' absolute paths: the goda_wave FMU pushes a slab
+    // onto the caisson FMU's face.
+    let case = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/cosim_caisson.toml"),
+    )
+    .unwrap();
+    let text = case
+        .replace(
+            "\"../target/fmu/goda_wave.fmu\"",
+            &format!("{:?}", fmu("goda_wave").display().to_string()),
+        )
+        .replace(
+            "\"../target/fmu/caisson.fmu\"",
+            &format!("{:?}", fmu("caisson").display().to_string()),
+        );
+    let d = scratch("scene");
+    let scene = d.join("cosim.toml");
+    std::fs::write(&scene, &text).unwrap();
+    let out = d.join("out");
+    let exe = env!("CARGO_BIN_EXE_breakwater");
+    let r = std::process::Command::new(exe)
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        r.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(
+        stdout.contains("co-simulation: 100 windows; wave "),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["coupling"]["windows"], 100);
+
+    let f = netcdf::open(out.join("run.nc")).unwrap();
+    let get = |name: &str| -> Vec<f64> { f.variable(name).unwrap().get_values(..).unwrap() };
+    let t = get("window_time");
+    assert_eq!(t.len(), 101, "the start and 100 windows");
+    assert!((t[100] - 0.2).abs() < 1e-12);
+    let units = |name: &str| -> String {
+        match f
+            .variable(name)
+            .unwrap()
+            .attribute_value("units")
+            .unwrap()
+            .unwrap()
+        {
+            netcdf::AttributeValue::Str(s) => s,
+            v => panic!("{v:?}"),
+        }
+    };
+    assert_eq!(units("exchange_caisson_displacement"), "m");
+    assert_eq!(units("exchange_dem_wall_force"), "N");
+    assert_eq!(units("exchange_wave_pressure"), "Pa");
+    assert_eq!(get("exchange_wave_pressure").len(), 3 * 101);
+    let force = get("exchange_dem_wall_force");
+    let x = get("exchange_caisson_displacement");
+    assert!(
+        force.iter().cloned().fold(0.0, f64::max) > 1e4,
+        "the slab reached the face"
+    );
+    // The caisson steps before the DEM (Gauss-Seidel, FMUs first): in window k it holds the
+    // force extrapolated linearly from the last two window ends to the window's middle.
+    let held: Vec<f64> = (1..101)
+        .map(|k| {
+            let prev = if k >= 2 { force[k - 2] } else { force[0] };
+            force[k - 1] + 0.5 * (force[k - 1] - prev)
+        })
+        .collect();
+    let expected = caisson_displacements(&held, 0.002, [2.0e4, 5.0e7, 1.0e5, 1.0e6, 1.0e-4]);
+    let scale = x.iter().cloned().fold(0.0, f64::max);
+    assert!(scale > 1e-4, "the caisson moved ({scale} m)");
+    for k in 1..101 {
+        assert!(
+            (x[k] - expected[k - 1]).abs() <= 1e-9 * scale,
+            "window {k}: {} vs {}",
+            x[k],
+            expected[k - 1]
+        );
+    }
+    println!(
+        "scene: peak force on the face {:.3e} N, caisson displacement at 0.2 s {:.4e} m",
+        force.iter().cloned().fold(0.0, f64::max),
+        x[100]
+    );
+
+    // What a co-simulation run cannot do yet is refused, with the reason.
+    let r = std::process::Command::new(exe)
+        .arg("run")
+        .arg(&scene)
+        .args(["--checkpoint-every", "0.05", "--out"])
+        .arg(d.join("out2"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success());
+    assert!(
+        err.contains("a co-simulation run writes no checkpoints (it cannot resume from one)"),
+        "{err}"
+    );
+    // A scene error: a window that does not divide the output interval.
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, text.replace("window = 0.002", "window = 0.003")).unwrap();
+    let r = std::process::Command::new(exe)
+        .arg("check")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("cosim.window") && err.contains("must divide time.output_interval"),
+        "{err}"
+    );
 }

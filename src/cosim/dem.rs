@@ -341,6 +341,10 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         Some(self)
     }
 
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
+
     fn can_save(&self) -> bool {
         true
     }

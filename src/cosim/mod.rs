@@ -148,6 +148,10 @@ pub trait Partner {
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         None
     }
+    /// The partner as mutable `Any` (see [`Partner::as_any`]).
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        None
+    }
     /// Whether [`Partner::save`] and [`Partner::restore`] work (iterated coupling needs them).
     fn can_save(&self) -> bool {
         false
@@ -395,6 +399,39 @@ impl Master {
     /// The partners, in order.
     pub fn partners(&self) -> &[Box<dyn Partner>] {
         &self.partners
+    }
+
+    /// Partner `index`, to change between windows.
+    pub fn partner_mut(&mut self, index: usize) -> &mut dyn Partner {
+        &mut *self.partners[index]
+    }
+
+    /// The connections by name, each with its output's signal (unit and length), in the
+    /// order [`Master::exchanged`] gives their values.
+    pub fn links(&self) -> Vec<(Connection, SignalSpec)> {
+        self.links
+            .iter()
+            .map(|l| {
+                let (a, b) = (&self.partners[l.from], &self.partners[l.to]);
+                let out = a.outputs()[l.output].clone();
+                (
+                    Connection::new(a.name(), &out.name, b.name(), &b.inputs()[l.input].name),
+                    out,
+                )
+            })
+            .collect()
+    }
+
+    /// Each connection's value at the last window's end (at the start, before the first).
+    pub fn exchanged(&self) -> Vec<Vec<f64>> {
+        self.history
+            .iter()
+            .map(|h| {
+                h.last()
+                    .expect("a link's history starts with its initial value")
+                    .clone()
+            })
+            .collect()
     }
 
     /// Wall time per partner (in do_step) and of the master itself \[s\].

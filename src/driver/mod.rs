@@ -15,6 +15,7 @@ use crate::setup::Built;
 use std::path::PathBuf;
 
 pub mod breakwater;
+pub mod cosim;
 pub mod fidelity;
 pub mod pack;
 
@@ -483,10 +484,27 @@ fn run_typed<T: GpuReal>(
         Some(dir) => Some(Claim::take(dir, claim_mode(opts, resume.is_some()))?),
         None => None,
     };
+    if scene.cosim.is_some() {
+        let refuse = |m: &str| Err(RunError::Options(format!("[cosim]: {m}")));
+        if resume.is_some() {
+            return refuse("a co-simulation run cannot resume from a checkpoint (the FMUs' states are not in it); run it again from the start");
+        }
+        if opts.checkpoint_every.is_some() {
+            return refuse("a co-simulation run writes no checkpoints (it cannot resume from one); leave out --checkpoint-every");
+        }
+        if observer.is_some() {
+            return refuse("a study cannot observe a co-simulation run");
+        }
+    }
     let mut sim = engine::build::<T>(&built.model, opts.backend)?;
     if opts.backend == Backend::Gpu {
         eprintln!("GPU adapter: {}", sim.device());
     }
+    // The built-in wave applied by the run itself, unless the DEM partner takes its profile.
+    let direct_wave = built
+        .wave
+        .as_ref()
+        .filter(|_| !scene.cosim.as_ref().is_some_and(|c| c.dem.wave));
     let end = scene.time.end;
     let interval = scene.time.output_interval;
     let times = output_times(end, interval);
@@ -583,9 +601,21 @@ fn run_typed<T: GpuReal>(
     };
     let frame = BlockFrame::new(&built.model, built.bodies.len());
     // A restored snapshot carries its loads (the areas of its last record).
-    if let (Some(w), false) = (&built.wave, resumed) {
+    if let (Some(w), false) = (direct_wave, resumed) {
         refresh_wave(&mut *sim, w)?;
     }
+    // A co-simulation's master takes the engine into its DEM partner.
+    let mut stepper = match &scene.cosim {
+        Some(c) => {
+            let run = cosim::build(scene, built, c, &opts.scene_file, sim)?;
+            if let Some(w) = nc.as_mut() {
+                w.define_exchange(&run.signals())?;
+                w.exchange(0.0, run.exchanged_now())?;
+            }
+            Stepper::Cosim(run)
+        }
+        None => Stepper::Direct(sim),
+    };
     let never = std::sync::atomic::AtomicBool::new(false);
     let stop = opts.stop.as_deref().unwrap_or(&never);
     let mut e_last = Energy::default();
@@ -637,10 +667,11 @@ fn run_typed<T: GpuReal>(
     for (k, &t) in times.iter().enumerate().skip(k0) {
         // An interrupt is honoured at every record too, also where a window takes no step.
         let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
-        let reached = match observer.as_mut() {
+        let reached = match (&mut stepper, observer.as_mut()) {
             _ if interrupted => false,
-            None => sim.advance_to_or_stop(t, stop)?,
-            Some(obs) => {
+            (Stepper::Cosim(c), _) => c.advance_to(t, stop, &mut nc)?,
+            (Stepper::Direct(sim), None) => sim.advance_to_or_stop(t, stop)?,
+            (Stepper::Direct(sim), Some(obs)) => {
                 let mut go_on = true;
                 while go_on && !engine::reached(sim.time(), t) {
                     if stop.load(std::sync::atomic::Ordering::Relaxed) {
@@ -648,7 +679,7 @@ fn run_typed<T: GpuReal>(
                         break;
                     }
                     sim.step_toward(t)?;
-                    if !obs.after_step(&*sim) {
+                    if !obs.after_step(&**sim) {
                         ended = true;
                         break;
                     }
@@ -656,6 +687,7 @@ fn run_typed<T: GpuReal>(
                 go_on
             }
         };
+        let sim = stepper.sim();
         // The previous record's energy: from this window's first step, or, if the window took
         // no step (an interrupt at once), read now at the record's own time.
         if let Some(record) = pending.take() {
@@ -666,11 +698,26 @@ fn run_typed<T: GpuReal>(
             write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
         }
         if !reached {
-            checkpoint(&*sim, k, &mut nc, &mut csv, &vtk, e_start, next_checkpoint)?;
+            let cosim = matches!(stepper, Stepper::Cosim(_));
+            let sim = stepper.sim();
+            if cosim {
+                // No checkpoint to resume from: the outputs so far are kept, flushed.
+                if let Some(c) = csv.as_mut() {
+                    flush_csv(c)?;
+                }
+                if let Some(w) = nc.as_mut() {
+                    w.sync()?;
+                }
+            } else {
+                checkpoint(&*sim, k, &mut nc, &mut csv, &vtk, e_start, next_checkpoint)?;
+            }
             bar.finish_and_clear();
             return Err(RunError::Interrupted {
                 time: sim.time(),
-                checkpoint: ck_path.as_ref().map(|p| p.display().to_string()),
+                checkpoint: ck_path
+                    .as_ref()
+                    .filter(|_| !cosim)
+                    .map(|p| p.display().to_string()),
             });
         }
         let last = k + 1 == times.len() || ended;
@@ -710,7 +757,7 @@ fn run_typed<T: GpuReal>(
             )?;
         }
         // The wave's exposure follows the blocks: new areas from the positions at each record.
-        if let Some(w) = &built.wave {
+        if let Some(w) = direct_wave {
             refresh_wave(&mut *sim, w)?;
         }
         bar.set_position(k as u64);
@@ -720,6 +767,11 @@ fn run_typed<T: GpuReal>(
         }
     }
     bar.finish_and_clear();
+    let coupling = match &stepper {
+        Stepper::Cosim(c) => Some(c.cost()),
+        Stepper::Direct(_) => None,
+    };
+    let sim = stepper.sim();
     if let Some(obs) = observer.as_mut() {
         obs.finish(&*sim);
     }
@@ -748,6 +800,13 @@ fn run_typed<T: GpuReal>(
     );
     summary.crack_area =
         engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
+    if let Some((partners, master, windows)) = coupling {
+        summary.coupling = Some(crate::output::summary::CouplingCost {
+            windows,
+            partner_seconds: partners,
+            master_seconds: master,
+        });
+    }
     if let Some(c) = csv.as_mut() {
         flush_csv(c)?;
     }
@@ -756,6 +815,22 @@ fn run_typed<T: GpuReal>(
     }
     write_summary(opts, &summary)?;
     Ok(summary)
+}
+
+/// What advances a run between records: the engine itself, or a co-simulation master with
+/// the engine in its DEM partner.
+enum Stepper<T: GpuReal> {
+    Direct(Box<dyn Simulator<T>>),
+    Cosim(cosim::CosimRun),
+}
+
+impl<T: GpuReal> Stepper<T> {
+    fn sim(&mut self) -> &mut dyn Simulator<T> {
+        match self {
+            Stepper::Direct(s) => &mut **s,
+            Stepper::Cosim(c) => c.sim_mut::<T>(),
+        }
+    }
 }
 
 /// How a run claims its folder: a restart continues it, a new run refuses or replaces earlier

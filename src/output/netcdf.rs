@@ -123,7 +123,7 @@ pub const SERIES_CHUNK: usize = 256;
 impl Drop for NcWriter {
     fn drop(&mut self) {
         // An error path: what was recorded still reaches the file.
-        if !self.pending.is_empty() {
+        if !self.pending.is_empty() || !self.exchange_pending.is_empty() {
             let _ = self.sync();
         }
     }
@@ -145,6 +145,46 @@ pub struct NcWriter {
     sync_cost: std::time::Duration,
     /// Records added but not yet written (they count in `records`).
     pending: Vec<SeriesRecord>,
+    /// The co-simulation's exchanged signals (empty: not a co-simulation).
+    exchange: Vec<ExchangeSignal>,
+    /// Windows recorded but not yet written: time and each signal's values.
+    exchange_pending: Vec<(f64, Vec<Vec<f64>>)>,
+    /// Windows recorded.
+    pub windows: usize,
+}
+
+/// One exchanged co-simulation signal, recorded per window.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExchangeSignal {
+    /// The giving partner.
+    pub from: String,
+    /// Its output.
+    pub output: String,
+    /// The taking partner.
+    pub to: String,
+    /// Its input.
+    pub input: String,
+    /// The unit.
+    pub unit: String,
+    /// The number of values.
+    pub len: usize,
+}
+
+impl ExchangeSignal {
+    /// The NetCDF variable's name: `exchange_<partner>_<output>` (other characters than
+    /// letters, digits and `_` become `_`).
+    pub fn variable(&self) -> String {
+        format!("exchange_{}_{}", self.from, self.output)
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    }
 }
 
 /// The largest share of the run's wall time the record syncs may take.
@@ -377,6 +417,9 @@ impl NcWriter {
             last_sync: std::time::Instant::now(),
             sync_cost: std::time::Duration::ZERO,
             pending: Vec::new(),
+            exchange: Vec::new(),
+            exchange_pending: Vec::new(),
+            windows: 0,
         })
     }
 
@@ -462,6 +505,9 @@ impl NcWriter {
             last_sync: std::time::Instant::now(),
             sync_cost: std::time::Duration::ZERO,
             pending: Vec::new(),
+            exchange: Vec::new(),
+            exchange_pending: Vec::new(),
+            windows: 0,
         })
     }
 
@@ -526,9 +572,100 @@ impl NcWriter {
     pub fn sync(&mut self) -> Result<(), NcError> {
         let t0 = std::time::Instant::now();
         self.write_pending()?;
+        self.write_exchange()?;
         self.file.sync().map_err(|e| err(&self.path, e))?;
         self.sync_cost = t0.elapsed();
         self.last_sync = std::time::Instant::now();
+        Ok(())
+    }
+
+    /// Defines the co-simulation's variables: the `window` axis, `window_time` (s, each
+    /// window's end) and per connection `exchange_<partner>_<output>` (window, and its length
+    /// if above 1) with its units, the partners and signals in attributes. Once, after
+    /// [`NcWriter::create`]; a signal given by one output to several inputs is recorded once.
+    pub fn define_exchange(&mut self, signals: &[ExchangeSignal]) -> Result<(), NcError> {
+        let path = self.path.clone();
+        let mut kept: Vec<ExchangeSignal> = Vec::new();
+        for s in signals {
+            if let Some(k) = kept.iter_mut().find(|k| k.variable() == s.variable()) {
+                k.to = format!("{}, {}", k.to, s.to);
+                k.input = format!("{}, {}", k.input, s.input);
+            } else {
+                kept.push(s.clone());
+            }
+        }
+        let f = &mut self.file;
+        (|| -> netcdf::Result<()> {
+            f.add_unlimited_dimension("window")?;
+            let mut t = f.add_variable::<f64>("window_time", &["window"])?;
+            chunk_series(&mut t)?;
+            var_attrs(&mut t, "s", "end of the co-simulation window", Some("time"))?;
+            for s in &kept {
+                let name = s.variable();
+                let mut dims = vec!["window".to_string()];
+                if s.len > 1 {
+                    let d = format!("{name}_len");
+                    f.add_dimension(&d, s.len)?;
+                    dims.push(d);
+                }
+                let dims: Vec<&str> = dims.iter().map(String::as_str).collect();
+                let mut v = f.add_variable::<f64>(&name, &dims)?;
+                chunk_series(&mut v)?;
+                let unit = if s.unit == "1" { "1" } else { s.unit.as_str() };
+                var_attrs(
+                    &mut v,
+                    unit,
+                    &format!("{}.{} -> {}.{}", s.from, s.output, s.to, s.input),
+                    None,
+                )?;
+                v.put_attribute("partner", s.from.as_str())?;
+                v.put_attribute("signal", s.output.as_str())?;
+                v.put_attribute("to", s.to.as_str())?;
+                v.put_attribute("input", s.input.as_str())?;
+            }
+            Ok(())
+        })()
+        .map_err(|e| err(&path, e))?;
+        // Values come per connection: keep the index of each kept signal's first connection.
+        self.exchange = signals.to_vec();
+        Ok(())
+    }
+
+    /// Records one window's exchanged values (one per connection given to
+    /// [`NcWriter::define_exchange`]), written with the series records.
+    pub fn exchange(&mut self, time: f64, values: Vec<Vec<f64>>) -> Result<(), NcError> {
+        self.exchange_pending.push((time, values));
+        self.windows += 1;
+        if self.exchange_pending.len() >= SERIES_CHUNK {
+            self.write_exchange()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the pending windows, one call per variable.
+    fn write_exchange(&mut self) -> Result<(), NcError> {
+        if self.exchange_pending.is_empty() {
+            return Ok(());
+        }
+        let rows = std::mem::take(&mut self.exchange_pending);
+        let m = rows.len();
+        let k = self.windows - m;
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        self.put("window_time", &times, vec![netcdf::Extent::from(k..k + m)])?;
+        let mut done: Vec<String> = Vec::new();
+        for (i, s) in self.exchange.clone().iter().enumerate() {
+            let name = s.variable();
+            if done.contains(&name) {
+                continue;
+            }
+            let flat: Vec<f64> = rows.iter().flat_map(|r| r.1[i].iter().copied()).collect();
+            let mut ext = vec![netcdf::Extent::from(k..k + m)];
+            if s.len > 1 {
+                ext.push(netcdf::Extent::from(..));
+            }
+            self.put(&name, &flat, ext)?;
+            done.push(name);
+        }
         Ok(())
     }
 

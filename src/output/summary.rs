@@ -43,6 +43,20 @@ pub struct Summary {
     pub particle_steps_per_s: f64,
     /// Backend ("cpu" or "gpu").
     pub backend: String,
+    /// A co-simulation's cost (None: a plain run).
+    pub coupling: Option<CouplingCost>,
+}
+
+/// Where a co-simulation's wall time went.
+#[derive(Clone, Debug, Serialize)]
+pub struct CouplingCost {
+    /// Windows taken.
+    pub windows: u64,
+    /// Per partner (the DEM included): its name and the wall seconds in its calls (inputs
+    /// set, step).
+    pub partner_seconds: Vec<(String, f64)>,
+    /// The master's own wall seconds (extrapolation, exchange, bookkeeping).
+    pub master_seconds: f64,
 }
 
 impl Summary {
@@ -78,6 +92,7 @@ impl Summary {
             broken_bonds: counts.1,
             failure_modes,
             crack_area: 0.0,
+            coupling: None,
             stage_seconds: timers
                 .stages()
                 .iter()
@@ -147,6 +162,21 @@ impl Summary {
             "throughput: {:.3e} bond-steps/s, {:.3e} particle-steps/s\n",
             self.bond_steps_per_s, self.particle_steps_per_s
         );
+        if let Some(c) = &self.coupling {
+            let per = |s: f64| 1e6 * s / c.windows.max(1) as f64;
+            let parts: Vec<String> = c
+                .partner_seconds
+                .iter()
+                .map(|(n, s)| format!("{n} {s:.3} s ({:.1} us/window)", per(*s)))
+                .collect();
+            out += &format!(
+                "co-simulation: {} windows; {}; master {:.3} s ({:.2} us/window)\n",
+                c.windows,
+                parts.join(", "),
+                c.master_seconds,
+                per(c.master_seconds)
+            );
+        }
         out
     }
 }

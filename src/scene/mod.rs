@@ -5,6 +5,7 @@
 //! engine's [`Model`](crate::engine::Model).
 
 pub mod breakwater;
+pub mod cosim;
 pub mod plausible;
 mod types;
 mod validate;

@@ -45,6 +45,9 @@ pub struct Scene {
     /// The periodic Goda wave load (absent: none).
     #[serde(default)]
     pub wave: Option<crate::loads::wave::WaveSpec>,
+    /// The run as a co-simulation master (absent: a plain run).
+    #[serde(default)]
+    pub cosim: Option<super::cosim::CosimSpec>,
     /// Output options.
     #[serde(default)]
     pub output: OutputSpec,

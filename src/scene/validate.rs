@@ -214,6 +214,36 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
     for (name, m) in &s.materials {
         validate_material(m, file, name)?;
     }
+    if let Some(c) = &s.cosim {
+        c.check(t.end, t.output_interval, s.wave.is_some())
+            .map_err(|(k, m)| SceneError::new(file, k, m))?;
+        if let Some(w) = &c.dem.wall {
+            if !s
+                .planes
+                .iter()
+                .any(|p| p.name.as_deref() == Some(w.as_str()))
+            {
+                let names: Vec<String> = s
+                    .planes
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| p.name.clone().unwrap_or_else(|| format!("plane{k}")))
+                    .collect();
+                return Err(SceneError::new(
+                    file,
+                    "cosim.dem.wall",
+                    format!(
+                        "no plane is named \"{w}\"; the planes are {}",
+                        if names.is_empty() {
+                            "none".to_string()
+                        } else {
+                            names.join(", ")
+                        }
+                    ),
+                ));
+            }
+        }
+    }
     if let Some(w) = &s.wave {
         w.check()
             .map_err(|(k, m)| SceneError::new(file, format!("wave.{k}"), m))?;

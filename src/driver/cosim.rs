@@ -1,0 +1,227 @@
+//! A run as a co-simulation master: the scene's `[cosim]` table made into partners (the DEM,
+//! the built-in Goda wave, FMUs) and a [`Master`], advanced window by window between the
+//! run's records, with every exchanged signal recorded per window in the NetCDF output.
+//!
+//! Not supported yet, and refused up front with a message: restarting a co-simulation run
+//! from a checkpoint (the FMUs' states are not in it), periodic checkpoints, and studies'
+//! step observers.
+
+use super::RunError;
+use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
+use crate::cosim::fmu::{FmuPartner, FmuSpec};
+use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner};
+use crate::engine::gpu::GpuReal;
+use crate::engine::Simulator;
+use crate::output::netcdf::{ExchangeSignal, NcWriter};
+use crate::scene::cosim::{CosimSpec, DEM};
+use crate::scene::Scene;
+use crate::setup::Built;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+
+/// The master of a run and where its DEM partner is.
+pub struct CosimRun {
+    master: Master,
+    dem: usize,
+    window: f64,
+}
+
+fn setup(m: impl Into<String>) -> RunError {
+    RunError::Options(format!("[cosim]: {}", m.into()))
+}
+
+/// Makes the partners and the master of `spec`, moving the engine into the DEM partner.
+/// FMU files are relative to the folder of `scene_file`.
+pub fn build<T: GpuReal>(
+    scene: &Scene,
+    built: &Built,
+    spec: &CosimSpec,
+    scene_file: &str,
+    sim: Box<dyn Simulator<T>>,
+) -> Result<CosimRun, RunError> {
+    let wave = match (&built.wave, &scene.wave) {
+        (Some(w), Some(ws)) => Some((w.clone(), ws.swl)),
+        _ => None,
+    };
+    let dem_wave = if spec.dem.wave {
+        let (exposure, swl) = wave.clone().ok_or_else(|| setup("dem.wave needs [wave]"))?;
+        Some(DemWave {
+            exposure,
+            swl,
+            points: spec.dem.wave_points.unwrap_or(3),
+            factor: spec.dem.wave_factor,
+        })
+    } else {
+        None
+    };
+    let dem_wall = match &spec.dem.wall {
+        Some(name) => {
+            let index = scene
+                .planes
+                .iter()
+                .position(|p| p.name.as_deref() == Some(name.as_str()))
+                .ok_or_else(|| setup(format!("dem.wall: no plane is named \"{name}\"")))?;
+            let n = scene.planes[index].normal;
+            Some(DemWall {
+                index,
+                direction: spec.dem.wall_direction.unwrap_or([-n[0], -n[1], -n[2]]),
+            })
+        }
+        None => None,
+    };
+    let dem = DemPartner::new(DEM, sim, dem_wave, dem_wall).map_err(setup)?;
+    let mut partners: Vec<Box<dyn Partner>> = Vec::new();
+    if let Some(name) = &spec.goda {
+        let (w, _) = wave.ok_or_else(|| setup("goda needs [wave]"))?;
+        partners.push(Box::new(GodaPartner::new(
+            name,
+            w.pressure.clone(),
+            w.schedule.clone(),
+            0.0,
+        )));
+    }
+    let mut connections = Vec::new();
+    for (k, c) in spec.connect.iter().enumerate() {
+        let ((a, x), (b, y)) = c.ends().map_err(|m| setup(format!("connect[{k}]: {m}")))?;
+        connections.push(Connection::new(&a, &x, &b, &y));
+    }
+    let folder = std::path::Path::new(scene_file)
+        .parent()
+        .map(|p| p.to_path_buf())
+        .unwrap_or_default();
+    // The FMUs come after the built-in partners and before the DEM: under Gauss-Seidel the
+    // DEM steps on their new outputs (the wave), and they on the DEM's of the window before.
+    for f in &spec.fmu {
+        let file = folder.join(&f.file);
+        let fs = FmuSpec {
+            name: f.name.clone(),
+            file,
+            parameters: f.parameters.clone(),
+            start: f.start.clone(),
+            units: f.units.clone(),
+            inputs: connections
+                .iter()
+                .filter(|c| c.to == f.name)
+                .map(|c| c.input.clone())
+                .collect(),
+            outputs: connections
+                .iter()
+                .filter(|c| c.from == f.name)
+                .map(|c| c.output.clone())
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect(),
+            logging: f.logging,
+            start_time: 0.0,
+            stop_time: scene.time.end,
+        };
+        partners.push(Box::new(FmuPartner::new(&fs).map_err(setup)?));
+    }
+    let dem_index = partners.len();
+    partners.push(Box::new(dem));
+    let ordering = match spec.ordering.as_str() {
+        "jacobi" => Ordering::Jacobi,
+        _ => Ordering::GaussSeidel,
+    };
+    let extrapolation = match spec.extrapolation.as_str() {
+        "constant" => Extrapolation::Constant,
+        _ => Extrapolation::Linear,
+    };
+    let mut master = Master::new(partners, &connections, spec.window, ordering, extrapolation)
+        .map_err(|e| setup(e.to_string()))?;
+    if let Some(it) = &spec.iterate {
+        master
+            .iterate(Iteration {
+                max: it.max,
+                tol: it.tol,
+                aitken: it.aitken,
+                omega: it.omega,
+            })
+            .map_err(|e| setup(e.to_string()))?;
+    }
+    Ok(CosimRun {
+        master,
+        dem: dem_index,
+        window: spec.window,
+    })
+}
+
+impl CosimRun {
+    /// The engine inside the DEM partner.
+    pub fn sim<T: GpuReal>(&self) -> &dyn Simulator<T> {
+        self.dem_partner::<T>().sim()
+    }
+
+    fn dem_partner<T: GpuReal>(&self) -> &DemPartner<T> {
+        self.master.partners()[self.dem]
+            .as_any()
+            .and_then(|a| a.downcast_ref::<DemPartner<T>>())
+            .expect("the DEM partner is where it was put")
+    }
+
+    /// The engine inside the DEM partner, to change between windows.
+    pub fn sim_mut<T: GpuReal>(&mut self) -> &mut dyn Simulator<T> {
+        self.master
+            .partner_mut(self.dem)
+            .as_any_mut()
+            .and_then(|a| a.downcast_mut::<DemPartner<T>>())
+            .expect("the DEM partner is where it was put")
+            .sim_mut()
+    }
+
+    /// The exchanged signals, one per connection, for the NetCDF output.
+    pub fn signals(&self) -> Vec<ExchangeSignal> {
+        self.master
+            .links()
+            .into_iter()
+            .map(|(c, s)| ExchangeSignal {
+                from: c.from,
+                output: c.output,
+                to: c.to,
+                input: c.input,
+                unit: s.unit,
+                len: s.len,
+            })
+            .collect()
+    }
+
+    /// Each connection's value now (before the first window: the partners' initial outputs).
+    pub fn exchanged_now(&self) -> Vec<Vec<f64>> {
+        self.master.exchanged()
+    }
+
+    /// Advances window by window to `t`, recording each window's exchanged values in `nc`;
+    /// returns `Ok(false)` at the first window end after `stop` is set.
+    pub fn advance_to(
+        &mut self,
+        t: f64,
+        stop: &AtomicBool,
+        nc: &mut Option<NcWriter>,
+    ) -> Result<bool, RunError> {
+        while !crate::engine::reached(self.master.time(), t) {
+            if stop.load(AtomicOrdering::Relaxed) {
+                return Ok(false);
+            }
+            let next = (self.master.time() + self.window).min(t);
+            // A sliver left by rounding joins the window before it.
+            let next = if t - next < 1e-9 * self.window {
+                t
+            } else {
+                next
+            };
+            self.master
+                .run_to(next)
+                .map_err(|e| RunError::Options(e.to_string()))?;
+            if let Some(w) = nc.as_mut() {
+                w.exchange(self.master.time(), self.master.exchanged())?;
+            }
+        }
+        Ok(true)
+    }
+
+    /// Per partner: (name, wall seconds); then the master's own seconds and the windows.
+    pub fn cost(&self) -> (Vec<(String, f64)>, f64, u64) {
+        let (p, m) = self.master.cost();
+        let names = self.master.partners().iter().map(|q| q.name().to_string());
+        (names.zip(p).collect(), m, self.master.windows())
+    }
+}
