@@ -218,10 +218,15 @@ impl CosimRun {
         Ok(true)
     }
 
-    /// Per partner: (name, wall seconds); then the master's own seconds and the windows.
-    pub fn cost(&self) -> (Vec<(String, f64)>, f64, u64) {
+    /// Where the wall time went, the windows and (iterated coupling) the passes.
+    pub fn cost(&self) -> crate::output::summary::CouplingCost {
         let (p, m) = self.master.cost();
         let names = self.master.partners().iter().map(|q| q.name().to_string());
-        (names.zip(p).collect(), m, self.master.windows())
+        crate::output::summary::CouplingCost {
+            windows: self.master.windows(),
+            passes: self.master.iterations(),
+            partner_seconds: names.zip(p).collect(),
+            master_seconds: m,
+        }
     }
 }

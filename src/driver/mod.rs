@@ -800,13 +800,7 @@ fn run_typed<T: GpuReal>(
     );
     summary.crack_area =
         engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
-    if let Some((partners, master, windows)) = coupling {
-        summary.coupling = Some(crate::output::summary::CouplingCost {
-            windows,
-            partner_seconds: partners,
-            master_seconds: master,
-        });
-    }
+    summary.coupling = coupling;
     if let Some(c) = csv.as_mut() {
         flush_csv(c)?;
     }

@@ -52,6 +52,8 @@ pub struct Summary {
 pub struct CouplingCost {
     /// Windows taken.
     pub windows: u64,
+    /// Passes over the windows of an iterated coupling (0: explicit).
+    pub passes: u64,
     /// Per partner (the DEM included): its name and the wall seconds in its calls (inputs
     /// set, step).
     pub partner_seconds: Vec<(String, f64)>,
@@ -169,8 +171,13 @@ impl Summary {
                 .iter()
                 .map(|(n, s)| format!("{n} {s:.3} s ({:.1} us/window)", per(*s)))
                 .collect();
+            let passes = if c.passes > 0 {
+                format!(" in {} passes", c.passes)
+            } else {
+                String::new()
+            };
             out += &format!(
-                "co-simulation: {} windows; {}; master {:.3} s ({:.2} us/window)\n",
+                "co-simulation: {} windows{passes}; {}; master {:.3} s ({:.2} us/window)\n",
                 c.windows,
                 parts.join(", "),
                 c.master_seconds,
