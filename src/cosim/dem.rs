@@ -67,7 +67,9 @@ pub struct DemPartner<T: Real> {
     /// The factor's exact schedule for the coming window, if its giver knows it.
     factor_schedule: Option<Schedule>,
     displacement: f64,
-    saved: Option<(SimSnapshot<T>, f64)>,
+    /// Work the moved wall did on the particles \[J\].
+    wall_work: f64,
+    saved: Option<(SimSnapshot<T>, f64, f64)>,
 }
 
 impl<T: Real> DemPartner<T> {
@@ -124,6 +126,7 @@ impl<T: Real> DemPartner<T> {
             factor: None,
             factor_schedule: None,
             displacement: 0.0,
+            wall_work: 0.0,
             saved: None,
         })
     }
@@ -136,6 +139,14 @@ impl<T: Real> DemPartner<T> {
     /// The engine, to change (between windows).
     pub fn sim_mut(&mut self) -> &mut dyn Simulator<T> {
         &mut *self.sim
+    }
+
+    /// The work the moved wall did on the particles so far \[J\]: at each move by Δd along
+    /// the displacement direction, -F Δd with F the particles' force on the wall along it
+    /// just before (the contacts' elastic energy changes by that much at the jump, to first
+    /// order in Δd). Counted as external work in the run's energy books.
+    pub fn wall_work(&self) -> f64 {
+        self.wall_work
     }
 
     /// Gives the engine back.
@@ -303,9 +314,17 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
             }
         }
         if let Some((index, point)) = self.wall_point() {
-            self.sim
-                .set_wall_point(index, point)
-                .map_err(|e| e.to_string())?;
+            let (w, _) = self.wall.expect("a wall point comes from a wall");
+            let old = self.sim.wall_points()[index];
+            let step: f64 = (0..3).map(|k| (point[k] - old[k]) * w.direction[k]).sum();
+            if step != 0.0 {
+                let f = self.sim.wall_forces()[index];
+                let along: f64 = (0..3).map(|k| f[k] * w.direction[k]).sum();
+                self.wall_work -= along * step;
+                self.sim
+                    .set_wall_point(index, point)
+                    .map_err(|e| e.to_string())?;
+            }
         }
         self.sim.advance_to(t + h).map_err(|e| e.to_string())
     }
@@ -350,14 +369,15 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
     }
 
     fn save(&mut self) -> Result<(), String> {
-        self.saved = Some((self.sim.snapshot(), self.displacement));
+        self.saved = Some((self.sim.snapshot(), self.displacement, self.wall_work));
         Ok(())
     }
 
     fn restore(&mut self) -> Result<(), String> {
-        let (snap, d) = self.saved.clone().ok_or("no saved state")?;
+        let (snap, d, work) = self.saved.clone().ok_or("no saved state")?;
         self.sim.restore(snap).map_err(|e| e.to_string())?;
         self.displacement = d;
+        self.wall_work = work;
         if let Some((index, point)) = self.wall_point() {
             self.sim
                 .set_wall_point(index, point)

@@ -158,6 +158,11 @@ impl CosimRun {
             .expect("the DEM partner is where it was put")
     }
 
+    /// The work the partners did on the particles so far (the moved wall's) \[J\].
+    pub fn coupled_work<T: GpuReal>(&self) -> f64 {
+        self.dem_partner::<T>().wall_work()
+    }
+
     /// The engine inside the DEM partner, to change between windows.
     pub fn sim_mut<T: GpuReal>(&mut self) -> &mut dyn Simulator<T> {
         self.master

@@ -687,6 +687,9 @@ fn run_typed<T: GpuReal>(
                 go_on
             }
         };
+        // Work the partners did on the particles (a moved wall's), for the energy books.
+        let coupled = matches!(stepper, Stepper::Cosim(_));
+        let coupled_work = stepper.coupled_work();
         let sim = stepper.sim();
         // The previous record's energy: from this window's first step, or, if the window took
         // no step (an interrupt at once), read now at the record's own time.
@@ -735,11 +738,13 @@ fn run_typed<T: GpuReal>(
             row: csv.as_ref().map(|_| row_of(&*sim)),
         };
         let checkpoint_due = t >= next_checkpoint && !last;
-        if sim.can_defer_energy() && !last && !checkpoint_due {
+        // (A co-simulation's energy is read now: the next window may move a wall first.)
+        if sim.can_defer_energy() && !last && !checkpoint_due && !coupled {
             sim.defer_energy();
             pending = Some(record);
         } else {
-            let en = sim.energy()?;
+            let mut en = sim.energy()?;
+            en.external_work += coupled_work;
             write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
         }
         if checkpoint_due {
@@ -819,6 +824,14 @@ enum Stepper<T: GpuReal> {
 }
 
 impl<T: GpuReal> Stepper<T> {
+    /// Work the co-simulation partners did on the particles so far \[J\] (0: a plain run).
+    fn coupled_work(&self) -> f64 {
+        match self {
+            Stepper::Direct(_) => 0.0,
+            Stepper::Cosim(c) => c.coupled_work::<T>(),
+        }
+    }
+
     fn sim(&mut self) -> &mut dyn Simulator<T> {
         match self {
             Stepper::Direct(s) => &mut **s,
