@@ -114,7 +114,17 @@ pub fn build<T: GpuReal>(
             start_time: 0.0,
             stop_time: scene.time.end,
         };
-        partners.push(Box::new(FmuPartner::new(&fs).map_err(setup)?));
+        let p = FmuPartner::new(&fs).map_err(setup)?;
+        if let Some(hi) = p.capabilities().fixed_internal_step_size {
+            let n = (spec.window / hi).round();
+            if n < 1.0 || (n * hi - spec.window).abs() > 1e-9 * spec.window {
+                return Err(setup(format!(
+                    "FMU \"{}\" steps internally by {hi} s (fixedInternalStepSize): the window ({} s) must be a multiple of it",
+                    f.name, spec.window
+                )));
+            }
+        }
+        partners.push(Box::new(p));
     }
     let dem_index = partners.len();
     partners.push(Box::new(dem));
