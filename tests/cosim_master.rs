@@ -338,3 +338,58 @@ fn bad_connections_are_named() {
         "{e}"
     );
 }
+
+/// Records the windows it is given.
+struct Clock {
+    steps: std::rc::Rc<std::cell::RefCell<Vec<(f64, f64)>>>,
+}
+
+impl Partner for Clock {
+    fn name(&self) -> &str {
+        "clock"
+    }
+    fn inputs(&self) -> Vec<SignalSpec> {
+        Vec::new()
+    }
+    fn outputs(&self) -> Vec<SignalSpec> {
+        Vec::new()
+    }
+    fn set_input(&mut self, _index: usize, _input: &WindowInput) -> Result<(), String> {
+        Ok(())
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.steps.borrow_mut().push((t, h));
+        Ok(())
+    }
+    fn output(&self, _index: usize) -> Vec<f64> {
+        Vec::new()
+    }
+}
+
+#[test]
+fn window_ends_stay_on_their_grid_over_a_long_run() {
+    // 20,000 windows of 1 ms: summed, the last came out 1.5e-12 s short, and an FMU that
+    // needs a fixed step refused it. Computed as k * window, every window is 1 ms to 1e-11
+    // of itself and the run ends on 20 s exactly; records in between land exactly too.
+    let steps = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let mut m = Master::new(
+        vec![Box::new(Clock {
+            steps: steps.clone(),
+        })],
+        &[],
+        1e-3,
+        Ordering::GaussSeidel,
+        Extrapolation::Linear,
+    )
+    .unwrap();
+    for r in 1..=20 {
+        m.run_to(r as f64).unwrap();
+        assert_eq!(m.time(), r as f64);
+    }
+    let s = steps.borrow();
+    assert_eq!(s.len(), 20_000);
+    for (k, (t, h)) in s.iter().enumerate() {
+        assert_eq!(*t, k as f64 * 1e-3, "window {k} starts on the grid");
+        assert!((h / 1e-3 - 1.0).abs() < 1e-11, "window {k}: {h}");
+    }
+}

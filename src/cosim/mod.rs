@@ -257,6 +257,8 @@ pub struct Master {
     partner_seconds: Vec<f64>,
     /// Wall time of the master's own work (exchange, extrapolation) \[s\].
     master_seconds: f64,
+    /// The end of the window being taken \[s\].
+    window_end: f64,
 }
 
 impl Master {
@@ -358,6 +360,7 @@ impl Master {
             windows: 0,
             partner_seconds: vec![0.0; n],
             master_seconds: 0.0,
+            window_end: 0.0,
         })
     }
 
@@ -529,7 +532,7 @@ impl Master {
             let change = r.iter().map(|v| v * v).sum::<f64>().sqrt();
             if change <= it.tol * size {
                 self.master_seconds += t0.elapsed().as_secs_f64();
-                return self.finish_window(h);
+                return self.finish_window();
             }
             // Aitken: omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2.
             if let (true, Some(prev)) = (it.aitken, &last_r) {
@@ -616,7 +619,7 @@ impl Master {
     }
 
     /// Records the links' values at a window's end and moves the master's time on.
-    fn finish_window(&mut self, h: f64) -> Result<(), CosimError> {
+    fn finish_window(&mut self) -> Result<(), CosimError> {
         for (k, l) in self.links.iter().enumerate() {
             let v = self.partners[l.from].output(l.output);
             let hist = &mut self.history[k];
@@ -625,7 +628,8 @@ impl Master {
                 hist.remove(0);
             }
         }
-        self.time += h;
+        // The window's end as run_to chose it (exact), not time + h.
+        self.time = self.window_end;
         self.windows += 1;
         Ok(())
     }
@@ -653,7 +657,7 @@ impl Master {
             stepped[p] = true;
         }
         let t0 = std::time::Instant::now();
-        self.finish_window(h)?;
+        self.finish_window()?;
         self.master_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
@@ -662,14 +666,19 @@ impl Master {
     /// shortened to land on `t_end`).
     pub fn run_to(&mut self, t_end: f64) -> Result<(), CosimError> {
         while !crate::engine::reached(self.time, t_end) {
-            let h = self.window.min(t_end - self.time);
+            let mut end = (self.time + self.window).min(t_end);
+            // Window ends on the grid k * window are computed, not summed: 20,000 windows of
+            // 1 ms summed drift by 1.5e-12 s, which an FMU with a fixed step refuses.
+            let k = (end / self.window).round();
+            if (end - k * self.window).abs() < 1e-9 * self.window {
+                end = k * self.window;
+            }
             // A sliver left by rounding joins the window before it.
-            let h = if t_end - (self.time + h) < 1e-9 * self.window {
-                t_end - self.time
-            } else {
-                h
-            };
-            self.step_window(h)?;
+            if t_end - end < 1e-9 * self.window {
+                end = t_end;
+            }
+            self.window_end = end;
+            self.step_window(end - self.time)?;
         }
         Ok(())
     }
