@@ -69,6 +69,8 @@ pub struct DemPartner<T: Real> {
     displacement: f64,
     /// Work the moved wall did on the particles \[J\].
     wall_work: f64,
+    /// The wall's outputs at the last window's end (None before the first).
+    outputs_now: Option<[f64; 2]>,
     saved: Option<(SimSnapshot<T>, f64, f64)>,
 }
 
@@ -127,6 +129,7 @@ impl<T: Real> DemPartner<T> {
             factor_schedule: None,
             displacement: 0.0,
             wall_work: 0.0,
+            outputs_now: None,
             saved: None,
         })
     }
@@ -237,6 +240,19 @@ impl<T: Real> DemPartner<T> {
         Ok(loads)
     }
 
+    /// The wall's outputs now: the force along the direction and the wall's displacement,
+    /// read back from the engine.
+    fn wall_outputs(&self) -> Option<[f64; 2]> {
+        let (w, origin) = self.wall.as_ref()?;
+        let d = w.direction;
+        let along = |v: [f64; 3]| v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
+        let p = self.sim.wall_points()[w.index];
+        Some([
+            along(self.sim.wall_forces()[w.index]),
+            along([p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]]),
+        ])
+    }
+
     fn wall_point(&self) -> Option<(usize, [f64; 3])> {
         self.wall.map(|(w, o)| {
             (
@@ -326,25 +342,16 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
                     .map_err(|e| e.to_string())?;
             }
         }
-        self.sim.advance_to(t + h).map_err(|e| e.to_string())
+        self.sim.advance_to(t + h).map_err(|e| e.to_string())?;
+        // The outputs once, at the window's end (booked as the DEM's time, not the master's).
+        self.outputs_now = self.wall_outputs();
+        Ok(())
     }
 
     fn output(&self, index: usize) -> Vec<f64> {
-        let Some((w, origin)) = &self.wall else {
-            return Vec::new();
-        };
-        let d = w.direction;
-        let along = |v: [f64; 3]| v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
-        if index == 0 {
-            vec![along(self.sim.wall_forces()[w.index])]
-        } else {
-            // Where the engine's wall stands, read back from the engine.
-            let p = self.sim.wall_points()[w.index];
-            vec![along([
-                p[0] - origin[0],
-                p[1] - origin[1],
-                p[2] - origin[2],
-            ])]
+        match self.outputs_now {
+            Some(o) => vec![o[index]],
+            None => self.wall_outputs().map_or(Vec::new(), |o| vec![o[index]]),
         }
     }
 
@@ -378,6 +385,7 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         self.sim.restore(snap).map_err(|e| e.to_string())?;
         self.displacement = d;
         self.wall_work = work;
+        self.outputs_now = None;
         if let Some((index, point)) = self.wall_point() {
             self.sim
                 .set_wall_point(index, point)
