@@ -321,11 +321,11 @@ fn caisson_displacements(forces: &[f64], h: f64, p: [f64; 5]) -> Vec<f64> {
     out
 }
 
-#[test]
-fn the_caisson_fmu_moves_the_wall_the_dem_pushes() {
-    // A slab pressed against the caisson's face (a plane at x = 0, the domain at x < 0) by a
-    // steady load; the caisson slides on its foundation (the load is above its sliding force).
-    let text = r#"
+/// A 0.5 x 1 x 1 m slab centred at x = `x` (no gravity, elastic bonds) before a plane at
+/// x = 0 facing -x ("caisson_face").
+fn slab_before_a_face(x: f64) -> String {
+    format!(
+        r#"
 [effects]
 gravity = false
 bonds = "elastic"
@@ -334,13 +334,21 @@ name = "slab"
 shape = "plate"
 size = [0.5, 1.0, 1.0]
 diameter = 0.25
-position = [-0.4, 0.0, 0.0]
+position = [{x}, 0.0, 0.0]
 [[planes]]
 name = "caisson_face"
 point = [0.0, 0.0, 0.0]
 normal = [-1.0, 0.0, 0.0]
-"#;
-    let s = breakwater::scene::parse(text, "<caisson>").unwrap();
+"#
+    )
+}
+
+#[test]
+fn the_caisson_fmu_moves_the_wall_the_dem_pushes() {
+    // A slab pressed against the caisson's face (a plane at x = 0, the domain at x < 0) by a
+    // steady load; the caisson slides on its foundation (the load is above its sliding force).
+    let text = slab_before_a_face(-0.4);
+    let s = breakwater::scene::parse(&text, "<caisson>").unwrap();
     let b = breakwater::setup::build(&s, "<caisson>").unwrap();
     let mut sim = engine::build::<f64>(&b.model, Backend::Cpu).unwrap();
     // The slab starts a little clear of the face; the load closes the gap.
@@ -677,21 +685,8 @@ fn a_moved_wall_acts_the_same_on_both_backends() {
             return;
         }
     }
-    let text = r#"
-[effects]
-gravity = false
-bonds = "elastic"
-[[bodies]]
-name = "slab"
-shape = "plate"
-size = [0.5, 1.0, 1.0]
-diameter = 0.25
-position = [-0.38, 0.0, 0.0]
-[[planes]]
-point = [0.0, 0.0, 0.0]
-normal = [-1.0, 0.0, 0.0]
-"#;
-    let s = breakwater::scene::parse(text, "<wall>").unwrap();
+    let text = slab_before_a_face(-0.38);
+    let s = breakwater::scene::parse(&text, "<wall>").unwrap();
     let b = breakwater::setup::build(&s, "<wall>").unwrap();
     let front = b
         .model
@@ -927,4 +922,70 @@ fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
         err.contains("cosim.window") && err.contains("must divide time.output_interval"),
         "{err}"
     );
+}
+
+#[test]
+fn an_iterated_cosimulation_converges_to_the_implicit_exchange() {
+    // cases/cosim_caisson.toml with the built-in Goda partner as the wave (the goda_wave FMU
+    // is FMI 3, which fmi 0.8 cannot save) and [cosim.iterate]: every window is repeated from
+    // saved states until the exchanged values reproduce themselves. Converged, the caisson
+    // held the mean of the DEM's forces at the window's two ends (the line from the start
+    // value to the end value, at the middle).
+    let case = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/cosim_caisson.toml"),
+    )
+    .unwrap();
+    let a = case.find("[[cosim.fmu]]\nname = \"wave\"").unwrap();
+    let b = case.find("[[cosim.fmu]]\nname = \"caisson\"").unwrap();
+    let text = format!("{}{}", &case[..a], &case[b..])
+        .replace(
+            "[cosim]\nwindow = 0.002",
+            "[cosim]\nwindow = 0.002\ngoda = \"wave\"",
+        )
+        .replace(
+            "\"../target/fmu/caisson.fmu\"",
+            &format!("{:?}", fmu("caisson").display().to_string()),
+        )
+        + "\n[cosim.iterate]\nmax = 30\ntol = 1e-10\n";
+    let d = scratch("iterated");
+    let scene = d.join("iterated.toml");
+    std::fs::write(&scene, &text).unwrap();
+    let out = d.join("out");
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        r.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let passes = summary["coupling"]["passes"].as_u64().unwrap();
+    assert_eq!(summary["coupling"]["windows"], 100);
+    assert!(
+        passes > 100,
+        "some windows needed more than one pass ({passes})"
+    );
+    let f = netcdf::open(out.join("run.nc")).unwrap();
+    let get = |name: &str| -> Vec<f64> { f.variable(name).unwrap().get_values(..).unwrap() };
+    let force = get("exchange_dem_wall_force");
+    let x = get("exchange_caisson_displacement");
+    let held: Vec<f64> = (1..101).map(|k| 0.5 * (force[k - 1] + force[k])).collect();
+    let expected = caisson_displacements(&held, 0.002, [2.0e4, 5.0e7, 1.0e5, 1.0e6, 1.0e-4]);
+    let scale = x.iter().cloned().fold(0.0, f64::max);
+    assert!(scale > 1e-4, "the caisson moved ({scale} m)");
+    let worst = (1..101)
+        .map(|k| (x[k] - expected[k - 1]).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "iterated: 100 windows in {passes} passes; displacement {:.4e} m; worst difference from the implicit exchange {worst:.2e} m",
+        x[100]
+    );
+    assert!(worst < 1e-6 * scale, "{worst} of {scale}");
 }
