@@ -445,10 +445,20 @@ fn the_caisson_fmu_moves_the_wall_the_dem_pushes() {
 
 /// `caisson.fmu` with its model description changed by `edit` (or its binary left out).
 fn doctored(name: &str, edit: &dyn Fn(&str) -> String, keep_binary: bool) -> PathBuf {
-    let src = std::fs::File::open(fmu("caisson")).unwrap();
+    doctored_fmu("caisson", name, edit, keep_binary)
+}
+
+/// FMU `source` with its model description changed by `edit` (or its binary left out).
+fn doctored_fmu(
+    source: &str,
+    name: &str,
+    edit: &dyn Fn(&str) -> String,
+    keep_binary: bool,
+) -> PathBuf {
+    let src = std::fs::File::open(fmu(source)).unwrap();
     let mut z = zip::ZipArchive::new(src).unwrap();
     let d = scratch(name);
-    let path = d.join("caisson.fmu");
+    let path = d.join(format!("{source}.fmu"));
     let mut w = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
     for i in 0..z.len() {
         let mut f = z.by_index(i).unwrap();
@@ -988,4 +998,56 @@ fn an_iterated_cosimulation_converges_to_the_implicit_exchange() {
         x[100]
     );
     assert!(worst < 1e-6 * scale, "{worst} of {scale}");
+}
+
+#[test]
+fn an_fmi3_fmu_that_gives_its_units_directly_is_loaded_with_them() {
+    // FMI 3 allows unit="..." on a Float64 variable; fmi-schema 0.8's strict parser refuses
+    // the attribute, so the description is given to it without, and the units are read here.
+    let file = doctored_fmu(
+        "goda_wave",
+        "units",
+        &|x| {
+            x.replace(
+                r#"<Float64 name="pressure""#,
+                r#"<Float64 name="pressure" unit="Pa""#,
+            )
+            .replace(
+                r#"<Float64 name="elevation""#,
+                r#"<Float64 name="elevation" unit="m" quantity="Length""#,
+            )
+        },
+        true,
+    );
+    // As written, fmi-schema refuses it (what this works around).
+    let mut xml = String::new();
+    zip::ZipArchive::new(std::fs::File::open(&file).unwrap())
+        .unwrap()
+        .by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    assert!(fmi::schema::deserialize::<fmi::schema::fmi3::Fmi3ModelDescription>(&xml).is_err());
+    let info = inspect(&file).unwrap();
+    assert_eq!(
+        info.variable("pressure").unwrap().unit.as_deref(),
+        Some("Pa")
+    );
+    assert_eq!(
+        info.variable("elevation").unwrap().unit.as_deref(),
+        Some("m")
+    );
+    let mut p = FmuPartner::new(&FmuSpec {
+        name: "wave".into(),
+        file,
+        outputs: vec!["elevation".into(), "pressure".into()],
+        stop_time: 1.0,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(p.outputs()[1].unit, "Pa");
+    p.do_step(0.0, 0.5).unwrap();
+    let g =
+        breakwater::physics::goda::goda(&breakwater::physics::goda::GodaInput::paper()).unwrap();
+    assert!((p.output(1)[1] / g.p1 - 1.0).abs() < 1e-12);
 }

@@ -16,8 +16,11 @@
 //! - State save and restore (iterated coupling) for FMI 2 FMUs that declare
 //!   canGetAndSetFMUstate; `fmi` 0.8 compiles FMI 3's out.
 //! - Units: `fmi` 0.8 parses no unit attribute, so they are read from the model description's
-//!   text here (FMI 2: the Real element's unit or its declared type's; FMI 3: the declared
-//!   type's). A connected variable without a unit takes the one the scene gives in the
+//!   text here (FMI 2: the Real element's unit or its declared type's; FMI 3: the Float
+//!   element's unit or its declared type's). Its FMI 3 parser is strict and refuses a float
+//!   variable's `unit`, `quantity`, `displayUnit`, `relativeQuantity`, `unbounded` and
+//!   `nominal`: the description is handed to it without them ([`inspect`] and the import
+//!   alike). A connected variable without a unit takes the one the scene gives in the
 //!   partner's `units`; one the FMU declares must agree with it.
 //! - An FMU instance holds raw pointers and is not `Send`: a partner stays on the thread that
 //!   made it (the master's).
@@ -244,7 +247,7 @@ pub fn inspect(path: &Path) -> Result<FmuInfo, String> {
         fmi2_info(&md, &xml)
     } else if version.starts_with("3.") {
         let md: fmi::schema::fmi3::Fmi3ModelDescription =
-            fmi::schema::deserialize(&xml).map_err(|e| bad(&e))?;
+            fmi::schema::deserialize(&fmi3_for_schema(&xml)).map_err(|e| bad(&e))?;
         fmi3_info(&md, &xml)
     } else {
         return Err(format!(
@@ -453,6 +456,109 @@ fn attr(tag: &str, name: &str) -> Option<String> {
         rest = after;
     }
     None
+}
+
+/// The attributes of FMI 3 float variables that `fmi-schema` 0.8 does not know and refuses
+/// (its parser is strict): the units are read here from the text, the rest is not used.
+const FMI3_FLOAT_ATTRIBUTES_UNKNOWN_TO_FMI_SCHEMA: [&str; 6] = [
+    "quantity",
+    "unit",
+    "displayUnit",
+    "relativeQuantity",
+    "unbounded",
+    "nominal",
+];
+
+/// An FMI 3 model description `fmi-schema` 0.8 parses: its float variables without the
+/// attributes it does not know (an FMU that gives a variable's unit directly would be
+/// refused otherwise). Unchanged where there are none.
+fn fmi3_for_schema(xml: &str) -> std::borrow::Cow<'_, str> {
+    let mut out = String::with_capacity(xml.len());
+    let mut rest = xml;
+    let mut changed = false;
+    while let Some(i) = rest.find("<Float") {
+        let after = &rest[i..];
+        let name_end = after[1..]
+            .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+            .map_or(after.len(), |e| e + 1);
+        let tag_name = &after[1..name_end];
+        let end = after.find('>').map_or(after.len(), |e| e + 1);
+        out.push_str(&rest[..i]);
+        if tag_name == "Float64" || tag_name == "Float32" {
+            let mut tag = after[..end].to_string();
+            for a in FMI3_FLOAT_ATTRIBUTES_UNKNOWN_TO_FMI_SCHEMA {
+                while let Some(t) = without_attr(&tag, a) {
+                    tag = t;
+                    changed = true;
+                }
+            }
+            out.push_str(&tag);
+        } else {
+            out.push_str(&after[..end]);
+        }
+        rest = &after[end..];
+    }
+    if !changed {
+        return std::borrow::Cow::Borrowed(xml);
+    }
+    out.push_str(rest);
+    std::borrow::Cow::Owned(out)
+}
+
+/// A start tag's text without attribute `name` (and the space before it); None if it has
+/// none.
+fn without_attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!("{name}=");
+    let mut from = 0;
+    while let Some(i) = tag[from..].find(&key).map(|i| i + from) {
+        let starts_word = tag[..i].ends_with(char::is_whitespace);
+        let body = &tag[i + key.len()..];
+        let quote = body.chars().next()?;
+        if starts_word && (quote == '"' || quote == '\'') {
+            let close = body[1..].find(quote)? + 1;
+            let start = tag[..i].trim_end().len();
+            return Some(format!("{}{}", &tag[..start], &body[close + 1..]));
+        }
+        from = i + key.len();
+    }
+    None
+}
+
+/// The archive with its model description made parsable by `fmi-schema` 0.8
+/// ([`fmi3_for_schema`]), in memory; None where it parses as it is.
+fn fmi3_archive_for_schema(path: &Path) -> Result<Option<Vec<u8>>, String> {
+    let bad = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let f = std::fs::File::open(path).map_err(|e| bad(&e))?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| bad(&e))?;
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .map_err(|e| bad(&e))?
+        .read_to_string(&mut xml)
+        .map_err(|e| bad(&e))?;
+    let fixed = fmi3_for_schema(&xml);
+    if matches!(fixed, std::borrow::Cow::Borrowed(_)) {
+        return Ok(None);
+    }
+    let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for i in 0..zip.len() {
+        let mut e = zip.by_index(i).map_err(|e| bad(&e))?;
+        let name = e.name().to_string();
+        if e.is_dir() {
+            out.add_directory(name, zip::write::SimpleFileOptions::default())
+                .map_err(|e| bad(&e))?;
+            continue;
+        }
+        let mut bytes = Vec::new();
+        e.read_to_end(&mut bytes).map_err(|e| bad(&e))?;
+        if name == "modelDescription.xml" {
+            bytes = fixed.as_bytes().to_vec();
+        }
+        out.start_file(name, zip::write::SimpleFileOptions::default())
+            .map_err(|e| bad(&e))?;
+        std::io::Write::write_all(&mut out, &bytes).map_err(|e| bad(&e))?;
+    }
+    let cursor = out.finish().map_err(|e| bad(&e))?;
+    Ok(Some(cursor.into_inner()))
 }
 
 /// FMI 2 units by variable name: the Real element's unit, else its declared type's.
@@ -784,7 +890,11 @@ impl FmuPartner {
             FmiVersion::V3 => {
                 use fmi::fmi3::{Fmi3Model, GetSet};
                 let import: fmi::fmi3::import::Fmi3Import =
-                    fmi::import::from_path(&spec.file).map_err(load_err)?;
+                    match fmi3_archive_for_schema(&spec.file).map_err(|e| format!("{who}: {e}"))? {
+                        Some(bytes) => fmi::import::new(std::io::Cursor::new(bytes)),
+                        None => fmi::import::from_path(&spec.file),
+                    }
+                    .map_err(load_err)?;
                 let mut inst = import
                     .instantiate_cs(&spec.name, false, spec.logging, false, false, &[])
                     .map_err(|e| format!("{who}: fmi3InstantiateCoSimulation failed: {e}"))?;
@@ -1108,6 +1218,20 @@ pub fn fmu_log() -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fmi3_float_attributes_fmi_schema_refuses_are_taken_out_for_it() {
+        let xml = r#"<ModelVariables><Float64 name="p" valueReference="1" unit="Pa" quantity='Pressure' causality="output"/><Float64Type name="P" unit="Pa"/><Int32 name="n" valueReference="2"/></ModelVariables>"#;
+        let fixed = fmi3_for_schema(xml);
+        assert_eq!(
+            fixed,
+            r#"<ModelVariables><Float64 name="p" valueReference="1" causality="output"/><Float64Type name="P" unit="Pa"/><Int32 name="n" valueReference="2"/></ModelVariables>"#
+        );
+        assert!(matches!(
+            fmi3_for_schema("<Float64 name=\"q\"/>"),
+            std::borrow::Cow::Borrowed(_)
+        ));
+    }
 
     #[test]
     fn attributes_and_tags_are_read_from_the_description_text() {
