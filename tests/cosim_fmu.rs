@@ -810,6 +810,29 @@ fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
     }
 }
 
+/// Writes scene `text` to a scratch folder `name` and runs it with `breakwater run --out`;
+/// returns the folder, the scene, the output folder and what the run printed.
+fn run_scene(name: &str, text: &str) -> (PathBuf, PathBuf, PathBuf, String) {
+    let d = scratch(name);
+    let scene = d.join(format!("{name}.toml"));
+    std::fs::write(&scene, text).unwrap();
+    let out = d.join("out");
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout).to_string();
+    assert!(
+        r.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    (d, scene, out, stdout)
+}
+
 #[test]
 fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
     // cases/cosim_caisson.toml with the FMUs' absolute paths: the goda_wave FMU pushes a slab
@@ -827,24 +850,8 @@ fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
             "\"../target/fmu/caisson.fmu\"",
             &format!("{:?}", fmu("caisson").display().to_string()),
         );
-    let d = scratch("scene");
-    let scene = d.join("cosim.toml");
-    std::fs::write(&scene, &text).unwrap();
-    let out = d.join("out");
+    let (d, scene, out, stdout) = run_scene("scene", &text);
     let exe = env!("CARGO_BIN_EXE_breakwater");
-    let r = std::process::Command::new(exe)
-        .arg("run")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&r.stdout);
-    assert!(
-        r.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&r.stderr)
-    );
     assert!(
         stdout.contains("co-simulation: 100 windows; wave "),
         "{stdout}"
@@ -957,23 +964,7 @@ fn an_iterated_cosimulation_converges_to_the_implicit_exchange() {
             &format!("{:?}", fmu("caisson").display().to_string()),
         )
         + "\n[cosim.iterate]\nmax = 30\ntol = 1e-10\n";
-    let d = scratch("iterated");
-    let scene = d.join("iterated.toml");
-    std::fs::write(&scene, &text).unwrap();
-    let out = d.join("out");
-    let r = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
-        .arg("run")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&r.stdout);
-    assert!(
-        r.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&r.stderr)
-    );
+    let (_, _, out, _) = run_scene("iterated", &text);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let passes = summary["coupling"]["passes"].as_u64().unwrap();
