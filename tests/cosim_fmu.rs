@@ -859,6 +859,21 @@ fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["coupling"]["windows"], 100);
+    // The energy books, the moved wall's work counted: what is left is dissipated (impacts,
+    // damping), not created.
+    let total = |e: &serde_json::Value| {
+        ["kinetic", "gravity", "bond_elastic", "contact_elastic"]
+            .iter()
+            .map(|k| e[k].as_f64().unwrap())
+            .sum::<f64>()
+    };
+    let (e0, e1) = (&summary["energy_start"], &summary["energy_end"]);
+    let work = e1["external_work"].as_f64().unwrap() - e0["external_work"].as_f64().unwrap();
+    let dissipated = work - (total(e1) - total(e0));
+    assert!(
+        dissipated >= 0.0 && work > 0.0,
+        "work {work} J, dissipated {dissipated} J"
+    );
 
     let f = netcdf::open(out.join("run.nc")).unwrap();
     let get = |name: &str| -> Vec<f64> { f.variable(name).unwrap().get_values(..).unwrap() };
