@@ -13,6 +13,9 @@
 //!   direction, applied at the window's start; outputs `wall_force` (N, 1): the force the
 //!   particles exert on that wall along the same direction, at the window's end, and
 //!   `wall_position` (m, 1): the wall's displacement the engine stands at (read back from it).
+//! - output `wave_force` (N, 1, with a wave): the force the wave profile applies to the
+//!   particles along the wave's direction at the window's end (the loads the engine evaluates,
+//!   at the particles' heights then): what the DEM received from its wave partner.
 //!
 //! - input `wave_factor` ("1", 1, with [`DemWave::factor`]): a time factor on the profile. A
 //!   giver that knows its course ahead (the built-in Goda partner's pulse) hands the schedule
@@ -69,8 +72,10 @@ pub struct DemPartner<T: Real> {
     displacement: f64,
     /// Work the moved wall did on the particles \[J\].
     wall_work: f64,
-    /// The wall's outputs at the last window's end (None before the first).
-    outputs_now: Option<[f64; 2]>,
+    /// The outputs at the last window's end (None before the first).
+    outputs_now: Option<Vec<f64>>,
+    /// The wave loads of the window being taken.
+    loads: Vec<SurfaceLoad>,
     saved: Option<(SimSnapshot<T>, f64, f64)>,
 }
 
@@ -130,6 +135,7 @@ impl<T: Real> DemPartner<T> {
             displacement: 0.0,
             wall_work: 0.0,
             outputs_now: None,
+            loads: Vec::new(),
             saved: None,
         })
     }
@@ -253,6 +259,32 @@ impl<T: Real> DemPartner<T> {
         ])
     }
 
+    /// The wave loads' force along the wave's direction at time `t`, at the particles'
+    /// heights now \[N\].
+    fn wave_force(&self, t: f64) -> f64 {
+        let st = self.sim.state();
+        self.loads
+            .iter()
+            .map(|l| {
+                let s = l.schedule.eval(t);
+                st.x.iter()
+                    .zip(&l.area)
+                    .filter(|(_, a)| **a > 0.0)
+                    .map(|(x, a)| s * l.profile.eval(x[2].f64()) * a)
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// The outputs now, in the order of [`Partner::outputs`].
+    fn outputs_at(&self, t: f64) -> Vec<f64> {
+        let mut v: Vec<f64> = self.wall_outputs().map_or(Vec::new(), |o| o.to_vec());
+        if self.wave.is_some() {
+            v.push(self.wave_force(t));
+        }
+        v
+    }
+
     fn wall_point(&self) -> Option<(usize, [f64; 3])> {
         self.wall.map(|(w, o)| {
             (
@@ -284,14 +316,15 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
     }
 
     fn outputs(&self) -> Vec<SignalSpec> {
+        let mut v = Vec::new();
         if self.wall.is_some() {
-            vec![
-                SignalSpec::new("wall_force", "N", 1),
-                SignalSpec::new("wall_position", "m", 1),
-            ]
-        } else {
-            Vec::new()
+            v.push(SignalSpec::new("wall_force", "N", 1));
+            v.push(SignalSpec::new("wall_position", "m", 1));
         }
+        if self.wave.is_some() {
+            v.push(SignalSpec::new("wave_force", "N", 1));
+        }
+        v
     }
 
     fn set_input(&mut self, index: usize, input: &WindowInput) -> Result<(), String> {
@@ -325,9 +358,10 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         let loads = self.wave_loads(t, h)?;
         if self.wave.is_some() && self.pressure.is_some() {
             self.sim.clear_loads();
-            for l in loads {
-                self.sim.add_load(l).map_err(|e| e.to_string())?;
+            for l in &loads {
+                self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
             }
+            self.loads = loads;
         }
         if let Some((index, point)) = self.wall_point() {
             let (w, _) = self.wall.expect("a wall point comes from a wall");
@@ -344,14 +378,14 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         }
         self.sim.advance_to(t + h).map_err(|e| e.to_string())?;
         // The outputs once, at the window's end (booked as the DEM's time, not the master's).
-        self.outputs_now = self.wall_outputs();
+        self.outputs_now = Some(self.outputs_at(t + h));
         Ok(())
     }
 
     fn output(&self, index: usize) -> Vec<f64> {
-        match self.outputs_now {
+        match &self.outputs_now {
             Some(o) => vec![o[index]],
-            None => self.wall_outputs().map_or(Vec::new(), |o| vec![o[index]]),
+            None => vec![self.outputs_at(self.sim.time())[index]],
         }
     }
 

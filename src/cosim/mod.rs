@@ -29,6 +29,7 @@ use std::fmt;
 
 pub mod dem;
 pub mod fmu;
+pub mod openfoam;
 
 /// One signal a partner takes or gives: a name, a unit and a length (1: a scalar).
 #[derive(Clone, Debug, PartialEq)]

@@ -9,6 +9,7 @@
 use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
 use crate::cosim::fmu::{FmuPartner, FmuSpec};
+use crate::cosim::openfoam::{OpenFoamPartner, OpenFoamSpec};
 use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner};
 use crate::engine::gpu::GpuReal;
 use crate::engine::Simulator;
@@ -36,6 +37,7 @@ pub fn build<T: GpuReal>(
     built: &Built,
     spec: &CosimSpec,
     scene_file: &str,
+    out: Option<&std::path::Path>,
     sim: Box<dyn Simulator<T>>,
 ) -> Result<CosimRun, RunError> {
     let wave = match (&built.wave, &scene.wave) {
@@ -88,6 +90,30 @@ pub fn build<T: GpuReal>(
         .parent()
         .map(|p| p.to_path_buf())
         .unwrap_or_default();
+    // The fluid steps first: under Gauss-Seidel the DEM takes its pressures at the window's
+    // end.
+    if let Some(o) = &spec.openfoam {
+        let out = out.ok_or_else(|| {
+            setup("an OpenFOAM partner needs the run's folder (--out) for its working copy")
+        })?;
+        let p = OpenFoamPartner::new(&OpenFoamSpec {
+            name: o.name.clone(),
+            case: folder.join(&o.case),
+            work: out.join("openfoam"),
+            patch: o.patch.clone(),
+            still_water_level: o.still_water_level,
+            flume_depth: o.flume_depth,
+            slice_width: o.slice_width,
+            window: spec.window,
+            start_time: 0.0,
+            end_time: scene.time.end,
+            write_interval: o.write_interval.unwrap_or(scene.time.end),
+            ranks: o.ranks,
+            timeout: o.timeout,
+        })
+        .map_err(setup)?;
+        partners.push(Box::new(p));
+    }
     // The FMUs come after the built-in partners and before the DEM: under Gauss-Seidel the
     // DEM steps on their new outputs (the wave), and they on the DEM's of the window before.
     for f in &spec.fmu {
@@ -183,9 +209,12 @@ impl CosimRun {
             .sim_mut()
     }
 
-    /// The exchanged signals, one per connection, for the NetCDF output.
+    /// The recorded signals for the NetCDF output: one per connection, then every partner
+    /// output no connection takes (such as the DEM's `wave_force` or OpenFOAM's
+    /// `patch_force`, for checks), with `to` "(not connected)".
     pub fn signals(&self) -> Vec<ExchangeSignal> {
-        self.master
+        let mut v: Vec<ExchangeSignal> = self
+            .master
             .links()
             .into_iter()
             .map(|(c, s)| ExchangeSignal {
@@ -196,12 +225,47 @@ impl CosimRun {
                 unit: s.unit,
                 len: s.len,
             })
-            .collect()
+            .collect();
+        for (p, s) in self.unconnected() {
+            let partner = &self.master.partners()[p];
+            let spec = &partner.outputs()[s];
+            v.push(ExchangeSignal {
+                from: partner.name().to_string(),
+                output: spec.name.clone(),
+                to: "(not connected)".into(),
+                input: String::new(),
+                unit: spec.unit.clone(),
+                len: spec.len,
+            });
+        }
+        v
     }
 
-    /// Each connection's value now (before the first window: the partners' initial outputs).
+    /// The partners' outputs no connection takes, as (partner, output) indices.
+    fn unconnected(&self) -> Vec<(usize, usize)> {
+        let links = self.master.links();
+        let mut v = Vec::new();
+        for (p, partner) in self.master.partners().iter().enumerate() {
+            for (s, spec) in partner.outputs().iter().enumerate() {
+                if !links
+                    .iter()
+                    .any(|(c, _)| c.from == partner.name() && c.output == spec.name)
+                {
+                    v.push((p, s));
+                }
+            }
+        }
+        v
+    }
+
+    /// The recorded signals' values now, in the order of [`CosimRun::signals`] (before the
+    /// first window: the partners' initial outputs).
     pub fn exchanged_now(&self) -> Vec<Vec<f64>> {
-        self.master.exchanged()
+        let mut v = self.master.exchanged();
+        for (p, s) in self.unconnected() {
+            v.push(self.master.partners()[p].output(s));
+        }
+        v
     }
 
     /// Advances window by window to `t`, recording each window's exchanged values in `nc`;
@@ -227,7 +291,7 @@ impl CosimRun {
                 .run_to(next)
                 .map_err(|e| RunError::Options(e.to_string()))?;
             if let Some(w) = nc.as_mut() {
-                w.exchange(self.master.time(), self.master.exchanged())?;
+                w.exchange(self.master.time(), self.exchanged_now())?;
             }
         }
         Ok(true)

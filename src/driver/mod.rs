@@ -607,7 +607,7 @@ fn run_typed<T: GpuReal>(
     // A co-simulation's master takes the engine into its DEM partner.
     let mut stepper = match &scene.cosim {
         Some(c) => {
-            let run = cosim::build(scene, built, c, &opts.scene_file, sim)?;
+            let run = cosim::build(scene, built, c, &opts.scene_file, opts.out.as_deref(), sim)?;
             if let Some(w) = nc.as_mut() {
                 w.define_exchange(&run.signals())?;
                 w.exchange(0.0, run.exchanged_now())?;

@@ -23,6 +23,17 @@
 //! [[cosim.connect]]
 //! from = "dem.wall_force"
 //! to = "caisson.force"
+//!
+//! [cosim.openfoam]              # an OpenFOAM case as a partner (see cosim::openfoam)
+//! name = "flume"                # default "openfoam"
+//! case = "openfoam_flume"       # the case folder, relative to the scene file
+//! patch = "caisson"             # the wall patch that is the structure's face
+//! still_water_level = 15.0      # in the case's z [m]
+//! flume_depth = 1.0             # the 2D case's depth in its empty direction [m]
+//! slice_width = 20.0            # the DEM slice's width the patch force is scaled to [m]
+//! ranks = 1                     # MPI ranks (decomposePar, mpirun)
+//! timeout = 120                 # longest wait for one window [s]
+//! write_interval = 1.0          # OpenFOAM writes its fields [s] (default: time.end)
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -55,6 +66,51 @@ pub struct CosimSpec {
     /// Connections `from = "partner.output"`, `to = "partner.input"`.
     #[serde(default)]
     pub connect: Vec<ConnectSpec>,
+    /// An OpenFOAM case as a partner.
+    #[serde(default)]
+    pub openfoam: Option<OpenFoamPartnerSpec>,
+}
+
+/// `[cosim.openfoam]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenFoamPartnerSpec {
+    /// The partner's name (default "openfoam").
+    #[serde(default = "openfoam_name")]
+    pub name: String,
+    /// The case folder, relative to the scene file.
+    pub case: String,
+    /// The wall patch that is the structure's face.
+    pub patch: String,
+    /// The still water level in the case's z \[m\].
+    pub still_water_level: f64,
+    /// The 2D case's depth in its empty direction \[m\] (default 1).
+    #[serde(default = "one")]
+    pub flume_depth: f64,
+    /// The DEM slice's width \[m\].
+    pub slice_width: f64,
+    /// MPI ranks (default 1).
+    #[serde(default = "one_rank")]
+    pub ranks: usize,
+    /// Longest wait for one window \[s\] (default 120).
+    #[serde(default = "two_minutes")]
+    pub timeout: f64,
+    /// How often OpenFOAM writes its fields \[s\] (default: the run's end).
+    #[serde(default)]
+    pub write_interval: Option<f64>,
+}
+
+fn openfoam_name() -> String {
+    "openfoam".into()
+}
+fn one() -> f64 {
+    1.0
+}
+fn one_rank() -> usize {
+    1
+}
+fn two_minutes() -> f64 {
+    120.0
 }
 
 fn default_ordering() -> String {
@@ -220,6 +276,47 @@ impl CosimSpec {
         }
         let mut names = vec![DEM.to_string()];
         names.extend(self.goda.iter().cloned());
+        if let Some(o) = &self.openfoam {
+            if names.contains(&o.name) {
+                return e(
+                    "openfoam.name",
+                    format!("two partners are named \"{}\"", o.name),
+                );
+            }
+            names.push(o.name.clone());
+            for (k, v) in [
+                ("slice_width", o.slice_width),
+                ("flume_depth", o.flume_depth),
+                ("timeout", o.timeout),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return e(
+                        &format!("openfoam.{k}"),
+                        format!("must be a positive number (got {v})"),
+                    );
+                }
+            }
+            if !o.still_water_level.is_finite() {
+                return e(
+                    "openfoam.still_water_level",
+                    "must be a finite height in the case's z [m]".into(),
+                );
+            }
+            if o.ranks == 0 {
+                return e("openfoam.ranks", "must be at least 1".into());
+            }
+            if let Some(w) = o.write_interval {
+                if !divides(w) {
+                    return e(
+                        "openfoam.write_interval",
+                        format!(
+                            "must be a multiple of the window ({} s), got {w}",
+                            self.window
+                        ),
+                    );
+                }
+            }
+        }
         for f in &self.fmu {
             if names.contains(&f.name) {
                 return e(

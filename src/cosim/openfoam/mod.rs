@@ -1,0 +1,859 @@
+//! An OpenFOAM case (interFoam, v1912 from Debian) as a co-simulation partner, coupled through
+//! files with time-step synchronisation ([`protocol`]).
+//!
+//! [`OpenFoamPartner::new`] prepares a working copy of the case (the case's files, `0.orig`
+//! as `0` for a fresh start), sets its controlDict's times, writes the coupling's function
+//! objects (`system/breakwaterCoupling`, which the case's controlDict includes in `functions`),
+//! meshes it (blockMesh, setFields) where it has no mesh, decomposes it for several ranks,
+//! samples the wall patch's pressure at the start, and starts the solver in its own process
+//! group. Every window:
+//! - OpenFOAM's adjustable time step lands on the window's end (its function objects write
+//!   with `adjustableRunTime` at the window's interval); there the `surfaces` function object
+//!   writes the wall patch's face pressures, `forces` its pressure force, and `systemCall`
+//!   runs the handshake script, which hands the pressures over and blocks;
+//! - the master reads them, gives them as a profile over height (`wave_elevation`,
+//!   `wave_pressure`: the DEM's wave inputs, the same load mapping as the Goda load) and
+//!   `patch_force` (OpenFOAM's own pressure force on the patch, scaled from the flume's depth
+//!   to the DEM's slice), and releases OpenFOAM into the next window.
+//!
+//! 2D flume to 3D slice: the flume's pressures are per face height; the DEM applies them to
+//! the exposed particles of its slice (any width) by their heights, so a slice `slice_width`
+//! wide receives the flume's force per metre times `slice_width` (the flume is `flume_depth`
+//! deep in its empty direction).
+//!
+//! OpenFOAM skips `systemCall` when run as root, so as root the solver runs as `nobody`
+//! (uid/gid 65534) on a working copy it owns, through `setpriv`; the child gets SIGKILL if the
+//! master dies (`--pdeathsig`), and is stopped with its process group when the partner is
+//! dropped (end of run, error, Ctrl-C).
+
+pub mod protocol;
+
+use super::{Partner, SignalSpec, WindowInput};
+use std::io::{BufRead, Write};
+use std::os::unix::fs::OpenOptionsExt;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+/// What the scene asks of an OpenFOAM partner.
+#[derive(Clone, Debug)]
+pub struct OpenFoamSpec {
+    /// The partner's name.
+    pub name: String,
+    /// The case folder (left untouched).
+    pub case: PathBuf,
+    /// The working copy (made here; must not exist yet unless it is a restart's).
+    pub work: PathBuf,
+    /// The wall patch that is the structure's face.
+    pub patch: String,
+    /// The still water level in the case's z \[m\].
+    pub still_water_level: f64,
+    /// The flume's depth in its empty (2D) direction \[m\].
+    pub flume_depth: f64,
+    /// The DEM slice's width the patch force is scaled to \[m\].
+    pub slice_width: f64,
+    /// The coupling window \[s\].
+    pub window: f64,
+    /// The run's start and end \[s\].
+    pub start_time: f64,
+    /// The run's end \[s\].
+    pub end_time: f64,
+    /// How often OpenFOAM writes its fields \[s\] (a multiple of the window; restarts start
+    /// from these).
+    pub write_interval: f64,
+    /// MPI ranks (1: serial).
+    pub ranks: usize,
+    /// Longest wait for one window \[s\].
+    pub timeout: f64,
+}
+
+/// What the solver side sends the master.
+enum Event {
+    /// A line from the `ready` pipe.
+    Ready(String),
+    /// The solver's process ended.
+    Exited(String),
+}
+
+/// The OpenFOAM case as a partner (see the module's documentation).
+pub struct OpenFoamPartner {
+    spec: OpenFoamSpec,
+    pgid: Option<u32>,
+    events: Receiver<Event>,
+    /// The window the solver is paused at the end of (None: running toward the next).
+    paused: Option<(u64, String)>,
+    /// The windows exchanged.
+    window: u64,
+    elevation: Vec<f64>,
+    pressure: Vec<f64>,
+    patch_force: f64,
+    exchange_log: std::fs::File,
+    force_offset: u64,
+    force_tail: String,
+    /// Wall time spent waiting on the solver, in all \[s\].
+    waited: f64,
+    /// Wall time of the master's own side of the exchanges (reading, parsing, releasing) \[s\].
+    exchange_seconds: f64,
+}
+
+fn run_tool(work: &Path, tool: &str, args: &[&str], log: &str) -> Result<(), String> {
+    let out = std::fs::File::create(work.join(log))
+        .map_err(|e| format!("cannot write {}: {e}", work.join(log).display()))?;
+    let err = out.try_clone().map_err(|e| e.to_string())?;
+    let status = Command::new(tool)
+        .args(args)
+        .arg("-case")
+        .arg(work)
+        .env("WM_PROJECT_DIR", wm_project_dir())
+        .stdin(Stdio::null())
+        .stdout(out)
+        .stderr(err)
+        .status()
+        .map_err(|e| {
+            format!("cannot run OpenFOAM's {tool} ({e}); is OpenFOAM installed (Debian: apt-get install openfoam) and on PATH?")
+        })?;
+    if !status.success() {
+        return Err(format!(
+            "OpenFOAM's {tool} failed ({status}); the end of {}:\n{}",
+            work.join(log).display(),
+            log_tail(&work.join(log), 25)
+        ));
+    }
+    Ok(())
+}
+
+/// `WM_PROJECT_DIR` as the Debian package wants it (unless the environment sets one).
+fn wm_project_dir() -> String {
+    std::env::var("WM_PROJECT_DIR").unwrap_or_else(|_| "/usr/share/openfoam".into())
+}
+
+/// The last `n` lines of a log, with the first FOAM FATAL message if there is one before them.
+pub fn log_tail(path: &Path, n: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    let start = lines.len().saturating_sub(n);
+    let mut out = String::new();
+    if let Some(f) = lines[..start]
+        .iter()
+        .position(|l| l.contains("FOAM FATAL") || l.contains("FOAM parallel run exiting"))
+    {
+        out.push_str(&lines[f..(f + 8).min(start)].join("\n"));
+        out.push_str("\n...\n");
+    }
+    out.push_str(&lines[start..].join("\n"));
+    out
+}
+
+/// Copies the case into the working copy: everything but earlier results (postProcessing,
+/// processor folders, logs, the exchange folder).
+fn copy_case(from: &Path, to: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(to).map_err(|e| format!("cannot make {}: {e}", to.display()))?;
+    let entries =
+        std::fs::read_dir(from).map_err(|e| format!("cannot read {}: {e}", from.display()))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| e.to_string())?;
+        let name = entry.file_name().to_string_lossy().to_string();
+        if name == "postProcessing"
+            || name.starts_with("processor")
+            || name.starts_with("log.")
+            || name == protocol::FOLDER
+        {
+            continue;
+        }
+        let (src, dst) = (entry.path(), to.join(&name));
+        let kind = entry.file_type().map_err(|e| e.to_string())?;
+        if kind.is_dir() {
+            copy_case(&src, &dst)?;
+        } else {
+            std::fs::copy(&src, &dst)
+                .map_err(|e| format!("cannot copy {} to {}: {e}", src.display(), dst.display()))?;
+        }
+    }
+    Ok(())
+}
+
+fn chown_tree(path: &Path, uid: u32, gid: u32) -> Result<(), String> {
+    std::os::unix::fs::lchown(path, Some(uid), Some(gid))
+        .map_err(|e| format!("cannot hand {} to uid {uid}: {e}", path.display()))?;
+    if path.is_dir() && !path.is_symlink() {
+        for entry in std::fs::read_dir(path).map_err(|e| e.to_string())? {
+            chown_tree(&entry.map_err(|e| e.to_string())?.path(), uid, gid)?;
+        }
+    }
+    Ok(())
+}
+
+fn mkfifo(path: &Path) -> Result<(), String> {
+    let c = std::ffi::CString::new(path.as_os_str().as_encoded_bytes())
+        .map_err(|_| format!("{}: a path with a NUL byte", path.display()))?;
+    // SAFETY: a valid NUL-terminated path; mkfifo only reads it.
+    if unsafe { libc::mkfifo(c.as_ptr(), 0o666) } != 0 {
+        return Err(format!(
+            "cannot make the pipe {}: {}",
+            path.display(),
+            std::io::Error::last_os_error()
+        ));
+    }
+    // The mode is cut by the umask; the solver (another user) must read and write it.
+    std::fs::set_permissions(path, std::os::unix::fs::PermissionsExt::from_mode(0o666))
+        .map_err(|e| e.to_string())
+}
+
+fn is_root() -> bool {
+    // SAFETY: geteuid has no preconditions.
+    unsafe { libc::geteuid() == 0 }
+}
+
+/// The coupling's function objects for `system/breakwaterCoupling`.
+fn coupling_dict(patch: &str, window: f64) -> String {
+    format!(
+        r#"// Written by breakwater's OpenFOAM partner: the wall patch's pressures and force at every
+// coupling window's end ({window} s), then the handshake (src/cosim/openfoam/protocol.rs).
+breakwaterPressure
+{{
+    type            surfaces;
+    libs            (sampling);
+    writeControl    adjustableRunTime;
+    writeInterval   {window:e};
+    surfaceFormat   raw;
+    fields          (p);
+    surfaces
+    (
+        {patch} {{ type patch; patches ({patch}); interpolate false; }}
+    );
+}}
+breakwaterForce
+{{
+    type            forces;
+    libs            (forces);
+    writeControl    adjustableRunTime;
+    writeInterval   {window:e};
+    patches         ({patch});
+    rho             rho;
+    CofR            (0 0 0);
+    log             false;
+}}
+breakwaterSync
+{{
+    type            systemCall;
+    libs            (utilityFunctionObjects);
+    writeControl    adjustableRunTime;
+    writeInterval   {window:e};
+    executeCalls    ();
+    writeCalls      ("sh breakwater/sync.sh breakwaterPressure");
+}}
+"#
+    )
+}
+
+/// The pressure sample at the start (`interFoam -postProcess`).
+fn initial_dict(patch: &str) -> String {
+    format!(
+        r#"FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       dictionary;
+    object      breakwaterInitial;
+}}
+// Written by breakwater's OpenFOAM partner: the wall pressure at the start.
+functions
+{{
+    breakwaterInitial
+    {{
+        type            surfaces;
+        libs            (sampling);
+        surfaceFormat   raw;
+        fields          (p);
+        surfaces ( {patch} {{ type patch; patches ({patch}); interpolate false; }} );
+    }}
+}}
+"#
+    )
+}
+
+fn foam_set(work: &Path, file: &str, entry: &str, value: &str) -> Result<(), String> {
+    let path = work.join(file);
+    let out = Command::new("foamDictionary")
+        .arg("-entry")
+        .arg(entry)
+        .arg("-set")
+        .arg(value)
+        .arg(&path)
+        .env("WM_PROJECT_DIR", wm_project_dir())
+        .output()
+        .map_err(|e| format!("cannot run foamDictionary ({e}); is OpenFOAM installed?"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "foamDictionary cannot set {entry} in {}: {}",
+            path.display(),
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    Ok(())
+}
+
+/// `text` (an OpenFOAM dictionary) with its top-level entry `key` set to `value`: the line
+/// that starts with the key replaced, or the entry added at the end.
+fn set_top_level(text: &str, key: &str, value: &str) -> String {
+    let entry = format!("{key} {value};");
+    let mut found = false;
+    let mut out: Vec<String> = text
+        .lines()
+        .map(|line| {
+            let first = line.split_whitespace().next();
+            if !found && !line.starts_with(char::is_whitespace) && first == Some(key) {
+                found = true;
+                entry.clone()
+            } else {
+                line.to_string()
+            }
+        })
+        .collect();
+    if !found {
+        out.push(entry);
+    }
+    out.join("\n") + "\n"
+}
+
+/// OpenFOAM's name for a time (general format, 12 digits, as the case is told to write).
+fn time_name(t: f64) -> String {
+    let s = format!("{:.12}", t);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
+impl OpenFoamPartner {
+    /// Prepares the working copy and starts OpenFOAM (see the module's documentation); every
+    /// error names the file or the tool.
+    pub fn new(spec: &OpenFoamSpec) -> Result<Self, String> {
+        let name = &spec.name;
+        let e = |m: String| format!("OpenFOAM partner \"{name}\": {m}");
+        let s = spec;
+        if !(s.window > 0.0 && s.window.is_finite()) {
+            return Err(e(format!("the window must be positive (got {})", s.window)));
+        }
+        for (what, v) in [
+            ("flume_depth", s.flume_depth),
+            ("slice_width", s.slice_width),
+            ("timeout", s.timeout),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(e(format!("{what} must be positive (got {v})")));
+            }
+        }
+        let k = (s.write_interval / s.window).round();
+        if k < 1.0 || (k * s.window - s.write_interval).abs() > 1e-9 * s.write_interval {
+            return Err(e(format!(
+                "write_interval ({} s) must be a multiple of the window ({} s)",
+                s.write_interval, s.window
+            )));
+        }
+        if s.ranks == 0 {
+            return Err(e("ranks must be at least 1".into()));
+        }
+        let control = s.case.join("system/controlDict");
+        let text = std::fs::read_to_string(&control)
+            .map_err(|err| e(format!("cannot read {}: {err}", control.display())))?;
+        let includes = text.lines().any(|l| {
+            let l = l.trim_start();
+            l.starts_with("#include") && l.contains("breakwaterCoupling")
+        });
+        if !includes {
+            return Err(e(format!(
+                "{}: its functions dictionary must include the coupling's function objects: add #includeIfPresent \"breakwaterCoupling\" inside functions {{ }}",
+                control.display()
+            )));
+        }
+        if s.work.exists() {
+            return Err(e(format!(
+                "the working copy {} exists already (a run's folder is not reused)",
+                s.work.display()
+            )));
+        }
+        let work = s.work.clone();
+        copy_case(&s.case, &work).map_err(e)?;
+        let t0 = time_name(s.start_time);
+        if !work.join(&t0).exists() {
+            if s.start_time == 0.0 && work.join("0.orig").is_dir() {
+                copy_case(&work.join("0.orig"), &work.join("0")).map_err(e)?;
+            } else {
+                return Err(e(format!(
+                    "{} has no start time folder {t0}",
+                    s.case.display()
+                )));
+            }
+        }
+        // Its top-level times by text (foamDictionary would drop the #includeIfPresent).
+        let mut control = text.clone();
+        for (entry, value) in [
+            ("startFrom", "startTime".to_string()),
+            ("startTime", t0.clone()),
+            ("endTime", time_name(s.end_time)),
+            ("stopAt", "endTime".into()),
+            ("writeControl", "adjustable".into()),
+            ("writeInterval", format!("{:e}", s.write_interval)),
+            ("timeFormat", "general".into()),
+            ("timePrecision", "12".into()),
+            ("adjustTimeStep", "yes".into()),
+        ] {
+            control = set_top_level(&control, entry, &value);
+        }
+        std::fs::write(work.join("system/controlDict"), control)
+            .map_err(|err| e(err.to_string()))?;
+        std::fs::write(
+            work.join("system/breakwaterCoupling"),
+            coupling_dict(&s.patch, s.window),
+        )
+        .map_err(|err| e(err.to_string()))?;
+        std::fs::write(
+            work.join("system/breakwaterInitial"),
+            initial_dict(&s.patch),
+        )
+        .map_err(|err| e(err.to_string()))?;
+        if !work.join("constant/polyMesh/boundary").exists() {
+            run_tool(&work, "blockMesh", &[], "log.blockMesh").map_err(e)?;
+            if s.start_time == 0.0 && work.join("system/setFieldsDict").exists() {
+                run_tool(&work, "setFields", &[], "log.setFields").map_err(e)?;
+            }
+        }
+        let boundary = std::fs::read_to_string(work.join("constant/polyMesh/boundary"))
+            .map_err(|err| e(err.to_string()))?;
+        if !boundary.split_whitespace().any(|w| w == s.patch.as_str()) {
+            return Err(e(format!(
+                "the mesh of {} has no patch \"{}\"",
+                s.case.display(),
+                s.patch
+            )));
+        }
+        // The pressure at the start, and with it the faces.
+        run_tool(
+            &work,
+            "interFoam",
+            &[
+                "-postProcess",
+                "-dict",
+                "system/breakwaterInitial",
+                "-time",
+                &t0,
+            ],
+            "log.initial",
+        )
+        .map_err(e)?;
+        let initial = std::fs::read_dir(work.join("postProcessing/breakwaterInitial"))
+            .ok()
+            .and_then(|mut d| d.next())
+            .and_then(|d| d.ok())
+            .map(|d| d.path())
+            .ok_or_else(|| e("the initial pressure sample wrote nothing (log.initial)".into()))?;
+        let raw = std::fs::read_dir(&initial)
+            .map_err(|err| e(err.to_string()))?
+            .filter_map(|d| d.ok())
+            .map(|d| d.path())
+            .find(|p| p.extension().is_some_and(|x| x == "raw"))
+            .ok_or_else(|| e(format!("no .raw file in {}", initial.display())))?;
+        let body = std::fs::read_to_string(&raw).map_err(|err| e(err.to_string()))?;
+        let first = protocol::parse_exchange(&format!(
+            "# breakwater exchange: window 0 time {}\n{body}",
+            s.start_time
+        ))
+        .map_err(|m| e(format!("{}: {m}", raw.display())))?;
+        let (elevation, pressure) = protocol::profile(&first, s.still_water_level);
+        if s.ranks > 1 {
+            foam_set(
+                &work,
+                "system/decomposeParDict",
+                "numberOfSubdomains",
+                &s.ranks.to_string(),
+            )
+            .map_err(e)?;
+            foam_set(&work, "system/decomposeParDict", "method", "simple").map_err(e)?;
+            foam_set(
+                &work,
+                "system/decomposeParDict",
+                "coeffs",
+                &format!("{{ n ({} 1 1); }}", s.ranks),
+            )
+            .map_err(e)?;
+            foam_set(
+                &work,
+                "system/decomposeParDict",
+                "simpleCoeffs",
+                &format!("{{ n ({} 1 1); delta 0.001; }}", s.ranks),
+            )
+            .map_err(e)?;
+            run_tool(&work, "decomposePar", &["-force"], "log.decomposePar").map_err(e)?;
+        }
+        let ex = work.join(protocol::FOLDER);
+        std::fs::create_dir_all(&ex).map_err(|err| e(err.to_string()))?;
+        std::fs::write(ex.join("sync.sh"), protocol::SYNC_SCRIPT)
+            .map_err(|err| e(err.to_string()))?;
+        let ready = ex.join(protocol::READY);
+        mkfifo(&ready).map_err(e)?;
+        mkfifo(&ex.join(protocol::RELEASE)).map_err(e)?;
+        let mut exchange_log =
+            std::fs::File::create(ex.join("exchange.csv")).map_err(|err| e(err.to_string()))?;
+        writeln!(
+            exchange_log,
+            "window,master_time_s,fluid_time_s,faces,patch_force_N,wait_s"
+        )
+        .map_err(|err| e(err.to_string()))?;
+        let root = is_root();
+        if root {
+            chown_tree(&work, 65534, 65534).map_err(e)?;
+            // The solver runs as nobody: every folder above the copy must let it through.
+            let abs = std::fs::canonicalize(&work).map_err(|err| e(err.to_string()))?;
+            for dir in abs.ancestors().skip(1) {
+                use std::os::unix::fs::PermissionsExt;
+                let mode = std::fs::metadata(dir)
+                    .map_err(|err| e(err.to_string()))?
+                    .permissions()
+                    .mode();
+                if mode & 0o001 == 0 {
+                    return Err(e(format!(
+                        "OpenFOAM runs as nobody (OpenFOAM skips systemCall as root), and nobody cannot pass through {} (mode {:o}): choose an output folder others can enter",
+                        dir.display(),
+                        mode & 0o777
+                    )));
+                }
+            }
+        }
+
+        // The pipe the solver announces windows in, held open for reading and writing so that
+        // its writer never waits for a reader and the reader never sees an end of file.
+        let pipe = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&ready)
+            .map_err(|err| e(format!("cannot open {}: {err}", ready.display())))?;
+        let (tx, events) = mpsc::channel();
+        let lines = tx.clone();
+        std::thread::spawn(move || {
+            for line in std::io::BufReader::new(pipe).lines() {
+                let Ok(line) = line else { break };
+                if line == "quit" || lines.send(Event::Ready(line)).is_err() {
+                    break;
+                }
+            }
+        });
+
+        let log =
+            std::fs::File::create(work.join("log.interFoam")).map_err(|err| e(err.to_string()))?;
+        let log2 = log.try_clone().map_err(|err| e(err.to_string()))?;
+        let mut cmd = Command::new("setpriv");
+        if root {
+            cmd.args(["--reuid=65534", "--regid=65534", "--clear-groups"]);
+        }
+        cmd.arg("--pdeathsig=KILL").arg("--");
+        if s.ranks > 1 {
+            cmd.args(["mpirun", "-np", &s.ranks.to_string(), "--oversubscribe"]);
+            cmd.args(["interFoam", "-parallel"]);
+        } else {
+            cmd.arg("interFoam");
+        }
+        cmd.current_dir(&work)
+            .env("WM_PROJECT_DIR", wm_project_dir())
+            .env("HOME", &work)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(log2)
+            .process_group(0);
+        let child: Child = cmd.spawn().map_err(|err| {
+            e(format!(
+                "cannot start interFoam through setpriv ({err}); setpriv is in util-linux"
+            ))
+        })?;
+        let pgid = child.id();
+        std::thread::spawn(move || {
+            let mut child = child;
+            let status = child
+                .wait()
+                .map(|s| s.to_string())
+                .unwrap_or_else(|err| err.to_string());
+            let _ = tx.send(Event::Exited(status));
+        });
+        Ok(OpenFoamPartner {
+            spec: s.clone(),
+            pgid: Some(pgid),
+            events,
+            paused: None,
+            window: 0,
+            elevation,
+            pressure,
+            patch_force: 0.0,
+            exchange_log,
+            force_offset: 0,
+            force_tail: String::new(),
+            waited: 0.0,
+            exchange_seconds: 0.0,
+        })
+    }
+
+    /// The working copy.
+    pub fn work(&self) -> &Path {
+        &self.spec.work
+    }
+
+    /// The number of faces in the profile.
+    pub fn faces(&self) -> usize {
+        self.elevation.len()
+    }
+
+    /// Wall time waiting on OpenFOAM and of the master's side of the exchanges \[s\].
+    pub fn exchange_cost(&self) -> (f64, f64) {
+        (self.waited, self.exchange_seconds)
+    }
+
+    fn log_excerpt(&self) -> String {
+        log_tail(&self.spec.work.join("log.interFoam"), 20)
+    }
+
+    /// Releases the solver from the window it is paused at.
+    fn release(&mut self) -> Result<(), String> {
+        if let Some((k, t)) = self.paused.take() {
+            let path = self
+                .spec
+                .work
+                .join(protocol::FOLDER)
+                .join(protocol::RELEASE);
+            // The solver opened the pipe before it announced the window: no wait here.
+            let mut pipe = std::fs::OpenOptions::new()
+                .write(true)
+                .custom_flags(libc::O_NONBLOCK)
+                .open(&path)
+                .map_err(|err| {
+                    format!(
+                        "OpenFOAM is not waiting on {} ({err}); the end of log.interFoam:\n{}",
+                        path.display(),
+                        self.log_excerpt()
+                    )
+                })?;
+            writeln!(pipe, "{k} {t}").map_err(|err| err.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// Waits for window `k`'s end, at `t`.
+    fn wait_for(&mut self, k: u64, t: f64) -> Result<protocol::FluidExchange, String> {
+        let start = Instant::now();
+        let timeout = Duration::from_secs_f64(self.spec.timeout);
+        let line = match self.events.recv_timeout(timeout) {
+            Ok(Event::Ready(line)) => line,
+            Ok(Event::Exited(status)) => {
+                self.pgid = None;
+                return Err(format!(
+                    "OpenFOAM stopped ({status}) before the end of window {k} (t = {t} s); the end of {}:\n{}",
+                    self.spec.work.join("log.interFoam").display(),
+                    self.log_excerpt()
+                ));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                self.stop();
+                return Err(format!(
+                    "OpenFOAM did not reach the end of window {k} (t = {t} s) within the timeout of {} s (stopped); the end of {}:\n{}",
+                    self.spec.timeout,
+                    self.spec.work.join("log.interFoam").display(),
+                    self.log_excerpt()
+                ));
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err("the pipe from OpenFOAM closed".into());
+            }
+        };
+        self.waited += start.elapsed().as_secs_f64();
+        let mine = Instant::now();
+        let mut words = line.split_whitespace();
+        let (ks, ts) = (words.next().unwrap_or(""), words.next().unwrap_or(""));
+        if ts == "error" {
+            return Err(format!(
+                "OpenFOAM's handshake failed at window {ks}; the end of log.interFoam:\n{}",
+                self.log_excerpt()
+            ));
+        }
+        let (fk, ft): (u64, f64) = match (ks.parse(), ts.parse()) {
+            (Ok(a), Ok(b)) => (a, b),
+            _ => return Err(format!("OpenFOAM announced \"{line}\", not \"K T\"")),
+        };
+        let tol = 1e-9 * t.abs().max(1.0);
+        if fk != k || (ft - t).abs() > tol {
+            return Err(format!(
+                "OpenFOAM is at window {fk}, t = {ft} s, where the master is at window {k}, t = {t} s: both sides must reach the same time (does the case's time step adjust, adjustTimeStep yes?)"
+            ));
+        }
+        let file = self
+            .spec
+            .work
+            .join(protocol::FOLDER)
+            .join(format!("fluid_{k}.dat"));
+        let ex = protocol::read_exchange(&file)?;
+        if ex.window != k {
+            return Err(format!(
+                "{} is for window {}, not {k}",
+                file.display(),
+                ex.window
+            ));
+        }
+        let _ = std::fs::remove_file(&file);
+        self.paused = Some((fk, ts.to_string()));
+        self.exchange_seconds += mine.elapsed().as_secs_f64();
+        Ok(ex)
+    }
+
+    /// OpenFOAM's pressure force on the patch at `t`, read from its forces file \[N, per
+    /// flume depth\].
+    fn force_at(&mut self, t: f64) -> Result<[f64; 3], String> {
+        use std::io::{Read, Seek, SeekFrom};
+        let dir = self.spec.work.join("postProcessing/breakwaterForce");
+        let path = std::fs::read_dir(&dir)
+            .ok()
+            .and_then(|d| d.filter_map(|x| x.ok()).next())
+            .map(|d| d.path().join("force.dat"))
+            .ok_or_else(|| format!("no forces output in {}", dir.display()))?;
+        let mut f = std::fs::File::open(&path)
+            .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
+        f.seek(SeekFrom::Start(self.force_offset))
+            .map_err(|err| err.to_string())?;
+        let mut new = String::new();
+        f.read_to_string(&mut new).map_err(|err| err.to_string())?;
+        self.force_offset += new.len() as u64;
+        // Keep only whole lines, the last few.
+        self.force_tail.push_str(&new);
+        let tol = 1e-9 * t.abs().max(1.0);
+        let force = protocol::pressure_force_at(&self.force_tail, t, tol)
+            .ok_or_else(|| format!("{} has no line for t = {t} s", path.display()));
+        if let Some(cut) = self.force_tail.rfind('\n') {
+            self.force_tail.drain(..=cut);
+        }
+        force
+    }
+
+    /// Stops the solver's process group (TERM, then KILL).
+    fn stop(&mut self) {
+        if let Some(pgid) = self.pgid.take() {
+            let g = -(pgid as i32);
+            // SAFETY: signals to the process group the partner started.
+            unsafe { libc::kill(g, libc::SIGTERM) };
+            let deadline = Instant::now() + Duration::from_secs(3);
+            loop {
+                match self.events.recv_timeout(Duration::from_millis(200)) {
+                    Ok(Event::Exited(_)) => break,
+                    _ if Instant::now() > deadline => break,
+                    _ => {}
+                }
+            }
+            // SAFETY: as above; whatever is left of the group.
+            unsafe { libc::kill(g, libc::SIGKILL) };
+        }
+    }
+}
+
+impl Drop for OpenFoamPartner {
+    fn drop(&mut self) {
+        // After the last window OpenFOAM ends by itself once released; else it is stopped.
+        let at_end = crate::engine::reached(
+            self.spec.start_time + self.window as f64 * self.spec.window,
+            self.spec.end_time,
+        );
+        if at_end && self.release().is_ok() {
+            let deadline = Instant::now() + Duration::from_secs(10);
+            while Instant::now() < deadline {
+                match self.events.recv_timeout(Duration::from_millis(500)) {
+                    Ok(Event::Exited(_)) => {
+                        self.pgid = None;
+                        break;
+                    }
+                    Err(RecvTimeoutError::Disconnected) => break,
+                    _ => {}
+                }
+            }
+        }
+        self.stop();
+        // Ends the reader thread.
+        let ready = self.spec.work.join(protocol::FOLDER).join(protocol::READY);
+        if let Ok(mut p) = std::fs::OpenOptions::new()
+            .write(true)
+            .custom_flags(libc::O_NONBLOCK)
+            .open(ready)
+        {
+            let _ = writeln!(p, "quit");
+        }
+    }
+}
+
+impl Partner for OpenFoamPartner {
+    fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    fn inputs(&self) -> Vec<SignalSpec> {
+        Vec::new()
+    }
+
+    fn outputs(&self) -> Vec<SignalSpec> {
+        let n = self.elevation.len();
+        vec![
+            SignalSpec::new("wave_elevation", "m", n),
+            SignalSpec::new("wave_pressure", "Pa", n),
+            SignalSpec::new("patch_force", "N", 1),
+        ]
+    }
+
+    fn set_input(&mut self, _index: usize, _input: &WindowInput) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        let k = self.window + 1;
+        let expected = self.spec.start_time + k as f64 * self.spec.window;
+        if (t + h - expected).abs() > 1e-9 * expected.abs().max(1.0) {
+            return Err(format!(
+                "window {k} must end at {expected} s (OpenFOAM writes every {} s), not at {} s",
+                self.spec.window,
+                t + h
+            ));
+        }
+        let mine = Instant::now();
+        self.release()?;
+        self.exchange_seconds += mine.elapsed().as_secs_f64();
+        let ex = self.wait_for(k, expected)?;
+        let mine = Instant::now();
+        let (z, p) = protocol::profile(&ex, self.spec.still_water_level);
+        if z.len() != self.elevation.len() {
+            return Err(format!(
+                "window {k}: {} face heights, where the patch had {}",
+                z.len(),
+                self.elevation.len()
+            ));
+        }
+        self.elevation = z;
+        self.pressure = p;
+        let f = self.force_at(expected)?;
+        self.patch_force = f[0] * self.spec.slice_width / self.spec.flume_depth;
+        self.window = k;
+        self.exchange_seconds += mine.elapsed().as_secs_f64();
+        writeln!(
+            self.exchange_log,
+            "{k},{expected:.12},{},{},{:.9e},{:.6}",
+            ex.time,
+            ex.pressure.len(),
+            self.patch_force,
+            self.waited
+        )
+        .map_err(|err| err.to_string())?;
+        Ok(())
+    }
+
+    fn output(&self, index: usize) -> Vec<f64> {
+        match index {
+            0 => self.elevation.clone(),
+            1 => self.pressure.clone(),
+            _ => vec![self.patch_force],
+        }
+    }
+}

@@ -1,0 +1,342 @@
+//! The OpenFOAM partner with real OpenFOAM (interFoam v1912, Debian's `openfoam`) on the flume
+//! of `cases/openfoam_flume/`: a slab of the DEM stands behind the flume's caisson patch and
+//! takes its pressures every window.
+//!
+//! Without OpenFOAM these tests say so and pass, unless `BREAKWATER_REQUIRE_OPENFOAM=1` (CI).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn have_openfoam() -> bool {
+    let ok = Command::new("interFoam")
+        .arg("-help")
+        .env("WM_PROJECT_DIR", "/usr/share/openfoam")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var("BREAKWATER_REQUIRE_OPENFOAM").as_deref() != Ok("1"),
+            "OpenFOAM (interFoam) is required (BREAKWATER_REQUIRE_OPENFOAM=1) but not on PATH"
+        );
+        eprintln!("OpenFOAM (interFoam) is not on PATH: skipped");
+    }
+    ok
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bw-openfoam-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn flume() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("cases/openfoam_flume")
+        .display()
+        .to_string()
+}
+
+/// A slab 2 m wide and 25 m tall (the patch's height) behind the caisson patch, coupled for
+/// `end` seconds in windows of 0.05 s.
+fn scene(end: f64, timeout: f64) -> String {
+    format!(
+        r#"title = "slab behind the OpenFOAM flume's caisson patch"
+[time]
+end = {end}
+output_interval = 0.05
+[effects]
+gravity = false
+bonds = "elastic"
+[[bodies]]
+name = "slab"
+shape = "plate"
+size = [2.0, 2.0, 25.0]
+diameter = 1.0
+position = [-1.25, 0.0, 12.5]
+[[planes]]
+name = "caisson_face"
+point = [0.0, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+[wave]
+direction = [1.0, 0.0, 0.0]
+swl = 15.0
+[wave.goda]
+hd = 3.0
+t = 12.0
+h = 15.0
+h_prime = 15.0
+d = 15.0
+hc = 10.0
+[cosim]
+window = 0.05
+[cosim.dem]
+wave = true
+wave_points = 100
+[cosim.openfoam]
+name = "flume"
+case = "{case}"
+patch = "caisson"
+still_water_level = 15.0
+slice_width = {width}
+timeout = {timeout}
+[[cosim.connect]]
+from = "flume.wave_elevation"
+to = "dem.wave_elevation"
+[[cosim.connect]]
+from = "flume.wave_pressure"
+to = "dem.wave_pressure"
+"#,
+        case = flume(),
+        width = SLICE_WIDTH,
+    )
+}
+
+/// The width the DEM's wave load gives the slab: its particles' projected outline (three
+/// columns 0.707 m apart, radius 0.5 m: 2.414 m) less the gaps the exposure grid leaves,
+/// measured here from the load's own tributary areas (see `slab_width_as_loaded`).
+const SLICE_WIDTH: f64 = 2.3361;
+
+fn nc_values(path: &Path, var: &str) -> Vec<f64> {
+    let f = netcdf::open(path).unwrap();
+    f.variable(var)
+        .unwrap_or_else(|| panic!("{var} in {}", path.display()))
+        .get_values::<f64, _>(..)
+        .unwrap()
+}
+
+#[test]
+fn slab_width_as_loaded() {
+    // The slice width the scene gives: the load's areas over the slab's outline height.
+    let d = scratch("width");
+    let file = d.join("scene.toml");
+    std::fs::write(&file, scene(1.0, 60.0)).unwrap();
+    let s = breakwater::scene::load(&file).unwrap();
+    let built = breakwater::setup::build(&s, "<test>").unwrap();
+    let w = built.wave.as_ref().unwrap();
+    let p = &built.model.particles;
+    let x: Vec<[f64; 3]> = p.iter().map(|q| q.x).collect();
+    let r: Vec<f64> = p.iter().map(|q| q.radius).collect();
+    let area: f64 = breakwater::loads::shadow_areas(&x, &r, &w.loaded, w.direction, w.cell)
+        .iter()
+        .sum();
+    let z0 = p.iter().map(|q| q.x[2] - q.radius).fold(f64::MAX, f64::min);
+    let z1 = p.iter().map(|q| q.x[2] + q.radius).fold(f64::MIN, f64::max);
+    let width = area / (z1 - z0);
+    assert!(
+        (width - SLICE_WIDTH).abs() < 1e-4,
+        "the loaded width is {width:.5} m"
+    );
+}
+
+#[test]
+fn a_coupled_run_exchanges_every_window_at_one_time_and_the_forces_agree() {
+    if !have_openfoam() {
+        return;
+    }
+    let d = scratch("coupled");
+    let file = d.join("scene.toml");
+    std::fs::write(&file, scene(1.0, 60.0)).unwrap();
+    let out = d.join("out");
+    let r = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        r.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    // Every window exchanged once, both sides at the same time.
+    let log = std::fs::read_to_string(out.join("openfoam/breakwater/exchange.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 20, "{log}");
+    for (k, row) in rows.iter().enumerate() {
+        let t = (k + 1) as f64 * 0.05;
+        assert_eq!(row[0], (k + 1) as f64);
+        assert!((row[1] - t).abs() < 1e-12, "master at {} s", row[1]);
+        assert!(
+            (row[2] - t).abs() < 1e-9,
+            "OpenFOAM at {} s, the master at {t} s",
+            row[2]
+        );
+        assert_eq!(row[3], 100.0, "faces");
+    }
+    let nc = out.join("run.nc");
+    let times = nc_values(&nc, "window_time");
+    assert_eq!(times.len(), 21, "the start and 20 windows");
+    // The force the DEM received each window against OpenFOAM's own forces function object
+    // (its pressure force per metre times the slab's loaded width). The gap is the load
+    // mapping's: the profile through the face centres sampled at the particles' heights.
+    let received = nc_values(&nc, "exchange_dem_wave_force");
+    let openfoam = nc_values(&nc, "exchange_flume_patch_force");
+    let mut worst: f64 = 0.0;
+    for k in 1..times.len() {
+        let rel = (received[k] - openfoam[k]) / openfoam[k];
+        worst = worst.max(rel.abs());
+        assert!(
+            rel.abs() < 5e-3,
+            "window {k}: the DEM received {:.6e} N, OpenFOAM's patch force is {:.6e} N ({rel:.2e})",
+            received[k],
+            openfoam[k]
+        );
+    }
+    eprintln!("worst relative gap between the DEM's and OpenFOAM's force: {worst:.2e}");
+    // The solver is gone.
+    let pid = foam_pid(&out);
+    assert!(!Path::new(&format!("/proc/{pid}")).exists() || zombie(pid));
+    assert!(stdout.contains("co-simulation: 20 windows"), "{stdout}");
+}
+
+/// The solver's pid, from its log's header.
+fn foam_pid(out: &Path) -> u32 {
+    let log = std::fs::read_to_string(out.join("openfoam/log.interFoam")).unwrap_or_default();
+    log.lines()
+        .find_map(|l| l.strip_prefix("PID    : "))
+        .and_then(|p| p.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no PID in log.interFoam:\n{log}"))
+}
+
+fn zombie(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .map(|s| s.split_whitespace().nth(2) == Some("Z"))
+        .unwrap_or(true)
+}
+
+/// Starts a long coupled run, waits for five windows, does `what` to the solver, and
+/// returns the run's exit, its stderr, the seconds it took after `what`, and its folder.
+fn disturb(name: &str, timeout: f64, signal: i32) -> (bool, String, f64, PathBuf, u32) {
+    let d = scratch(name);
+    let file = d.join("scene.toml");
+    std::fs::write(&file, scene(20.0, timeout)).unwrap();
+    let out = d.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let csv = out.join("openfoam/breakwater/exchange.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&csv).map_or(0, |s| s.lines().count()) < 6 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no five windows in 120 s"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let pid = foam_pid(&out);
+    // SAFETY: a signal to the solver this test's run started.
+    assert_eq!(unsafe { libc::kill(pid as i32, signal) }, 0);
+    let hit = Instant::now();
+    let r = child.wait_with_output().unwrap();
+    let took = hit.elapsed().as_secs_f64();
+    (
+        r.status.success(),
+        String::from_utf8_lossy(&r.stderr).to_string(),
+        took,
+        out,
+        pid,
+    )
+}
+
+#[test]
+fn killing_openfoam_mid_run_stops_the_master_with_its_log_and_keeps_the_outputs() {
+    if !have_openfoam() {
+        return;
+    }
+    let (ok, stderr, took, out, pid) = disturb("kill", 60.0, libc::SIGKILL);
+    assert!(!ok, "the run must fail");
+    assert!(stderr.contains("OpenFOAM stopped"), "{stderr}");
+    assert!(stderr.contains("log.interFoam"), "{stderr}");
+    assert!(took < 10.0, "the master took {took:.1} s to notice");
+    assert!(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists());
+    // The windows exchanged so far are in the NetCDF file, readable.
+    let times = nc_values(&out.join("run.nc"), "window_time");
+    assert!(times.len() >= 6, "{} windows kept", times.len());
+    let received = nc_values(&out.join("run.nc"), "exchange_dem_wave_force");
+    assert!(received[1..].iter().all(|f| *f > 2e6), "{received:?}");
+}
+
+#[test]
+fn a_stalled_openfoam_times_out_and_is_stopped() {
+    if !have_openfoam() {
+        return;
+    }
+    // SIGSTOP: the solver hangs without dying.
+    let (ok, stderr, took, out, pid) = disturb("stall", 3.0, libc::SIGSTOP);
+    assert!(!ok, "the run must fail");
+    assert!(stderr.contains("within the timeout of 3 s"), "{stderr}");
+    assert!(took < 15.0, "the master took {took:.1} s");
+    // Stopped by the master (a stopped process still dies of SIGKILL).
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists());
+    assert!(nc_values(&out.join("run.nc"), "window_time").len() >= 6);
+}
+
+#[test]
+fn a_case_without_the_coupling_or_the_patch_is_refused_with_its_file() {
+    if !have_openfoam() {
+        return;
+    }
+    let d = scratch("bad");
+    // A copy of the flume whose controlDict lacks the include.
+    let case = d.join("case");
+    for sub in ["system", "constant", "0.orig"] {
+        std::fs::create_dir_all(case.join(sub)).unwrap();
+        for f in std::fs::read_dir(Path::new(&flume()).join(sub)).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, case.join(sub).join(f.file_name().unwrap())).unwrap();
+        }
+    }
+    let control = case.join("system/controlDict");
+    let text = std::fs::read_to_string(&control).unwrap();
+    std::fs::write(
+        &control,
+        text.replace("#includeIfPresent \"breakwaterCoupling\"", ""),
+    )
+    .unwrap();
+    let run = |scene_text: String, out: &str| {
+        let file = d.join(format!("{out}.toml"));
+        std::fs::write(&file, scene_text).unwrap();
+        let r = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+            .arg("run")
+            .arg(&file)
+            .arg("--out")
+            .arg(d.join(out))
+            .output()
+            .unwrap();
+        assert!(!r.status.success());
+        String::from_utf8_lossy(&r.stderr).to_string()
+    };
+    let case_s = case.display().to_string();
+    let e = run(scene(1.0, 60.0).replace(&flume(), &case_s), "no_include");
+    assert!(
+        e.contains("controlDict") && e.contains("#includeIfPresent \"breakwaterCoupling\""),
+        "{e}"
+    );
+    let e = run(
+        scene(1.0, 60.0).replace("patch = \"caisson\"", "patch = \"seawall\""),
+        "no_patch",
+    );
+    assert!(e.contains("has no patch \"seawall\""), "{e}");
+    let e = run(
+        scene(1.0, 60.0).replace("slice_width = ", "slice_width = -"),
+        "bad_width",
+    );
+    assert!(e.contains("cosim.openfoam.slice_width"), "{e}");
+}
