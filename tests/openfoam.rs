@@ -214,14 +214,20 @@ fn zombie(pid: u32) -> bool {
         .unwrap_or(true)
 }
 
-/// Starts a long coupled run, waits for five windows, does `what` to the solver, and
-/// returns the run's exit, its stderr, the seconds it took after `what`, and its folder.
-fn disturb(name: &str, timeout: f64, signal: i32) -> (bool, String, f64, PathBuf, u32) {
+/// Starts a long coupled run, waits for five windows, sends `signal` to the solver (or, with
+/// `to_master`, to the run itself), and returns the run's exit, its stderr, the seconds it
+/// took after the signal, its folder and the solver's pid.
+fn disturb(
+    name: &str,
+    timeout: f64,
+    signal: i32,
+    to_master: bool,
+) -> (bool, String, f64, PathBuf, u32) {
     let d = scratch(name);
     let file = d.join("scene.toml");
     std::fs::write(&file, scene(20.0, timeout)).unwrap();
     let out = d.join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
         .arg("run")
         .arg(&file)
         .arg("--out")
@@ -237,11 +243,19 @@ fn disturb(name: &str, timeout: f64, signal: i32) -> (bool, String, f64, PathBuf
             start.elapsed() < Duration::from_secs(120),
             "no five windows in 120 s"
         );
+        if let Some(status) = child.try_wait().unwrap() {
+            let r = child.wait_with_output().unwrap();
+            panic!(
+                "the run ended ({status}) before five windows: {}",
+                String::from_utf8_lossy(&r.stderr)
+            );
+        }
         std::thread::sleep(Duration::from_millis(100));
     }
     let pid = foam_pid(&out);
-    // SAFETY: a signal to the solver this test's run started.
-    assert_eq!(unsafe { libc::kill(pid as i32, signal) }, 0);
+    let target = if to_master { child.id() } else { pid };
+    // SAFETY: a signal to the run this test started, or to its solver.
+    assert_eq!(unsafe { libc::kill(target as i32, signal) }, 0);
     let hit = Instant::now();
     let r = child.wait_with_output().unwrap();
     let took = hit.elapsed().as_secs_f64();
@@ -259,7 +273,7 @@ fn killing_openfoam_mid_run_stops_the_master_with_its_log_and_keeps_the_outputs(
     if !have_openfoam() {
         return;
     }
-    let (ok, stderr, took, out, pid) = disturb("kill", 60.0, libc::SIGKILL);
+    let (ok, stderr, took, out, pid) = disturb("kill", 60.0, libc::SIGKILL, false);
     assert!(!ok, "the run must fail");
     assert!(stderr.contains("OpenFOAM stopped"), "{stderr}");
     assert!(stderr.contains("log.interFoam"), "{stderr}");
@@ -278,7 +292,7 @@ fn a_stalled_openfoam_times_out_and_is_stopped() {
         return;
     }
     // SIGSTOP: the solver hangs without dying.
-    let (ok, stderr, took, out, pid) = disturb("stall", 3.0, libc::SIGSTOP);
+    let (ok, stderr, took, out, pid) = disturb("stall", 3.0, libc::SIGSTOP, false);
     assert!(!ok, "the run must fail");
     assert!(stderr.contains("within the timeout of 3 s"), "{stderr}");
     assert!(took < 15.0, "the master took {took:.1} s");
@@ -339,4 +353,21 @@ fn a_case_without_the_coupling_or_the_patch_is_refused_with_its_file() {
         "bad_width",
     );
     assert!(e.contains("cosim.openfoam.slice_width"), "{e}");
+}
+
+#[test]
+fn ctrl_c_stops_the_run_and_openfoam_and_keeps_the_outputs() {
+    if !have_openfoam() {
+        return;
+    }
+    let (ok, stderr, took, out, pid) = disturb("interrupt", 60.0, libc::SIGINT, true);
+    assert!(!ok, "an interrupted run exits with an error");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(took < 10.0, "the run took {took:.1} s to stop");
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists(),
+        "OpenFOAM outlived the run"
+    );
+    assert!(nc_values(&out.join("run.nc"), "window_time").len() >= 6);
 }

@@ -76,6 +76,8 @@ pub struct DemPartner<T: Real> {
     outputs_now: Option<Vec<f64>>,
     /// The wave loads of the window being taken.
     loads: Vec<SurfaceLoad>,
+    /// An observer asked the run to end.
+    ended: bool,
     saved: Option<(SimSnapshot<T>, f64, f64)>,
 }
 
@@ -136,6 +138,7 @@ impl<T: Real> DemPartner<T> {
             wall_work: 0.0,
             outputs_now: None,
             loads: Vec::new(),
+            ended: false,
             saved: None,
         })
     }
@@ -349,37 +352,7 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        if !crate::engine::reached(self.sim.time(), t) {
-            return Err(format!(
-                "the engine stands at t = {} s, not at the window's start",
-                self.sim.time()
-            ));
-        }
-        let loads = self.wave_loads(t, h)?;
-        if self.wave.is_some() && self.pressure.is_some() {
-            self.sim.clear_loads();
-            for l in &loads {
-                self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
-            }
-            self.loads = loads;
-        }
-        if let Some((index, point)) = self.wall_point() {
-            let (w, _) = self.wall.expect("a wall point comes from a wall");
-            let old = self.sim.wall_points()[index];
-            let step: f64 = (0..3).map(|k| (point[k] - old[k]) * w.direction[k]).sum();
-            if step != 0.0 {
-                let f = self.sim.wall_forces()[index];
-                let along: f64 = (0..3).map(|k| f[k] * w.direction[k]).sum();
-                self.wall_work -= along * step;
-                self.sim
-                    .set_wall_point(index, point)
-                    .map_err(|e| e.to_string())?;
-            }
-        }
-        self.sim.advance_to(t + h).map_err(|e| e.to_string())?;
-        // The outputs once, at the window's end (booked as the DEM's time, not the master's).
-        self.outputs_now = Some(self.outputs_at(t + h));
-        Ok(())
+        self.step_observed(t, h, None)
     }
 
     fn output(&self, index: usize) -> Vec<f64> {
@@ -425,6 +398,67 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
                 .set_wall_point(index, point)
                 .map_err(|e| e.to_string())?;
         }
+        Ok(())
+    }
+}
+
+impl<T: Real + 'static> DemPartner<T> {
+    /// Whether an observer asked the run to end (at the end of the window it asked in).
+    pub fn ended(&self) -> bool {
+        self.ended
+    }
+
+    /// [`Partner::do_step`], with `after_step` called after every engine step (a study's
+    /// observer); once it returns false it is called no more, the window is finished and
+    /// [`DemPartner::ended`] says so.
+    pub fn step_observed(
+        &mut self,
+        t: f64,
+        h: f64,
+        after_step: Option<&mut dyn FnMut(&dyn Simulator<T>) -> bool>,
+    ) -> Result<(), String> {
+        if !crate::engine::reached(self.sim.time(), t) {
+            return Err(format!(
+                "the engine stands at t = {} s, not at the window's start",
+                self.sim.time()
+            ));
+        }
+        let loads = self.wave_loads(t, h)?;
+        if self.wave.is_some() && self.pressure.is_some() {
+            self.sim.clear_loads();
+            for l in &loads {
+                self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
+            }
+            self.loads = loads;
+        }
+        if let Some((index, point)) = self.wall_point() {
+            let (w, _) = self.wall.expect("a wall point comes from a wall");
+            let old = self.sim.wall_points()[index];
+            let step: f64 = (0..3).map(|k| (point[k] - old[k]) * w.direction[k]).sum();
+            if step != 0.0 {
+                let f = self.sim.wall_forces()[index];
+                let along: f64 = (0..3).map(|k| f[k] * w.direction[k]).sum();
+                self.wall_work -= along * step;
+                self.sim
+                    .set_wall_point(index, point)
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        match after_step {
+            Some(obs) if !self.ended => {
+                while !crate::engine::reached(self.sim.time(), t + h) {
+                    self.sim.step_toward(t + h).map_err(|e| e.to_string())?;
+                    if !obs(&*self.sim) {
+                        self.ended = true;
+                        break;
+                    }
+                }
+                self.sim.advance_to(t + h).map_err(|e| e.to_string())?;
+            }
+            _ => self.sim.advance_to(t + h).map_err(|e| e.to_string())?,
+        }
+        // The outputs once, at the window's end (booked as the DEM's time, not the master's).
+        self.outputs_now = Some(self.outputs_at(t + h));
         Ok(())
     }
 }

@@ -424,6 +424,23 @@ pub fn realisation(
     if let Some(b) = own.breakwater.as_mut() {
         b.packed = Some("packed.json".into());
     }
+    // The co-simulation's files are relative to the original scene file, not to this copy.
+    if let Some(c) = own.cosim.as_mut() {
+        let folder = Path::new(file).parent().unwrap_or(Path::new(""));
+        let absolute = |p: &str| {
+            let joined = folder.join(p);
+            std::fs::canonicalize(&joined)
+                .unwrap_or(joined)
+                .display()
+                .to_string()
+        };
+        if let Some(o) = c.openfoam.as_mut() {
+            o.case = absolute(&o.case);
+        }
+        for f in &mut c.fmu {
+            f.file = absolute(&f.file);
+        }
+    }
     let text = format!(
         "# Realisation of {file} with seed {seed}, written by breakwater run.\n{}",
         toml::to_string(&own).map_err(|e| RunError::Options(format!("scene to TOML: {e}")))?

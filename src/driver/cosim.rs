@@ -3,8 +3,8 @@
 //! run's records, with every exchanged signal recorded per window in the NetCDF output.
 //!
 //! Not supported yet, and refused up front with a message: restarting a co-simulation run
-//! from a checkpoint (the FMUs' states are not in it), periodic checkpoints, and studies'
-//! step observers.
+//! from a checkpoint (the FMUs' states are not in it) and periodic checkpoints. A study's
+//! step observer sees every DEM step inside the windows.
 
 use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
@@ -107,6 +107,7 @@ pub fn build<T: GpuReal>(
             window: spec.window,
             start_time: 0.0,
             end_time: scene.time.end,
+            spin_up: o.spin_up,
             write_interval: o.write_interval.unwrap_or(scene.time.end),
             ranks: o.ranks,
             timeout: o.timeout,
@@ -268,13 +269,15 @@ impl CosimRun {
         v
     }
 
-    /// Advances window by window to `t`, recording each window's exchanged values in `nc`;
-    /// returns `Ok(false)` at the first window end after `stop` is set.
-    pub fn advance_to(
+    /// Advances window by window to `t`, recording each window's exchanged values in `nc`,
+    /// with `observer` (a study's) called after every DEM step; returns `Ok(false)` at the
+    /// first window end after `stop` is set.
+    pub fn advance_to<'o, T: GpuReal>(
         &mut self,
         t: f64,
         stop: &AtomicBool,
         nc: &mut Option<NcWriter>,
+        mut observer: Option<&mut (dyn super::StepObserver<T> + 'o)>,
     ) -> Result<bool, RunError> {
         while !crate::engine::reached(self.master.time(), t) {
             if stop.load(AtomicOrdering::Relaxed) {
@@ -287,14 +290,30 @@ impl CosimRun {
             } else {
                 next
             };
-            self.master
-                .run_to(next)
-                .map_err(|e| RunError::Options(e.to_string()))?;
+            let dem = self.dem;
+            let r = match observer.as_mut() {
+                None => self.master.run_to(next),
+                Some(obs) => self.master.run_to_with(next, &mut |p, partner, t, h| {
+                    (p == dem).then(|| {
+                        let d = partner
+                            .as_any_mut()
+                            .and_then(|a| a.downcast_mut::<DemPartner<T>>())
+                            .expect("the DEM partner is where it was put");
+                        d.step_observed(t, h, Some(&mut |sim| obs.after_step(sim)))
+                    })
+                }),
+            };
+            r.map_err(|e| RunError::Options(e.to_string()))?;
             if let Some(w) = nc.as_mut() {
                 w.exchange(self.master.time(), self.exchanged_now())?;
             }
         }
         Ok(true)
+    }
+
+    /// Whether a step observer asked the run to end (it ends at that window's end).
+    pub fn ended<T: GpuReal>(&self) -> bool {
+        self.dem_partner::<T>().ended()
     }
 
     /// Where the wall time went, the windows and (iterated coupling) the passes.

@@ -492,9 +492,6 @@ fn run_typed<T: GpuReal>(
         if opts.checkpoint_every.is_some() {
             return refuse("a co-simulation run writes no checkpoints (it cannot resume from one); leave out --checkpoint-every");
         }
-        if observer.is_some() {
-            return refuse("a study cannot observe a co-simulation run");
-        }
     }
     let mut sim = engine::build::<T>(&built.model, opts.backend)?;
     if opts.backend == Backend::Gpu {
@@ -669,7 +666,11 @@ fn run_typed<T: GpuReal>(
         let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
         let reached = match (&mut stepper, observer.as_mut()) {
             _ if interrupted => false,
-            (Stepper::Cosim(c), _) => c.advance_to(t, stop, &mut nc)?,
+            (Stepper::Cosim(c), obs) => {
+                let go_on = c.advance_to(t, stop, &mut nc, obs.map(|o| &mut **o))?;
+                ended |= c.ended::<T>();
+                go_on
+            }
             (Stepper::Direct(sim), None) => sim.advance_to_or_stop(t, stop)?,
             (Stepper::Direct(sim), Some(obs)) => {
                 let mut go_on = true;

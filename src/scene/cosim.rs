@@ -34,6 +34,7 @@
 //! ranks = 1                     # MPI ranks (decomposePar, mpirun)
 //! timeout = 120                 # longest wait for one window [s]
 //! write_interval = 1.0          # OpenFOAM writes its fields [s] (default: time.end)
+//! spin_up = 48.0                # the fluid alone first [s]: its clock = the run's + this
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -98,6 +99,10 @@ pub struct OpenFoamPartnerSpec {
     /// How often OpenFOAM writes its fields \[s\] (default: the run's end).
     #[serde(default)]
     pub write_interval: Option<f64>,
+    /// Seconds the fluid runs alone before the coupling starts (the waves travel to the
+    /// structure); its clock is the run's plus this (default 0).
+    #[serde(default)]
+    pub spin_up: f64,
 }
 
 fn openfoam_name() -> String {
@@ -295,6 +300,12 @@ impl CosimSpec {
                         format!("must be a positive number (got {v})"),
                     );
                 }
+            }
+            if !(o.spin_up.is_finite() && o.spin_up >= 0.0) {
+                return e(
+                    "openfoam.spin_up",
+                    format!("must be a time of zero or more in s (got {})", o.spin_up),
+                );
             }
             if !o.still_water_level.is_finite() {
                 return e(

@@ -56,10 +56,13 @@ pub struct OpenFoamSpec {
     pub slice_width: f64,
     /// The coupling window \[s\].
     pub window: f64,
-    /// The run's start and end \[s\].
+    /// The run's start \[s\] (the master's clock).
     pub start_time: f64,
-    /// The run's end \[s\].
+    /// The run's end \[s\] (the master's clock).
     pub end_time: f64,
+    /// Seconds the fluid runs alone first (the waves reach the structure), from the case's
+    /// time 0: the fluid's clock is the master's plus this.
+    pub spin_up: f64,
     /// How often OpenFOAM writes its fields \[s\] (a multiple of the window; restarts start
     /// from these).
     pub write_interval: f64,
@@ -379,34 +382,62 @@ impl OpenFoamPartner {
         }
         let work = s.work.clone();
         copy_case(&s.case, &work).map_err(e)?;
-        let t0 = time_name(s.start_time);
-        if !work.join(&t0).exists() {
-            if s.start_time == 0.0 && work.join("0.orig").is_dir() {
-                copy_case(&work.join("0.orig"), &work.join("0")).map_err(e)?;
-            } else {
-                return Err(e(format!(
-                    "{} has no start time folder {t0}",
-                    s.case.display()
-                )));
+        // The fluid's clock: the master's plus the spin-up.
+        let t_fluid = s.start_time + s.spin_up;
+        if s.start_time == 0.0 && !work.join("0").exists() && work.join("0.orig").is_dir() {
+            copy_case(&work.join("0.orig"), &work.join("0")).map_err(e)?;
+        }
+        let t0 = time_name(t_fluid);
+        let first = if s.spin_up > 0.0 {
+            "0".to_string()
+        } else {
+            t0.clone()
+        };
+        if !work.join(&first).exists() {
+            return Err(e(format!(
+                "{} has no start time folder {first} (nor 0.orig)",
+                s.case.display()
+            )));
+        }
+        if !work.join("constant/polyMesh/boundary").exists() {
+            run_tool(&work, "blockMesh", &[], "log.blockMesh").map_err(e)?;
+            if first == "0" && work.join("system/setFieldsDict").exists() {
+                run_tool(&work, "setFields", &[], "log.setFields").map_err(e)?;
             }
         }
         // Its top-level times by text (foamDictionary would drop the #includeIfPresent).
-        let mut control = text.clone();
-        for (entry, value) in [
-            ("startFrom", "startTime".to_string()),
-            ("startTime", t0.clone()),
-            ("endTime", time_name(s.end_time)),
-            ("stopAt", "endTime".into()),
-            ("writeControl", "adjustable".into()),
-            ("writeInterval", format!("{:e}", s.write_interval)),
-            ("timeFormat", "general".into()),
-            ("timePrecision", "12".into()),
-            ("adjustTimeStep", "yes".into()),
-        ] {
-            control = set_top_level(&control, entry, &value);
+        let write_control = |start: &str, end: f64, interval: f64| -> Result<(), String> {
+            let mut control = text.clone();
+            for (entry, value) in [
+                ("startFrom", "startTime".to_string()),
+                ("startTime", start.to_string()),
+                ("endTime", time_name(end)),
+                ("stopAt", "endTime".into()),
+                ("writeControl", "adjustable".into()),
+                ("writeInterval", format!("{interval:e}")),
+                ("timeFormat", "general".into()),
+                ("timePrecision", "12".into()),
+                ("adjustTimeStep", "yes".into()),
+            ] {
+                control = set_top_level(&control, entry, &value);
+            }
+            std::fs::write(work.join("system/controlDict"), control)
+                .map_err(|err| e(err.to_string()))
+        };
+        if s.spin_up > 0.0 {
+            // The fluid alone until the waves have reached the structure, writing its fields
+            // at the spin-up's end, where the coupling starts.
+            write_control("0", s.spin_up, s.spin_up)?;
+            std::fs::write(work.join("system/breakwaterCoupling"), "// (spin-up)\n")
+                .map_err(|err| e(err.to_string()))?;
+            run_tool(&work, "interFoam", &[], "log.spinUp").map_err(e)?;
+            if !work.join(&t0).exists() {
+                return Err(e(format!(
+                    "the spin-up wrote no time folder {t0} (log.spinUp)"
+                )));
+            }
         }
-        std::fs::write(work.join("system/controlDict"), control)
-            .map_err(|err| e(err.to_string()))?;
+        write_control(&t0, s.end_time + s.spin_up, s.write_interval)?;
         std::fs::write(
             work.join("system/breakwaterCoupling"),
             coupling_dict(&s.patch, s.window),
@@ -417,12 +448,6 @@ impl OpenFoamPartner {
             initial_dict(&s.patch),
         )
         .map_err(|err| e(err.to_string()))?;
-        if !work.join("constant/polyMesh/boundary").exists() {
-            run_tool(&work, "blockMesh", &[], "log.blockMesh").map_err(e)?;
-            if s.start_time == 0.0 && work.join("system/setFieldsDict").exists() {
-                run_tool(&work, "setFields", &[], "log.setFields").map_err(e)?;
-            }
-        }
         let boundary = std::fs::read_to_string(work.join("constant/polyMesh/boundary"))
             .map_err(|err| e(err.to_string()))?;
         if !boundary.split_whitespace().any(|w| w == s.patch.as_str()) {
@@ -461,7 +486,7 @@ impl OpenFoamPartner {
         let body = std::fs::read_to_string(&raw).map_err(|err| e(err.to_string()))?;
         let first = protocol::parse_exchange(&format!(
             "# breakwater exchange: window 0 time {}\n{body}",
-            s.start_time
+            t_fluid
         ))
         .map_err(|m| e(format!("{}: {m}", raw.display())))?;
         let (elevation, pressure) = protocol::profile(&first, s.still_water_level);
@@ -821,7 +846,7 @@ impl Partner for OpenFoamPartner {
         let mine = Instant::now();
         self.release()?;
         self.exchange_seconds += mine.elapsed().as_secs_f64();
-        let ex = self.wait_for(k, expected)?;
+        let ex = self.wait_for(k, expected + self.spec.spin_up)?;
         let mine = Instant::now();
         let (z, p) = protocol::profile(&ex, self.spec.still_water_level);
         if z.len() != self.elevation.len() {
@@ -833,7 +858,7 @@ impl Partner for OpenFoamPartner {
         }
         self.elevation = z;
         self.pressure = p;
-        let f = self.force_at(expected)?;
+        let f = self.force_at(expected + self.spec.spin_up)?;
         self.patch_force = f[0] * self.spec.slice_width / self.spec.flume_depth;
         self.window = k;
         self.exchange_seconds += mine.elapsed().as_secs_f64();
