@@ -122,6 +122,7 @@ fn main() {
         write_interval: end,
         ranks,
         timeout: 600.0,
+        pressure: breakwater::cosim::openfoam::PressureKind::Total,
     };
     let wall = std::time::Instant::now();
     let mut p = OpenFoamPartner::new(&spec).unwrap_or_else(|e| panic!("{e}"));

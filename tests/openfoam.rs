@@ -83,6 +83,7 @@ patch = "caisson"
 still_water_level = 15.0
 slice_width = {width}
 timeout = {timeout}
+pressure = "total"
 [[cosim.connect]]
 from = "flume.wave_elevation"
 to = "dem.wave_elevation"
@@ -370,4 +371,57 @@ fn ctrl_c_stops_the_run_and_openfoam_and_keeps_the_outputs() {
         "OpenFOAM outlived the run"
     );
     assert!(nc_values(&out.join("run.nc"), "window_time").len() >= 6);
+}
+
+#[test]
+fn the_wave_pressure_is_openfoams_less_the_still_waters() {
+    if !have_openfoam() {
+        return;
+    }
+    // pressure = "wave": the still water's rho g (swl - z) is taken off every face, and its
+    // force off OpenFOAM's. In the still flume (the waves take 24 s to arrive) both are left
+    // with the case's own departure from the exact hydrostatic pressure: small against the
+    // still water's force, and the same on both sides.
+    let d = scratch("wave");
+    let file = d.join("scene.toml");
+    std::fs::write(
+        &file,
+        scene(0.25, 60.0).replace("pressure = \"total\"", "pressure = \"wave\""),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let r = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let nc = out.join("run.nc");
+    let still = 1030.0 * 9.81 * 15.0 * 15.0 / 2.0 * SLICE_WIDTH;
+    let received = nc_values(&nc, "exchange_dem_wave_force");
+    let openfoam = nc_values(&nc, "exchange_flume_patch_force");
+    let pressure = nc_values(&nc, "exchange_flume_wave_pressure");
+    assert_eq!(received.len(), 6);
+    for k in 1..6 {
+        assert!(
+            openfoam[k].abs() < 0.01 * still,
+            "window {k}: {} N left of {still} N",
+            openfoam[k]
+        );
+        assert!(
+            (received[k] - openfoam[k]).abs() < 2e-3 * still,
+            "window {k}: the DEM received {} N, OpenFOAM less the still water {} N",
+            received[k],
+            openfoam[k]
+        );
+        // Every face's pressure is within 1 kPa of zero (the still water's is up to 152 kPa).
+        let row = &pressure[k * 100..(k + 1) * 100];
+        assert!(
+            row.iter().all(|p| p.abs() < 1e3),
+            "window {k}: {:?}",
+            row.iter().fold(0.0f64, |a, p| a.max(p.abs()))
+        );
+    }
 }

@@ -35,6 +35,9 @@ use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::physics::goda::GodaPressure;
 use crate::real::Real;
 
+/// A study's step observer as the DEM partner calls it: false ends the run.
+pub type AfterStep<'a, T> = dyn FnMut(&dyn Simulator<T>) -> bool + 'a;
+
 /// The wave the DEM partner takes as a profile.
 #[derive(Clone, Debug)]
 pub struct DemWave {
@@ -415,7 +418,7 @@ impl<T: Real + 'static> DemPartner<T> {
         &mut self,
         t: f64,
         h: f64,
-        after_step: Option<&mut dyn FnMut(&dyn Simulator<T>) -> bool>,
+        after_step: Option<&mut AfterStep<T>>,
     ) -> Result<(), String> {
         if !crate::engine::reached(self.sim.time(), t) {
             return Err(format!(

@@ -9,7 +9,7 @@
 use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
 use crate::cosim::fmu::{FmuPartner, FmuSpec};
-use crate::cosim::openfoam::{OpenFoamPartner, OpenFoamSpec};
+use crate::cosim::openfoam::{OpenFoamPartner, OpenFoamSpec, PressureKind};
 use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner};
 use crate::engine::gpu::GpuReal;
 use crate::engine::Simulator;
@@ -111,6 +111,12 @@ pub fn build<T: GpuReal>(
             write_interval: o.write_interval.unwrap_or(scene.time.end),
             ranks: o.ranks,
             timeout: o.timeout,
+            pressure: match o.pressure.as_str() {
+                "total" => PressureKind::Total,
+                _ => PressureKind::Wave {
+                    rho: o.water_density,
+                },
+            },
         })
         .map_err(setup)?;
         partners.push(Box::new(p));

@@ -35,6 +35,8 @@
 //! timeout = 120                 # longest wait for one window [s]
 //! write_interval = 1.0          # OpenFOAM writes its fields [s] (default: time.end)
 //! spin_up = 48.0                # the fluid alone first [s]: its clock = the run's + this
+//! pressure = "wave"             # p less the still water's rho g (swl - z); or "total"
+//! water_density = 1030.0        # for "wave" [kg/m^3]: the case's water rho
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -99,12 +101,25 @@ pub struct OpenFoamPartnerSpec {
     /// How often OpenFOAM writes its fields \[s\] (default: the run's end).
     #[serde(default)]
     pub write_interval: Option<f64>,
+    /// "wave" (default): OpenFOAM's p less the still water's rho g (swl - z); "total": p as
+    /// it is.
+    #[serde(default = "wave_pressure")]
+    pub pressure: String,
+    /// The water's density for "wave" \[kg/m^3\] (default 1030; must be the case's).
+    #[serde(default = "sea_water")]
+    pub water_density: f64,
     /// Seconds the fluid runs alone before the coupling starts (the waves travel to the
     /// structure); its clock is the run's plus this (default 0).
     #[serde(default)]
     pub spin_up: f64,
 }
 
+fn wave_pressure() -> String {
+    "wave".into()
+}
+fn sea_water() -> f64 {
+    1030.0
+}
 fn openfoam_name() -> String {
     "openfoam".into()
 }
@@ -300,6 +315,21 @@ impl CosimSpec {
                         format!("must be a positive number (got {v})"),
                     );
                 }
+            }
+            if !matches!(o.pressure.as_str(), "wave" | "total") {
+                return e(
+                    "openfoam.pressure",
+                    format!("must be \"wave\" or \"total\" (got \"{}\")", o.pressure),
+                );
+            }
+            if !(o.water_density.is_finite() && o.water_density > 0.0) {
+                return e(
+                    "openfoam.water_density",
+                    format!(
+                        "must be a positive density in kg/m^3 (got {})",
+                        o.water_density
+                    ),
+                );
             }
             if !(o.spin_up.is_finite() && o.spin_up >= 0.0) {
                 return e(

@@ -70,6 +70,24 @@ pub struct OpenFoamSpec {
     pub ranks: usize,
     /// Longest wait for one window \[s\].
     pub timeout: f64,
+    /// Which pressure the partner gives.
+    pub pressure: PressureKind,
+}
+
+/// The pressure the OpenFOAM partner gives the DEM.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PressureKind {
+    /// OpenFOAM's `p` as it is (gauge: the still water's hydrostatic pressure included).
+    Total,
+    /// `p` less the still water's `rho g (swl - z)` below the still water level: the wave's
+    /// pressure, what Goda's profile gives (the still water's own push is balanced on the
+    /// blocks and by the water behind the caisson, which the DEM does not model). `rho` is
+    /// the case's water density (checked against constant/transportProperties) and `g` its
+    /// gravity (constant/g).
+    Wave {
+        /// The water's density \[kg/m^3\].
+        rho: f64,
+    },
 }
 
 /// What the solver side sends the master.
@@ -92,6 +110,9 @@ pub struct OpenFoamPartner {
     elevation: Vec<f64>,
     pressure: Vec<f64>,
     patch_force: f64,
+    /// The still water's pressure per face and force per metre, taken off in
+    /// [`PressureKind::Wave`] (zero otherwise).
+    still: (Vec<f64>, f64),
     exchange_log: std::fs::File,
     force_offset: u64,
     force_tail: String,
@@ -207,6 +228,61 @@ fn mkfifo(path: &Path) -> Result<(), String> {
 fn is_root() -> bool {
     // SAFETY: geteuid has no preconditions.
     unsafe { libc::geteuid() == 0 }
+}
+
+/// The case's gravity's magnitude, from `constant/g` \[m/s^2\].
+fn case_gravity(work: &Path) -> Result<f64, String> {
+    let path = work.join("constant/g");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("value"))
+        .ok_or_else(|| format!("{}: no value entry", path.display()))?;
+    let v: Vec<f64> = line
+        .replace(['(', ')', ';'], " ")
+        .split_whitespace()
+        .skip(1)
+        .map(|w| w.parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{}: value is not a vector: \"{line}\"", path.display()))?;
+    if v.len() != 3 {
+        return Err(format!(
+            "{}: value is not a vector: \"{line}\"",
+            path.display()
+        ));
+    }
+    Ok((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+}
+
+/// Checks the scene's water density against the case's (`water { rho ...; }` in
+/// `constant/transportProperties`, where it is written so).
+fn check_water_density(work: &Path, rho: f64) -> Result<(), String> {
+    let path = work.join("constant/transportProperties");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let Some(start) = text.find("\nwater") else {
+        return Ok(());
+    };
+    let block = &text[start..];
+    let block = &block[..block.find('}').unwrap_or(block.len())];
+    let case_rho = block.lines().find_map(|l| {
+        let mut w = l.split_whitespace();
+        (w.next() == Some("rho"))
+            .then(|| {
+                w.last()
+                    .and_then(|v| v.trim_end_matches(';').parse::<f64>().ok())
+            })
+            .flatten()
+    });
+    match case_rho {
+        Some(c) if (c - rho).abs() > 1e-9 * rho => Err(format!(
+            "water_density is {rho} kg/m^3 but {} gives the water rho {c}",
+            path.display()
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The coupling's function objects for `system/breakwaterCoupling`.
@@ -489,7 +565,24 @@ impl OpenFoamPartner {
             t_fluid
         ))
         .map_err(|m| e(format!("{}: {m}", raw.display())))?;
-        let (elevation, pressure) = protocol::profile(&first, s.still_water_level);
+        let (elevation, mut pressure) = protocol::profile(&first, s.still_water_level);
+        let still = match s.pressure {
+            PressureKind::Total => (vec![0.0; elevation.len()], 0.0),
+            PressureKind::Wave { rho } => {
+                let g = case_gravity(&work).map_err(e)?;
+                check_water_density(&work, rho).map_err(e)?;
+                (
+                    elevation
+                        .iter()
+                        .map(|z| protocol::still_water_pressure(*z, rho, g))
+                        .collect(),
+                    protocol::still_water_force(&elevation, rho, g),
+                )
+            }
+        };
+        for (p, q) in pressure.iter_mut().zip(&still.0) {
+            *p -= q;
+        }
         if s.ranks > 1 {
             foam_set(
                 &work,
@@ -612,6 +705,7 @@ impl OpenFoamPartner {
             elevation,
             pressure,
             patch_force: 0.0,
+            still,
             exchange_log,
             force_offset: 0,
             force_tail: String::new(),
@@ -857,9 +951,10 @@ impl Partner for OpenFoamPartner {
             ));
         }
         self.elevation = z;
-        self.pressure = p;
+        self.pressure = p.iter().zip(&self.still.0).map(|(p, q)| p - q).collect();
         let f = self.force_at(expected + self.spec.spin_up)?;
-        self.patch_force = f[0] * self.spec.slice_width / self.spec.flume_depth;
+        self.patch_force = (f[0] - self.still.1 * self.spec.flume_depth) * self.spec.slice_width
+            / self.spec.flume_depth;
         self.window = k;
         self.exchange_seconds += mine.elapsed().as_secs_f64();
         writeln!(

@@ -156,6 +156,36 @@ pub fn profile(ex: &FluidExchange, swl: f64) -> (Vec<f64>, Vec<f64>) {
     (z.iter().map(|z| z - swl).collect(), p)
 }
 
+/// The still water's pressure at elevation `z` above the still water level: `rho g (-z)`
+/// below it, 0 above \[Pa\].
+pub fn still_water_pressure(z: f64, rho: f64, g: f64) -> f64 {
+    rho * g * (-z).max(0.0)
+}
+
+/// The heights of a profile's faces: each face reaches halfway to its neighbours, the end
+/// faces as far again beyond their centres \[m\].
+pub fn face_heights(z: &[f64]) -> Vec<f64> {
+    let n = z.len();
+    (0..n)
+        .map(|i| match (i, n) {
+            (_, 1) => 0.0,
+            (0, _) => z[1] - z[0],
+            (i, n) if i == n - 1 => z[n - 1] - z[n - 2],
+            (i, _) => 0.5 * (z[i + 1] - z[i - 1]),
+        })
+        .collect()
+}
+
+/// The still water's force per metre on the faces of a profile at elevations `z`:
+/// the sum of [`still_water_pressure`] times [`face_heights`] \[N/m\] (what OpenFOAM's
+/// `forces` gives for still water on the same faces, to the discretisation).
+pub fn still_water_force(z: &[f64], rho: f64, g: f64) -> f64 {
+    z.iter()
+        .zip(face_heights(z))
+        .map(|(z, dz)| still_water_pressure(*z, rho, g) * dz)
+        .sum()
+}
+
 /// The last line of an OpenFOAM `forces` function object's `force.dat` at `time` (within
 /// `tol`): the pressure force (the second vector) \[N\].
 pub fn pressure_force_at(force_dat: &str, time: f64, tol: f64) -> Option<[f64; 3]> {
@@ -194,6 +224,16 @@ mod tests {
         let bad = parse_exchange("# breakwater exchange: window 3 time 0.15\n270 0.5 x 1\n");
         assert!(bad.unwrap_err().contains("line 2"));
         assert!(parse_exchange("hello").unwrap_err().contains("line 1"));
+    }
+
+    #[test]
+    fn the_still_waters_share_is_rho_g_depth_on_each_face() {
+        // Faces 1 m high centred at -1.5, -0.5, 0.5: 1030 * 9.81 * (1.5 + 0.5) per metre.
+        let z = [-1.5, -0.5, 0.5];
+        assert_eq!(face_heights(&z), vec![1.0, 1.0, 1.0]);
+        let f = still_water_force(&z, 1030.0, 9.81);
+        assert!((f - 1030.0 * 9.81 * 2.0).abs() < 1e-9, "{f}");
+        assert_eq!(still_water_pressure(0.5, 1030.0, 9.81), 0.0);
     }
 
     #[test]
