@@ -11,7 +11,9 @@
 //!   pressure over the hydrostatic at each face height and the largest wave force per metre,
 //!   against Goda (H_D = 3 m, T = 12 s, h = h' = d = 15 m, h_c = 10 m, no mound).
 //! - NX NZ: the mesh (default 108 100: 2.5 m x 0.25 m cells); END: simulated seconds (default
-//!   96: the ramp of 24 s and six periods; the last three are analysed); WINDOW: the exchange window (default 0.1 s);
+//!   96 absorbing, the last three periods analysed; 66 wall, the last 16 s analysed: the wave
+//!   maker's active absorption of the wall's reflection drives alpha out of [0, 1] next to
+//!   the inlet after 66 s, and interFoam fails near 85 s); WINDOW: the exchange window (default 0.1 s);
 //!   RANKS: MPI ranks (default 1).
 //!
 //! It prints the wall time per window (the exchange's cost is in BENCHMARKS.md).
@@ -75,7 +77,7 @@ fn main() {
     let variant = args.first().map(String::as_str).unwrap_or("wall");
     let nx: usize = args.get(1).map_or(108, |a| a.parse().unwrap());
     let nz: usize = args.get(2).map_or(100, |a| a.parse().unwrap());
-    let end: f64 = args.get(3).map_or(96.0, |a| a.parse().unwrap());
+    let end: f64 = args.get(3).map_or(if variant == "absorbing" { 96.0 } else { 66.0 }, |a| a.parse().unwrap());
     let window: f64 = args.get(4).map_or(0.1, |a| a.parse().unwrap());
     let ranks: usize = args.get(5).map_or(1, |a| a.parse().unwrap());
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -173,8 +175,9 @@ fn main() {
         "Stokes II: H = {H} m, T = {T} s, L = {:.2} m, crest {crest:.3} m, trough {trough:.3} m",
         2.0 * std::f64::consts::PI / k
     );
-    // The last three periods (after the ramp and the wave's travel).
-    let from = end - 3.0 * T - 1.0;
+    // The analysed span: the last three periods (absorbing), the last 16 s (wall).
+    let span = if variant == "absorbing" { 3.0 * T + 1.0 } else { 16.0 };
+    let from = end - span;
     for (g, x) in GAUGES.iter().enumerate() {
         let (t, e): (Vec<f64>, Vec<f64>) = tg
             .iter()
@@ -231,7 +234,7 @@ fn main() {
     })
     .expect("Goda");
     let last: Vec<&(f64, Vec<f64>, Vec<f64>, f64)> =
-        rows.iter().filter(|r| r.0 >= end - 3.0 * T).collect();
+        rows.iter().filter(|r| r.0 >= from).collect();
     let z = &rows[0].1;
     let f_hydro = RHO * G * DEPTH * DEPTH / 2.0;
     let (t_peak, f_peak) = last

@@ -285,8 +285,10 @@ fn check_water_density(work: &Path, rho: f64) -> Result<(), String> {
     }
 }
 
-/// The coupling's function objects for `system/breakwaterCoupling`.
-fn coupling_dict(patch: &str, window: f64) -> String {
+/// The coupling's function objects for `system/breakwaterCoupling`: the patch's pressures
+/// (`surfaces`), its force (`forces`) and the handshake (`systemCall`), each at every window's
+/// end. (Public for the overhead benchmark, which runs the first two without the third.)
+pub fn coupling_dict(patch: &str, window: f64) -> String {
     format!(
         r#"// Written by breakwater's OpenFOAM partner: the wall patch's pressures and force at every
 // coupling window's end ({window} s), then the handshake (src/cosim/openfoam/protocol.rs).
@@ -670,7 +672,10 @@ impl OpenFoamPartner {
         }
         cmd.arg("--pdeathsig=KILL").arg("--");
         if s.ranks > 1 {
+            // Ranks that wait (on rank 0's handshake) yield the core instead of spinning on it:
+            // the DEM needs it meanwhile.
             cmd.args(["mpirun", "-np", &s.ranks.to_string(), "--oversubscribe"]);
+            cmd.args(["--mca", "mpi_yield_when_idle", "1"]);
             cmd.args(["interFoam", "-parallel"]);
         } else {
             cmd.arg("interFoam");

@@ -34,17 +34,30 @@ pub const RELEASE: &str = "release";
 pub const SYNC_SCRIPT: &str = r##"#!/bin/sh
 # breakwater's window handshake (src/cosim/openfoam/protocol.rs): OpenFOAM's systemCall runs it
 # at every coupling window's end. It hands the wall pressures over and waits for the release.
+# Under MPI every rank runs it; rank 0 speaks for all (the others wait for it in the next time
+# step's communication).
+[ "${OMPI_COMM_WORLD_RANK:-${PMI_RANK:-0}}" = "0" ] || exit 0
+# Shell builtins where they serve (each program started costs a fork and an exec): two
+# programs (mv, rm) per window.
 ex=breakwater
-k=$(( $(cat $ex/window 2>/dev/null || echo 0) + 1 ))
-n=$(ls -d postProcessing/$1/*/ 2>/dev/null | wc -l)
-if [ "$n" -ne 1 ]; then
-    echo "breakwater sync: expected one time folder in postProcessing/$1, found $n" >&2
+name=$1
+k=0
+[ -f $ex/window ] && read k < $ex/window
+k=$((k + 1))
+set -- postProcessing/$name/*/
+if [ $# -ne 1 ] || [ ! -d "$1" ]; then
+    echo "breakwater sync: expected one time folder in postProcessing/$name, found: $*" >&2
     echo "$k error" > $ex/ready
     exit 1
 fi
-d=$(ls -d postProcessing/$1/*/)
-t=$(basename "$d")
-{ echo "# breakwater exchange: window $k time $t"; cat "$d"*.raw; } > $ex/fluid.tmp || exit 1
+d=${1%/}
+t=${d##*/}
+{
+    echo "# breakwater exchange: window $k time $t"
+    for f in "$d"/*.raw; do
+        while IFS= read -r line; do echo "$line"; done < "$f"
+    done
+} > $ex/fluid.tmp || exit 1
 mv $ex/fluid.tmp $ex/fluid_$k.dat
 rm -rf "$d"
 echo $k > $ex/window
