@@ -77,7 +77,11 @@ fn main() {
     let variant = args.first().map(String::as_str).unwrap_or("wall");
     let nx: usize = args.get(1).map_or(108, |a| a.parse().unwrap());
     let nz: usize = args.get(2).map_or(100, |a| a.parse().unwrap());
-    let end: f64 = args.get(3).map_or(if variant == "absorbing" { 96.0 } else { 66.0 }, |a| a.parse().unwrap());
+    let end: f64 = args
+        .get(3)
+        .map_or(if variant == "absorbing" { 96.0 } else { 66.0 }, |a| {
+            a.parse().unwrap()
+        });
     let window: f64 = args.get(4).map_or(0.1, |a| a.parse().unwrap());
     let ranks: usize = args.get(5).map_or(1, |a| a.parse().unwrap());
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -125,6 +129,7 @@ fn main() {
         ranks,
         timeout: 600.0,
         pressure: breakwater::cosim::openfoam::PressureKind::Total,
+        resume: false,
     };
     let wall = std::time::Instant::now();
     let mut p = OpenFoamPartner::new(&spec).unwrap_or_else(|e| panic!("{e}"));
@@ -176,7 +181,11 @@ fn main() {
         2.0 * std::f64::consts::PI / k
     );
     // The analysed span: the last three periods (absorbing), the last 16 s (wall).
-    let span = if variant == "absorbing" { 3.0 * T + 1.0 } else { 16.0 };
+    let span = if variant == "absorbing" {
+        3.0 * T + 1.0
+    } else {
+        16.0
+    };
     let from = end - span;
     for (g, x) in GAUGES.iter().enumerate() {
         let (t, e): (Vec<f64>, Vec<f64>) = tg
@@ -233,8 +242,7 @@ fn main() {
         ..breakwater_goda::GodaInput::paper()
     })
     .expect("Goda");
-    let last: Vec<&(f64, Vec<f64>, Vec<f64>, f64)> =
-        rows.iter().filter(|r| r.0 >= from).collect();
+    let last: Vec<&(f64, Vec<f64>, Vec<f64>, f64)> = rows.iter().filter(|r| r.0 >= from).collect();
     let z = &rows[0].1;
     let f_hydro = RHO * G * DEPTH * DEPTH / 2.0;
     let (t_peak, f_peak) = last

@@ -62,7 +62,10 @@ fn alone(case: &Path, scratch: &Path, n: usize, w: f64) -> f64 {
     // As the partner sets them: the end, and one field write there.
     let text = text
         .replace("endTime         60;", &format!("endTime {};", n as f64 * w))
-        .replace("writeInterval   12;", &format!("writeInterval {};", n as f64 * w));
+        .replace(
+            "writeInterval   12;",
+            &format!("writeInterval {};", n as f64 * w),
+        );
     std::fs::write(&control, text).unwrap();
     let t = Instant::now();
     foam(&dir, "interFoam");
@@ -89,6 +92,7 @@ fn coupled(case: &Path, scratch: &Path, n: usize, w: f64, ranks: usize) -> f64 {
         ranks,
         timeout: 120.0,
         pressure: PressureKind::Total,
+        resume: false,
     };
     let mut p = OpenFoamPartner::new(&spec).unwrap_or_else(|e| panic!("{e}"));
     let t = Instant::now();
@@ -129,9 +133,20 @@ fn main() {
     let (m2, l2, h2) = stats(&mut c2);
     let (om, o0, o1) = stats(&mut over.clone());
     println!("{n} windows of {w} s, {repeats} interleaved repeats (median, min-max):");
-    println!("  interFoam alone            {am:.2} s ({a0:.2}-{a1:.2}): {:.1} ms per window", 1e3 * am / n as f64);
-    println!("  coupled, 1 rank            {m1:.2} s ({l1:.2}-{h1:.2}): {:.1} ms per window", 1e3 * m1 / n as f64);
+    println!(
+        "  interFoam alone            {am:.2} s ({a0:.2}-{a1:.2}): {:.1} ms per window",
+        1e3 * am / n as f64
+    );
+    println!(
+        "  coupled, 1 rank            {m1:.2} s ({l1:.2}-{h1:.2}): {:.1} ms per window",
+        1e3 * m1 / n as f64
+    );
     println!("  coupled, 2 ranks           {m2:.2} s ({l2:.2}-{h2:.2}): {:.1} ms per window (speed-up {:.2})", 1e3 * m2 / n as f64, m1 / m2);
-    println!("  exchange cost per window   {:.1} ms ({:.1}-{:.1}), paired per repeat", 1e3 * om, 1e3 * o0, 1e3 * o1);
+    println!(
+        "  exchange cost per window   {:.1} ms ({:.1}-{:.1}), paired per repeat",
+        1e3 * om,
+        1e3 * o0,
+        1e3 * o1
+    );
     let _ = std::fs::remove_dir_all(&scratch);
 }

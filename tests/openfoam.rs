@@ -425,3 +425,124 @@ fn the_wave_pressure_is_openfoams_less_the_still_waters() {
         );
     }
 }
+
+#[test]
+fn a_coupled_run_restarts_from_its_checkpoint_with_openfoam_at_the_same_time() {
+    if !have_openfoam() {
+        return;
+    }
+    let d = scratch("restart");
+    let file = d.join("scene.toml");
+    std::fs::write(&file, scene(1.0, 60.0)).unwrap();
+    let run = |out: &Path, extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_breakwater"))
+            .arg("run")
+            .arg(&file)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    // Uninterrupted.
+    let whole = d.join("whole");
+    let r = run(&whole, &[]).wait_with_output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // Checkpoints every 0.5 s; the run is interrupted (SIGINT, as Ctrl-C) after 13 windows,
+    // then restarted from the checkpoint at 0.5 s (an interrupted co-simulation writes no
+    // checkpoint of its own: the fluid has no fields at that time). (A SIGKILL of the run left
+    // run.nc unreadable to HDF5 in one try: NetCDF-4's own limit, see issue 14.)
+    let cut = d.join("cut");
+    let mut child = run(&cut, &["--checkpoint-every", "0.5"]);
+    let csv = cut.join("openfoam/breakwater/exchange.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&csv).map_or(0, |s| s.lines().count()) < 14 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no 13 windows");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(cut.join("checkpoint.json").exists());
+    let pid = foam_pid(&cut);
+    // SAFETY: a signal to the run this test started.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let r = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(stderr.contains("--restart"), "{stderr}");
+    let gone = Instant::now();
+    while !(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists()) {
+        assert!(
+            gone.elapsed() < Duration::from_secs(5),
+            "OpenFOAM outlived its master"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let r = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .arg("run")
+        .arg("--restart")
+        .arg(cut.join("checkpoint.json"))
+        .output()
+        .unwrap();
+    assert!(
+        r.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&r.stdout),
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let nc = |dir: &Path, v: &str| nc_values(&dir.join("run.nc"), v);
+    let times = nc(&cut, "window_time");
+    assert_eq!(times.len(), 21, "{times:?}");
+    for (k, t) in times.iter().enumerate() {
+        assert!((t - 0.05 * k as f64).abs() < 1e-9, "window {k} at {t}");
+    }
+    // OpenFOAM went on from its fields at 0.5 s: its force is the uninterrupted run's.
+    let (a, b) = (
+        nc(&whole, "exchange_flume_patch_force"),
+        nc(&cut, "exchange_flume_patch_force"),
+    );
+    for k in 1..21 {
+        let rel = (a[k] - b[k]).abs() / a[k];
+        assert!(
+            rel < 1e-4,
+            "window {k}: {} against {} ({rel:.1e})",
+            b[k],
+            a[k]
+        );
+    }
+    let dem = nc(&cut, "exchange_dem_wave_force");
+    for k in 1..21 {
+        assert!(((dem[k] - b[k]) / b[k]).abs() < 5e-3, "window {k}");
+    }
+    // The exchange log: windows 1 to 13 or more, then 11 to 20 again after the restart.
+    let log = std::fs::read_to_string(&csv).unwrap();
+    let windows: Vec<u64> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    let restart = windows.iter().rposition(|w| *w == 11).unwrap();
+    assert_eq!(
+        windows[restart..],
+        (11..=20).collect::<Vec<u64>>()[..],
+        "{log}"
+    );
+}
+
+#[test]
+fn openfoam_dies_with_a_killed_master() {
+    if !have_openfoam() {
+        return;
+    }
+    // SIGKILL leaves the master no clean-up: the solver goes by its parent-death signal.
+    let (ok, _, _, _, pid) = disturb("orphan", 60.0, libc::SIGKILL, true);
+    assert!(!ok);
+    let gone = Instant::now();
+    while !(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists()) {
+        assert!(
+            gone.elapsed() < Duration::from_secs(5),
+            "OpenFOAM outlived its killed master"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}

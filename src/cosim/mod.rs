@@ -401,6 +401,13 @@ impl Master {
         self.time
     }
 
+    /// Starts the partners' clock at `t` (a restart's time), on the window grid's `t / window`-th
+    /// window end.
+    pub fn start_at(&mut self, t: f64) {
+        self.time = t;
+        self.window_end = t;
+    }
+
     /// Windows taken.
     pub fn windows(&self) -> u64 {
         self.windows

@@ -2,9 +2,10 @@
 //! the built-in Goda wave, FMUs) and a [`Master`], advanced window by window between the
 //! run's records, with every exchanged signal recorded per window in the NetCDF output.
 //!
-//! Not supported yet, and refused up front with a message: restarting a co-simulation run
-//! from a checkpoint (the FMUs' states are not in it) and periodic checkpoints. A study's
-//! step observer sees every DEM step inside the windows.
+//! A run with the DEM, the built-in Goda wave and an OpenFOAM case restarts from a periodic
+//! checkpoint (the fluid from its fields at that time, which it writes at every checkpoint's
+//! time); one with FMUs does not (their states are not in the checkpoint) and is refused up
+//! front. A study's step observer sees every DEM step inside the windows.
 
 use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
@@ -38,8 +39,12 @@ pub fn build<T: GpuReal>(
     spec: &CosimSpec,
     scene_file: &str,
     out: Option<&std::path::Path>,
+    checkpoint_every: Option<f64>,
+    resumed: bool,
     sim: Box<dyn Simulator<T>>,
 ) -> Result<CosimRun, RunError> {
+    // A restart starts at its checkpoint's time.
+    let t0 = sim.time();
     let wave = match (&built.wave, &scene.wave) {
         (Some(w), Some(ws)) => Some((w.clone(), ws.swl)),
         _ => None,
@@ -78,7 +83,7 @@ pub fn build<T: GpuReal>(
             name,
             w.pressure.clone(),
             w.schedule.clone(),
-            0.0,
+            t0,
         )));
     }
     let mut connections = Vec::new();
@@ -105,10 +110,14 @@ pub fn build<T: GpuReal>(
             flume_depth: o.flume_depth,
             slice_width: o.slice_width,
             window: spec.window,
-            start_time: 0.0,
+            start_time: t0,
             end_time: scene.time.end,
             spin_up: o.spin_up,
-            write_interval: o.write_interval.unwrap_or(scene.time.end),
+            // Fields at every checkpoint's time, for a restart.
+            write_interval: checkpoint_every
+                .or(o.write_interval)
+                .unwrap_or(scene.time.end),
+            resume: resumed,
             ranks: o.ranks,
             timeout: o.timeout,
             pressure: match o.pressure.as_str() {
@@ -171,6 +180,7 @@ pub fn build<T: GpuReal>(
     };
     let mut master = Master::new(partners, &connections, spec.window, ordering, extrapolation)
         .map_err(|e| setup(e.to_string()))?;
+    master.start_at(t0);
     if let Some(it) = &spec.iterate {
         master
             .iterate(Iteration {

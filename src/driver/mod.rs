@@ -89,6 +89,9 @@ pub struct Checkpoint<T> {
     pub nc_frames: usize,
     /// NetCDF series records written.
     pub nc_records: usize,
+    /// Co-simulation windows recorded in the NetCDF file.
+    #[serde(default)]
+    pub nc_windows: usize,
     /// Bytes of timeseries.csv written (synced before the checkpoint).
     pub csv_bytes: u64,
     /// Rows of timeseries.csv written.
@@ -484,13 +487,27 @@ fn run_typed<T: GpuReal>(
         Some(dir) => Some(Claim::take(dir, claim_mode(opts, resume.is_some()))?),
         None => None,
     };
-    if scene.cosim.is_some() {
+    if let Some(c) = &scene.cosim {
         let refuse = |m: &str| Err(RunError::Options(format!("[cosim]: {m}")));
-        if resume.is_some() {
-            return refuse("a co-simulation run cannot resume from a checkpoint (the FMUs' states are not in it); run it again from the start");
+        // The DEM's state is the checkpoint's, the built-in wave's is its time, and an
+        // OpenFOAM case restarts from its fields at the checkpoint's time; an FMU's state is
+        // in neither.
+        if !c.fmu.is_empty() {
+            if resume.is_some() {
+                return refuse("a co-simulation run with FMUs cannot resume from a checkpoint (the FMUs' states are not in it); run it again from the start");
+            }
+            if opts.checkpoint_every.is_some() {
+                return refuse("a co-simulation run with FMUs writes no checkpoints (it cannot resume from one); leave out --checkpoint-every");
+            }
         }
-        if opts.checkpoint_every.is_some() {
-            return refuse("a co-simulation run writes no checkpoints (it cannot resume from one); leave out --checkpoint-every");
+        if let Some(every) = opts.checkpoint_every {
+            let n = (every / c.window).round();
+            if n < 1.0 || (n * c.window - every).abs() > 1e-9 * every {
+                return refuse(&format!(
+                    "--checkpoint-every ({every} s) must be a multiple of the coupling window ({} s): the fluid writes its fields for a restart at window ends",
+                    c.window
+                ));
+            }
         }
     }
     let mut sim = engine::build::<T>(&built.model, opts.backend)?;
@@ -531,11 +548,12 @@ fn run_typed<T: GpuReal>(
             c.csv_bytes,
             c.csv_rows,
             c.csv_hash,
+            c.nc_windows,
         ));
         restored_loop = Some((c.vtk, c.next_output, c.e_start, c.next_checkpoint));
     }
     let mut csv = match (&opts.out, restored) {
-        (Some(dir), Some((_, _, bytes, rows, hash))) => {
+        (Some(dir), Some((_, _, bytes, rows, hash, _))) => {
             let p = dir.join("timeseries.csv");
             Some(
                 CsvSeries::resume(&p, bytes, rows, hash).map_err(|source| RunError::Output {
@@ -604,10 +622,24 @@ fn run_typed<T: GpuReal>(
     // A co-simulation's master takes the engine into its DEM partner.
     let mut stepper = match &scene.cosim {
         Some(c) => {
-            let run = cosim::build(scene, built, c, &opts.scene_file, opts.out.as_deref(), sim)?;
+            let run = cosim::build(
+                scene,
+                built,
+                c,
+                &opts.scene_file,
+                opts.out.as_deref(),
+                opts.checkpoint_every,
+                resumed,
+                sim,
+            )?;
             if let Some(w) = nc.as_mut() {
-                w.define_exchange(&run.signals())?;
-                w.exchange(0.0, run.exchanged_now())?;
+                match restored {
+                    Some((.., windows)) => w.resume_exchange(&run.signals(), windows),
+                    None => {
+                        w.define_exchange(&run.signals())?;
+                        w.exchange(0.0, run.exchanged_now())?;
+                    }
+                }
             }
             Stepper::Cosim(run)
         }
@@ -645,6 +677,7 @@ fn run_typed<T: GpuReal>(
             next_output: next_output as u64,
             nc_frames: nc.as_ref().map_or(0, |w| w.frames),
             nc_records: nc.as_ref().map_or(0, |w| w.records),
+            nc_windows: nc.as_ref().map_or(0, |w| w.windows),
             csv_bytes: csv.as_ref().map_or(0, |c| c.bytes()),
             csv_rows: csv.as_ref().map_or(0, |c| c.rows()),
             csv_hash: csv.as_ref().map_or(0, |c| c.hash()),
@@ -705,7 +738,8 @@ fn run_typed<T: GpuReal>(
             let cosim = matches!(stepper, Stepper::Cosim(_));
             let sim = stepper.sim();
             if cosim {
-                // No checkpoint to resume from: the outputs so far are kept, flushed.
+                // No checkpoint now (a fluid partner has no fields at this time): the outputs
+                // so far are kept, flushed; the last periodic checkpoint, if any, stands.
                 if let Some(c) = csv.as_mut() {
                     flush_csv(c)?;
                 }
@@ -720,7 +754,7 @@ fn run_typed<T: GpuReal>(
                 time: sim.time(),
                 checkpoint: ck_path
                     .as_ref()
-                    .filter(|_| !cosim)
+                    .filter(|p| !cosim || p.exists())
                     .map(|p| p.display().to_string()),
             });
         }

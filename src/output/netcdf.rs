@@ -631,6 +631,13 @@ impl NcWriter {
         Ok(())
     }
 
+    /// Takes up the co-simulation's variables of a reopened file: `windows` windows kept (a
+    /// crashed run's later ones are overwritten).
+    pub fn resume_exchange(&mut self, signals: &[ExchangeSignal], windows: usize) {
+        self.exchange = signals.to_vec();
+        self.windows = windows;
+    }
+
     /// Records one window's exchanged values (one per connection given to
     /// [`NcWriter::define_exchange`]), written with the series records.
     pub fn exchange(&mut self, time: f64, values: Vec<Vec<f64>>) -> Result<(), NcError> {

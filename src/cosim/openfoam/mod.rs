@@ -72,6 +72,9 @@ pub struct OpenFoamSpec {
     pub timeout: f64,
     /// Which pressure the partner gives.
     pub pressure: PressureKind,
+    /// Take up the working copy of an earlier run at `start_time` (a restart from a
+    /// checkpoint) instead of making it.
+    pub resume: bool,
 }
 
 /// The pressure the OpenFOAM partner gives the DEM.
@@ -376,6 +379,34 @@ fn foam_set(work: &Path, file: &str, entry: &str, value: &str) -> Result<(), Str
     Ok(())
 }
 
+/// The controlDict's entries the partner sets: the times, adjustable steps, 12 digits.
+fn control_entries(start: &str, end: f64, interval: f64) -> [(&'static str, String); 9] {
+    [
+        ("startFrom", "startTime".to_string()),
+        ("startTime", start.to_string()),
+        ("endTime", time_name(end)),
+        ("stopAt", "endTime".into()),
+        ("writeControl", "adjustable".into()),
+        ("writeInterval", format!("{interval:e}")),
+        ("timeFormat", "general".into()),
+        ("timePrecision", "12".into()),
+        ("adjustTimeStep", "yes".into()),
+    ]
+}
+
+/// Sets `decomposeParDict` to `ranks` slices along x and decomposes the case.
+fn decompose(work: &Path, ranks: usize) -> Result<(), String> {
+    let set = |entry: &str, value: String| foam_set(work, "system/decomposeParDict", entry, &value);
+    set("numberOfSubdomains", ranks.to_string())?;
+    set("method", "simple".into())?;
+    set("coeffs", format!("{{ n ({ranks} 1 1); }}"))?;
+    set(
+        "simpleCoeffs",
+        format!("{{ n ({ranks} 1 1); delta 0.001; }}"),
+    )?;
+    run_tool(work, "decomposePar", &["-force"], "log.decomposePar")
+}
+
 /// `text` (an OpenFOAM dictionary) with its top-level entry `key` set to `value`: the line
 /// that starts with the key replaced, or the entry added at the end.
 fn set_top_level(text: &str, key: &str, value: &str) -> String {
@@ -452,16 +483,19 @@ impl OpenFoamPartner {
                 control.display()
             )));
         }
+        let work = s.work.clone();
+        // The fluid's clock: the master's plus the spin-up.
+        let t_fluid = s.start_time + s.spin_up;
+        if s.resume {
+            return Self::resume(s, &text, t_fluid);
+        }
         if s.work.exists() {
             return Err(e(format!(
                 "the working copy {} exists already (a run's folder is not reused)",
                 s.work.display()
             )));
         }
-        let work = s.work.clone();
         copy_case(&s.case, &work).map_err(e)?;
-        // The fluid's clock: the master's plus the spin-up.
-        let t_fluid = s.start_time + s.spin_up;
         if s.start_time == 0.0 && !work.join("0").exists() && work.join("0.orig").is_dir() {
             copy_case(&work.join("0.orig"), &work.join("0")).map_err(e)?;
         }
@@ -486,17 +520,7 @@ impl OpenFoamPartner {
         // Its top-level times by text (foamDictionary would drop the #includeIfPresent).
         let write_control = |start: &str, end: f64, interval: f64| -> Result<(), String> {
             let mut control = text.clone();
-            for (entry, value) in [
-                ("startFrom", "startTime".to_string()),
-                ("startTime", start.to_string()),
-                ("endTime", time_name(end)),
-                ("stopAt", "endTime".into()),
-                ("writeControl", "adjustable".into()),
-                ("writeInterval", format!("{interval:e}")),
-                ("timeFormat", "general".into()),
-                ("timePrecision", "12".into()),
-                ("adjustTimeStep", "yes".into()),
-            ] {
+            for (entry, value) in control_entries(start, end, interval) {
                 control = set_top_level(&control, entry, &value);
             }
             std::fs::write(work.join("system/controlDict"), control)
@@ -515,6 +539,76 @@ impl OpenFoamPartner {
                 )));
             }
         }
+        if s.ranks > 1 {
+            decompose(&work, s.ranks).map_err(e)?;
+        }
+        Self::start(s, &text, t_fluid, false)
+    }
+
+    /// Takes up a working copy at a restart's time: the fluid's fields there are its start,
+    /// its later times and the exchanges after it go.
+    fn resume(s: &OpenFoamSpec, text: &str, t_fluid: f64) -> Result<Self, String> {
+        let e = |m: String| format!("OpenFOAM partner \"{}\": {m}", s.name);
+        let work = &s.work;
+        let t0 = time_name(t_fluid);
+        let times_in = if s.ranks > 1 {
+            work.join("processor0")
+        } else {
+            work.to_path_buf()
+        };
+        if !times_in.join(&t0).is_dir() {
+            return Err(e(format!(
+                "cannot restart: {} has no fields at t = {t0} s (the fluid writes them at every checkpoint's time)",
+                times_in.display()
+            )));
+        }
+        let mut folders = vec![work.to_path_buf()];
+        for k in 0..s.ranks.max(1) {
+            folders.push(work.join(format!("processor{k}")));
+        }
+        for f in folders {
+            for entry in std::fs::read_dir(&f).into_iter().flatten().flatten() {
+                let name = entry.file_name().to_string_lossy().to_string();
+                if name
+                    .parse::<f64>()
+                    .is_ok_and(|t| t > t_fluid + 1e-9 * t_fluid.max(1.0))
+                {
+                    std::fs::remove_dir_all(entry.path()).map_err(|err| e(err.to_string()))?;
+                }
+            }
+        }
+        for old in [
+            "postProcessing/breakwaterPressure",
+            "postProcessing/breakwaterInitial",
+        ] {
+            let _ = std::fs::remove_dir_all(work.join(old));
+        }
+        let ex = work.join(protocol::FOLDER);
+        for entry in std::fs::read_dir(&ex).into_iter().flatten().flatten() {
+            let name = entry.file_name().to_string_lossy().to_string();
+            if name.starts_with("fluid") {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+        let k0 = (s.start_time / s.window).round() as u64;
+        std::fs::write(ex.join("window"), format!("{k0}\n")).map_err(|err| e(err.to_string()))?;
+        Self::start(s, text, t_fluid, true)
+    }
+
+    /// Writes the coupling's dictionaries, samples the pressure at `t_fluid`, and starts the
+    /// solver (`resumed`: on a copy taken up at a restart).
+    fn start(s: &OpenFoamSpec, text: &str, t_fluid: f64, resumed: bool) -> Result<Self, String> {
+        let e = |m: String| format!("OpenFOAM partner \"{}\": {m}", s.name);
+        let work = s.work.clone();
+        let t0 = time_name(t_fluid);
+        let write_control = |start: &str, end: f64, interval: f64| -> Result<(), String> {
+            let mut control = text.to_string();
+            for (entry, value) in control_entries(start, end, interval) {
+                control = set_top_level(&control, entry, &value);
+            }
+            std::fs::write(work.join("system/controlDict"), control)
+                .map_err(|err| e(err.to_string()))
+        };
         write_control(&t0, s.end_time + s.spin_up, s.write_interval)?;
         std::fs::write(
             work.join("system/breakwaterCoupling"),
@@ -535,20 +629,23 @@ impl OpenFoamPartner {
                 s.patch
             )));
         }
-        // The pressure at the start, and with it the faces.
-        run_tool(
-            &work,
-            "interFoam",
-            &[
-                "-postProcess",
-                "-dict",
-                "system/breakwaterInitial",
-                "-time",
-                &t0,
-            ],
-            "log.initial",
-        )
-        .map_err(e)?;
+        // The pressure at the start, and with it the faces (a restarted parallel case has its
+        // fields in the processor folders only).
+        let sample = [
+            "-postProcess",
+            "-dict",
+            "system/breakwaterInitial",
+            "-time",
+            &t0,
+        ];
+        if resumed && s.ranks > 1 {
+            let n = s.ranks.to_string();
+            let mut args = vec!["-np", &n, "--oversubscribe", "interFoam", "-parallel"];
+            args.extend(sample);
+            run_tool(&work, "mpirun", &args, "log.initial").map_err(e)?;
+        } else {
+            run_tool(&work, "interFoam", &sample, "log.initial").map_err(e)?;
+        }
         let initial = std::fs::read_dir(work.join("postProcessing/breakwaterInitial"))
             .ok()
             .and_then(|mut d| d.next())
@@ -585,45 +682,28 @@ impl OpenFoamPartner {
         for (p, q) in pressure.iter_mut().zip(&still.0) {
             *p -= q;
         }
-        if s.ranks > 1 {
-            foam_set(
-                &work,
-                "system/decomposeParDict",
-                "numberOfSubdomains",
-                &s.ranks.to_string(),
-            )
-            .map_err(e)?;
-            foam_set(&work, "system/decomposeParDict", "method", "simple").map_err(e)?;
-            foam_set(
-                &work,
-                "system/decomposeParDict",
-                "coeffs",
-                &format!("{{ n ({} 1 1); }}", s.ranks),
-            )
-            .map_err(e)?;
-            foam_set(
-                &work,
-                "system/decomposeParDict",
-                "simpleCoeffs",
-                &format!("{{ n ({} 1 1); delta 0.001; }}", s.ranks),
-            )
-            .map_err(e)?;
-            run_tool(&work, "decomposePar", &["-force"], "log.decomposePar").map_err(e)?;
-        }
         let ex = work.join(protocol::FOLDER);
         std::fs::create_dir_all(&ex).map_err(|err| e(err.to_string()))?;
         std::fs::write(ex.join("sync.sh"), protocol::SYNC_SCRIPT)
             .map_err(|err| e(err.to_string()))?;
         let ready = ex.join(protocol::READY);
-        mkfifo(&ready).map_err(e)?;
-        mkfifo(&ex.join(protocol::RELEASE)).map_err(e)?;
-        let mut exchange_log =
-            std::fs::File::create(ex.join("exchange.csv")).map_err(|err| e(err.to_string()))?;
-        writeln!(
-            exchange_log,
-            "window,master_time_s,fluid_time_s,faces,patch_force_N,wait_s"
-        )
-        .map_err(|err| e(err.to_string()))?;
+        for pipe in [ready.clone(), ex.join(protocol::RELEASE)] {
+            if !pipe.exists() {
+                mkfifo(&pipe).map_err(e)?;
+            }
+        }
+        let mut exchange_log = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(ex.join("exchange.csv"))
+            .map_err(|err| e(err.to_string()))?;
+        if !resumed {
+            writeln!(
+                exchange_log,
+                "window,master_time_s,fluid_time_s,faces,patch_force_N,wait_s"
+            )
+            .map_err(|err| e(err.to_string()))?;
+        }
         let root = is_root();
         if root {
             chown_tree(&work, 65534, 65534).map_err(e)?;
@@ -706,7 +786,7 @@ impl OpenFoamPartner {
             pgid: Some(pgid),
             events,
             paused: None,
-            window: 0,
+            window: (s.start_time / s.window).round() as u64,
             elevation,
             pressure,
             patch_force: 0.0,
@@ -833,12 +913,21 @@ impl OpenFoamPartner {
     /// flume depth\].
     fn force_at(&mut self, t: f64) -> Result<[f64; 3], String> {
         use std::io::{Read, Seek, SeekFrom};
+        // The forces function object writes into a folder named by the start time.
         let dir = self.spec.work.join("postProcessing/breakwaterForce");
+        let start = self.spec.start_time + self.spec.spin_up;
         let path = std::fs::read_dir(&dir)
             .ok()
-            .and_then(|d| d.filter_map(|x| x.ok()).next())
+            .and_then(|d| {
+                d.filter_map(|x| x.ok()).find(|x| {
+                    x.file_name()
+                        .to_string_lossy()
+                        .parse::<f64>()
+                        .is_ok_and(|t| (t - start).abs() <= 1e-9 * start.abs().max(1.0))
+                })
+            })
             .map(|d| d.path().join("force.dat"))
-            .ok_or_else(|| format!("no forces output in {}", dir.display()))?;
+            .ok_or_else(|| format!("no forces output for the start in {}", dir.display()))?;
         let mut f = std::fs::File::open(&path)
             .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
         f.seek(SeekFrom::Start(self.force_offset))
@@ -880,10 +969,8 @@ impl OpenFoamPartner {
 impl Drop for OpenFoamPartner {
     fn drop(&mut self) {
         // After the last window OpenFOAM ends by itself once released; else it is stopped.
-        let at_end = crate::engine::reached(
-            self.spec.start_time + self.window as f64 * self.spec.window,
-            self.spec.end_time,
-        );
+        let at_end =
+            crate::engine::reached(self.window as f64 * self.spec.window, self.spec.end_time);
         if at_end && self.release().is_ok() {
             let deadline = Instant::now() + Duration::from_secs(10);
             while Instant::now() < deadline {
@@ -934,7 +1021,7 @@ impl Partner for OpenFoamPartner {
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let k = self.window + 1;
-        let expected = self.spec.start_time + k as f64 * self.spec.window;
+        let expected = k as f64 * self.spec.window;
         if (t + h - expected).abs() > 1e-9 * expected.abs().max(1.0) {
             return Err(format!(
                 "window {k} must end at {expected} s (OpenFOAM writes every {} s), not at {} s",
