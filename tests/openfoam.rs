@@ -196,7 +196,7 @@ fn a_coupled_run_exchanges_every_window_at_one_time_and_the_forces_agree() {
     eprintln!("worst relative gap between the DEM's and OpenFOAM's force: {worst:.2e}");
     // The solver is gone.
     let pid = foam_pid(&out);
-    assert!(!Path::new(&format!("/proc/{pid}")).exists() || zombie(pid));
+    assert!(gone(pid));
     assert!(stdout.contains("co-simulation: 20 windows"), "{stdout}");
 }
 
@@ -207,6 +207,11 @@ fn foam_pid(out: &Path) -> u32 {
         .find_map(|l| l.strip_prefix("PID    : "))
         .and_then(|p| p.trim().parse().ok())
         .unwrap_or_else(|| panic!("no PID in log.interFoam:\n{log}"))
+}
+
+/// Whether process `pid` has ended (gone, or a zombie its parent has not reaped).
+fn gone(pid: u32) -> bool {
+    zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists()
 }
 
 fn zombie(pid: u32) -> bool {
@@ -279,7 +284,7 @@ fn killing_openfoam_mid_run_stops_the_master_with_its_log_and_keeps_the_outputs(
     assert!(stderr.contains("OpenFOAM stopped"), "{stderr}");
     assert!(stderr.contains("log.interFoam"), "{stderr}");
     assert!(took < 10.0, "the master took {took:.1} s to notice");
-    assert!(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists());
+    assert!(gone(pid));
     // The windows exchanged so far are in the NetCDF file, readable.
     let times = nc_values(&out.join("run.nc"), "window_time");
     assert!(times.len() >= 6, "{} windows kept", times.len());
@@ -299,7 +304,7 @@ fn a_stalled_openfoam_times_out_and_is_stopped() {
     assert!(took < 15.0, "the master took {took:.1} s");
     // Stopped by the master (a stopped process still dies of SIGKILL).
     std::thread::sleep(Duration::from_millis(500));
-    assert!(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists());
+    assert!(gone(pid));
     assert!(nc_values(&out.join("run.nc"), "window_time").len() >= 6);
 }
 
@@ -366,10 +371,7 @@ fn ctrl_c_stops_the_run_and_openfoam_and_keeps_the_outputs() {
     assert!(stderr.contains("interrupted"), "{stderr}");
     assert!(took < 10.0, "the run took {took:.1} s to stop");
     std::thread::sleep(Duration::from_millis(500));
-    assert!(
-        zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists(),
-        "OpenFOAM outlived the run"
-    );
+    assert!(gone(pid), "OpenFOAM outlived the run");
     assert!(nc_values(&out.join("run.nc"), "window_time").len() >= 6);
 }
 
@@ -470,10 +472,10 @@ fn a_coupled_run_restarts_from_its_checkpoint_with_openfoam_at_the_same_time() {
     let r = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(stderr.contains("--restart"), "{stderr}");
-    let gone = Instant::now();
-    while !(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists()) {
+    let since = Instant::now();
+    while !gone(pid) {
         assert!(
-            gone.elapsed() < Duration::from_secs(5),
+            since.elapsed() < Duration::from_secs(5),
             "OpenFOAM outlived its master"
         );
         std::thread::sleep(Duration::from_millis(50));
@@ -537,10 +539,10 @@ fn openfoam_dies_with_a_killed_master() {
     // SIGKILL leaves the master no clean-up: the solver goes by its parent-death signal.
     let (ok, _, _, _, pid) = disturb("orphan", 60.0, libc::SIGKILL, true);
     assert!(!ok);
-    let gone = Instant::now();
-    while !(zombie(pid) || !Path::new(&format!("/proc/{pid}")).exists()) {
+    let since = Instant::now();
+    while !gone(pid) {
         assert!(
-            gone.elapsed() < Duration::from_secs(5),
+            since.elapsed() < Duration::from_secs(5),
             "OpenFOAM outlived its killed master"
         );
         std::thread::sleep(Duration::from_millis(50));

@@ -37,12 +37,15 @@ pub fn build<T: GpuReal>(
     scene: &Scene,
     built: &Built,
     spec: &CosimSpec,
-    scene_file: &str,
-    out: Option<&std::path::Path>,
-    checkpoint_every: Option<f64>,
+    opts: &super::RunOptions,
     resumed: bool,
     sim: Box<dyn Simulator<T>>,
 ) -> Result<CosimRun, RunError> {
+    let (scene_file, out, checkpoint_every) = (
+        opts.scene_file.as_str(),
+        opts.out.as_deref(),
+        opts.checkpoint_every,
+    );
     // A restart starts at its checkpoint's time.
     let t0 = sim.time();
     let wave = match (&built.wave, &scene.wave) {

@@ -622,16 +622,7 @@ fn run_typed<T: GpuReal>(
     // A co-simulation's master takes the engine into its DEM partner.
     let mut stepper = match &scene.cosim {
         Some(c) => {
-            let run = cosim::build(
-                scene,
-                built,
-                c,
-                &opts.scene_file,
-                opts.out.as_deref(),
-                opts.checkpoint_every,
-                resumed,
-                sim,
-            )?;
+            let run = cosim::build(scene, built, c, opts, resumed, sim)?;
             if let Some(w) = nc.as_mut() {
                 match restored {
                     Some((.., windows)) => w.resume_exchange(&run.signals(), windows),
