@@ -12,7 +12,8 @@
 //! - `coupled 2`: the same on 2 MPI ranks (decomposePar, mpirun).
 //!
 //! The exchange's cost per window is (coupled 1 - alone) / WINDOWS; setup (meshing, the first
-//! sample, decomposition) is not in either time. It prints medians and the spread (min-max).
+//! sample, decomposition, starting the solver) is not in either time (for `alone`, a run of
+//! one window gives its start and end, taken off). It prints medians and the spread (min-max).
 
 use breakwater::cosim::openfoam::{coupling_dict, OpenFoamPartner, OpenFoamSpec, PressureKind};
 use breakwater::cosim::Partner;
@@ -119,7 +120,11 @@ fn main() {
     std::fs::create_dir_all(&scratch).unwrap();
     let (mut a, mut c1, mut c2) = (Vec::new(), Vec::new(), Vec::new());
     for r in 0..repeats {
-        a.push(alone(&case, &scratch, n, w));
+        // interFoam's start and end (the partner starts it before the timed windows): a run of
+        // one window less the first window's share.
+        let one = alone(&case, &scratch, 1, w);
+        let whole = alone(&case, &scratch, n, w);
+        a.push(whole - (one - (whole - one) / (n - 1) as f64));
         c1.push(coupled(&case, &scratch, n, w, 1));
         c2.push(coupled(&case, &scratch, n, w, 2));
         eprintln!(

@@ -503,8 +503,10 @@ fn a_coupled_run_restarts_from_its_checkpoint_with_openfoam_at_the_same_time() {
         nc(&whole, "exchange_flume_patch_force"),
         nc(&cut, "exchange_flume_patch_force"),
     );
+    let mut worst: f64 = 0.0;
     for k in 1..21 {
         let rel = (a[k] - b[k]).abs() / a[k];
+        worst = worst.max(rel);
         assert!(
             rel < 1e-4,
             "window {k}: {} against {} ({rel:.1e})",
@@ -512,6 +514,7 @@ fn a_coupled_run_restarts_from_its_checkpoint_with_openfoam_at_the_same_time() {
             a[k]
         );
     }
+    eprintln!("restarted OpenFOAM's patch force against the uninterrupted run's: {worst:.1e}");
     let dem = nc(&cut, "exchange_dem_wave_force");
     for k in 1..21 {
         assert!(((dem[k] - b[k]) / b[k]).abs() < 5e-3, "window {k}");
