@@ -927,7 +927,7 @@ fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
         x[100]
     );
 
-    // What a co-simulation run cannot do yet is refused, with the reason.
+    // What a co-simulation run with FMUs cannot do yet is refused, with the reason.
     let r = std::process::Command::new(exe)
         .arg("run")
         .arg(&scene)
@@ -938,7 +938,9 @@ fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(!r.status.success());
     assert!(
-        err.contains("a co-simulation run writes no checkpoints (it cannot resume from one)"),
+        err.contains(
+            "a co-simulation run with FMUs writes no checkpoints (it cannot resume from one)"
+        ),
         "{err}"
     );
     // A scene error: a window that does not divide the output interval.

@@ -12,7 +12,8 @@
 //!   writes the wall patch's face pressures, `forces` its pressure force, and `systemCall`
 //!   runs the handshake script, which hands the pressures over and blocks;
 //! - the master reads them, gives them as a profile over height (`wave_elevation`,
-//!   `wave_pressure`: the DEM's wave inputs, the same load mapping as the Goda load) and
+//!   `wave_pressure`: the DEM's wave inputs, the same load mapping as the Goda load; with
+//!   [`PressureKind::Wave`] the still water's share taken off) and
 //!   `patch_force` (OpenFOAM's own pressure force on the patch, scaled from the flume's depth
 //!   to the DEM's slice), and releases OpenFOAM into the next window.
 //!
@@ -20,6 +21,11 @@
 //! the exposed particles of its slice (any width) by their heights, so a slice `slice_width`
 //! wide receives the flume's force per metre times `slice_width` (the flume is `flume_depth`
 //! deep in its empty direction).
+//!
+//! Restart: with `resume`, the partner takes up an earlier run's working copy at
+//! `start_time` (a checkpoint's, where the fluid wrote its fields: the driver sets
+//! `write_interval` to the checkpoint interval), drops its later times and exchanges, and
+//! goes on from there.
 //!
 //! OpenFOAM skips `systemCall` when run as root, so as root the solver runs as `nobody`
 //! (uid/gid 65534) on a working copy it owns, through `setpriv`; the child gets SIGKILL if the
