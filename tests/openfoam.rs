@@ -198,6 +198,23 @@ fn a_coupled_run_exchanges_every_window_at_one_time_and_the_forces_agree() {
     let pid = foam_pid(&out);
     assert!(gone(pid));
     assert!(stdout.contains("co-simulation: 20 windows"), "{stdout}");
+    // The energy books: the wave's work on the slab is dissipated (damping, the plane's
+    // contact), not created.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let total = |e: &serde_json::Value| {
+        ["kinetic", "gravity", "bond_elastic", "contact_elastic"]
+            .iter()
+            .map(|k| e[k].as_f64().unwrap())
+            .sum::<f64>()
+    };
+    let (e0, e1) = (&summary["energy_start"], &summary["energy_end"]);
+    let work = e1["external_work"].as_f64().unwrap() - e0["external_work"].as_f64().unwrap();
+    let dissipated = work - (total(e1) - total(e0));
+    assert!(
+        dissipated >= 0.0 && work > 0.0,
+        "work {work} J, dissipated {dissipated} J"
+    );
 }
 
 /// The solver's pid, from its log's header.

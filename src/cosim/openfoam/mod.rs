@@ -400,6 +400,23 @@ fn control_entries(start: &str, end: f64, interval: f64) -> [(&'static str, Stri
     ]
 }
 
+/// Writes the case's controlDict `text` into `work` with the partner's times set
+/// ([`control_entries`]), by text: foamDictionary would drop the #includeIfPresent.
+fn write_control_dict(
+    work: &Path,
+    text: &str,
+    start: &str,
+    end: f64,
+    interval: f64,
+) -> Result<(), String> {
+    let mut control = text.to_string();
+    for (entry, value) in control_entries(start, end, interval) {
+        control = set_top_level(&control, entry, &value);
+    }
+    let path = work.join("system/controlDict");
+    std::fs::write(&path, control).map_err(|err| format!("cannot write {}: {err}", path.display()))
+}
+
 /// Sets `decomposeParDict` to `ranks` slices along x and decomposes the case.
 fn decompose(work: &Path, ranks: usize) -> Result<(), String> {
     let set = |entry: &str, value: String| foam_set(work, "system/decomposeParDict", entry, &value);
@@ -523,14 +540,8 @@ impl OpenFoamPartner {
                 run_tool(&work, "setFields", &[], "log.setFields").map_err(e)?;
             }
         }
-        // Its top-level times by text (foamDictionary would drop the #includeIfPresent).
-        let write_control = |start: &str, end: f64, interval: f64| -> Result<(), String> {
-            let mut control = text.clone();
-            for (entry, value) in control_entries(start, end, interval) {
-                control = set_top_level(&control, entry, &value);
-            }
-            std::fs::write(work.join("system/controlDict"), control)
-                .map_err(|err| e(err.to_string()))
+        let write_control = |start: &str, end: f64, interval: f64| {
+            write_control_dict(&work, &text, start, end, interval).map_err(e)
         };
         if s.spin_up > 0.0 {
             // The fluid alone until the waves have reached the structure, writing its fields
@@ -607,15 +618,8 @@ impl OpenFoamPartner {
         let e = |m: String| format!("OpenFOAM partner \"{}\": {m}", s.name);
         let work = s.work.clone();
         let t0 = time_name(t_fluid);
-        let write_control = |start: &str, end: f64, interval: f64| -> Result<(), String> {
-            let mut control = text.to_string();
-            for (entry, value) in control_entries(start, end, interval) {
-                control = set_top_level(&control, entry, &value);
-            }
-            std::fs::write(work.join("system/controlDict"), control)
-                .map_err(|err| e(err.to_string()))
-        };
-        write_control(&t0, s.end_time + s.spin_up, s.write_interval)?;
+        write_control_dict(&work, text, &t0, s.end_time + s.spin_up, s.write_interval)
+            .map_err(e)?;
         std::fs::write(
             work.join("system/breakwaterCoupling"),
             coupling_dict(&s.patch, s.window),
