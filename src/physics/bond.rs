@@ -52,8 +52,7 @@ pub mod status {
 #[inline(always)]
 pub fn popovics<T: Real>(q_n: T, f_c: T, q_c: T, n_c: T, f_t: T, q_t: T, n_t: T) -> T {
     if q_n >= T::zero() {
-        let x = q_n / q_c;
-        f_c * x * n_c / (n_c - T::one() + x.powf(n_c))
+        popovics_pow(q_n / q_c, f_c, n_c).0
     } else {
         -popovics_tension(-q_n, f_t, q_t, n_t)
     }
@@ -62,8 +61,15 @@ pub fn popovics<T: Real>(q_n: T, f_c: T, q_c: T, n_c: T, f_t: T, q_t: T, n_t: T)
 /// Eq 5 in tension as a magnitude: the force of a bond opened by `u` >= 0.
 #[inline(always)]
 pub fn popovics_tension<T: Real>(u: T, f_t: T, q_t: T, n_t: T) -> T {
-    let x = u / q_t;
-    f_t * x * n_t / (n_t - T::one() + x.powf(n_t))
+    popovics_pow(u / q_t, f_t, n_t).0
+}
+
+/// Eq 5 at x = |q / q_max| >= 0 as a magnitude, with the power x^N it took (the elastic
+/// energy of [`popovics_energy_with`] needs the same power).
+#[inline(always)]
+fn popovics_pow<T: Real>(x: T, f_max: T, n: T) -> (T, T) {
+    let x_n = x.powf(n);
+    (f_max * x * n / (n - T::one() + x_n), x_n)
 }
 
 /// Tensile force magnitude (>= 0) of a bond opened by `u` = -q_n >= 0 whose largest opening so
@@ -77,21 +83,24 @@ pub fn popovics_tension<T: Real>(u: T, f_t: T, q_t: T, n_t: T) -> T {
 /// no memory).
 #[inline(always)]
 pub fn tension_force<T: Real>(u: T, u_max: T, f_t: T, q_t: T, n_t: T, q_u: T) -> T {
-    let eq5 = |x: T| popovics_tension(x, f_t, q_t, n_t);
+    tension_force_pow(u, u_max, f_t, q_t, n_t, q_u).0
+}
+
+/// [`tension_force`] with the power (u / q_t)^N_t where eq 5 was evaluated at `u` itself, NaN
+/// where it was not (past the peak, on the softening or its secant).
+#[inline(always)]
+fn tension_force_pow<T: Real>(u: T, u_max: T, f_t: T, q_t: T, n_t: T, q_u: T) -> (T, T) {
+    let eq5 = |x: T| popovics_pow(x / q_t, f_t, n_t);
     if q_u <= T::zero() {
         return eq5(u);
     }
-    let envelope = |x: T| {
-        if x <= q_t {
-            eq5(x)
-        } else {
-            (f_t * (q_u - x) / (q_u - q_t)).max(T::zero())
-        }
-    };
     if u_max > q_t && u < u_max {
-        envelope(u_max) * u / u_max
+        let envelope = (f_t * (q_u - u_max) / (q_u - q_t)).max(T::zero());
+        (envelope * u / u_max, T::nan())
+    } else if u <= q_t {
+        eq5(u)
     } else {
-        envelope(u)
+        ((f_t * (q_u - u) / (q_u - q_t)).max(T::zero()), T::nan())
     }
 }
 
@@ -99,10 +108,18 @@ pub fn tension_force<T: Real>(u: T, u_max: T, f_t: T, q_t: T, n_t: T, q_u: T) ->
 /// tension.
 #[inline(always)]
 pub fn normal_force<T: Real>(p: &BondParams<T>, q_n: T, q_tmax: T) -> T {
+    normal_force_pow(p, q_n, q_tmax).0
+}
+
+/// [`normal_force`] with the power |q_n / q_max|^N of eq 5 at q_n (NaN where eq 5 was not
+/// evaluated at q_n).
+#[inline(always)]
+fn normal_force_pow<T: Real>(p: &BondParams<T>, q_n: T, q_tmax: T) -> (T, T) {
     if q_n >= T::zero() {
-        popovics(q_n, p.f_c, p.q_c, p.n_c, p.f_t, p.q_t, p.n_t)
+        popovics_pow(q_n / p.q_c, p.f_c, p.n_c)
     } else {
-        -tension_force(-q_n, q_tmax, p.f_t, p.q_t, p.n_t, p.q_u)
+        let (f, x_n) = tension_force_pow(-q_n, q_tmax, p.f_t, p.q_t, p.n_t, p.q_u);
+        (-f, x_n)
     }
 }
 
@@ -324,6 +341,9 @@ pub struct BondForce<T> {
     pub f_n: T,
     /// Shear force on i (spring of eq 8 plus dash-pot).
     pub f_s: V3<T>,
+    /// The power |q_n / q_max|^N eq 5 took at this q_n (NaN where it took none), which
+    /// [`bond_energy`] can reuse.
+    pub x_pow: T,
 }
 
 /// Evaluates one bond: eq 5-7 normal spring, eq 8-13 shear spring, failure and breaking.
@@ -359,7 +379,7 @@ pub fn bond_force<T: Real>(
         p
     };
     *q_tmax = q_tmax.max(-q_n);
-    let spring_n = normal_force(p, q_n, *q_tmax);
+    let (spring_n, x_pow) = normal_force_pow(p, q_n, *q_tmax);
     // Failure: past the peak of eq 5.
     if q_n > p.q_c {
         *status |= status::FAILED_COMPRESSION;
@@ -397,6 +417,7 @@ pub fn bond_force<T: Real>(
     BondForce {
         f_n: spring_n + p.c_n * q_n_rate,
         f_s: add(scale(*q_e, p.k_s), scale(v_t, p.c_s)),
+        x_pow,
     }
 }
 
@@ -407,6 +428,7 @@ fn broken<T: Real>(status: &mut u8, q_e: &mut V3<T>) -> BondForce<T> {
     BondForce {
         f_n: T::zero(),
         f_s: [T::zero(); 3],
+        x_pow: T::nan(),
     }
 }
 
@@ -417,6 +439,20 @@ fn broken<T: Real>(status: &mut u8, q_e: &mut V3<T>) -> BondForce<T> {
 ///
 /// `rate_max` is the bond's rate-effect state (see [`rate_scaled`]).
 pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T, rate_max: T) -> f64 {
+    bond_energy_with(p, q_n, q_e, q_tmax, rate_max, f64::NAN)
+}
+
+/// [`bond_energy`] given the power |q_n / q_max|^N that [`bond_force`] took at this q_n
+/// (`BondForce::x_pow`, in f64), which spares the energy its own: the same number, where
+/// the force's precision is f64. NaN: the energy takes its own power.
+pub fn bond_energy_with<T: Real>(
+    p: &BondParams<T>,
+    q_n: T,
+    q_e: V3<T>,
+    q_tmax: T,
+    rate_max: T,
+    x_pow: f64,
+) -> f64 {
     let p = &rate_scaled(p, rate_max);
     let qe = norm(q_e).f64();
     let shear = 0.5 * p.k_s.f64() * qe * qe;
@@ -427,9 +463,9 @@ pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T, ra
     }
     let q = q_n.f64();
     let u = if q >= 0.0 {
-        popovics_energy(q, p.f_c.f64(), p.q_c.f64(), p.n_c.f64())
+        popovics_energy_with(q, p.f_c.f64(), p.q_c.f64(), p.n_c.f64(), x_pow)
     } else {
-        popovics_energy(-q, p.f_t.f64(), p.q_t.f64(), p.n_t.f64())
+        popovics_energy_with(-q, p.f_t.f64(), p.q_t.f64(), p.n_t.f64(), x_pow)
     };
     u + shear
 }
@@ -445,8 +481,14 @@ pub fn bond_energy<T: Real>(p: &BondParams<T>, q_n: T, q_e: V3<T>, q_tmax: T, ra
 /// Gauss-Legendre panels from there (eq 5 has no elementary antiderivative for non-integer N).
 /// Within 1e-10 of an independent integral for N from 1.3 to 15 and u up to 3 q_p (test).
 pub fn popovics_energy(u: f64, f_p: f64, q_p: f64, n: f64) -> f64 {
+    popovics_energy_with(u, f_p, q_p, n, f64::NAN)
+}
+
+/// [`popovics_energy`] given the power (u / q_p)^N (NaN: computed here).
+pub fn popovics_energy_with(u: f64, f_p: f64, q_p: f64, n: f64, x_pow: f64) -> f64 {
     let x = u / q_p;
-    let y = x.powf(n) / (n - 1.0);
+    let x_n = if x_pow.is_nan() { x.powf(n) } else { x_pow };
+    let y = x_n / (n - 1.0);
     if y <= 0.25 {
         return f_p * q_p * n / (n - 1.0) * popovics_series(x, y, n);
     }

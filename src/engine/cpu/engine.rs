@@ -162,7 +162,7 @@ impl<T: Real> Engine<T> {
         if !self.loads.is_empty() {
             loads::apply_loads(&mut self.p, &self.loads, self.time);
         }
-        let report = forces::force_particles(self);
+        let report = forces::force_particles(self, want_energy);
         if report.new_broken > 0 {
             self.topology_changed = true;
         }
@@ -170,7 +170,7 @@ impl<T: Real> Engine<T> {
         self.n_broken += report.new_broken;
         let mut energy = None;
         if want_energy {
-            energy = Some(forces::potential_energy(self));
+            energy = Some(forces::potential_energy_with(self, report.bond_elastic));
         }
         let t2 = std::time::Instant::now();
         // DetermineDt

@@ -7,7 +7,7 @@ use super::super::model::Wall;
 use super::super::state::BondState;
 use super::super::{Energy, Engine};
 use super::SUM_CHUNK;
-use crate::physics::bond::{bond_energy, bond_force, status, BondParams};
+use crate::physics::bond::{bond_energy_with, bond_force, status, BondParams};
 use crate::physics::contact::{
     carry_spring, contact_energy, contact_force, effective_mass, pair_radius, rotate_spring,
     wall_radius, ContactLaw,
@@ -31,6 +31,8 @@ pub struct ForceReport {
     /// Whether a contact is near: a pair within r_i + r_j + skin/2 or a particle within the
     /// skin of a wall (the contact-duration limit applies only then).
     pub contact_possible: bool,
+    /// The bonds' elastic energy after this pass's update, when it was asked for.
+    pub bond_elastic: Option<f64>,
 }
 
 #[derive(Clone, Copy)]
@@ -89,85 +91,151 @@ fn pair_kinematics<T: Real>(
     PairKinematics { n, dist, v_n, v_t }
 }
 
+/// What a bond evaluation reads besides the bond itself.
+struct BondInputs<'a, T: Real> {
+    p: &'a super::super::state::Particles<T>,
+    classes: &'a [BondParams<T>],
+    i: &'a [u32],
+    j: &'a [u32],
+    class: &'a [u32],
+    dt: T,
+}
+
+/// Evaluates bond `k` into `out` (eqs 5-13 with `FRACTURE`, otherwise linear elastic springs
+/// with the law's initial stiffness); returns its events and its normal displacement q_n (zero
+/// for an inactive bond) and the power of eq 5 it took (`BondForce::x_pow`; NaN if none).
+#[inline(always)]
+fn eval_bond<T: Real, const FRACTURE: bool>(
+    c: &BondInputs<'_, T>,
+    k: usize,
+    st: &mut BondState<T>,
+    out: &mut [V3<T>; 2],
+) -> (BondPartial, T, T) {
+    let p = c.p;
+    if st.status & status::INACTIVE != 0 {
+        // No force, also when a restore has made a woken bond dormant again.
+        *out = [[T::zero(); 3]; 2];
+        return (BondPartial::ZERO, T::zero(), T::nan());
+    }
+    let (i, j) = (c.i[k] as usize, c.j[k] as usize);
+    let prm: &BondParams<T> = &c.classes[c.class[k] as usize];
+    let (ri, rj) = (p.radius[i], p.radius[j]);
+    let share = ri / (ri + rj);
+    let kin = pair_kinematics(
+        p.x[i],
+        p.x[j],
+        p.v[i],
+        p.v[j],
+        p.w[i],
+        p.w[j],
+        |d| d * share,
+        |d| d * (T::one() - share),
+    );
+    st.q_e = carry_spring(
+        st.q_e,
+        sub(p.x[j], p.x[i]),
+        kin.n,
+        sub(p.v[j], p.v[i]),
+        p.w[i],
+        p.w[j],
+        kin.dist * share,
+        kin.dist * (T::one() - share),
+        c.dt,
+    );
+    let q_n = prm.l0 - kin.dist;
+    let (f_n, f_s, events, x_pow) = if FRACTURE && prm.fracture {
+        let before = st.status;
+        let bf = bond_force(
+            prm,
+            q_n,
+            -kin.v_n,
+            kin.v_t,
+            &mut st.q_e,
+            &mut st.q_sp,
+            &mut st.q_sy,
+            &mut st.q_tmax,
+            &mut st.rate_max,
+            &mut st.status,
+        );
+        // (|v_rel| / q_t)^2; the square root is taken once, after the reduction.
+        let rate2 = (kin.v_n * kin.v_n + dot(kin.v_t, kin.v_t)) / (prm.q_t * prm.q_t);
+        let ev = BondPartial {
+            failed: (before & status::FAILED == 0 && st.status & status::FAILED != 0) as usize,
+            broken: (st.status & status::BROKEN != 0) as usize,
+            rate2: rate2.f64(),
+        };
+        (bf.f_n, bf.f_s, ev, bf.x_pow)
+    } else {
+        let f_n = prm.k_n0() * q_n - prm.c_n * kin.v_n;
+        let f_s = add(scale(st.q_e, prm.k_s), scale(kin.v_t, prm.c_s));
+        (f_n, f_s, BondPartial::ZERO, T::nan())
+    };
+    let f_i = add(scale(kin.n, -f_n), f_s);
+    let m = scale(cross(kin.n, f_i), kin.dist / (ri + rj));
+    *out = [f_i, m];
+    (events, q_n, x_pow)
+}
+
 /// Evaluates every bond into `bonds.out`. `FRACTURE` selects the full law of eqs 5-13 (with
 /// failure and breaking); otherwise linear elastic springs with the law's initial stiffness.
-fn bond_pass<T: Real, const FRACTURE: bool>(e: &mut Engine<T>) -> BondPartial {
-    let p = &e.p;
-    let classes = &e.classes;
-    let dt = e.dt_drift;
+///
+/// With `ENERGY` it also sums the bonds' elastic energy after their update (the same terms, in
+/// the same order, as [`potential_energy`]: chunks of `SUM_CHUNK` bonds summed in sequence),
+/// in the same pass: a record then costs no second pass over the bonds and their particles.
+fn bond_pass<T: Real, const FRACTURE: bool, const ENERGY: bool>(
+    e: &mut Engine<T>,
+) -> (BondPartial, f64) {
     let b = &mut e.bonds;
-    let (bi, bj, bc) = (&b.i, &b.j, &b.class);
-    b.state
-        .par_iter_mut()
-        .zip(b.out.par_iter_mut())
+    let c = BondInputs {
+        p: &e.p,
+        classes: &e.classes,
+        i: &b.i,
+        j: &b.j,
+        class: &b.class,
+        dt: e.dt_drift,
+    };
+    if !ENERGY {
+        let partial = b
+            .state
+            .par_iter_mut()
+            .zip(b.out.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .map(|(k, (st, out))| eval_bond::<T, FRACTURE>(&c, k, st, out).0)
+            .reduce(|| BondPartial::ZERO, BondPartial::join);
+        return (partial, 0.0);
+    }
+    let chunks: Vec<(BondPartial, f64)> = b
+        .state
+        .par_chunks_mut(SUM_CHUNK)
+        .zip(b.out.par_chunks_mut(SUM_CHUNK))
         .enumerate()
-        .with_min_len(256)
-        .map(|(k, (st, out))| {
-            if st.status & status::INACTIVE != 0 {
-                // No force, also when a restore has made a woken bond dormant again.
-                *out = [[T::zero(); 3]; 2];
-                return BondPartial::ZERO;
+        .map(|(ch, (sts, outs))| {
+            let mut partial = BondPartial::ZERO;
+            let mut energy = 0.0;
+            for (n, (st, out)) in sts.iter_mut().zip(outs.iter_mut()).enumerate() {
+                let k = ch * SUM_CHUNK + n;
+                let (ev, q_n, x_pow) = eval_bond::<T, FRACTURE>(&c, k, st, out);
+                partial = BondPartial::join(partial, ev);
+                if st.status & status::INACTIVE == 0 {
+                    let prm = &c.classes[c.class[k] as usize];
+                    // The force's power is the energy's own only in f64 (the energy is
+                    // always summed in f64).
+                    let x_pow = if T::NAME == "f64" {
+                        x_pow.f64()
+                    } else {
+                        f64::NAN
+                    };
+                    energy += bond_energy_at(prm, q_n, st, FRACTURE, x_pow);
+                }
             }
-            let (i, j) = (bi[k] as usize, bj[k] as usize);
-            let prm: &BondParams<T> = &classes[bc[k] as usize];
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let share = ri / (ri + rj);
-            let kin = pair_kinematics(
-                p.x[i],
-                p.x[j],
-                p.v[i],
-                p.v[j],
-                p.w[i],
-                p.w[j],
-                |d| d * share,
-                |d| d * (T::one() - share),
-            );
-            st.q_e = carry_spring(
-                st.q_e,
-                sub(p.x[j], p.x[i]),
-                kin.n,
-                sub(p.v[j], p.v[i]),
-                p.w[i],
-                p.w[j],
-                kin.dist * share,
-                kin.dist * (T::one() - share),
-                dt,
-            );
-            let q_n = prm.l0 - kin.dist;
-            let (f_n, f_s, events) = if FRACTURE && prm.fracture {
-                let before = st.status;
-                let bf = bond_force(
-                    prm,
-                    q_n,
-                    -kin.v_n,
-                    kin.v_t,
-                    &mut st.q_e,
-                    &mut st.q_sp,
-                    &mut st.q_sy,
-                    &mut st.q_tmax,
-                    &mut st.rate_max,
-                    &mut st.status,
-                );
-                // (|v_rel| / q_t)^2; the square root is taken once, after the reduction.
-                let rate2 = (kin.v_n * kin.v_n + dot(kin.v_t, kin.v_t)) / (prm.q_t * prm.q_t);
-                let ev = BondPartial {
-                    failed: (before & status::FAILED == 0 && st.status & status::FAILED != 0)
-                        as usize,
-                    broken: (st.status & status::BROKEN != 0) as usize,
-                    rate2: rate2.f64(),
-                };
-                (bf.f_n, bf.f_s, ev)
-            } else {
-                let f_n = prm.k_n0() * q_n - prm.c_n * kin.v_n;
-                let f_s = add(scale(st.q_e, prm.k_s), scale(kin.v_t, prm.c_s));
-                (f_n, f_s, BondPartial::ZERO)
-            };
-            let f_i = add(scale(kin.n, -f_n), f_s);
-            let m = scale(cross(kin.n, f_i), kin.dist / (ri + rj));
-            *out = [f_i, m];
-            events
+            (partial, energy)
         })
-        .reduce(|| BondPartial::ZERO, BondPartial::join)
+        .collect();
+    let partial = chunks
+        .iter()
+        .fold(BondPartial::ZERO, |a, (p, _)| BondPartial::join(a, *p));
+    (partial, chunks.iter().map(|(_, e)| e).sum())
 }
 
 /// Evaluates every candidate contact pair into the neighbour list's outputs; returns whether a
@@ -490,11 +558,16 @@ fn gather<T: Real>(e: &mut Engine<T>, contacts: bool) -> (f64, bool) {
 }
 
 /// The ForceParticles stage.
-pub fn force_particles<T: Real>(e: &mut Engine<T>) -> ForceReport {
-    let b = match e.effects.bonds {
-        BondMode::None => BondPartial::ZERO,
-        BondMode::Elastic => bond_pass::<T, false>(e),
-        BondMode::Fracture => bond_pass::<T, true>(e),
+///
+/// With `want_energy` the bond pass also sums the bonds' elastic energy after their update
+/// (`ForceReport::bond_elastic`), for [`potential_energy_with`].
+pub fn force_particles<T: Real>(e: &mut Engine<T>, want_energy: bool) -> ForceReport {
+    let (b, bond_elastic) = match (e.effects.bonds, want_energy) {
+        (BondMode::None, _) => (BondPartial::ZERO, 0.0),
+        (BondMode::Elastic, false) => bond_pass::<T, false, false>(e),
+        (BondMode::Elastic, true) => bond_pass::<T, false, true>(e),
+        (BondMode::Fracture, false) => bond_pass::<T, true, false>(e),
+        (BondMode::Fracture, true) => bond_pass::<T, true, true>(e),
     };
     let contacts = e.effects.contacts;
     let pair_near = contacts && !e.grid.pairs.is_empty() && pair_pass(e);
@@ -505,11 +578,18 @@ pub fn force_particles<T: Real>(e: &mut Engine<T>) -> ForceReport {
         max_tensile_rate: b.rate2.sqrt(),
         min_mass_per_stiffness,
         contact_possible: contacts && (near_wall || pair_near),
+        bond_elastic: want_energy.then_some(bond_elastic),
     }
 }
 
 /// Potential and elastic energy terms at the current positions (kinetic left zero).
 pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
+    potential_energy_with(e, None)
+}
+
+/// [`potential_energy`], with the bonds' elastic energy given where a bond pass has just summed
+/// it (`Some`), computed here otherwise.
+pub fn potential_energy_with<T: Real>(e: &Engine<T>, bond_elastic: Option<f64>) -> Energy {
     let p = &e.p;
     let g = e.gravity;
     let gravity: f64 =
@@ -529,7 +609,9 @@ pub fn potential_energy<T: Real>(e: &Engine<T>) -> Energy {
             .iter()
             .sum();
     let fracture = e.effects.bonds == BondMode::Fracture;
-    let bond_elastic: f64 = if e.effects.bonds == BondMode::None {
+    let bond_elastic: f64 = if let Some(known) = bond_elastic {
+        known
+    } else if e.effects.bonds == BondMode::None {
         0.0
     } else {
         e.bonds
@@ -628,10 +710,22 @@ pub(crate) fn bond_elastic_energy<T: Real>(
     st: &BondState<T>,
     fracture: bool,
 ) -> f64 {
-    let q_n = prm.l0 - norm(sub(xj, xi));
+    bond_energy_at(prm, prm.l0 - norm(sub(xj, xi)), st, fracture, f64::NAN)
+}
+
+/// [`bond_elastic_energy`] at the normal displacement `q_n`; `x_pow` is the power of eq 5 at
+/// q_n if known (see [`bond_energy_with`]), NaN otherwise.
+#[inline(always)]
+fn bond_energy_at<T: Real>(
+    prm: &BondParams<T>,
+    q_n: T,
+    st: &BondState<T>,
+    fracture: bool,
+    x_pow: f64,
+) -> f64 {
     let q_e = st.q_e;
     if fracture && prm.fracture {
-        bond_energy(prm, q_n, q_e, st.q_tmax, st.rate_max)
+        bond_energy_with(prm, q_n, q_e, st.q_tmax, st.rate_max, x_pow)
     } else {
         let (q, qe) = (q_n.f64(), norm(q_e).f64());
         0.5 * prm.k_n0().f64() * q * q + 0.5 * prm.k_s.f64() * qe * qe
@@ -699,4 +793,68 @@ pub(crate) fn wall_forces_at<T: Real>(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 0.5t block torn apart along x and crushed along z (a velocity field of 20/s each way),
+    /// so that its bonds pass through compression, tension, the softening past the tensile
+    /// peak, shear failure and breaking.
+    fn torn_block<T: Real>() -> Engine<T> {
+        let text = r#"
+[time]
+fixed_dt = 1e-6
+[effects]
+gravity = false
+[[bodies]]
+shape = "tetrapod"
+type = "0.5t"
+particles = 100
+position = [0.0, 0.0, 0.0]
+"#;
+        let s = crate::scene::parse(text, "test.toml").unwrap();
+        let b = crate::setup::build(&s, "test.toml").unwrap();
+        let mut e = Engine::new(&b.model).unwrap();
+        for k in 0..e.p.len() {
+            let x = e.p.x[k];
+            e.p.v[k] = [T::c(20.0) * x[0], T::zero(), T::c(-20.0) * x[2]];
+        }
+        e
+    }
+
+    /// The bond energy summed inside the bond pass (a record's) equals the separate pass of
+    /// `potential_energy` after the same update: bitwise in f64, where the pass reuses the
+    /// force's power of eq 5, and in f32, where it does not. Checked at every step of a tearing
+    /// that takes bonds through every branch of the law.
+    fn fused_energy_is_the_separate_pass<T: Real>() {
+        let mut e = torn_block::<T>();
+        let (mut failed, mut broken) = (0, 0);
+        for _ in 0..3000 {
+            let (mut one, mut other) = (e.clone(), e.clone());
+            let fused = force_particles(&mut one, true).bond_elastic.unwrap();
+            force_particles(&mut other, false);
+            let separate = potential_energy(&other).bond_elastic;
+            assert_eq!(fused.to_bits(), separate.to_bits(), "{fused} vs {separate}");
+            e.step_inner(None, false).unwrap();
+            failed = e.n_failed;
+            broken = e.n_broken;
+        }
+        // The tearing reached the law's failure branches, not only its elastic start.
+        assert!(
+            failed > 10 && broken > 0,
+            "{failed} failed, {broken} broken"
+        );
+    }
+
+    #[test]
+    fn fused_bond_energy_is_the_separate_pass_in_f64() {
+        fused_energy_is_the_separate_pass::<f64>();
+    }
+
+    #[test]
+    fn fused_bond_energy_is_the_separate_pass_in_f32() {
+        fused_energy_is_the_separate_pass::<f32>();
+    }
 }
