@@ -3,7 +3,11 @@
 # dropped onto a floor at a fixed dt of 5e-6 s, run once with 100,001 time-series records and
 # once with 11, at two spacings: a record every 2 steps (1 s simulated) and every 10 steps
 # (5 s). Frames only at the start and end. Pairs interleaved; prints the wall times (and the
-# CPU times, user + system, less disturbed by other load on a shared machine) and the medians.
+# CPU times, user + system, less disturbed by other load on a shared machine) and the medians,
+# and the records' share that each 100,001-record run measured within itself (its summary's
+# `records`: the records' own work timed, and the extra time of the steps that evaluated their
+# energy terms against the other steps of the same run), which a machine whose speed drifts
+# between runs does not disturb.
 # Usage: scripts/records-bench.sh [PAIRS [SPACINGS]]   (default 3, "2 10"; needs a release
 # build)
 set -euo pipefail
@@ -42,7 +46,11 @@ wall() { # scene file -> "wall cpu" seconds of the whole run
     /usr/bin/time -f "%U %S" -o "$dir/cpu" "$bin" run "$1" --out "$dir/out" --threads 1 > /dev/null \
         || { echo "the run of $1 failed" >&2; exit 1; }
     t1=$(date +%s.%N)
-    echo "$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }') $(awk '{ printf "%.2f", $1 + $2 }' "$dir/cpu")"
+    echo "$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }') $(awk '{ printf "%.2f", $1 + $2 }' "$dir/cpu") $(in_run_share)"
+}
+in_run_share() { # the records' share of the last run, measured within it [%]
+    python3 -c 'import json, sys; r = json.load(open(sys.argv[1]))["records"]
+print("%.2f" % (100 * (r["record_seconds"] + r["energy_seconds"]) / r["run_seconds"]))' "$dir/out/summary.json"
 }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 cost() { # file of "wall cpu" lines, column -> median
@@ -59,12 +67,13 @@ for n in $spacings; do
     for p in $(seq 1 "$pairs"); do
         a=$(wall "$dir/many.toml"); b=$(wall "$dir/few.toml")
         echo "$a" >> "$dir/many.txt"; echo "$b" >> "$dir/few.txt"
-        echo "a record every $n steps ($end s), pair $p: 100,001 records $a s, 11 records $b s (wall cpu)"
+        echo "a record every $n steps ($end s), pair $p: 100,001 records $a, 11 records $b (wall s, cpu s, in-run share %)"
     done
     for c in 1 2; do
         what=$([ "$c" = 1 ] && echo wall || echo cpu)
         ma=$(cost "$dir/many.txt" $c); mb=$(cost "$dir/few.txt" $c)
         echo "a record every $n steps, $what: medians $ma s and $mb s; the records cost $(awk -v a="$ma" -v b="$mb" 'BEGIN { printf "%.1f", 100 * (a - b) / a }') % of the run"
     done
+    echo "a record every $n steps, measured within each 100,001-record run: median $(cost "$dir/many.txt" 3) % (runs: $(awk '{print $3}' "$dir/many.txt" | tr '\n' ' '))"
 done
 rm -rf "$dir"

@@ -7,7 +7,9 @@
 //! - a restart checks what it continues before it touches a file: the folder's outputs must be
 //!   its run's, `--end` after its time, its fields sane, its arrays the scene's, and flags that
 //!   contradict it are errors;
-//! - SIGINT with records closer than the time step still ends in a checkpoint and exit 130.
+//! - SIGINT with records closer than the time step still ends in a checkpoint and exit 130;
+//! - kill -9 at 20 moments, and a run.nc torn as a crash inside an HDF5 flush can leave it:
+//!   the restart is bitwise.
 
 mod common;
 use common::read_all;
@@ -148,6 +150,34 @@ fn checkpointed(name: &str) -> (PathBuf, PathBuf, String) {
     let ck = out.join("checkpoint.json");
     assert!(ck.is_file());
     (d, out, s)
+}
+
+/// HDF5 is not crash-safe: a kill inside a flush can leave `run.nc` unreadable (seen once, in
+/// a coupled run). A checkpoint keeps a copy of the synced file; the restart puts it back and
+/// ends bit for bit where the uninterrupted run ended, though the file it found was torn.
+#[test]
+fn a_torn_run_nc_is_restored_from_its_checkpoints_copy() {
+    let (d, out, _) = checkpointed("torn");
+    let nc = out.join("run.nc");
+    let copy = out.join("run.nc.checkpoint");
+    ncdump_ok(&copy);
+    let reference = read_all(&nc);
+    let ref_csv = std::fs::read(out.join("timeseries.csv")).unwrap();
+    // Tear the file as a crash inside a flush might: its superblock and first metadata gone.
+    let mut bytes = std::fs::read(&nc).unwrap();
+    bytes[..4096].fill(0xA5);
+    std::fs::write(&nc, &bytes).unwrap();
+    let o = Command::new("ncdump").arg("-h").arg(&nc).output().unwrap();
+    assert!(!o.status.success(), "the torn file still reads");
+    let ck = out.join("checkpoint.json");
+    let o = bw(&["run", "--restart", ck.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        read_all(&nc) == reference,
+        "run.nc differs from the uninterrupted run's"
+    );
+    assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), ref_csv);
+    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -455,8 +485,9 @@ fn kill_9_at_twenty_moments_and_every_restart_is_bitwise() {
             assert!(o.status.success(), "{k}: {}", err(&o));
         } else {
             killed_with_checkpoint += 1;
-            // Readable and consistent as left.
+            // Readable and consistent as left, and so is the checkpoint's copy of run.nc.
             ncdump_ok(&out.join("run.nc"));
+            ncdump_ok(&out.join("run.nc.checkpoint"));
             let c: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
             let csv = std::fs::read(out.join("timeseries.csv")).unwrap();

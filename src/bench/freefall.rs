@@ -242,6 +242,8 @@ fn timed_cpu<T: Real>(
         determine_dt: after.determine_dt - before.determine_dt,
         wall: after.wall - before.wall,
         steps,
+        energy_steps: after.energy_steps - before.energy_steps,
+        energy_wall: after.energy_wall - before.energy_wall,
     };
     Ok(result(
         Backend::Cpu,

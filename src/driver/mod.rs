@@ -565,7 +565,7 @@ fn run_typed<T: GpuReal>(
         _ => open_outputs(opts)?,
     };
     let mut nc = match (&nc_path, restored) {
-        (Some(p), Some((frames, records, ..))) => Some(NcWriter::reopen(p, frames, records)?),
+        (Some(p), Some((frames, records, ..))) => Some(NcWriter::resume(p, frames, records)?),
         (Some(p), None) => Some(NcWriter::create(
             p,
             &NcHeader {
@@ -653,7 +653,7 @@ fn run_typed<T: GpuReal>(
             flush_csv(c)?;
         }
         if let Some(w) = nc.as_mut() {
-            w.sync()?;
+            w.keep_checkpoint_copy()?;
         }
         let csv = &*csv;
         let c = Checkpoint {
@@ -685,6 +685,10 @@ fn run_typed<T: GpuReal>(
     };
     let mut ended = false;
     let mut pending: Option<PendingRecord> = None;
+    // What the records cost (the summary's `records`): their own work, timed here.
+    let loop_start = std::time::Instant::now();
+    let mut record_time = std::time::Duration::ZERO;
+    let mut records_written = 0u64;
     for (k, &t) in times.iter().enumerate().skip(k0) {
         // An interrupt is honoured at every record too, also where a window takes no step.
         let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
@@ -719,11 +723,14 @@ fn run_typed<T: GpuReal>(
         // The previous record's energy: from this window's first step, or, if the window took
         // no step (an interrupt at once), read now at the record's own time.
         if let Some(record) = pending.take() {
+            let t0 = std::time::Instant::now();
             let en = match sim.take_deferred_energy() {
                 Some(en) => en,
                 None => sim.energy()?,
             };
             write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
+            record_time += t0.elapsed();
+            records_written += 1;
         }
         if !reached {
             let cosim = matches!(stepper, Stepper::Cosim(_));
@@ -759,6 +766,7 @@ fn run_typed<T: GpuReal>(
         // on the CPU the next window's first step evaluates them at its start (for the cost of
         // one energy pass, no copy of the state); at the last record, before a checkpoint, and
         // on the GPU they are read without stepping (`Simulator::energy`, on a copy).
+        let t0 = std::time::Instant::now();
         let record = PendingRecord {
             series: nc.is_some().then(|| series_record(&*sim, &frame)),
             row: csv.as_ref().map(|_| row_of(&*sim)),
@@ -772,7 +780,9 @@ fn run_typed<T: GpuReal>(
             let mut en = sim.energy()?;
             en.external_work += coupled_work;
             write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
+            records_written += 1;
         }
+        record_time += t0.elapsed();
         if checkpoint_due {
             while next_checkpoint <= t {
                 next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
@@ -832,6 +842,13 @@ fn run_typed<T: GpuReal>(
     summary.crack_area =
         engine::cracks::crack_area(&engine::cracks::bond_cracks(&sim.state(), &built.model));
     summary.coupling = coupling;
+    let timers = sim.timers();
+    summary.records = crate::output::summary::RecordCost {
+        records: records_written,
+        record_seconds: record_time.as_secs_f64(),
+        energy_seconds: timers.energy_extra(),
+        run_seconds: loop_start.elapsed().as_secs_f64(),
+    };
     if let Some(c) = csv.as_mut() {
         flush_csv(c)?;
     }
@@ -939,7 +956,10 @@ fn verify_checkpoint<T: Real>(
         ));
     }
     if let Some(dir) = &opts.out {
+        // The file the restart continues: the checkpoint's copy where it kept one.
         let nc = dir.join("run.nc");
+        let copy = crate::output::netcdf::checkpoint_copy(&nc);
+        let nc = if copy.exists() { copy } else { nc };
         NcWriter::verify(
             &nc,
             &c.run_id,

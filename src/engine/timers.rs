@@ -18,6 +18,10 @@ pub struct StageTimers {
     pub wall: Duration,
     /// Steps timed.
     pub steps: u64,
+    /// Of them, the steps that also evaluated a record's energy terms (CPU), and their wall time.
+    pub energy_steps: u64,
+    /// Wall-clock time of the `energy_steps`.
+    pub energy_wall: Duration,
 }
 
 impl StageTimers {
@@ -28,6 +32,19 @@ impl StageTimers {
         self.move_particles += m;
         self.determine_dt += d;
         self.steps += 1;
+    }
+
+    /// The time the records' energy terms added to the steps that evaluated them \[s\]: their
+    /// number times their mean wall time less the other steps' (0 where either is missing).
+    /// Measured within the run, step against step, so it holds on a machine whose speed drifts.
+    pub fn energy_extra(&self) -> f64 {
+        let plain = self.steps.saturating_sub(self.energy_steps);
+        if self.energy_steps == 0 || plain == 0 {
+            return 0.0;
+        }
+        let mean_energy = self.energy_wall.as_secs_f64() / self.energy_steps as f64;
+        let mean_plain = (self.wall - self.energy_wall).as_secs_f64() / plain as f64;
+        (self.energy_steps as f64 * (mean_energy - mean_plain)).max(0.0)
     }
 
     /// Sum of the four stages.

@@ -206,6 +206,17 @@ impl Drop for CsvSeries {
     }
 }
 
+/// Copies `from` to `to` via a temporary file beside `to`, synced, and a rename: `to` is always
+/// either its old content or the whole copy.
+pub fn copy_atomic(from: &Path, to: &Path) -> std::io::Result<()> {
+    let mut name = to.file_name().unwrap_or_default().to_os_string();
+    name.push(".part");
+    let tmp = to.with_file_name(name);
+    std::fs::copy(from, &tmp)?;
+    std::fs::File::open(&tmp)?.sync_all()?;
+    std::fs::rename(&tmp, to)
+}
+
 /// Writes `bytes` to `path` via a temporary file in the same folder and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension("tmp");

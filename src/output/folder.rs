@@ -26,6 +26,8 @@ pub const LOCK: &str = ".breakwater.lock";
 /// The files and folders a run or study writes (what `overwrite` removes).
 pub const OUTPUTS: &[&str] = &[
     "run.nc",
+    "run.nc.checkpoint",
+    "run.nc.checkpoint.part",
     "timeseries.csv",
     "summary.json",
     "checkpoint.json",

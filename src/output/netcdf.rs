@@ -27,8 +27,13 @@
 //! 0.5 ms; batched, 100,000 records of a small scene cost a few per cent of its run
 //! (BENCHMARKS.md). The CSV has every record at once (it is appended a row at a time). A crash (kill -9) between syncs leaves the file as of the last sync plus raw data
 //! past its recorded extent, which readers ignore (`tests/data_safety.rs` kills a run at 20
-//! moments and reads the file each time); a restart reopens it and writes from the record counts
-//! its checkpoint stored, all of which were synced before the checkpoint was written.
+//! moments and reads the file each time). HDF5 is not crash-safe in general, though: a kill
+//! inside a flush, or while its metadata cache writes back between flushes, can leave the file
+//! unreadable ("NetCDF: HDF error"; seen once, in a coupled run). So each checkpoint also keeps
+//! a copy of the synced file, `run.nc.checkpoint` ([`NcWriter::keep_checkpoint_copy`], replaced
+//! atomically), and a restart puts that copy back as `run.nc` before it reopens it and writes
+//! from the record counts its checkpoint stored ([`NcWriter::resume`]): a restart never reads
+//! a file a crash left.
 
 use crate::engine::cracks::BondCrack;
 use std::path::{Path, PathBuf};
@@ -187,8 +192,18 @@ impl ExchangeSignal {
     }
 }
 
-/// The largest share of the run's wall time the record syncs may take.
-pub const SYNC_SHARE: f64 = 0.02;
+/// The copy of the file `path` that a checkpoint keeps: `run.nc.checkpoint` beside `run.nc`.
+pub fn checkpoint_copy(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".checkpoint");
+    path.with_file_name(name)
+}
+
+/// The largest share of the run's wall time the record syncs may take. (2 % made the syncs
+/// about a third of the records' cost at a record every 10 steps of the smallest scene; a
+/// sync more often than every second buys little: a restart recomputes what followed its
+/// checkpoint, from the checkpoint's own copy of the file.)
+pub const SYNC_SHARE: f64 = 0.005;
 
 /// The longest time records go unsynced \[s\].
 pub const SYNC_MAX_INTERVAL: f64 = 1.0;
@@ -473,6 +488,25 @@ impl NcWriter {
             ));
         }
         Ok(())
+    }
+
+    /// Syncs the file and keeps a copy of it as synced beside it ([`checkpoint_copy`]), for a
+    /// checkpoint: a restart continues from the copy, whatever a crash left in the file.
+    pub fn keep_checkpoint_copy(&mut self) -> Result<(), NcError> {
+        self.sync()?;
+        let copy = checkpoint_copy(&self.path);
+        crate::output::csv::copy_atomic(&self.path, &copy).map_err(|e| err(&copy, e))
+    }
+
+    /// Continues a checkpointed run's file: puts its checkpoint's copy back as the file (where
+    /// the checkpoint kept one; the file as left otherwise) and reopens it after `frames`
+    /// frames and `records` records.
+    pub fn resume(path: &Path, frames: usize, records: usize) -> Result<Self, NcError> {
+        let copy = checkpoint_copy(path);
+        if copy.exists() {
+            crate::output::csv::copy_atomic(&copy, path).map_err(|e| err(path, e))?;
+        }
+        Self::reopen(path, frames, records)
     }
 
     /// Opens the file of a checkpointed run to go on writing after `frames` frames and

@@ -45,6 +45,32 @@ pub struct Summary {
     pub backend: String,
     /// A co-simulation's cost (None: a plain run).
     pub coupling: Option<CouplingCost>,
+    /// What the time-series records cost.
+    pub records: RecordCost,
+}
+
+/// What the time-series records cost within the run (issue 14's bound: under 5 % of the run
+/// for 100,000 records of a small scene).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct RecordCost {
+    /// Records written in this run (a restart's own).
+    pub records: u64,
+    /// Wall seconds of the records' own work: their state (block reductions, wall forces),
+    /// energy reads that took no step, NetCDF and CSV writes.
+    pub record_seconds: f64,
+    /// Wall seconds the records' energy terms added to the steps that evaluated them
+    /// (`StageTimers::energy_extra`).
+    pub energy_seconds: f64,
+    /// Wall seconds of the run's loop over its output times (steps, records, frames and
+    /// checkpoints).
+    pub run_seconds: f64,
+}
+
+impl RecordCost {
+    /// The records' share of the run's loop.
+    pub fn share(&self) -> f64 {
+        (self.record_seconds + self.energy_seconds) / self.run_seconds.max(1e-12)
+    }
 }
 
 /// Where a co-simulation's wall time went.
@@ -95,6 +121,7 @@ impl Summary {
             failure_modes,
             crack_area: 0.0,
             coupling: None,
+            records: RecordCost::default(),
             stage_seconds: timers
                 .stages()
                 .iter()
@@ -164,6 +191,19 @@ impl Summary {
             "throughput: {:.3e} bond-steps/s, {:.3e} particle-steps/s\n",
             self.bond_steps_per_s, self.particle_steps_per_s
         );
+        let r = &self.records;
+        if r.records > 0 {
+            out += &format!(
+                "records: {} cost {:.3} s ({:.1} % of the run's {:.3} s; {:.1} us each: {:.1} writing, {:.1} their energy terms)\n",
+                r.records,
+                r.record_seconds + r.energy_seconds,
+                100.0 * r.share(),
+                r.run_seconds,
+                1e6 * (r.record_seconds + r.energy_seconds) / r.records as f64,
+                1e6 * r.record_seconds / r.records as f64,
+                1e6 * r.energy_seconds / r.records as f64,
+            );
+        }
         if let Some(c) = &self.coupling {
             let per = |s: f64| 1e6 * s / c.windows.max(1) as f64;
             let parts: Vec<String> = c

@@ -237,6 +237,10 @@ impl<T: Real> Engine<T> {
         let t4 = std::time::Instant::now();
         self.timers.add(t1 - t0, t2 - t1, t4 - t3, t3 - t2);
         self.timers.wall += t4 - t0;
+        if want_energy {
+            self.timers.energy_steps += 1;
+            self.timers.energy_wall += t4 - t0;
+        }
         let s = &mut self.stats;
         s.steps += 1;
         s.dt_min = s.dt_min.min(dt);
