@@ -79,9 +79,11 @@ fn netcdf_frames_equal_the_engine_state_gpu() {
 }
 
 fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
-    let _turn = hdf5_turn();
     let out = tmp(&format!("nc-{}", backend.name()));
-    run_scene(&out, None, backend);
+    {
+        let _turn = hdf5_turn();
+        run_scene(&out, None, backend);
+    }
     // The same output loop by hand: advance to each output time, frame every 4th. The energy
     // read between windows does not step, so an engine that never reads it matches bit for bit.
     let (s, b) = common::scene(SCENE);
@@ -98,6 +100,9 @@ fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
             cracks.push(engine::cracks::bond_cracks(&e.state(), &b.model));
         }
     }
+    // The loop by hand opens no file: other tests may use HDF5 meanwhile (on lavapipe the
+    // GPU's loop takes half of this test).
+    let _turn = hdf5_turn();
     let f = netcdf::open(out.join("run.nc")).unwrap();
     let pos = f.variable("position").unwrap();
     let n_frames = f.dimension_len("time").unwrap();

@@ -59,20 +59,22 @@ fn coarse(case: &str) -> PlateRun {
 
 #[test]
 fn plate_impacts_at_1_2_and_3_0_m_s() {
-    // The two cases at once, on a thread each (the results do not depend on the thread
-    // count; two small runs side by side use two cores better than one after the other).
-    let on_one_thread = |case: &'static str| {
+    // The two cases at once, each with a pool of two threads (the results do not depend on
+    // the thread count). Side by side they share the two cores; the case that runs longer
+    // then has both to itself. On a thread each, it kept one core idle for two thirds of the
+    // test (153 s against about 100 s).
+    let on_two_threads = |case: &'static str| {
         move || {
             rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
+                .num_threads(2)
                 .build()
                 .unwrap()
                 .install(|| coarse(case))
         }
     };
     let (slow, fast) = std::thread::scope(|s| {
-        let slow = s.spawn(on_one_thread("cases/plate_impact_1.2.toml"));
-        let fast = s.spawn(on_one_thread("cases/plate_impact_3.0.toml"));
+        let slow = s.spawn(on_two_threads("cases/plate_impact_1.2.toml"));
+        let fast = s.spawn(on_two_threads("cases/plate_impact_3.0.toml"));
         (slow.join().unwrap(), fast.join().unwrap())
     });
     for r in [&slow, &fast] {
