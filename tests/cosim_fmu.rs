@@ -6,6 +6,7 @@
 //!   the DEM's wall, checked against the caisson's equation integrated here by the test;
 //! - every bad FMU and bad connection is refused with its message.
 
+mod common;
 use breakwater::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
 use breakwater::cosim::fmu::{fmu_log, inspect, FmiVersion, FmuPartner, FmuSpec};
 use breakwater::cosim::{Connection, Extrapolation, Master, Ordering, Partner};
@@ -861,15 +862,7 @@ fn a_scene_runs_as_a_cosimulation_and_records_every_exchanged_signal() {
     assert_eq!(summary["coupling"]["windows"], 100);
     // The energy books, the moved wall's work counted: what is left is dissipated (impacts,
     // damping), not created.
-    let total = |e: &serde_json::Value| {
-        ["kinetic", "gravity", "bond_elastic", "contact_elastic"]
-            .iter()
-            .map(|k| e[k].as_f64().unwrap())
-            .sum::<f64>()
-    };
-    let (e0, e1) = (&summary["energy_start"], &summary["energy_end"]);
-    let work = e1["external_work"].as_f64().unwrap() - e0["external_work"].as_f64().unwrap();
-    let dissipated = work - (total(e1) - total(e0));
+    let (work, dissipated) = common::work_and_dissipated(&summary);
     assert!(
         dissipated >= 0.0 && work > 0.0,
         "work {work} J, dissipated {dissipated} J"

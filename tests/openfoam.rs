@@ -4,6 +4,7 @@
 //!
 //! Without OpenFOAM these tests say so and pass, unless `BREAKWATER_REQUIRE_OPENFOAM=1` (CI).
 
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -202,15 +203,7 @@ fn a_coupled_run_exchanges_every_window_at_one_time_and_the_forces_agree() {
     // contact), not created.
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let total = |e: &serde_json::Value| {
-        ["kinetic", "gravity", "bond_elastic", "contact_elastic"]
-            .iter()
-            .map(|k| e[k].as_f64().unwrap())
-            .sum::<f64>()
-    };
-    let (e0, e1) = (&summary["energy_start"], &summary["energy_end"]);
-    let work = e1["external_work"].as_f64().unwrap() - e0["external_work"].as_f64().unwrap();
-    let dissipated = work - (total(e1) - total(e0));
+    let (work, dissipated) = common::work_and_dissipated(&summary);
     assert!(
         dissipated >= 0.0 && work > 0.0,
         "work {work} J, dissipated {dissipated} J"

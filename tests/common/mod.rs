@@ -158,3 +158,18 @@ pub fn read_all(path: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     out.sort();
     out
 }
+
+/// The energy books of a run's `summary.json`: the external work done from start to end and
+/// the dissipated remainder (that work less the growth of kinetic, gravity and elastic
+/// energy), both in J.
+pub fn work_and_dissipated(summary: &serde_json::Value) -> (f64, f64) {
+    let total = |e: &serde_json::Value| {
+        ["kinetic", "gravity", "bond_elastic", "contact_elastic"]
+            .iter()
+            .map(|k| e[k].as_f64().unwrap())
+            .sum::<f64>()
+    };
+    let (e0, e1) = (&summary["energy_start"], &summary["energy_end"]);
+    let work = e1["external_work"].as_f64().unwrap() - e0["external_work"].as_f64().unwrap();
+    (work, work - (total(e1) - total(e0)))
+}

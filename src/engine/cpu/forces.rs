@@ -205,6 +205,8 @@ fn bond_pass<T: Real, const FRACTURE: bool, const ENERGY: bool>(
             .reduce(|| BondPartial::ZERO, BondPartial::join);
         return (partial, 0.0);
     }
+    // The force's power is the energy's own only in f64 (the energy is always summed in f64).
+    let reuse_power = T::NAME == "f64";
     let chunks: Vec<(BondPartial, f64)> = b
         .state
         .par_chunks_mut(SUM_CHUNK)
@@ -219,13 +221,7 @@ fn bond_pass<T: Real, const FRACTURE: bool, const ENERGY: bool>(
                 partial = BondPartial::join(partial, ev);
                 if st.status & status::INACTIVE == 0 {
                     let prm = &c.classes[c.class[k] as usize];
-                    // The force's power is the energy's own only in f64 (the energy is
-                    // always summed in f64).
-                    let x_pow = if T::NAME == "f64" {
-                        x_pow.f64()
-                    } else {
-                        f64::NAN
-                    };
+                    let x_pow = if reuse_power { x_pow.f64() } else { f64::NAN };
                     energy += bond_energy_at(prm, q_n, st, FRACTURE, x_pow);
                 }
             }
