@@ -2,7 +2,7 @@
 //! splitting strength against the uniaxial tensile strength (fib MC2010: f_ct,sp between f_t and
 //! f_t / 0.9).
 //!
-//!     cargo run --release --example splitting_test [-- D1,D2,... [PACKING [V0 [T_END]]]]
+//!     [SPLIT_SEED=S] cargo run --release --example splitting_test [-- D1,D2,... [PACKING [V0 [T_END]]]]
 
 use breakwater::physics::concrete::Material;
 use breakwater::validation::brazilian::splitting_test;
@@ -23,11 +23,12 @@ fn main() {
         "disc D = {dia} m, L = {len} m; {packing}; v0 = {v0} m/s each; f_t given {:.4e} Pa",
         m.tensile_strength()
     );
+    let seed: u64 = std::env::var("SPLIT_SEED").map_or(1, |s| s.parse().expect("a seed"));
     for d in ds {
         let t0 = std::time::Instant::now();
-        let r = splitting_test(&m, dia, len, d, &packing, 1, v0, t_end).expect("splitting test");
+        let r = splitting_test(&m, dia, len, d, &packing, seed, v0, t_end).expect("splitting test");
         println!(
-            "d = {d}: {} particles, peak {:.4e} N at {:.4e} s, f_ct,sp {:.4e} Pa = {:.3} f_t (f_t / f_ct,sp = {:.3}), split {}, failed bonds {:.1} %, {:.1} s",
+            "d = {d}, seed {seed}: {} particles, peak {:.4e} N at {:.4e} s, f_ct,sp {:.4e} Pa = {:.3} f_t (f_t / f_ct,sp = {:.3}), split {}, failed bonds {:.1} %, {:.1} s",
             r.particles,
             r.peak_load,
             r.peak_time,

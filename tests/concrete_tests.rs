@@ -30,7 +30,8 @@ const PEAK_BY: f64 = 0.035;
 #[test]
 fn a_notched_beam_has_a_bending_peak() {
     // h 0.4 m, b 0.2 m, span 1.2 m, notch 0.133 m, mean d 0.05 m (about 1100 particles), to
-    // past its peak. Measured (VALIDATION.md, to 1 mm) nominal strength 1.453 f_t.
+    // past its peak. Measured (VALIDATION.md, to 1 mm) nominal strength 1.453 f_t for this seed;
+    // seeds 1-5 give 1.45-2.54 (mean 1.99), the realisation's scatter at h / d = 8.
     let m = Material::default();
     let r = notched_beam(&m, 0.4, 0.05, "random", 1, 0.004, 0.1).unwrap();
     let ratio = r.nominal_strength / m.tensile_strength();
@@ -49,6 +50,15 @@ fn a_notched_beam_has_a_bending_peak() {
         r.modes
     );
     assert!((ratio / NOMINAL - 1.0).abs() < 0.05, "{ratio}");
+    // The beam breaks at its notch: once the load has fallen to 95 % of its peak, all the failed
+    // bonds lie in the ligament (measured: 0.0424 m^2, none under the loader or the supports).
+    let [ligament, loader, supports, elsewhere] = r.damage_after_peak;
+    assert!(ligament > 0.0, "{:?}", r.damage_after_peak);
+    assert!(
+        loader + supports + elsewhere <= 0.05 * ligament,
+        "{:?}",
+        r.damage_after_peak
+    );
 }
 
 const NOMINAL: f64 = 1.453;

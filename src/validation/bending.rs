@@ -10,7 +10,7 @@
 //! each support line x = +-S/2, touching the beam through frictionless contacts (supports that
 //! held the beam's bottom particles would carry the load as an arch, 10-20 times the bending
 //! strength). Load: the top particles within 0.6 d of x = 0, moving down
-//! at v0. Load P: the rollers' reaction; deflection: v0 t. The work of the loader (its force
+//! at v0. Load P: the rollers' reaction; deflection: the loader's travel (at v0, faster after the peak if asked, [`BeamLoading`]). The work of the loader (its force
 //! times v0) until the beam has separated (P back below 1 % of its peak after the peak) or
 //! `t_end`, over the ligament b (h - a0), is the work of fracture G_F.
 
@@ -36,6 +36,13 @@ pub struct BendingResult {
     pub modes: [usize; 4],
     /// The load-deflection curve (deflection \[m\], load \[N\]), 400 samples over `t_end`.
     pub curve: Vec<(f64, f64)>,
+    /// Area \[m^2\] of the bonds failed or broken once the load has fallen to 95 % of its peak
+    /// after it, by where they are: the ligament (within h / 4 of the notch plane, below the top
+    /// quarter), under the loader (the same band, top quarter), over the supports (within h / 4
+    /// of a support line) and elsewhere. A test that measures the concrete fails in the first.
+    pub damage_after_peak: [f64; 4],
+    /// Particles of the loader.
+    pub loaders: usize,
 }
 
 impl BendingResult {
@@ -56,6 +63,42 @@ pub fn notched_beam(
     v0: f64,
     t_end: f64,
 ) -> Result<BendingResult, String> {
+    let loading = BeamLoading {
+        v0,
+        v_post: v0,
+        deflection_end: v0 * t_end,
+    };
+    notched_beam_with(material, h, d, packing, seed, loading)
+}
+
+/// How the loader moves.
+#[derive(Clone, Copy, Debug)]
+pub struct BeamLoading {
+    /// Loader speed up to and through the peak \[m/s\].
+    pub v0: f64,
+    /// Loader speed once the load has fallen below 80 % of its peak after it \[m/s\]. The
+    /// softening tail is long (the RILEM work of fracture needs the beam separated) and carries
+    /// no inertia worth the name: at 0.02 m/s the beam's kinetic energy is about 1e-3 of the
+    /// fracture work, and a bond's strain rate stays far below its own period's.
+    pub v_post: f64,
+    /// The test ends at this deflection \[m\] (or when the beam has separated).
+    pub deflection_end: f64,
+}
+
+/// [`notched_beam`] with the loader's speed raised after the peak.
+pub fn notched_beam_with(
+    material: &Material,
+    h: f64,
+    d: f64,
+    packing: &str,
+    seed: u64,
+    loading: BeamLoading,
+) -> Result<BendingResult, String> {
+    let BeamLoading {
+        v0,
+        v_post,
+        deflection_end,
+    } = loading;
     let (b, l, span, a0) = (0.5 * h, 4.0 * h, 3.0 * h, h / 3.0);
     let text = format!(
         "title = \"notched beam\"\nseed = {seed}\n[resolution]\npacking = \"{packing}\"\n\
@@ -123,10 +166,26 @@ pub fn notched_beam(
     let (mut peak, mut work, mut t_last) = ((0.0_f64, 0.0_f64), 0.0, 0.0);
     let mut separated = false;
     let mut curve = Vec::new();
-    let mut t_sample = 0.0;
-    let mut t_contact = None;
-    while e.time() < t_end {
+    let mut next_sample = 0.0;
+    let mut touch = None;
+    let mut damage_after_peak = None;
+    let region = |p: [f64; 3]| {
+        if p[0].abs() < 0.25 * h {
+            if p[2] < 0.25 * h {
+                0
+            } else {
+                1
+            }
+        } else if (p[0].abs() - 0.5 * span).abs() < 0.25 * h {
+            2
+        } else {
+            3
+        }
+    };
+    let (mut v, mut deflection) = (v0, 0.0);
+    while deflection < deflection_end {
         e.step().map_err(|e| e.to_string())?;
+        deflection += v * (e.time() - t_last);
         let st = e.state();
         // The beam pushes the loader up (+z) and the rollers down: the load is the rollers'
         // reaction (free of the beam's inertia before it reaches them); the work is the
@@ -136,20 +195,33 @@ pub fn notched_beam(
             .sum::<f64>();
         let p_loader = loader.iter().map(|&i| st.force[i][2]).sum::<f64>();
         let t = e.time();
-        work += p_loader * v0 * (t - t_last);
+        work += p_loader * v * (t - t_last);
         t_last = t;
-        if p_load > 0.0 && t_contact.is_none() {
-            t_contact = Some(t);
+        if p_load > 0.0 && touch.is_none() {
+            touch = Some(deflection);
         }
         if p_load > peak.0 {
-            peak = (p_load, v0 * t);
+            peak = (p_load, deflection);
         }
-        if t >= t_sample {
-            curve.push((v0 * t, p_load));
-            t_sample += t_end / 400.0;
+        if deflection >= next_sample {
+            curve.push((deflection, p_load));
+            next_sample += deflection_end / 400.0;
         }
-        if let Some(tc) = t_contact {
-            let (dl, dl_peak) = (v0 * (t - tc), peak.1 - v0 * tc);
+        if damage_after_peak.is_none() && p_load < 0.95 * peak.0 && e.bond_counts().0 > 0 {
+            let mut a = [0.0; 4];
+            for c in crate::engine::cracks::bond_cracks(&st, &model) {
+                a[region(c.position)] += c.area;
+            }
+            damage_after_peak = Some(a);
+        }
+        if v != v_post && p_load < 0.8 * peak.0 && e.bond_counts().0 > 0 {
+            v = v_post;
+            for &i in &loader {
+                e.p.v[i] = [0.0, 0.0, -v];
+            }
+        }
+        if let Some(tc) = touch {
+            let (dl, dl_peak) = (deflection - tc, peak.1 - tc);
             // (A bounce at the first touch also drops the load: a separation needs broken bonds.)
             if dl > 3.0 * dl_peak && p_load < 0.01 * peak.0 && e.bond_counts().1 > 0 {
                 separated = true;
@@ -168,5 +240,95 @@ pub fn notched_beam(
         separated,
         nominal_strength: 3.0 * peak.0 * span / (2.0 * b * (h - a0).powi(2)),
         curve,
+        damage_after_peak: damage_after_peak.unwrap_or([0.0; 4]),
+        loaders: loader.len(),
     })
+}
+
+/// The peak nominal strength 3 P S / (2 b h_l^2) of a notched beam of ligament depth `h_l` \[m\]
+/// over `f_t`, by Olesen's nonlinear hinge model (J. Eng. Mech. 127(3), 2001) with a linear
+/// softening of the crack opening w, sigma = f_t (1 - w / w_c), w_c = 2 G_f / f_t: a reference
+/// for the lattice beam from the continuum's cohesive crack, independent of any particle.
+///
+/// The hinge is a band of width s = h_l / 2 (Olesen's choice) of independent layers across the
+/// ligament; a layer's strain is elastic up to f_t / E and then adds the opening w / s. For each
+/// hinge curvature the axial force is zero (the section's neutral strain found on the branch
+/// continuous with the elastic one) and the moment gives P; the peak over the curvatures is
+/// returned. Compression stays elastic. The limits: 1 for a brittle material (G_f -> 0: the peak
+/// is the first crack), 3 for a plastic one in tension (G_f -> infinity).
+pub fn hinge_nominal_strength(young: f64, f_t: f64, g_f: f64, h_l: f64) -> f64 {
+    const LAYERS: usize = 800;
+    let s = 0.5 * h_l;
+    let w_c = 2.0 * g_f / f_t;
+    let eps_t = f_t / young;
+    // The cracked layer: sigma = f_t (1 - s (eps - sigma / E) / w_c), solved for sigma.
+    let soft = 1.0 - f_t * s / (young * w_c);
+    let sigma = |eps: f64| {
+        if eps <= eps_t {
+            young * eps
+        } else if soft <= 0.0 {
+            0.0
+        } else {
+            (f_t * (1.0 - s * eps / w_c) / soft).clamp(0.0, f_t)
+        }
+    };
+    let y = |k: usize| h_l * ((k as f64 + 0.5) / LAYERS as f64 - 0.5);
+    let dy = h_l / LAYERS as f64;
+    let axial =
+        |eps0: f64, kappa: f64| (0..LAYERS).map(|k| sigma(eps0 + kappa * y(k))).sum::<f64>() * dy;
+    let mut best = 0.0_f64;
+    for i in 0..=240 {
+        let kappa = 0.1 * eps_t / h_l * 10f64.powf(i as f64 / 60.0);
+        // Scan up from all-compression to the first zero of the axial force, then bisect.
+        let steps = 200;
+        let (mut lo, mut hi) = (-0.5 * kappa * h_l, f64::NAN);
+        for j in 1..=steps {
+            let e0 = -0.5 * kappa * h_l + kappa * h_l * j as f64 / steps as f64;
+            if axial(e0, kappa) > 0.0 {
+                hi = e0;
+                break;
+            }
+            lo = e0;
+        }
+        if hi.is_nan() {
+            continue;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if axial(mid, kappa) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let eps0 = 0.5 * (lo + hi);
+        let moment = (0..LAYERS)
+            .map(|k| sigma(eps0 + kappa * y(k)) * y(k))
+            .sum::<f64>()
+            * dy;
+        best = best.max(6.0 * moment / (h_l * h_l * f_t));
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hinge_nominal_strength;
+
+    #[test]
+    fn the_hinge_model_spans_brittle_to_plastic() {
+        // The default concrete (E 25 GPa, f_t 1.905 MPa, G_f 129.3 J/m^2) in the RILEM beam of
+        // h 0.4 m (ligament 0.267 m): 1.70 f_t, as a numpy evaluation of the same model gave
+        // (1.702 with 2000 layers). The brittle limit within 2 %; more G_f, more strength.
+        let (e, f_t, h_l) = (25e9, 1.905e6, 0.4 * 2.0 / 3.0);
+        let mid = hinge_nominal_strength(e, f_t, 129.3, h_l);
+        assert!((mid - 1.702).abs() < 0.01, "{mid}");
+        let brittle = hinge_nominal_strength(e, f_t, 1e-3, h_l);
+        assert!((brittle - 1.0).abs() < 0.02, "{brittle}");
+        let plastic = hinge_nominal_strength(e, f_t, 1e7, h_l);
+        // (Elastic compression needs an unbounded curvature to reach 3: 2.91 at the largest.)
+        assert!(plastic > 2.85 && plastic <= 3.0, "{plastic}");
+        assert!(hinge_nominal_strength(e, f_t, 64.6, h_l) < mid);
+        assert!(hinge_nominal_strength(e, f_t, 258.6, h_l) > mid);
+    }
 }
