@@ -68,12 +68,12 @@ fn main() {
         )
     );
     for d in ds {
-        let (mut strengths, mut works) = (Vec::new(), Vec::new());
+        let (mut strengths, mut works, mut tails) = (Vec::new(), Vec::new(), Vec::new());
         for &seed in &seeds {
             let t0 = std::time::Instant::now();
             let r = notched_beam_with(&m, h, d, &packing, seed, loading).expect("beam test");
             println!(
-                "d = {d}, seed {seed}: {} particles ({} loading), peak {:.4e} N at {:.3e} m (nominal strength {:.3e} Pa = {:.3} f_t), work of fracture {:.1} J/m^2 ({:.3} G_f), separated {}, failure bits {:?}, failed area after the peak (ligament, loader, supports, elsewhere) {:.4?} m^2, {:.1} s",
+                "d = {d}, seed {seed}: {} particles ({} loading), peak {:.4e} N at {:.3e} m (nominal strength {:.3e} Pa = {:.3} f_t), work of fracture {:.1} J/m^2 ({:.3} G_f; with the tail {:.3} G_f), load at the end {:.3e} N, separated {}, failure bits {:?}, failed area after the peak (ligament, loader, supports, elsewhere) {:.4?} m^2, {:.1} s",
                 r.particles,
                 r.loaders,
                 r.peak.0,
@@ -82,6 +82,8 @@ fn main() {
                 r.nominal_strength / m.tensile_strength(),
                 r.work_of_fracture(),
                 r.work_of_fracture() / m.fracture_energy(),
+                r.work_of_fracture_with_tail() / m.fracture_energy(),
+                r.end.1,
                 r.separated,
                 r.modes,
                 r.damage_after_peak,
@@ -89,6 +91,7 @@ fn main() {
             );
             strengths.push(r.nominal_strength / m.tensile_strength());
             works.push(r.work_of_fracture() / m.fracture_energy());
+            tails.push(r.work_of_fracture_with_tail() / m.fracture_energy());
             if std::env::var("BEAM_CURVE").is_ok() {
                 for (k, (dl, p)) in r.curve.iter().enumerate() {
                     if k % 10 == 0 {
@@ -97,10 +100,10 @@ fn main() {
                 }
             }
         }
-        let (s, w) = (stats(&strengths), stats(&works));
+        let (s, w, t) = (stats(&strengths), stats(&works), stats(&tails));
         println!(
-            "d = {d} over {} seeds: nominal strength mean {:.3} f_t (sd {:.3}, {:.3}-{:.3}), work of fracture to the end mean {:.3} G_f (sd {:.3}, {:.3}-{:.3})",
-            seeds.len(), s.0, s.1, s.2, s.3, w.0, w.1, w.2, w.3
+            "d = {d} over {} seeds: nominal strength mean {:.3} f_t (sd {:.3}, {:.3}-{:.3}), work of fracture to the end mean {:.3} G_f (sd {:.3}, {:.3}-{:.3}), with the tail {:.3} G_f (sd {:.3})",
+            seeds.len(), s.0, s.1, s.2, s.3, w.0, w.1, w.2, w.3, t.0, t.1
         );
     }
 }

@@ -43,12 +43,27 @@ pub struct BendingResult {
     pub damage_after_peak: [f64; 4],
     /// Particles of the loader.
     pub loaders: usize,
+    /// Deflection \[m\] and load \[N\] at the end of the test.
+    pub end: (f64, f64),
 }
 
 impl BendingResult {
     /// Work of fracture per ligament area \[J/m^2\] (RILEM's G_F, without self-weight).
     pub fn work_of_fracture(&self) -> f64 {
         self.work / self.ligament
+    }
+
+    /// The work of fracture with the tail beyond the end of the test added \[J/m^2\], for a beam
+    /// that has not separated: far from the peak the load of a notched beam falls as A / u^2
+    /// with the deflection u (Elices, Guinea and Planas, Cem. Concr. Res. 22, 1992), so the
+    /// tail from the end (u_e, P_e) on is P_e u_e. Zero tail for a separated beam.
+    pub fn work_of_fracture_with_tail(&self) -> f64 {
+        let tail = if self.separated {
+            0.0
+        } else {
+            self.end.0 * self.end.1.max(0.0)
+        };
+        (self.work + tail) / self.ligament
     }
 }
 
@@ -182,7 +197,7 @@ pub fn notched_beam_with(
             3
         }
     };
-    let (mut v, mut deflection) = (v0, 0.0);
+    let (mut v, mut deflection, mut p_end) = (v0, 0.0, 0.0);
     while deflection < deflection_end {
         e.step().map_err(|e| e.to_string())?;
         deflection += v * (e.time() - t_last);
@@ -194,6 +209,7 @@ pub fn notched_beam_with(
             .map(|i| st.force[i][2])
             .sum::<f64>();
         let p_loader = loader.iter().map(|&i| st.force[i][2]).sum::<f64>();
+        p_end = p_load;
         let t = e.time();
         work += p_loader * v * (t - t_last);
         t_last = t;
@@ -242,6 +258,7 @@ pub fn notched_beam_with(
         curve,
         damage_after_peak: damage_after_peak.unwrap_or([0.0; 4]),
         loaders: loader.len(),
+        end: (deflection, p_end),
     })
 }
 
