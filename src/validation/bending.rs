@@ -330,7 +330,28 @@ pub fn hinge_nominal_strength(young: f64, f_t: f64, g_f: f64, h_l: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::hinge_nominal_strength;
+    use super::{hinge_nominal_strength, BendingResult};
+
+    #[test]
+    fn the_tail_is_added_only_to_a_beam_that_has_not_separated() {
+        // A load falling as A / u^2 from (2 mm, 100 N): the tail integral is 100 * 0.002 J.
+        let mut r = BendingResult {
+            particles: 1,
+            peak: (1e4, 2e-4),
+            work: 1.0,
+            ligament: 0.5,
+            separated: false,
+            nominal_strength: 1.0,
+            modes: [0; 4],
+            curve: Vec::new(),
+            damage_after_peak: [0.0; 4],
+            loaders: 1,
+            end: (2e-3, 100.0),
+        };
+        assert!((r.work_of_fracture_with_tail() - 1.2 / 0.5).abs() < 1e-12);
+        r.separated = true;
+        assert_eq!(r.work_of_fracture_with_tail(), r.work_of_fracture());
+    }
 
     #[test]
     fn the_hinge_model_spans_brittle_to_plastic() {
