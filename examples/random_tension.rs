@@ -4,7 +4,10 @@
 //! and f'c the default concrete was given. The way `RANDOM_*` factors in `physics::concrete`
 //! were found.
 //!
-//!     [RANDOM_COMPRESSION=1] [RANDOM_BAR_SCALE=K] cargo run --release --example random_tension [-- SEED [AXES]]   (AXES e.g. 012)
+//! RANDOM_COHESION_FACTOR=k multiplies the material's cohesion C_0 (a probe of what governs the
+//! compressive peak, which the bonds' shear sets).
+//!
+//!     [RANDOM_COMPRESSION=1] [RANDOM_BAR_SCALE=K] [RANDOM_COHESION_FACTOR=k] cargo run --release --example random_tension [-- SEED [AXES]]   (AXES e.g. 012)
 
 use breakwater::physics::concrete::Material;
 use breakwater::validation::uniaxial::{uniaxial_test_with, Bar};
@@ -15,7 +18,10 @@ fn main() {
     let axes: Vec<usize> = args.get(1).map_or(vec![0, 1, 2], |s| {
         s.chars().map(|c| c as usize - '0' as usize).collect()
     });
-    let m = Material::default();
+    let mut m = Material::default();
+    if let Ok(k) = std::env::var("RANDOM_COHESION_FACTOR") {
+        m.cohesion = Some(m.cohesion() * k.parse::<f64>().expect("a factor"));
+    }
     let (f_t, f_c) = (m.tensile_strength(), m.compressive_strength);
     let compress = std::env::var("RANDOM_COMPRESSION").is_ok();
     // RANDOM_BAR_SCALE=k: a bar k times larger in each direction (k^3 times the particles).
