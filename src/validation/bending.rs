@@ -9,10 +9,11 @@
 //! through the contact law). Supports: rollers, a row of fixed spheres of diameter 2 d under
 //! each support line x = +-S/2, touching the beam through frictionless contacts (supports that
 //! held the beam's bottom particles would carry the load as an arch, 10-20 times the bending
-//! strength). Load: the top particles within 0.6 d of x = 0, moving down
-//! at v0. Load P: the rollers' reaction; deflection: the loader's travel (at v0, faster after the peak if asked, [`BeamLoading`]). The work of the loader (its force
-//! times v0) until the beam has separated (P back below 1 % of its peak after the peak) or
-//! `t_end`, over the ligament b (h - a0), is the work of fracture G_F.
+//! strength). Load: the top particles within 0.6 d of x = 0, moving down at v0 (and, if asked,
+//! faster once past the peak: [`BeamLoading`]). Load P: the rollers' reaction; deflection: the
+//! loader's travel. The work of the loader (its force times its speed) until the beam has
+//! separated (P back below 1 % of its peak after the peak) or the end deflection, over the
+//! ligament b (h - a0), is the work of fracture G_F.
 
 use crate::engine::{Engine, Simulator};
 use crate::physics::concrete::Material;
@@ -34,7 +35,8 @@ pub struct BendingResult {
     pub nominal_strength: f64,
     /// Bonds by failure bit (tension, compression, shear, broken) at the end.
     pub modes: [usize; 4],
-    /// The load-deflection curve (deflection \[m\], load \[N\]), 400 samples over `t_end`.
+    /// The load-deflection curve (deflection \[m\], load \[N\]), 400 samples over the end
+    /// deflection.
     pub curve: Vec<(f64, f64)>,
     /// Area \[m^2\] of the bonds failed or broken once the load has fallen to 95 % of its peak
     /// after it, by where they are: the ligament (within h / 4 of the notch plane, below the top
@@ -200,7 +202,8 @@ pub fn notched_beam_with(
     let (mut v, mut deflection, mut p_end) = (v0, 0.0, 0.0);
     while deflection < deflection_end {
         e.step().map_err(|e| e.to_string())?;
-        deflection += v * (e.time() - t_last);
+        let t = e.time();
+        deflection += v * (t - t_last);
         let st = e.state();
         // The beam pushes the loader up (+z) and the rollers down: the load is the rollers'
         // reaction (free of the beam's inertia before it reaches them); the work is the
@@ -210,7 +213,6 @@ pub fn notched_beam_with(
             .sum::<f64>();
         let p_loader = loader.iter().map(|&i| st.force[i][2]).sum::<f64>();
         p_end = p_load;
-        let t = e.time();
         work += p_loader * v * (t - t_last);
         t_last = t;
         if p_load > 0.0 && touch.is_none() {
