@@ -75,6 +75,8 @@ fn packing_is_deterministic_and_comes_to_rest() {
     // A run from the packed state starts at rest: the blocks (still rigid here) move less
     // than 1 mm in 0.2 s and the kinetic energy stays below the packing's bound.
     let dir = std::env::temp_dir().join(format!("bw-pack-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
         dir.join("packed.json"),

@@ -37,6 +37,8 @@ hc = 1.5
 #[test]
 fn a_study_writes_its_tables_plots_and_a_restartable_scene() {
     let dir = std::env::temp_dir().join(format!("bw-study-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("bw.toml");
     std::fs::write(&file, scene(0.05)).unwrap();
@@ -123,6 +125,8 @@ fn the_wave_load_in_the_run_is_the_profile_times_the_pulse() {
     // on the tributary areas of the start times the pulse s(t) = sin(pi t): positive (along
     // +x) and, per unit of s, the same at every row while the blocks barely move.
     let dir = std::env::temp_dir().join(format!("bw-study-force-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("bw.toml");
     std::fs::write(&file, scene(0.05)).unwrap();
@@ -160,6 +164,8 @@ fn the_wave_load_in_the_run_is_the_profile_times_the_pulse() {
 #[test]
 fn run_options_a_study_refuses() {
     let dir = std::env::temp_dir().join(format!("bw-study-opts-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("bw.toml");
     std::fs::write(&file, scene(0.01)).unwrap();
@@ -189,6 +195,8 @@ fn run_options_a_study_refuses() {
 #[test]
 fn pack_writes_a_state_that_a_scene_loads() {
     let dir = std::env::temp_dir().join(format!("bw-pack-cli-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("bw.toml");
     std::fs::write(&file, scene(0.01)).unwrap();

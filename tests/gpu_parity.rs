@@ -320,6 +320,8 @@ fn cli(envs: &[(&str, &str)], args: &[&str]) -> (Option<i32>, String) {
 #[test]
 fn cli_without_a_vulkan_driver_exits_with_a_clear_message() {
     let dir = std::env::temp_dir().join(format!("bw-nogpu-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     let (code, err) = cli(
         &[
             ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
@@ -340,6 +342,9 @@ fn cli_without_a_vulkan_driver_exits_with_a_clear_message() {
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
+    // The GPU is opened before the default breakwater is packed: the run fails at once and
+    // leaves no outputs.
+    assert!(!dir.exists(), "{} was written", dir.display());
 }
 
 #[test]
@@ -348,6 +353,8 @@ fn cli_f64_on_an_adapter_without_f64_exits_with_a_clear_message() {
         return;
     }
     let dir = std::env::temp_dir().join(format!("bw-nof64-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     let (code, err) = cli(
         &[("BREAKWATER_GPU_MASK_F64", "1")],
         &[
@@ -367,4 +374,7 @@ fn cli_f64_on_an_adapter_without_f64_exits_with_a_clear_message() {
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
+    // The GPU is opened before the default breakwater is packed: the run fails at once and
+    // leaves no outputs.
+    assert!(!dir.exists(), "{} was written", dir.display());
 }

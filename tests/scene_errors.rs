@@ -211,6 +211,8 @@ fn missing_file() {
 #[test]
 fn the_cli_reports_the_error_and_exits_non_zero() {
     let dir = std::env::temp_dir().join(format!("bw-cli-{}", std::process::id()));
+    // A fresh folder: an earlier run with the same process id may have left one.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("bad.toml");
     std::fs::write(&path, BLOCK.replace("\"0.5t\"", "\"7t\"")).unwrap();

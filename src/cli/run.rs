@@ -142,6 +142,12 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     }
     let threads = worker_threads(threads)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out"));
+    let backend = backend.unwrap_or(s.backend);
+    // Open the GPU once before anything else: a missing driver or f64 support is reported in
+    // a second, not after a breakwater's packing, and leaves no outputs behind.
+    if backend == Backend::Gpu {
+        crate::engine::gpu::GpuContext::open(precision == Precision::F64)?;
+    }
     if s.breakwater.is_some() && restart.is_none() {
         return super::study::execute(super::study::StudyArgs {
             scene: s,
@@ -154,7 +160,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             precision,
             threads,
             out,
-            backend: backend.unwrap_or(Backend::Cpu),
+            backend,
             checkpoint_every,
         });
     }
@@ -166,7 +172,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     let stop = super::stop_on_signals()?;
     println!("{}", s.title);
     print_bodies(&b);
-    super::report_estimate(&b, s.time.end, threads, backend.unwrap_or(s.backend))?;
+    super::report_estimate(&b, s.time.end, threads, backend)?;
     let out = restart
         .as_ref()
         .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))
@@ -176,7 +182,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         threads,
         out: Some(out.clone()),
         progress: std::io::stderr().is_terminal(),
-        backend: backend.unwrap_or(s.backend),
+        backend,
         checkpoint_every,
         stop: Some(stop),
         scene_text: text,

@@ -65,7 +65,11 @@ pub fn bond_cracks<T: Real>(s: &StateView<'_, T>, model: &Model) -> Vec<BondCrac
 
 /// Total area of the broken bonds \[m^2\]: the crack surface that opened.
 pub fn crack_area(cracks: &[BondCrack]) -> f64 {
-    cracks.iter().filter(|c| c.broken()).map(|c| c.area).sum()
+    // A fold from +0: `sum` of no floats is -0, which the summary would print as "-0.0000".
+    cracks
+        .iter()
+        .filter(|c| c.broken())
+        .fold(0.0, |a, c| a + c.area)
 }
 
 /// The fragments of a state: the particles joined by unbroken bonds, as connected components
@@ -99,4 +103,16 @@ pub fn fragments<T: Real>(s: &StateView<'_, T>) -> Vec<usize> {
     let mut out: Vec<usize> = size.into_iter().filter(|&c| c > 0).collect();
     out.sort_unstable_by(|a, b| b.cmp(a));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::crack_area;
+
+    #[test]
+    fn no_cracks_have_an_area_of_plus_zero() {
+        let a = crack_area(&[]);
+        assert_eq!(a, 0.0);
+        assert!(a.is_sign_positive(), "{a}");
+    }
 }
