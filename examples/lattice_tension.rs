@@ -49,7 +49,10 @@ fn main() {
             a
         }
     };
-    let m = Material::default();
+    let m = breakwater::validation::material_from_env().unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    });
     let d = 0.05;
     let p = m.bond_params(d, d, 1.0);
     let (c11, c12, c44) = fcc_affine_constants(d, p.k_n0(), p.k_s);

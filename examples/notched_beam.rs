@@ -8,9 +8,11 @@
 //! BEAM_POST_SPEED the loader moves at that speed once the load has fallen below 80 % of its
 //! peak, so that the softening tail to separation takes fewer steps.
 //!
+//! MATERIAL='key = value ...' sets keys of the concrete (TOML, as in a scene's
+//! `[materials.concrete]`), e.g. `bond_cohesion_factor = 3.0`.
+//!
 //!     [BEAM_SEEDS=1,2,3] [BEAM_POST_SPEED=V] [BEAM_CURVE=1] cargo run --release --example notched_beam [-- H D1,D2,... [PACKING [V0 [T_END]]]]
 
-use breakwater::physics::concrete::Material;
 use breakwater::validation::bending::{hinge_nominal_strength, notched_beam_with, BeamLoading};
 
 fn list<T: std::str::FromStr>(s: &str, what: &str) -> Vec<T> {
@@ -48,7 +50,10 @@ fn main() {
         deflection_end: v0 * t_end,
     };
     let seeds: Vec<u64> = std::env::var("BEAM_SEEDS").map_or(vec![1], |s| list(&s, "a seed"));
-    let m = Material::default();
+    let m = breakwater::validation::material_from_env().unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    });
     println!(
         "beam h = {h} m, b = {} m, span {} m, notch {} m; {packing}; v0 = {v0} m/s ({v_post} m/s after the peak) to {:.2e} m; G_f given {:.1} J/m^2, f_t {:.3e} Pa",
         h / 2.0,

@@ -4,12 +4,12 @@
 //! and f'c the default concrete was given. The way `RANDOM_*` factors in `physics::concrete`
 //! were found.
 //!
-//! RANDOM_COHESION_FACTOR=k multiplies the material's cohesion C_0 (a probe of what governs the
-//! compressive peak, which the bonds' shear sets).
+//! MATERIAL='key = value ...' sets keys of the concrete (TOML, as in a scene's
+//! `[materials.concrete]`, e.g. `bond_cohesion_factor = 3.0`); RANDOM_COMPRESSION=only skips the
+//! tension test.
 //!
-//!     [RANDOM_COMPRESSION=1] [RANDOM_BAR_SCALE=K] [RANDOM_COHESION_FACTOR=k] cargo run --release --example random_tension [-- SEED [AXES]]   (AXES e.g. 012)
+//!     [RANDOM_COMPRESSION=1] [RANDOM_BAR_SCALE=K] [MATERIAL=TOML] cargo run --release --example random_tension [-- SEED [AXES]]   (AXES e.g. 012)
 
-use breakwater::physics::concrete::Material;
 use breakwater::validation::uniaxial::{uniaxial_test_with, Bar};
 
 fn main() {
@@ -18,29 +18,32 @@ fn main() {
     let axes: Vec<usize> = args.get(1).map_or(vec![0, 1, 2], |s| {
         s.chars().map(|c| c as usize - '0' as usize).collect()
     });
-    let mut m = Material::default();
-    if let Ok(k) = std::env::var("RANDOM_COHESION_FACTOR") {
-        m.cohesion = Some(m.cohesion() * k.parse::<f64>().expect("a factor"));
-    }
+    let m = breakwater::validation::material_from_env().unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    });
     let (f_t, f_c) = (m.tensile_strength(), m.compressive_strength);
     let compress = std::env::var("RANDOM_COMPRESSION").is_ok();
+    let tension = std::env::var("RANDOM_COMPRESSION").as_deref() != Ok("only");
     // RANDOM_BAR_SCALE=k: a bar k times larger in each direction (k^3 times the particles).
     let k: f64 = std::env::var("RANDOM_BAR_SCALE").map_or(1.0, |s| s.parse().expect("a scale"));
     let size = [0.8 * k, 0.3 * k, 0.3 * k];
     for axis in axes {
         let bar = Bar::Random { axis, seed };
-        let t = uniaxial_test_with(&m, size, 0.05, bar, 0.005, 0.06 * k).expect("tension");
-        println!(
-            "axis {axis} tension ({} particles): modulus {:.4e} Pa ({:.4} E), peak {:.4e} Pa ({:.4} f_t), G_f {:.1} J/m^2 (work {:.1}), modes at peak {:?}",
-            t.particles,
-            t.modulus,
-            t.modulus / m.young,
-            t.peak.0,
-            t.peak.0 / f_t,
-            t.fracture_energy(),
-            t.work_per_area,
-            t.modes_at_peak
-        );
+        if tension {
+            let t = uniaxial_test_with(&m, size, 0.05, bar, 0.005, 0.06 * k).expect("tension");
+            println!(
+                "axis {axis} tension ({} particles): modulus {:.4e} Pa ({:.4} E), peak {:.4e} Pa ({:.4} f_t), G_f {:.1} J/m^2 (work {:.1}), modes at peak {:?}",
+                t.particles,
+                t.modulus,
+                t.modulus / m.young,
+                t.peak.0,
+                t.peak.0 / f_t,
+                t.fracture_energy(),
+                t.work_per_area,
+                t.modes_at_peak
+            );
+        }
         if compress {
             let c = uniaxial_test_with(&m, size, 0.05, bar, -0.02, 0.1 * k).expect("compression");
             println!(

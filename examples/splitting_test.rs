@@ -2,9 +2,11 @@
 //! splitting strength against the uniaxial tensile strength (fib MC2010: f_ct,sp between f_t and
 //! f_t / 0.9).
 //!
+//! MATERIAL='key = value ...' sets keys of the concrete (TOML, as in a scene's
+//! `[materials.concrete]`), e.g. `bond_cohesion_factor = 3.0`.
+//!
 //!     [SPLIT_SEED=S] cargo run --release --example splitting_test [-- D1,D2,... [PACKING [V0 [T_END]]]]
 
-use breakwater::physics::concrete::Material;
 use breakwater::validation::brazilian::splitting_test;
 
 fn main() {
@@ -17,7 +19,10 @@ fn main() {
     let packing = args.get(1).map_or("random".to_string(), |s| s.clone());
     let v0: f64 = args.get(2).map_or(0.002, |s| s.parse().expect("a speed"));
     let t_end: f64 = args.get(3).map_or(0.05, |s| s.parse().expect("a time"));
-    let m = Material::default();
+    let m = breakwater::validation::material_from_env().unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    });
     let (dia, len) = (0.15, 0.075);
     println!(
         "disc D = {dia} m, L = {len} m; {packing}; v0 = {v0} m/s each; f_t given {:.4e} Pa",

@@ -70,6 +70,7 @@ fn zero_or_negative_lattice_calibration_factors() {
         "bond_area_factor",
         "bond_tensile_factor",
         "bond_compressive_factor",
+        "bond_cohesion_factor",
         "bond_fracture_factor",
         "fracture_energy",
     ] {

@@ -38,6 +38,8 @@ pub const RANDOM_AREA_FACTOR: f64 = 1.422;
 pub const RANDOM_TENSILE_FACTOR: f64 = 0.90;
 /// The random packing's bond compressive factor (as [`LATTICE_COMPRESSIVE_FACTOR`]).
 pub const RANDOM_COMPRESSIVE_FACTOR: f64 = 1.68;
+/// The random packing's bond cohesion factor (see [`Material::bond_cohesion_factor`]).
+pub const RANDOM_COHESION_FACTOR: f64 = 1.0;
 /// The random packing's bond fracture-energy factor (as [`LATTICE_FRACTURE_FACTOR`]).
 pub const RANDOM_FRACTURE_FACTOR: f64 = 0.25;
 
@@ -195,6 +197,12 @@ pub struct Material {
     /// lattice's uniaxial compressive strength is `compressive_strength`. Default (absent):
     /// [`LATTICE_COMPRESSIVE_FACTOR`], measured like the tensile one.
     pub bond_compressive_factor: Option<f64>,
+    /// Multiplies the bonds' cohesion C_0 (eq 8) on top of `bond_tensile_factor`: the bonds'
+    /// shear strength, calibrated apart from their tensile strength (a bonded packing in
+    /// uniaxial compression fails by the shear of its inclined bonds, so this factor sets its
+    /// compressive strength). Default (absent): 1 for the lattice, [`RANDOM_COHESION_FACTOR`]
+    /// for a random packing.
+    pub bond_cohesion_factor: Option<f64>,
     /// Multiplies the bonds' fracture energy so that the lattice dissipates `fracture_energy` per
     /// crack area (a crack crosses bonds whose areas do not sum to its own). Default (absent):
     /// [`LATTICE_FRACTURE_FACTOR`], measured with a tension bar (`validation::uniaxial`).
@@ -243,6 +251,7 @@ impl Default for Material {
             bond_area_factor: None,
             bond_tensile_factor: None,
             bond_compressive_factor: None,
+            bond_cohesion_factor: None,
             bond_fracture_factor: None,
             weibull_modulus: None,
             bond_damping_ratio: 0.05,
@@ -346,7 +355,11 @@ impl Material {
             self.bond_area_factor() * d * d,
             d,
             0.5 * m,
-            (self.bond_tensile_factor(), self.bond_compressive_factor()),
+            (
+                self.bond_tensile_factor(),
+                self.bond_compressive_factor(),
+                self.bond_cohesion_factor.unwrap_or(1.0),
+            ),
             self.bond_fracture_factor(),
         )
     }
@@ -371,6 +384,7 @@ impl Material {
         let s_c = self
             .bond_compressive_factor
             .unwrap_or(RANDOM_COMPRESSIVE_FACTOR);
+        let k_c = self.bond_cohesion_factor.unwrap_or(RANDOM_COHESION_FACTOR);
         let g = self.bond_fracture_factor.unwrap_or(RANDOM_FRACTURE_FACTOR);
         // The equal-size pair with the same eq 1 radius (harmonic mean) and the pair's mass.
         let d_eq = 2.0 * d_i * d_j / (d_i + d_j);
@@ -379,21 +393,21 @@ impl Material {
             area,
             d_eq,
             m_i * m_j / (m_i + m_j),
-            (scatter * s, scatter * s_c),
+            (scatter * s, scatter * s_c, k_c),
             g,
         )
     }
 
     /// The bond law of a bond of rest length `l0`, cross-section `area`, between particles of
-    /// (equivalent) diameter `d` and effective mass `m_eff`, with the tensile and compressive
-    /// factors `(s, s_c)` and the fracture-energy factor `g`.
+    /// (equivalent) diameter `d` and effective mass `m_eff`, with the tensile, compressive and
+    /// cohesion factors `(s, s_c, k_c)` and the fracture-energy factor `g`.
     fn bond_params_for(
         &self,
         l0: f64,
         area: f64,
         d: f64,
         m_eff: f64,
-        (s, s_c): (f64, f64),
+        (s, s_c, k_c): (f64, f64, f64),
         g: f64,
     ) -> BondParams<f64> {
         let (n_c, n_t) = self.popovics_n();
@@ -414,7 +428,7 @@ impl Material {
             q_t: s * self.tensile_peak_strain * l0,
             n_t,
             k_s,
-            c0: s * self.cohesion() * area,
+            c0: s * k_c * self.cohesion() * area,
             tan_phi0: self.tan_phi(),
             alpha_y: self.alpha_y,
             q_sf: 0.5 * d * self.gamma_sf,
@@ -465,6 +479,32 @@ pub fn frustum_cantilever_crack_force(r_tip: f64, r_root: f64, length: f64, f_t:
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cohesion_factor_scales_the_bonds_cohesion_and_nothing_else() {
+        let a = Material::default();
+        let b = Material {
+            bond_cohesion_factor: Some(2.5 * RANDOM_COHESION_FACTOR),
+            ..Material::default()
+        };
+        let args = (0.05, 2e-3, 0.05, 0.05, 300.0, 300.0, 1.0);
+        let p = |m: &Material| {
+            let (l0, face, d_i, d_j, m_i, m_j, sc) = args;
+            m.random_bond_params(l0, face, d_i, d_j, m_i, m_j, sc)
+        };
+        let (pa, pb) = (p(&a), p(&b));
+        assert!((pb.c0 / pa.c0 - 2.5).abs() < 1e-12);
+        assert_eq!(
+            (pa.f_t, pa.q_t, pa.f_c, pa.k_s),
+            (pb.f_t, pb.q_t, pb.f_c, pb.k_s)
+        );
+        // The lattice's bonds take it too (default 1).
+        let (la, lb) = (
+            a.bond_params(0.05, 0.05, 300.0),
+            b.bond_params(0.05, 0.05, 300.0),
+        );
+        assert!((lb.c0 / la.c0 - 2.5 * RANDOM_COHESION_FACTOR).abs() < 1e-12);
+    }
 
     #[test]
     fn the_frustum_cantilever_cracks_where_s_over_d_cubed_peaks() {

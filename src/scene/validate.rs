@@ -124,6 +124,9 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
     if let Some(s) = m.bond_compressive_factor {
         positive(file, &k("bond_compressive_factor"), s)?;
     }
+    if let Some(s) = m.bond_cohesion_factor {
+        positive(file, &k("bond_cohesion_factor"), s)?;
+    }
     non_negative(file, &k("bond_damping_ratio"), m.bond_damping_ratio)?;
     if !(m.break_ratio > 0.0 && m.break_ratio < 1.0) {
         return Err(SceneError::new(
