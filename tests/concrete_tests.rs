@@ -23,6 +23,14 @@ fn the_splitting_strength_of_a_disc() {
         r.peak_time
     );
     assert!((ratio / 1.366 - 1.0).abs() < 0.05, "{ratio}");
+    // Where it fails first (measured: near a strip at 0.404 f_t, the centre's first tensile
+    // failure at 0.730 f_t): both well before the peak, the strips first.
+    let as_f_t = |p: f64| 2.0 * p / (std::f64::consts::PI * 0.15 * 0.075) / m.tensile_strength();
+    let centre = as_f_t(r.centre_crack_load.expect("the centre cracks"));
+    let strip = as_f_t(r.strip_failure_load.expect("bonds fail near the strips"));
+    eprintln!("first failures: centre {centre:.3} f_t, strips {strip:.3} f_t");
+    assert!(strip < centre && centre < 0.8 * ratio, "{strip} {centre} {ratio}");
+    assert!((centre / 0.730 - 1.0).abs() < 0.1, "{centre}");
 }
 
 const PEAK_BY: f64 = 0.035;

@@ -84,7 +84,15 @@ fn kernel_laws_match_the_host_laws_at_every_branch_point() {
     ] {
         push(
             format!("mc_capacity({alpha}, {f_n:e})"),
-            row(2.0, &[alpha, p.c0, p.tan_phi0, f_n]),
+            row(2.0, &[alpha, p.c0, p.tan_phi0, f_n, 0.0]),
+        );
+    }
+    // The linear tension-shear interaction: a large cohesion capped in tension (binding), at
+    // the tensile peak (zero), and in compression (no effect).
+    for (alpha, f_n) in [(1.0, -0.3 * p.f_t), (0.8, -p.f_t), (1.0, 1e5)] {
+        push(
+            format!("mc_capacity capped({alpha}, {f_n:e})"),
+            row(2.0, &[alpha, 10.0 * p.c0, p.tan_phi0, f_n, p.f_t]),
         );
     }
     // Contact (eqs 1-4): small and large overlap, sticking, sliding (Coulomb cap), closing,
@@ -159,7 +167,7 @@ fn kernel_laws_match_the_host_laws_at_every_branch_point() {
         let want: Vec<f64> = match r[0] as u32 {
             0 => vec![popovics(a[0], p.f_c, p.q_c, p.n_c, p.f_t, p.q_t, p.n_t)],
             1 => vec![softening_alpha(a[0], a[1], a[2], a[3])],
-            2 => vec![mohr_coulomb_capacity(a[0], a[1], a[2], a[3])],
+            2 => vec![mohr_coulomb_capacity(a[0], a[1], a[2], a[3], a[4])],
             3 => {
                 let mut xi = [a[7], a[8], a[9]];
                 let c = contact_force(&law, a[0], a[1], a[2], a[3], [a[4], a[5], a[6]], &mut xi);

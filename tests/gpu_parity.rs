@@ -152,15 +152,18 @@ fn breaking_case_with_the_rate_effect_matches_cpu_f64() {
 /// areas) and the area-scaled contact (reference diameter 0.5 m, the block's particles about
 /// 0.56 m): the same failed and broken sets.
 #[test]
-fn breaking_case_with_a_random_packing_and_area_contact_matches_cpu_f64() {
+fn breaking_case_with_a_random_packing_area_contact_and_the_linear_interaction_matches_cpu_f64() {
     if !gpu_available(true) {
         return;
     }
     let m = drop_model(
         20.0,
-        "axis = [1.0, 1.0, 0.0]\nangle_deg = 25.0\n[resolution]\npacking = \"random\"\n[materials.concrete]\ncontact_reference_diameter = 0.5",
+        "axis = [1.0, 1.0, 0.0]\nangle_deg = 25.0\n[resolution]\npacking = \"random\"\n[materials.concrete]\ncontact_reference_diameter = 0.5\ntension_shear = \"linear\"\nbond_cohesion_factor = 4.0",
     );
+    // The linear tension-shear interaction and a strong cohesion: the shear cap in tension is
+    // the GPU's too.
     assert!(m.bond_classes.len() > 1000 && m.contact_laws[0].r_ref > 0.0);
+    assert!(m.bond_classes.iter().all(|c| c.tension_cap));
     let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 1500);
     eprintln!("20 m/s impact, random packing, area contact, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
     assert!(cs.iter().any(|s| *s & status::BROKEN != 0));

@@ -241,9 +241,18 @@ pub fn softening_alpha<T: Real>(q_sp: T, q_sy: T, q_sf: T, alpha_y: T) -> T {
 
 /// Eqs 8-10: the Mohr-Coulomb shear capacity C + f_n tan(phi) with C = alpha C_0 and
 /// tan(phi) = alpha tan(phi)_0; never negative (a bond in strong tension carries no shear).
+///
+/// `f_t_cap` > 0 adds the linear tension-shear interaction (`tension_shear = "linear"`): in
+/// tension (f_n < 0) the capacity is also at most alpha C_0 (1 + f_n / f_t_cap), so it falls to
+/// zero at the bond's tensile peak f_t_cap however large the cohesion (the Mohr-Coulomb line
+/// alone reaches zero only at f_n = -C_0 / tan(phi)_0). 0 leaves the Mohr-Coulomb line alone.
 #[inline(always)]
-pub fn mohr_coulomb_capacity<T: Real>(alpha: T, c0: T, tan_phi0: T, f_n: T) -> T {
-    (alpha * (c0 + f_n * tan_phi0)).max(T::zero())
+pub fn mohr_coulomb_capacity<T: Real>(alpha: T, c0: T, tan_phi0: T, f_n: T, f_t_cap: T) -> T {
+    let mut cap = c0 + f_n * tan_phi0;
+    if f_t_cap > T::zero() && f_n < T::zero() {
+        cap = cap.min(c0 * (T::one() + f_n / f_t_cap));
+    }
+    (alpha * cap).max(T::zero())
 }
 
 /// Parameters of one class of bonds (a body's bonds share them: same lattice spacing and
@@ -272,6 +281,9 @@ pub struct BondParams<T> {
     pub c0: T,
     /// Initial friction coefficient (tan phi)_0.
     pub tan_phi0: T,
+    /// Whether the shear capacity in tension also falls linearly to zero at the tensile peak f_t
+    /// (the linear tension-shear interaction, see [`mohr_coulomb_capacity`]).
+    pub tension_cap: bool,
     /// Residual softening coefficient alpha_y.
     pub alpha_y: T,
     /// Shear displacement at the end of softening, q_sf = r gamma_sf (eq 13).
@@ -320,6 +332,7 @@ impl<T: Real> BondParams<T> {
             k_s: c(self.k_s),
             c0: c(self.c0),
             tan_phi0: c(self.tan_phi0),
+            tension_cap: self.tension_cap,
             alpha_y: c(self.alpha_y),
             q_sf: c(self.q_sf),
             x_break_c: c(self.x_break_c),
@@ -401,7 +414,8 @@ pub fn bond_force<T: Real>(
     // falls with the tensile damage.
     let c0 = p.c0 * cohesion_factor(*q_tmax, p.q_t, p.q_u);
     let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
-    let cap = mohr_coulomb_capacity(alpha, c0, p.tan_phi0, spring_n);
+    let f_t_cap = if p.tension_cap { p.f_t } else { T::zero() };
+    let cap = mohr_coulomb_capacity(alpha, c0, p.tan_phi0, spring_n, f_t_cap);
     let trial = p.k_s * norm(*q_e);
     if trial > cap {
         if *status & status::FAILED_SHEAR == 0 {
@@ -411,7 +425,7 @@ pub fn bond_force<T: Real>(
         }
         *q_sp += (trial - cap) / p.k_s;
         let alpha = softening_alpha(*q_sp, *q_sy, p.q_sf, p.alpha_y);
-        let cap = mohr_coulomb_capacity(alpha, c0, p.tan_phi0, spring_n);
+        let cap = mohr_coulomb_capacity(alpha, c0, p.tan_phi0, spring_n, f_t_cap);
         *q_e = scale(*q_e, cap / trial);
     }
     BondForce {
@@ -550,7 +564,26 @@ fn popovics_series(x: f64, y: f64, n: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::mohr_coulomb_capacity;
     use super::popovics_energy;
+
+    #[test]
+    fn the_linear_interaction_caps_the_shear_capacity_in_tension_only() {
+        let (c0, tp, f_t) = (10.0_f64, 1.6, 2.0);
+        // Off: the Mohr-Coulomb line, zero only at -c0 / tan(phi).
+        assert!((mohr_coulomb_capacity(1.0, c0, tp, -2.0, 0.0) - 6.8).abs() < 1e-12);
+        // On: the line from c0 at zero to zero at the tensile peak binds in tension.
+        assert!((mohr_coulomb_capacity(1.0, c0, tp, -0.5, f_t) - 7.5).abs() < 1e-12);
+        assert_eq!(mohr_coulomb_capacity(1.0, c0, tp, -f_t, f_t), 0.0);
+        assert_eq!(mohr_coulomb_capacity(0.5, c0, tp, -3.0, f_t), 0.0);
+        // Where the Mohr-Coulomb line is lower it still governs (small cohesion).
+        assert!((mohr_coulomb_capacity(1.0, 1.0_f64, tp, -0.5, f_t) - 0.2).abs() < 1e-12);
+        // Compression: unchanged.
+        assert_eq!(
+            mohr_coulomb_capacity(0.8, c0, tp, 3.0, f_t),
+            mohr_coulomb_capacity(0.8, c0, tp, 3.0, 0.0)
+        );
+    }
 
     /// The integral of eq 5 by composite Simpson on 2e5 panels with the substitution s = t^2
     /// (it smooths the t^N kink at 0): an independent reference.

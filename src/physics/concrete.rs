@@ -85,6 +85,20 @@ pub enum TensionSoftening {
     Popovics,
 }
 
+/// How a bond's shear capacity falls as it is pulled (the tension-shear interaction).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TensionShear {
+    /// The Mohr-Coulomb line C + f_n tan(phi) alone (the default): it reaches zero at
+    /// f_n = -C / tan(phi), which with a large `bond_cohesion_factor` lies far beyond the
+    /// tensile peak.
+    MohrCoulomb,
+    /// The Mohr-Coulomb line, and in tension at most C (1 - |f_n| / f_t): zero shear capacity at
+    /// the bond's tensile peak whatever its cohesion (a crack that opens no longer holds in
+    /// shear).
+    Linear,
+}
+
 /// The Mohr-Coulomb envelope (cohesion c \[Pa\], friction coefficient tan phi) through the
 /// uniaxial compressive and tensile strengths `f_c`, `f_t` \[Pa\].
 ///
@@ -165,6 +179,9 @@ pub struct Material {
     /// at `break_ratio`: the paper's law, whose dissipated energy per crack area grows with the
     /// particle size).
     pub tension_softening: TensionSoftening,
+    /// The bonds' tension-shear interaction: "mohr_coulomb" (default) or "linear" (see
+    /// [`TensionShear`]).
+    pub tension_shear: TensionShear,
     /// Strengths that follow the strain rate (fib MC2010's dynamic increase factors, see
     /// `physics::rate` and `physics::bond::rate_scaled`): true or false. Default false (the
     /// paper's law has none).
@@ -245,6 +262,7 @@ impl Default for Material {
             tan_phi: None,
             fracture_energy: None,
             tension_softening: TensionSoftening::FractureEnergy,
+            tension_shear: TensionShear::MohrCoulomb,
             strain_rate_effect: false,
             alpha_y: 0.1,
             gamma_sf: 0.01,
@@ -430,6 +448,7 @@ impl Material {
             k_s,
             c0: s * k_c * self.cohesion() * area,
             tan_phi0: self.tan_phi(),
+            tension_cap: self.tension_shear == TensionShear::Linear,
             alpha_y: self.alpha_y,
             q_sf: 0.5 * d * self.gamma_sf,
             x_break_c: {

@@ -12,6 +12,7 @@
 //! on one strip. Ends when P falls below 1 % of its peak after the peak (split) or at `t_end`.
 
 use crate::engine::{Engine, Simulator};
+use crate::physics::bond::status;
 use crate::physics::concrete::Material;
 
 /// What a splitting test gives.
@@ -29,6 +30,13 @@ pub struct SplittingResult {
     pub split: bool,
     /// Bonds failed (any bit) at the end, of all bonds.
     pub failed_fraction: f64,
+    /// The load \[N\] when a bond in the disc's centre (midpoint within D / 6 of the axis)
+    /// first failed in tension: where the elastic solution puts the crack's start, at
+    /// P = pi D L f_t / 2. `None` if none did.
+    pub centre_crack_load: Option<f64>,
+    /// The load \[N\] when a bond near a strip (midpoint within D / 6 of a loaded end) first
+    /// failed (any bit): the crushing under the strips. `None` if none did.
+    pub strip_failure_load: Option<f64>,
 }
 
 /// Runs the test on a disc of diameter `diameter` and length `length` \[m\] of `material`,
@@ -45,6 +53,40 @@ pub fn splitting_test(
     v0: f64,
     t_end: f64,
 ) -> Result<SplittingResult, String> {
+    splitting_test_with(
+        material,
+        diameter,
+        length,
+        d,
+        packing,
+        seed,
+        v0,
+        t_end,
+        1.0 / 12.0,
+    )
+}
+
+/// [`splitting_test`] with strips of relative width `strip` = b / D (the particles within
+/// b / 2 + d / 2 of the load axis; [`splitting_test`] takes 1 / 12, as ASTM C496). The
+/// splitting strength of concrete depends on b / D and on D / l_ch (Rocco, Guinea, Planas and
+/// Elices 1999): it tends to f_t for narrow strips (b / D below 0.04) at any practical size.
+#[allow(clippy::too_many_arguments)]
+pub fn splitting_test_with(
+    material: &Material,
+    diameter: f64,
+    length: f64,
+    d: f64,
+    packing: &str,
+    seed: u64,
+    v0: f64,
+    t_end: f64,
+    strip: f64,
+) -> Result<SplittingResult, String> {
+    if !(0.0..1.0).contains(&strip) {
+        return Err(format!(
+            "splitting test: the strip's relative width b / D must lie in [0, 1), got {strip}"
+        ));
+    }
     let text = format!(
         "title = \"splitting test\"\nseed = {seed}\n[resolution]\npacking = \"{packing}\"\n\
          [time]\nend = 1.0\n[effects]\ngravity = false\n[[bodies]]\nname = \"disc\"\n\
@@ -52,7 +94,7 @@ pub fn splitting_test(
          position = [0.0, 0.0, 0.0]\n"
     );
     let mut model = super::specimen_model(&text, material, "splitting test")?;
-    let half_strip = diameter / 24.0 + 0.5 * d;
+    let half_strip = 0.5 * strip * diameter + 0.5 * d;
     let in_strip = |x: [f64; 3]| x[1].abs() < half_strip;
     let (x_lo, x_hi) = model
         .particles
@@ -79,12 +121,50 @@ pub fn splitting_test(
         return Err("splitting test: no loading particles; use smaller particles".into());
     }
     let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
+    // Bonds by where their midpoint lies: the centre, near a strip (the other ones are watched
+    // for nothing).
+    let (centre, near_strip): (Vec<usize>, Vec<usize>) = {
+        let mid = |k: usize| {
+            let (i, j) = (model.bonds[k].0 as usize, model.bonds[k].1 as usize);
+            let (a, b) = (model.particles[i].x, model.particles[j].x);
+            [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+        };
+        let r = diameter / 6.0;
+        let c = (0..model.bonds.len())
+            .filter(|&k| {
+                let m = mid(k);
+                m[0].hypot(m[1]) < r
+            })
+            .collect();
+        let s = (0..model.bonds.len())
+            .filter(|&k| {
+                let m = mid(k);
+                (m[0] - x_hi).hypot(m[1]) < r || (m[0] - x_lo).hypot(m[1]) < r
+            })
+            .collect();
+        (c, s)
+    };
+    let (mut centre_crack_load, mut strip_failure_load) = (None, None);
     let (mut peak, mut t_peak) = (0.0_f64, 0.0);
     let mut split = false;
     while e.time() < t_end {
         e.step().map_err(|e| e.to_string())?;
         // The disc pushes the right strip towards +x.
         let p_load = right.iter().map(|&i| e.state().force[i][0]).sum::<f64>();
+        if centre_crack_load.is_none() || strip_failure_load.is_none() {
+            let st = e.state();
+            let bits = |k: &usize| st.bond_state[*k].status;
+            if centre_crack_load.is_none()
+                && centre.iter().any(|k| bits(k) & status::FAILED_TENSION != 0)
+            {
+                centre_crack_load = Some(p_load);
+            }
+            if strip_failure_load.is_none()
+                && near_strip.iter().any(|k| bits(k) & status::FAILED != 0)
+            {
+                strip_failure_load = Some(p_load);
+            }
+        }
         if p_load > peak {
             peak = p_load;
             t_peak = e.time();
@@ -102,5 +182,7 @@ pub fn splitting_test(
         splitting_strength: 2.0 * peak / (std::f64::consts::PI * diameter * length),
         split,
         failed_fraction: failed as f64 / model.bonds.len().max(1) as f64,
+        centre_crack_load,
+        strip_failure_load,
     })
 }

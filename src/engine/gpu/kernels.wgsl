@@ -140,7 +140,7 @@ const QT: u32 = 5u; const NT: u32 = 6u; const KS: u32 = 7u; const C0: u32 = 8u; 
 const AY: u32 = 10u; const QSF: u32 = 11u; const XBC: u32 = 12u; const XBT: u32 = 13u;
 const QU: u32 = 14u; const CN: u32 = 15u; const CS: u32 = 16u; const FRAC: u32 = 18u;
 
-const RATE: u32 = 19u;
+const RATE: u32 = 19u; const TCAP: u32 = 20u;
 
 fn k_n0(c: u32) -> real {
     return cl(c, FC) / cl(c, QC) * cl(c, NC) / (cl(c, NC) - real(1.0));
@@ -263,8 +263,13 @@ fn softening_alpha(q_sp: real, q_sy: real, q_sf: real, alpha_y: real) -> real {
     return real(1.0) - (real(1.0) - alpha_y) * q_sp / (q_sf - q_sy);
 }
 
-fn mc_capacity(alpha: real, c0: real, tan_phi0: real, f_n: real) -> real {
-    return max(alpha * (c0 + f_n * tan_phi0), real(0.0));
+// physics::bond::mohr_coulomb_capacity
+fn mc_capacity(alpha: real, c0: real, tan_phi0: real, f_n: real, f_t_cap: real) -> real {
+    var cap = c0 + f_n * tan_phi0;
+    if (f_t_cap > real(0.0) && f_n < real(0.0)) {
+        cap = min(cap, c0 * (real(1.0) + f_n / f_t_cap));
+    }
+    return max(alpha * cap, real(0.0));
 }
 
 // ---- UpdateGrid ----------------------------------------------------------------------------------
@@ -481,7 +486,8 @@ fn bond_pass(b: u32, fracture: bool) {
             let k_s = cl(c, KS);
             let c0 = l.c0 * cohesion_factor(q_tmax, l.qt, l.qu);
             let alpha = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
-            let cap = mc_capacity(alpha, c0, cl(c, TPHI), spring_n);
+            let f_t_cap = select(real(0.0), l.ft, cl(c, TCAP) != real(0.0));
+            let cap = mc_capacity(alpha, c0, cl(c, TPHI), spring_n, f_t_cap);
             let trial = k_s * norm3(q_e);
             if (trial > cap) {
                 if ((status & FAILED_S) == 0u) {
@@ -490,7 +496,7 @@ fn bond_pass(b: u32, fracture: bool) {
                 }
                 q_sp += (trial - cap) / k_s;
                 let alpha2 = softening_alpha(q_sp, q_sy, cl(c, QSF), cl(c, AY));
-                let cap2 = mc_capacity(alpha2, c0, cl(c, TPHI), spring_n);
+                let cap2 = mc_capacity(alpha2, c0, cl(c, TPHI), spring_n, f_t_cap);
                 q_e = q_e * (cap2 / trial);
             }
             f_n = spring_n + cl(c, CN) * (-kin.v_n);
@@ -979,7 +985,7 @@ fn probe_laws(@builtin(global_invocation_id) gid: vec3<u32>) {
     } else if (kind == 1u) {
         out[0] = softening_alpha(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u]);
     } else if (kind == 2u) {
-        out[0] = mc_capacity(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u]);
+        out[0] = mc_capacity(ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u], ldat[a + 5u]);
     } else if (kind == 3u) {
         let c = contact_force(0u, ldat[a + 1u], ldat[a + 2u], ldat[a + 3u], ldat[a + 4u], v1, v2);
         out[0] = c.f_n;

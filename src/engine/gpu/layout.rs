@@ -135,7 +135,7 @@ slots!(SIMU_SLOTS,
 pub const SIMU_LEN: usize = 16;
 
 /// Reals per bond class in `cls`.
-pub const CLS_FIELDS: usize = 20;
+pub const CLS_FIELDS: usize = 21;
 
 /// Reals per bond in `bst` (q_e, q_sp, q_sy, q_tmax, rate_max).
 pub const BST: usize = 7;

@@ -362,6 +362,7 @@ impl<T: GpuReal> GpuEngine<T> {
                     q.zeta,
                     if q.fracture { T::one() } else { T::zero() },
                     if q.rate_effect { T::one() } else { T::zero() },
+                    if q.tension_cap { T::one() } else { T::zero() },
                 ];
                 f
             })
