@@ -6,7 +6,7 @@
 
 use breakwater::physics::concrete::Material;
 use breakwater::validation::bending::notched_beam;
-use breakwater::validation::brazilian::splitting_test;
+use breakwater::validation::brazilian::{splitting_test, splitting_test_with};
 
 #[test]
 fn the_splitting_strength_of_a_disc() {
@@ -29,11 +29,37 @@ fn the_splitting_strength_of_a_disc() {
     let centre = as_f_t(r.centre_crack_load.expect("the centre cracks"));
     let strip = as_f_t(r.strip_failure_load.expect("bonds fail near the strips"));
     eprintln!("first failures: centre {centre:.3} f_t, strips {strip:.3} f_t");
-    assert!(strip < centre && centre < 0.8 * ratio, "{strip} {centre} {ratio}");
+    assert!(
+        strip < centre && centre < 0.8 * ratio,
+        "{strip} {centre} {ratio}"
+    );
     assert!((centre / 0.730 - 1.0).abs() < 0.1, "{centre}");
 }
 
 const PEAK_BY: f64 = 0.035;
+
+#[test]
+fn a_narrow_strip_splits_the_disc_near_the_tensile_strength() {
+    // The same disc between strips one particle wide (b about d = 0.1 D, near EN 12390-6's
+    // 10 mm for D = 150 mm): measured 1.097 f_t for seed 1 (seeds 1-5: 0.900-1.309, mean 1.147,
+    // VALIDATION.md), 20 % below the ASTM-wide strip's 1.366. The splitting strength of concrete
+    // falls with the strip's width (Rocco et al. 1999); so does the model's.
+    let m = Material::default();
+    let r = splitting_test_with(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, 0.05, 0.0).unwrap();
+    let ratio = r.splitting_strength / m.tensile_strength();
+    eprintln!(
+        "narrow strip: f_ct,sp = {ratio:.4} f_t at {:.4e} s",
+        r.peak_time
+    );
+    assert!(
+        r.peak_time < 0.04,
+        "the peak was not reached: {}",
+        r.peak_time
+    );
+    assert!((ratio / 1.097 - 1.0).abs() < 0.05, "{ratio}");
+    let e = splitting_test_with(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, 0.05, 1.0).unwrap_err();
+    assert!(e.contains("b / D") && e.contains("[0, 1)"), "{e}");
+}
 
 #[test]
 fn a_notched_beam_has_a_bending_peak() {

@@ -421,7 +421,7 @@ fn frame_of<T: Real>(
 }
 
 /// One row of the time series from the engine's current state; the energy terms are filled in
-/// by [`write_record`].
+/// by `write_record`.
 pub fn row_of<T: Real>(sim: &dyn Simulator<T>) -> Row {
     let s = sim.state();
     let mut max_speed = 0.0f64;

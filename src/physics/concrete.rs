@@ -38,7 +38,10 @@ pub const RANDOM_AREA_FACTOR: f64 = 1.422;
 pub const RANDOM_TENSILE_FACTOR: f64 = 0.90;
 /// The random packing's bond compressive factor (as [`LATTICE_COMPRESSIVE_FACTOR`]).
 pub const RANDOM_COMPRESSIVE_FACTOR: f64 = 1.68;
-/// The random packing's bond cohesion factor (see [`Material::bond_cohesion_factor`]).
+/// The random packing's bond cohesion factor (see [`Material::bond_cohesion_factor`]): 1, the
+/// continuum's Mohr-Coulomb cohesion. About 4-5 would bring the uniaxial compressive peak to
+/// `compressive_strength` (it is about half of it at 1), but makes the splitting strength
+/// 2.6-3.6 f_t, far outside fib's 1.0-1.11 f_t (VALIDATION.md, issue 12 part 4), so 1 stays.
 pub const RANDOM_COHESION_FACTOR: f64 = 1.0;
 /// The random packing's bond fracture-energy factor (as [`LATTICE_FRACTURE_FACTOR`]).
 pub const RANDOM_FRACTURE_FACTOR: f64 = 0.25;

@@ -152,7 +152,7 @@ fn material(c: &mut Checker, name: &str, m: &Material) -> Result<(), SceneError>
     Ok(())
 }
 
-/// Checks the scene's values against their plausible ranges (after [`super::validate`] has
+/// Checks the scene's values against their plausible ranges (after `scene::validate` has
 /// checked that they are finite and of the right sign).
 pub fn check(s: &Scene, file: &str) -> Result<(), SceneError> {
     let mut c = Checker {
