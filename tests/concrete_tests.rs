@@ -41,7 +41,7 @@ const PEAK_BY: f64 = 0.035;
 #[test]
 fn a_narrow_strip_splits_the_disc_near_the_tensile_strength() {
     // The same disc between strips one particle wide (b about d = 0.1 D, near EN 12390-6's
-    // 10 mm for D = 150 mm): measured 1.097 f_t for seed 1 (seeds 1-5: 0.900-1.309, mean 1.147,
+    // 10 mm for D = 150 mm): measured 1.097 f_t for seed 1 (seeds 1-10: 0.840-1.396, mean 1.132,
     // VALIDATION.md), 20 % below the ASTM-wide strip's 1.366. The splitting strength of concrete
     // falls with the strip's width (Rocco et al. 1999); so does the model's.
     let m = Material::default();
