@@ -8,7 +8,8 @@
 //! DROP_RATE_EFFECT=1 turns on the concrete's strain-rate effect (`strain_rate_effect = true`);
 //! DROP_PACKING=random fills the block with the random packing; DROP_CONTACT_REFERENCE=D
 //! area-scales the contact with the reference diameter D \[m\] (`contact_reference_diameter`;
-//! D = "paper": the block's diameter at 700 particles).
+//! D = "paper": the block's diameter at 700 particles); DROP_SEED=S sets the scene's seed (the
+//! random packing's realisation).
 use breakwater::engine::cracks::{bond_cracks, crack_area, fragments};
 use breakwater::engine::{Engine, Simulator};
 
@@ -31,6 +32,10 @@ fn main() {
             "type = \"80t\"",
             &format!("type = \"80t\"\nparticles = {n}"),
         );
+        if let Ok(seed) = std::env::var("DROP_SEED") {
+            let seed: u64 = seed.parse().expect("a seed");
+            scene = format!("seed = {seed}\n{scene}");
+        }
         if let Ok(p) = std::env::var("DROP_PACKING") {
             scene = scene.replacen(
                 "[time]",
