@@ -78,7 +78,7 @@ fn main() {
             let t0 = std::time::Instant::now();
             let r = notched_beam_with(&m, h, d, &packing, seed, loading).expect("beam test");
             println!(
-                "d = {d}, seed {seed}: {} particles ({} loading), peak {:.4e} N at {:.3e} m (nominal strength {:.3e} Pa = {:.3} f_t), work of fracture {:.1} J/m^2 ({:.3} G_f; with the tail {:.3} G_f), load at the end {:.3e} N, separated {}, failure bits {:?}, failed area after the peak (ligament, loader, supports, elsewhere) {:.4?} m^2, {:.1} s",
+                "d = {d}, seed {seed}: {} particles ({} loading), peak {:.4e} N at {:.3e} m (nominal strength {:.3e} Pa = {:.3} f_t), work of fracture {:.1} J/m^2 ({:.3} G_f; with the tail {:.3} G_f), load at the end {:.3e} N, separated {}, failure bits {:?}, failed area after the peak (ligament, loader, supports, elsewhere) {:.4?} m^2; at the end failed {:.4?}, broken {:.4?} m^2, broken in the ligament projected on the notch plane {:.4} m^2 ({:.3} ligaments), stored energy {:.3} J of the work {:.3} J, {:.1} s",
                 r.particles,
                 r.loaders,
                 r.peak.0,
@@ -92,6 +92,12 @@ fn main() {
                 r.separated,
                 r.modes,
                 r.damage_after_peak,
+                r.at_end.failed,
+                r.at_end.broken,
+                r.at_end.broken_ligament_projected,
+                r.at_end.broken_ligament_projected / r.ligament,
+                r.at_end.stored,
+                r.work,
                 t0.elapsed().as_secs_f64()
             );
             strengths.push(r.nominal_strength / m.tensile_strength());

@@ -115,6 +115,17 @@ enum Command {
         /// E = 90 GPa, and a flat face's stiffness no longer grows with the resolution.
         #[arg(long)]
         area_contact: bool,
+        /// Fill the block with a random packing (`resolution.packing = "random"`) instead of
+        /// the FCC lattice.
+        #[arg(long)]
+        random_packing: bool,
+        /// Seeds of the random packing, comma separated: each is one realisation, run at every
+        /// velocity; the table gives each and their mean.
+        #[arg(long, value_delimiter = ',', default_value = "0")]
+        seeds: Vec<u64>,
+        /// The bonds' dynamic increase factor of strength (materials' `strain_rate_effect`).
+        #[arg(long)]
+        strain_rate: bool,
     },
     /// Block against a concrete plate (the paper's Figs. 7-8): runs plate cases, classifies the
     /// plate's failure (bending / punching shear) and draws its faces.
@@ -436,8 +447,14 @@ fn real_main() -> Result<i32> {
             out,
             backend,
             area_contact,
+            random_packing,
+            seeds,
+            strain_rate,
         } => cli::sweep::execute(cli::sweep::SweepArgs {
             area_contact,
+            random_packing,
+            seeds,
+            strain_rate_effect: strain_rate,
             velocities,
             particles,
             bonds: match bonds {

@@ -40,7 +40,7 @@ fn side_first_meets_the_wall_with_two_legs() {
         700,
         BondMode::Elastic,
         Orientation::Side,
-        None,
+        &Default::default(),
     );
     let b = breakwater::setup::build(&s, "<side>").unwrap();
     let ps = &b.model.particles;
@@ -68,7 +68,10 @@ fn the_area_scaled_contact_gives_the_same_tip_force_at_700_and_1500_particles() 
     // Fig. 6's resolution study (VALIDATION.md): with elastic bonds the tip-first peak force at
     // 1 m/s grows by 11.7 % from 700 to 1500 particles with eq 1 per particle, by 3.9 % with
     // the area-scaled contact (reference: the block's 700-particle diameter).
-    let d_ref = Some(breakwater::validation::wall::paper_reference_diameter());
+    let variant = breakwater::validation::wall::WallVariant {
+        contact_reference_diameter: Some(breakwater::validation::wall::paper_reference_diameter()),
+        ..Default::default()
+    };
     let f = |n: usize| {
         breakwater::validation::wall::impact_on(
             breakwater::engine::Backend::Cpu,
@@ -76,11 +79,64 @@ fn the_area_scaled_contact_gives_the_same_tip_force_at_700_and_1500_particles() 
             n,
             BondMode::Elastic,
             Orientation::Tip,
-            d_ref,
+            &variant,
         )
         .peak_force
     };
     let (coarse, fine) = (f(700), f(1500));
     eprintln!("peak force 700: {coarse:.5e} N, 1500: {fine:.5e} N");
     assert!((fine / coarse - 1.0).abs() < 0.06, "{coarse} vs {fine}");
+}
+
+/// `sweep --random-packing --seeds`: the block of a seed is one realisation of the random
+/// packing, the same for the same seed and another for another seed, with about the particles
+/// asked; the FCC block does not depend on the seed.
+#[test]
+fn the_wall_block_is_a_random_packing_of_its_seed() {
+    use breakwater::scene::PackingKind;
+    use breakwater::validation::wall::{wall_scene, WallVariant};
+    let positions = |packing, seed| {
+        let v = WallVariant {
+            packing,
+            seed,
+            ..Default::default()
+        };
+        let s = wall_scene(1.0, 300, BondMode::Elastic, Orientation::Tip, &v);
+        let b = breakwater::setup::build(&s, "<wall>").unwrap();
+        b.model
+            .particles
+            .iter()
+            .map(|p| (p.x, p.radius))
+            .collect::<Vec<_>>()
+    };
+    let (a, a2, b) = (
+        positions(PackingKind::Random, 1),
+        positions(PackingKind::Random, 1),
+        positions(PackingKind::Random, 2),
+    );
+    assert_eq!(a, a2);
+    assert_ne!(a, b);
+    assert!((240..360).contains(&a.len()), "{} particles", a.len());
+    let radii = |v: &[([f64; 3], f64)]| v.iter().any(|p| p.1 != v[0].1);
+    assert!(radii(&a), "a random packing is polydisperse");
+    assert_eq!(
+        positions(PackingKind::Fcc, 1),
+        positions(PackingKind::Fcc, 2)
+    );
+}
+
+/// More than one seed for the FCC block is refused with a message that names the options.
+#[test]
+fn sweep_refuses_seeds_without_the_random_packing() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(["sweep", "--velocities", "1", "--seeds", "1,2", "--out"])
+        .arg(std::env::temp_dir().join(format!("bw-sweep-seeds-{}", std::process::id())))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("--seeds") && err.contains("--random-packing"),
+        "{err}"
+    );
 }

@@ -20,6 +20,12 @@ pub struct SweepArgs {
     pub backend: Backend,
     /// Area-scaled contact with the paper's reference diameter.
     pub area_contact: bool,
+    /// A random packing instead of the FCC lattice.
+    pub random_packing: bool,
+    /// The random packing's seeds (realisations); each runs at every velocity.
+    pub seeds: Vec<u64>,
+    /// The bonds' dynamic increase factor of strength.
+    pub strain_rate_effect: bool,
 }
 
 /// Runs the sweep, prints the table and writes `wall_sweep.csv` and `wall_sweep.png`.
@@ -32,28 +38,42 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         out,
         backend,
         area_contact,
+        random_packing,
+        seeds,
+        strain_rate_effect,
     } = args;
     let reference = area_contact.then(crate::validation::wall::paper_reference_diameter);
     if let Some(d) = reference {
         println!("area-scaled contact, reference diameter {d:.4} m");
     }
+    if seeds.is_empty() {
+        bail!("--seeds needs at least one seed");
+    }
+    if seeds.len() > 1 && !random_packing {
+        bail!("--seeds with more than one seed needs --random-packing (the FCC block has one realisation)");
+    }
+    let packing = if random_packing {
+        crate::scene::PackingKind::Random
+    } else {
+        crate::scene::PackingKind::Fcc
+    };
 
     if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
         bail!("--velocities must be positive speeds in m/s");
     }
     std::fs::create_dir_all(&out).with_context(|| format!("output folder {}", out.display()))?;
-    use crate::validation::wall::{impact_on, power_law, Orientation};
+    use crate::validation::wall::{impact_on, power_law, Orientation, WallVariant};
     if orientations.is_empty() {
         bail!("--orientations needs at least one of tip, side");
     }
     println!(
-        "{:>6} {:>8} {:>14} {:>14} {:>10} {:>12}",
-        "first", "v [m/s]", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
+        "{:>6} {:>8} {:>6} {:>14} {:>14} {:>10} {:>12}",
+        "first", "v [m/s]", "seed", "F_DEM [N]", "F_Hertz [N]", "ratio", "contact [s]"
     );
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut hertz = Vec::new();
     let mut csv = String::from(
-        "orientation,velocity_m_s,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
+        "orientation,velocity_m_s,seed,peak_force_N,hertz_tip_force_N,contact_duration_s,steps\n",
     );
     let mut fits = String::new();
     for &o in &orientations {
@@ -63,24 +83,52 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         };
         let mut rows = Vec::new();
         for &v in &velocities {
-            let r = impact_on(backend, v, particles, bonds, o, reference);
-            println!(
-                "{:>6} {:>8.3} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
-                name,
-                r.velocity,
-                r.peak_force,
-                r.hertz_force,
-                r.peak_force / r.hertz_force,
-                r.duration
-            );
-            csv += &format!(
-                "{name},{},{:.9e},{:.9e},{:.9e},{}\n",
-                r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
-            );
-            rows.push((v, r.peak_force));
-            if hertz.len() < velocities.len() {
-                hertz.push((v, r.hertz_force));
+            let mut peaks = Vec::with_capacity(seeds.len());
+            for &seed in &seeds {
+                let variant = WallVariant {
+                    contact_reference_diameter: reference,
+                    packing,
+                    seed,
+                    strain_rate_effect,
+                };
+                let r = impact_on(backend, v, particles, bonds, o, &variant);
+                println!(
+                    "{:>6} {:>8.3} {:>6} {:>14.5e} {:>14.5e} {:>10.3} {:>12.4e}",
+                    name,
+                    r.velocity,
+                    seed,
+                    r.peak_force,
+                    r.hertz_force,
+                    r.peak_force / r.hertz_force,
+                    r.duration
+                );
+                csv += &format!(
+                    "{name},{},{seed},{:.9e},{:.9e},{:.9e},{}\n",
+                    r.velocity, r.peak_force, r.hertz_force, r.duration, r.steps
+                );
+                peaks.push(r.peak_force);
+                if hertz.len() < velocities.len() && peaks.len() == 1 {
+                    hertz.push((v, r.hertz_force));
+                }
             }
+            let (mean, sd) = mean_sd(&peaks);
+            if seeds.len() > 1 {
+                println!(
+                    "{:>6} {:>8.3} {:>6} {:>14.5e}   (sd {:.3e}, {:.1} %; standard error {:.1} %)",
+                    name,
+                    v,
+                    "mean",
+                    mean,
+                    sd,
+                    100.0 * sd / mean,
+                    100.0 * sd / mean / (peaks.len() as f64).sqrt()
+                );
+                csv += &format!(
+                    "# {name} {v} m/s: mean of {} seeds {mean:.9e} N, sd {sd:.9e} N\n",
+                    peaks.len()
+                );
+            }
+            rows.push((v, mean));
         }
         if rows.len() >= 2 {
             let (a, b) = power_law(&rows);
@@ -109,4 +157,28 @@ pub fn execute(args: SweepArgs) -> Result<()> {
     println!("table: {}", path.display());
 
     Ok(())
+}
+
+/// The mean and the sample standard deviation (0 for one value).
+fn mean_sd(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = if x.len() > 1 {
+        x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn mean_sd_of_a_known_sample() {
+        // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sample variance 32 / 7.
+        let (m, s) = super::mean_sd(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
+        assert_eq!(m, 5.0);
+        assert!((s - (32.0f64 / 7.0).sqrt()).abs() < 1e-15);
+        assert_eq!(super::mean_sd(&[3.0]), (3.0, 0.0));
+    }
 }

@@ -154,10 +154,11 @@ pub struct Resolution {
 }
 
 /// How bodies are filled with particles.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum PackingKind {
-    /// The FCC lattice.
+    /// The FCC lattice (the default).
+    #[default]
     Fcc,
     /// A random dense packing with Laguerre bond areas.
     Random,

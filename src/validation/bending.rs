@@ -47,6 +47,27 @@ pub struct BendingResult {
     pub loaders: usize,
     /// Deflection \[m\] and load \[N\] at the end of the test.
     pub end: (f64, f64),
+    /// The cracks and the energy at the end of the test.
+    pub at_end: BeamEnd,
+}
+
+/// Where a beam's cracks are at the end of its test and how much of the load's work is still
+/// stored: the loader's work splits into this and what the bonds' softening and the dash-pots
+/// dissipated, and the crack areas say whether a work of fracture above G_f is a rougher or a
+/// second crack or energy that did not go into cracking.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BeamEnd {
+    /// Area \[m^2\] of the failed or broken bonds by region (as
+    /// [`BendingResult::damage_after_peak`]).
+    pub failed: [f64; 4],
+    /// Area \[m^2\] of the broken bonds by region.
+    pub broken: [f64; 4],
+    /// The broken bonds of the ligament region projected on the notch plane, sum A |n_x|
+    /// \[m^2\]: one flat crack across the ligament gives about the ligament's area; a crack
+    /// that wanders or branches gives more.
+    pub broken_ligament_projected: f64,
+    /// Kinetic and elastic (bond and contact) energy at the end \[J\].
+    pub stored: f64,
 }
 
 impl BendingResult {
@@ -249,6 +270,19 @@ pub fn notched_beam_with(
     }
     let ligament = b * (h - a0);
     let modes = e.failure_modes();
+    let mut at_end = BeamEnd::default();
+    for c in crate::engine::cracks::bond_cracks(&e.state(), &model) {
+        let k = region(c.position);
+        at_end.failed[k] += c.area;
+        if c.broken() {
+            at_end.broken[k] += c.area;
+            if k == 0 {
+                at_end.broken_ligament_projected += c.area * c.normal[0].abs();
+            }
+        }
+    }
+    let en = crate::engine::Simulator::energy(&e).map_err(|e| e.to_string())?;
+    at_end.stored = en.kinetic + en.bond_elastic + en.contact_elastic;
     Ok(BendingResult {
         modes,
         particles: n_beam,
@@ -261,6 +295,7 @@ pub fn notched_beam_with(
         damage_after_peak: damage_after_peak.unwrap_or([0.0; 4]),
         loaders: loader.len(),
         end: (deflection, p_end),
+        at_end,
     })
 }
 
@@ -349,6 +384,7 @@ mod tests {
             damage_after_peak: [0.0; 4],
             loaders: 1,
             end: (2e-3, 100.0),
+            at_end: Default::default(),
         };
         assert!((r.work_of_fracture_with_tail() - 1.2 / 0.5).abs() < 1e-12);
         r.separated = true;

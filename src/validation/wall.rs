@@ -10,8 +10,22 @@
 use crate::engine::{Backend, BondMode};
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::physics::concrete::Material;
-use crate::scene::{BodySpec, PlaneSpec, Scene};
+use crate::scene::{BodySpec, PackingKind, PlaneSpec, Scene};
 use serde::Serialize;
+
+/// How the block of a wall collision is made, beyond the paper's set-up.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallVariant {
+    /// Turns on the area-scaled contact (`Material::contact_reference_diameter`) with this
+    /// reference diameter \[m\]; `None` is eq 1 per particle as printed.
+    pub contact_reference_diameter: Option<f64>,
+    /// How the block is filled (`resolution.packing`); FCC by default.
+    pub packing: PackingKind,
+    /// The scene's seed (the random packing's realisation).
+    pub seed: u64,
+    /// The bonds' dynamic increase factor of strength (`Material::strain_rate_effect`).
+    pub strain_rate_effect: bool,
+}
 
 /// Which part of the block meets the wall.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -56,21 +70,24 @@ pub fn paper_reference_diameter() -> f64 {
         .diameter
 }
 
-/// The collision scene for one velocity and orientation; `contact_reference_diameter` turns on
-/// the area-scaled contact (`Material::contact_reference_diameter`).
+/// The collision scene for one velocity and orientation, its block made as `variant` says.
 pub fn wall_scene(
     velocity: f64,
     particles: usize,
     bonds: BondMode,
     orientation: Orientation,
-    contact_reference_diameter: Option<f64>,
+    variant: &WallVariant,
 ) -> Scene {
     let mut s: Scene = toml::from_str("").expect("empty scene");
-    if contact_reference_diameter.is_some() {
+    s.seed = variant.seed;
+    s.resolution.packing = variant.packing;
+    let contact_reference_diameter = variant.contact_reference_diameter;
+    if contact_reference_diameter.is_some() || variant.strain_rate_effect {
         s.materials.insert(
             "concrete".into(),
             Material {
                 contact_reference_diameter,
+                strain_rate_effect: variant.strain_rate_effect,
                 ..Material::default()
             },
         );
@@ -118,7 +135,14 @@ pub fn impact(
     bonds: BondMode,
     orientation: Orientation,
 ) -> WallImpact {
-    impact_on(Backend::Cpu, velocity, particles, bonds, orientation, None)
+    impact_on(
+        Backend::Cpu,
+        velocity,
+        particles,
+        bonds,
+        orientation,
+        &WallVariant::default(),
+    )
 }
 
 /// [`impact`] on a chosen backend (the peak is sampled every step: on the GPU a read-back per
@@ -129,15 +153,9 @@ pub fn impact_on(
     particles: usize,
     bonds: BondMode,
     orientation: Orientation,
-    contact_reference_diameter: Option<f64>,
+    variant: &WallVariant,
 ) -> WallImpact {
-    let mut s = wall_scene(
-        velocity,
-        particles,
-        bonds,
-        orientation,
-        contact_reference_diameter,
-    );
+    let mut s = wall_scene(velocity, particles, bonds, orientation, variant);
     let built = crate::setup::build(&s, "<wall>").expect("wall scene builds");
     // Move the block so its nearest particle surface is 1 mm from the wall.
     let gap = built
