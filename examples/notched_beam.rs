@@ -73,12 +73,13 @@ fn main() {
         )
     );
     for d in ds {
-        let (mut strengths, mut works, mut tails) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut strengths, mut works, mut tails, mut dissipated) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for &seed in &seeds {
             let t0 = std::time::Instant::now();
             let r = notched_beam_with(&m, h, d, &packing, seed, loading).expect("beam test");
             println!(
-                "d = {d}, seed {seed}: {} particles ({} loading), peak {:.4e} N at {:.3e} m (nominal strength {:.3e} Pa = {:.3} f_t), work of fracture {:.1} J/m^2 ({:.3} G_f; with the tail {:.3} G_f), load at the end {:.3e} N, separated {}, failure bits {:?}, failed area after the peak (ligament, loader, supports, elsewhere) {:.4?} m^2; at the end failed {:.4?}, broken {:.4?} m^2, broken in the ligament projected on the notch plane {:.4} m^2 ({:.3} ligaments), stored energy {:.3} J of the work {:.3} J, {:.1} s",
+                "d = {d}, seed {seed}: {} particles ({} loading), peak {:.4e} N at {:.3e} m (nominal strength {:.3e} Pa = {:.3} f_t), work of fracture {:.1} J/m^2 ({:.3} G_f; with the tail {:.3} G_f), load at the end {:.3e} N, separated {}, failure bits {:?}, failed area after the peak (ligament, loader, supports, elsewhere) {:.4?} m^2; at the end failed {:.4?}, broken {:.4?} m^2, broken in the notch band projected on the notch plane {:.4} m^2 ({:.3} ligaments), kinetic {:.3} J and elastic {:.3} J of the work {:.3} J at the end, dissipated {:.3} G_f, {:.1} s",
                 r.particles,
                 r.loaders,
                 r.peak.0,
@@ -94,15 +95,18 @@ fn main() {
                 r.damage_after_peak,
                 r.at_end.failed,
                 r.at_end.broken,
-                r.at_end.broken_ligament_projected,
-                r.at_end.broken_ligament_projected / r.ligament,
-                r.at_end.stored,
+                r.at_end.broken_band_projected,
+                r.at_end.broken_band_projected / r.ligament,
+                r.at_end.kinetic,
+                r.at_end.elastic,
                 r.work,
+                r.dissipated_per_ligament() / m.fracture_energy(),
                 t0.elapsed().as_secs_f64()
             );
             strengths.push(r.nominal_strength / m.tensile_strength());
             works.push(r.work_of_fracture() / m.fracture_energy());
             tails.push(r.work_of_fracture_with_tail() / m.fracture_energy());
+            dissipated.push(r.dissipated_per_ligament() / m.fracture_energy());
             if std::env::var("BEAM_CURVE").is_ok() {
                 for (k, (dl, p)) in r.curve.iter().enumerate() {
                     if k % 10 == 0 {
@@ -111,10 +115,15 @@ fn main() {
                 }
             }
         }
-        let (s, w, t) = (stats(&strengths), stats(&works), stats(&tails));
+        let (s, w, t, q) = (
+            stats(&strengths),
+            stats(&works),
+            stats(&tails),
+            stats(&dissipated),
+        );
         println!(
-            "d = {d} over {} seeds: nominal strength mean {:.3} f_t (sd {:.3}, {:.3}-{:.3}), work of fracture to the end mean {:.3} G_f (sd {:.3}, {:.3}-{:.3}), with the tail {:.3} G_f (sd {:.3})",
-            seeds.len(), s.0, s.1, s.2, s.3, w.0, w.1, w.2, w.3, t.0, t.1
+            "d = {d} over {} seeds: nominal strength mean {:.3} f_t (sd {:.3}, {:.3}-{:.3}), work of fracture to the end mean {:.3} G_f (sd {:.3}, {:.3}-{:.3}), with the tail {:.3} G_f (sd {:.3}), dissipated {:.3} G_f (sd {:.3}, {:.3}-{:.3})",
+            seeds.len(), s.0, s.1, s.2, s.3, w.0, w.1, w.2, w.3, t.0, t.1, q.0, q.1, q.2, q.3
         );
     }
 }

@@ -62,18 +62,26 @@ pub struct BeamEnd {
     pub failed: [f64; 4],
     /// Area \[m^2\] of the broken bonds by region.
     pub broken: [f64; 4],
-    /// The broken bonds of the ligament region projected on the notch plane, sum A |n_x|
-    /// \[m^2\]: one flat crack across the ligament gives about the ligament's area; a crack
-    /// that wanders or branches gives more.
-    pub broken_ligament_projected: f64,
-    /// Kinetic and elastic (bond and contact) energy at the end \[J\].
-    pub stored: f64,
+    /// The broken bonds of the notch's band (the ligament and loader regions) projected on the
+    /// notch plane, sum A |n_x| \[m^2\]: one flat crack through the ligament gives about the
+    /// ligament's area; a crack that wanders or branches gives more.
+    pub broken_band_projected: f64,
+    /// Kinetic energy at the end \[J\].
+    pub kinetic: f64,
+    /// Elastic energy (bonds and contacts) at the end \[J\].
+    pub elastic: f64,
 }
 
 impl BendingResult {
     /// Work of fracture per ligament area \[J/m^2\] (RILEM's G_F, without self-weight).
     pub fn work_of_fracture(&self) -> f64 {
         self.work / self.ligament
+    }
+
+    /// The load's work less what is still stored at the end (kinetic and elastic), per ligament
+    /// area \[J/m^2\]: the energy the beam has dissipated, in its bonds and dash-pots.
+    pub fn dissipated_per_ligament(&self) -> f64 {
+        (self.work - self.at_end.kinetic - self.at_end.elastic) / self.ligament
     }
 
     /// The work of fracture with the tail beyond the end of the test added \[J/m^2\], for a beam
@@ -276,13 +284,14 @@ pub fn notched_beam_with(
         at_end.failed[k] += c.area;
         if c.broken() {
             at_end.broken[k] += c.area;
-            if k == 0 {
-                at_end.broken_ligament_projected += c.area * c.normal[0].abs();
+            if k <= 1 {
+                at_end.broken_band_projected += c.area * c.normal[0].abs();
             }
         }
     }
     let en = crate::engine::Simulator::energy(&e).map_err(|e| e.to_string())?;
-    at_end.stored = en.kinetic + en.bond_elastic + en.contact_elastic;
+    at_end.kinetic = en.kinetic;
+    at_end.elastic = en.bond_elastic + en.contact_elastic;
     Ok(BendingResult {
         modes,
         particles: n_beam,
@@ -387,6 +396,10 @@ mod tests {
             at_end: Default::default(),
         };
         assert!((r.work_of_fracture_with_tail() - 1.2 / 0.5).abs() < 1e-12);
+        // What is still moving or stored at the end was not dissipated.
+        r.at_end.kinetic = 0.25;
+        r.at_end.elastic = 0.15;
+        assert!((r.dissipated_per_ligament() - 0.6 / 0.5).abs() < 1e-12);
         r.separated = true;
         assert_eq!(r.work_of_fracture_with_tail(), r.work_of_fracture());
     }
