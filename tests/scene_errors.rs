@@ -82,6 +82,19 @@ fn zero_or_negative_lattice_calibration_factors() {
 }
 
 #[test]
+fn an_interaction_range_outside_one_to_two_and_a_half() {
+    for v in ["0.9", "2.6", "nan"] {
+        let m = error_of(&format!(
+            "[materials.concrete]\nbond_interaction_range = {v}\n{BLOCK}"
+        ));
+        assert_has(
+            &m,
+            &["materials.concrete.bond_interaction_range", "[1, 2.5]"],
+        );
+    }
+}
+
+#[test]
 fn zero_or_negative_mass_through_density() {
     let m = error_of(&format!("[materials.concrete]\ndensity = 0.0\n{BLOCK}"));
     assert_has(&m, &["materials.concrete.density", "positive"]);

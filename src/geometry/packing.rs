@@ -276,6 +276,9 @@ pub struct RandomSpec {
     pub size_ratio: f64,
     /// Seed.
     pub seed: u64,
+    /// Bonds also join particles closer than this many sums of radii (1: the Laguerre
+    /// neighbours alone; see `Material::bond_interaction_range`).
+    pub interaction_range: f64,
 }
 
 /// How a body is filled.
@@ -317,7 +320,10 @@ impl BodyGeometry {
     }
 
     /// A random packing of the shape with `n` particles, bonded to its Laguerre neighbours
-    /// (within [`BOND_REACH`]) with the faces' areas as bond areas.
+    /// (within [`BOND_REACH`]) with the faces' areas as bond areas, and, for an interaction
+    /// range gamma > 1, to every other particle closer than gamma (r_i + r_j), with the area
+    /// rho pi min(r_i, r_j)^2: rho is the Laguerre bonds' sum of areas over their sum of
+    /// pi min(r)^2, so that such a bond is as strong as a Laguerre bond of its size on average.
     pub fn random(
         inside: &dyn Fn([f64; 3]) -> bool,
         lo: [f64; 3],
@@ -337,6 +343,9 @@ impl BodyGeometry {
                 areas.push(a);
             }
         }
+        if spec.interaction_range > 1.0 {
+            add_range_bonds(&p, spec.interaction_range, &mut bonds, &mut areas);
+        }
         let mean_d = 2.0 * p.radii.iter().sum::<f64>() / n as f64;
         BodyGeometry {
             positions: p.positions,
@@ -349,6 +358,41 @@ impl BodyGeometry {
     }
 }
 
+/// Bonds `p`'s particles closer than `gamma` (r_i + r_j) that `bonds` does not join yet (see
+/// [`BodyGeometry::random`]); the list stays sorted by pair.
+fn add_range_bonds(
+    p: &RandomPacking,
+    gamma: f64,
+    bonds: &mut Vec<(u32, u32)>,
+    areas: &mut Vec<f64>,
+) {
+    use std::f64::consts::PI;
+    let r_min = |(i, j): (u32, u32)| p.radii[i as usize].min(p.radii[j as usize]);
+    let (sum_a, sum_r2) = bonds
+        .iter()
+        .zip(areas.iter())
+        .fold((0.0, 0.0), |(a, r2), (&b, &ab)| {
+            (a + ab, r2 + PI * r_min(b).powi(2))
+        });
+    if sum_r2 <= 0.0 {
+        return;
+    }
+    let rho = sum_a / sum_r2;
+    let r_max = p.radii.iter().fold(0.0_f64, |a, &b| a.max(b));
+    let have: std::collections::HashSet<(u32, u32)> = bonds.iter().copied().collect();
+    let mut all: Vec<((u32, u32), f64)> =
+        bonds.iter().copied().zip(areas.iter().copied()).collect();
+    for (i, j) in super::lattice::pairs_within(&p.positions, 2.0 * gamma * r_max) {
+        let (xi, xj) = (p.positions[i as usize], p.positions[j as usize]);
+        let reach = gamma * (p.radii[i as usize] + p.radii[j as usize]);
+        if norm(sub(xi, xj)) < reach && !have.contains(&(i, j)) {
+            all.push(((i, j), rho * PI * r_min((i, j)).powi(2)));
+        }
+    }
+    all.sort_by_key(|&(b, _)| b);
+    (*bonds, *areas) = all.into_iter().unzip();
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -356,6 +400,68 @@ mod tests {
     fn cube_packing(seed: u64) -> RandomPacking {
         let inside = |p: [f64; 3]| p.iter().all(|c| c.abs() <= 0.5);
         random_packing(&inside, [-0.5; 3], [0.5; 3], 1.0, 1500, 1.5, seed)
+    }
+
+    #[test]
+    fn an_interaction_range_adds_only_the_pairs_within_it() {
+        let inside = |p: [f64; 3]| p.iter().all(|c| c.abs() <= 0.25);
+        let body = |gamma| {
+            let spec = RandomSpec {
+                size_ratio: 1.5,
+                seed: 5,
+                interaction_range: gamma,
+            };
+            BodyGeometry::random(&inside, [-0.25; 3], [0.25; 3], 600, 0.125, spec)
+        };
+        let (base, wide) = (body(1.0), body(1.6));
+        assert_eq!(base.positions, wide.positions);
+        let (ba, wa) = (base.bond_areas.unwrap(), wide.bond_areas.unwrap());
+        // The Laguerre bonds stay, with their areas; the list stays sorted by pair.
+        for (b, a) in base.bonds.iter().zip(&ba) {
+            let k = wide.bonds.binary_search(b).expect("a Laguerre bond kept");
+            assert_eq!(wa[k], *a);
+        }
+        assert!(wide.bonds.windows(2).all(|w| w[0] < w[1]));
+        // Every added bond joins particles closer than 1.6 (r_i + r_j), and every such pair is
+        // bonded; its area is rho pi min(r)^2 with the Laguerre bonds' rho.
+        let r = &wide.radii;
+        let dist =
+            |(i, j): (u32, u32)| norm(sub(wide.positions[i as usize], wide.positions[j as usize]));
+        let r_min = |(i, j): (u32, u32)| r[i as usize].min(r[j as usize]);
+        let pi = std::f64::consts::PI;
+        let rho = ba.iter().sum::<f64>()
+            / base
+                .bonds
+                .iter()
+                .map(|&b| pi * r_min(b).powi(2))
+                .sum::<f64>();
+        let added: Vec<usize> = (0..wide.bonds.len())
+            .filter(|&k| base.bonds.binary_search(&wide.bonds[k]).is_err())
+            .collect();
+        assert!(!added.is_empty());
+        for &k in &added {
+            let b = wide.bonds[k];
+            assert!(dist(b) < 1.6 * (r[b.0 as usize] + r[b.1 as usize]));
+            assert!((wa[k] - rho * pi * r_min(b).powi(2)).abs() < 1e-12 * wa[k]);
+        }
+        let within = crate::geometry::lattice::pairs_within(&wide.positions, 0.2)
+            .into_iter()
+            .filter(|&b| dist(b) < 1.6 * (r[b.0 as usize] + r[b.1 as usize]))
+            .count();
+        assert_eq!(
+            within,
+            added.len()
+                + base
+                    .bonds
+                    .iter()
+                    .filter(|&&b| dist(b) < 1.6 * (r[b.0 as usize] + r[b.1 as usize]))
+                    .count()
+        );
+        eprintln!(
+            "{} Laguerre bonds, {} with the range 1.6 (rho {rho:.3})",
+            base.bonds.len(),
+            wide.bonds.len()
+        );
     }
 
     #[test]

@@ -227,6 +227,14 @@ pub struct Material {
     /// crack area (a crack crosses bonds whose areas do not sum to its own). Default (absent):
     /// [`LATTICE_FRACTURE_FACTOR`], measured with a tension bar (`validation::uniaxial`).
     pub bond_fracture_factor: Option<f64>,
+    /// Interaction range gamma of a random packing's bonds (Scholtes and Donze 2013): besides its
+    /// Laguerre neighbours, a particle is bonded to every particle closer than gamma (r_i + r_j),
+    /// these bonds with the area rho pi min(r_i, r_j)^2, rho the packing's mean ratio of Laguerre
+    /// face area to pi min(r)^2 ([`crate::geometry::packing::BodyGeometry::random`]). More bonds
+    /// per particle raise the compressive strength more than the tensile one. Default (absent):
+    /// 1, the Laguerre neighbours alone. The factors above are calibrated for 1 only: a larger
+    /// range makes the packing stiffer and stronger (VALIDATION.md, issue 12 part 5).
+    pub bond_interaction_range: Option<f64>,
     /// Weibull modulus m of the bonds' strength scatter: each bond's strengths (tensile,
     /// compressive, cohesion) are multiplied by a factor from the Weibull distribution of
     /// modulus m and mean 1, drawn from the scene's seed, in random packings. Default (absent):
@@ -274,6 +282,7 @@ impl Default for Material {
             bond_compressive_factor: None,
             bond_cohesion_factor: None,
             bond_fracture_factor: None,
+            bond_interaction_range: None,
             weibull_modulus: None,
             bond_damping_ratio: 0.05,
             break_ratio: 0.1,

@@ -127,6 +127,15 @@ pub fn validate_material(m: &Material, file: &str, name: &str) -> Result<(), Sce
     if let Some(s) = m.bond_cohesion_factor {
         positive(file, &k("bond_cohesion_factor"), s)?;
     }
+    if let Some(g) = m.bond_interaction_range {
+        if !(g.is_finite() && (1.0..=2.5).contains(&g)) {
+            return Err(SceneError::new(
+                file,
+                k("bond_interaction_range"),
+                format!("must lie in [1, 2.5] (sums of the two radii), got {g}"),
+            ));
+        }
+    }
     non_negative(file, &k("bond_damping_ratio"), m.bond_damping_ratio)?;
     if !(m.break_ratio > 0.0 && m.break_ratio < 1.0) {
         return Err(SceneError::new(

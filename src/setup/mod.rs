@@ -103,6 +103,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             PackingKind::Random => Fill::Random(RandomSpec {
                 size_ratio: s.resolution.size_ratio,
                 seed: s.seed,
+                interaction_range: mat.bond_interaction_range.unwrap_or(1.0),
             }),
         };
         let key = format!(
