@@ -171,6 +171,33 @@ fn breaking_case_with_a_random_packing_area_contact_and_the_linear_interaction_m
     assert!(rel < 1e-11, "{rel}");
 }
 
+/// The random packing with a larger interaction range (`bond_interaction_range`): the added
+/// bonds, between particles without a Laguerre face, break on the GPU as on the CPU.
+#[test]
+fn breaking_case_with_a_random_packing_and_an_interaction_range_matches_cpu_f64() {
+    if !gpu_available(true) {
+        return;
+    }
+    let scene = |extra: &str| {
+        drop_model(
+            20.0,
+            &format!("axis = [1.0, 1.0, 0.0]\nangle_deg = 25.0\n[resolution]\npacking = \"random\"\n[materials.concrete]\n{extra}"),
+        )
+    };
+    let (base, m) = (scene(""), scene("bond_interaction_range = 1.6"));
+    assert!(
+        m.bonds.len() > base.bonds.len() * 11 / 10,
+        "{} bonds against {}",
+        m.bonds.len(),
+        base.bonds.len()
+    );
+    let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 1500);
+    eprintln!("20 m/s impact, random packing, interaction range 1.6, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
+    assert!(cs.iter().any(|s| *s & status::BROKEN != 0));
+    assert_eq!(cs, gs, "failed and broken sets differ");
+    assert!(rel < 1e-11, "{rel}");
+}
+
 /// A small reinforced plate on its edge supports hit hard by a block: fixed support particles,
 /// the never-failing rebar class beside fracture bonds, contacts between different diameters.
 #[test]
