@@ -7,7 +7,7 @@
 //!
 //!     [SPLIT_SEED=S] [SPLIT_DIAMETER=D] [SPLIT_STRIP=b/D] cargo run --release --example splitting_test [-- D1,D2,... [PACKING [V0 [T_END]]]]
 
-use breakwater::validation::brazilian::splitting_test_with;
+use breakwater::validation::brazilian::{splitting_test, ASTM_STRIP};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -26,7 +26,7 @@ fn main() {
     // SPLIT_DIAMETER=D (default 0.15 m; the length stays 0.075 m), SPLIT_STRIP=b/D (default
     // 1/12).
     let dia: f64 = std::env::var("SPLIT_DIAMETER").map_or(0.15, |s| s.parse().expect("a diameter"));
-    let strip: f64 = std::env::var("SPLIT_STRIP").map_or(1.0 / 12.0, |s| s.parse().expect("b / D"));
+    let strip: f64 = std::env::var("SPLIT_STRIP").map_or(ASTM_STRIP, |s| s.parse().expect("b / D"));
     let len = 0.075;
     println!(
         "disc D = {dia} m, L = {len} m, strips b / D = {strip:.3} (+ d); {packing}; v0 = {v0} m/s each; f_t given {:.4e} Pa",
@@ -35,7 +35,7 @@ fn main() {
     let seed: u64 = std::env::var("SPLIT_SEED").map_or(1, |s| s.parse().expect("a seed"));
     for d in ds {
         let t0 = std::time::Instant::now();
-        let r = splitting_test_with(&m, dia, len, d, &packing, seed, v0, t_end, strip)
+        let r = splitting_test(&m, dia, len, d, &packing, seed, v0, t_end, strip)
             .expect("splitting test");
         println!(
             "d = {d}, seed {seed}: {} particles, peak {:.4e} N at {:.4e} s, f_ct,sp {:.4e} Pa = {:.3} f_t (f_t / f_ct,sp = {:.3}), split {}, failed bonds {:.1} %, {:.1} s",

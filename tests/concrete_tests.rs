@@ -6,7 +6,7 @@
 
 use breakwater::physics::concrete::Material;
 use breakwater::validation::bending::notched_beam;
-use breakwater::validation::brazilian::{splitting_test, splitting_test_with};
+use breakwater::validation::brazilian::{splitting_test, ASTM_STRIP};
 
 #[test]
 fn the_splitting_strength_of_a_disc() {
@@ -14,7 +14,10 @@ fn the_splitting_strength_of_a_disc() {
     // d = 0.01 m), the peak at 0.022 s: the model splits at about 1.36 f_t where fib MC2010 puts f_ct,sp between f_t
     // and f_t / 0.9 (VALIDATION.md), a disagreement recorded, not tuned away.
     let m = Material::default();
-    let r = splitting_test(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, PEAK_BY).unwrap();
+    let r = splitting_test(
+        &m, 0.15, 0.075, 0.015, "random", 1, 0.002, PEAK_BY, ASTM_STRIP,
+    )
+    .unwrap();
     let ratio = r.splitting_strength / m.tensile_strength();
     eprintln!("f_ct,sp = {ratio:.4} f_t at {:.4e} s", r.peak_time);
     assert!(
@@ -45,7 +48,7 @@ fn a_narrow_strip_splits_the_disc_near_the_tensile_strength() {
     // VALIDATION.md), 20 % below the ASTM-wide strip's 1.366. The splitting strength of concrete
     // falls with the strip's width (Rocco et al. 1999); so does the model's.
     let m = Material::default();
-    let r = splitting_test_with(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, 0.05, 0.0).unwrap();
+    let r = splitting_test(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, 0.05, 0.0).unwrap();
     let ratio = r.splitting_strength / m.tensile_strength();
     eprintln!(
         "narrow strip: f_ct,sp = {ratio:.4} f_t at {:.4e} s",
@@ -57,7 +60,7 @@ fn a_narrow_strip_splits_the_disc_near_the_tensile_strength() {
         r.peak_time
     );
     assert!((ratio / 1.097 - 1.0).abs() < 0.05, "{ratio}");
-    let e = splitting_test_with(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, 0.05, 1.0).unwrap_err();
+    let e = splitting_test(&m, 0.15, 0.075, 0.015, "random", 1, 0.002, 0.05, 1.0).unwrap_err();
     assert!(e.contains("b / D") && e.contains("[0, 1)"), "{e}");
 }
 

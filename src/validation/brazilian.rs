@@ -39,39 +39,20 @@ pub struct SplittingResult {
     pub strip_failure_load: Option<f64>,
 }
 
+/// The strip width b / D of the standard-like test: with the particle diameter the strips add
+/// (b / 2 + d / 2 each side of the axis), it gives strips about 0.18 D wide at D = 0.15 m and
+/// d = 0.015 m, near ASTM C496's 25 mm on a 150 mm cylinder.
+pub const ASTM_STRIP: f64 = 1.0 / 12.0;
+
 /// Runs the test on a disc of diameter `diameter` and length `length` \[m\] of `material`,
 /// particles of (mean) diameter `d` packed as `packing` ("random" or "fcc") from `seed`, the
-/// strips moving at `v0` \[m/s\] each, until `t_end` \[s\].
+/// strips moving at `v0` \[m/s\] each, until `t_end` \[s\], with strips of relative width
+/// `strip` = b / D (the particles within b / 2 + d / 2 of the load axis; [`ASTM_STRIP`] for the
+/// standard test). The splitting strength of concrete depends on b / D and on D / l_ch (Rocco,
+/// Guinea, Planas and Elices 1999): it tends to f_t for narrow strips (b / D below 0.04) at
+/// any practical size.
 #[allow(clippy::too_many_arguments)]
 pub fn splitting_test(
-    material: &Material,
-    diameter: f64,
-    length: f64,
-    d: f64,
-    packing: &str,
-    seed: u64,
-    v0: f64,
-    t_end: f64,
-) -> Result<SplittingResult, String> {
-    splitting_test_with(
-        material,
-        diameter,
-        length,
-        d,
-        packing,
-        seed,
-        v0,
-        t_end,
-        1.0 / 12.0,
-    )
-}
-
-/// [`splitting_test`] with strips of relative width `strip` = b / D (the particles within
-/// b / 2 + d / 2 of the load axis; [`splitting_test`] takes 1 / 12, as ASTM C496). The
-/// splitting strength of concrete depends on b / D and on D / l_ch (Rocco, Guinea, Planas and
-/// Elices 1999): it tends to f_t for narrow strips (b / D below 0.04) at any practical size.
-#[allow(clippy::too_many_arguments)]
-pub fn splitting_test_with(
     material: &Material,
     diameter: f64,
     length: f64,
