@@ -23,13 +23,11 @@ fn list<T: std::str::FromStr>(s: &str, what: &str) -> Vec<T> {
 
 /// Mean, sample standard deviation, least and largest of `v`.
 fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let (mean, sd) = breakwater::validation::regression::mean_sd(v);
     let (lo, hi) = v
         .iter()
         .fold((f64::MAX, f64::MIN), |(l, h), &x| (l.min(x), h.max(x)));
-    (mean, var.sqrt(), lo, hi)
+    (mean, sd, lo, hi)
 }
 
 fn main() {

@@ -62,6 +62,7 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         bail!("--velocities must be positive speeds in m/s");
     }
     std::fs::create_dir_all(&out).with_context(|| format!("output folder {}", out.display()))?;
+    use crate::validation::regression::mean_sd;
     use crate::validation::wall::{impact_on, power_law, Orientation, WallVariant};
     if orientations.is_empty() {
         bail!("--orientations needs at least one of tip, side");
@@ -157,28 +158,4 @@ pub fn execute(args: SweepArgs) -> Result<()> {
     println!("table: {}", path.display());
 
     Ok(())
-}
-
-/// The mean and the sample standard deviation (0 for one value).
-fn mean_sd(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    let var = if x.len() > 1 {
-        x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
-    (mean, var.sqrt())
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn mean_sd_of_a_known_sample() {
-        // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sample variance 32 / 7.
-        let (m, s) = super::mean_sd(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
-        assert_eq!(m, 5.0);
-        assert!((s - (32.0f64 / 7.0).sqrt()).abs() < 1e-15);
-        assert_eq!(super::mean_sd(&[3.0]), (3.0, 0.0));
-    }
 }

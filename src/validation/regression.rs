@@ -1,5 +1,5 @@
 //! Least-squares straight lines, shared by the validation fits (the wall's power law, the
-//! tension test's strain and modulus).
+//! tension test's strain and modulus), and the mean and spread of repeated realisations.
 
 /// The least-squares line y = a + b x through `points`: returns (a, b). NaN when the x values
 /// do not vary (or there are fewer than two points).
@@ -16,8 +16,30 @@ pub fn line_fit(points: impl IntoIterator<Item = (f64, f64)>) -> (f64, f64) {
     ((sy - b * sx) / n, b)
 }
 
+/// The mean and the sample standard deviation of `x` (standard deviation 0 for one value):
+/// the figures of a set of realisations (seeds) of one test.
+pub fn mean_sd(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = if x.len() > 1 {
+        x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn mean_sd_of_a_known_sample() {
+        // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sample variance 32 / 7.
+        let (m, s) = super::mean_sd(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
+        assert_eq!(m, 5.0);
+        assert!((s - (32.0f64 / 7.0).sqrt()).abs() < 1e-15);
+        assert_eq!(super::mean_sd(&[3.0]), (3.0, 0.0));
+    }
+
     use super::*;
 
     #[test]
