@@ -81,17 +81,14 @@ pub fn wall_scene(
     let mut s: Scene = toml::from_str("").expect("empty scene");
     s.seed = variant.seed;
     s.resolution.packing = variant.packing;
-    let contact_reference_diameter = variant.contact_reference_diameter;
-    if contact_reference_diameter.is_some() || variant.strain_rate_effect {
-        s.materials.insert(
-            "concrete".into(),
-            Material {
-                contact_reference_diameter,
-                strain_rate_effect: variant.strain_rate_effect,
-                ..Material::default()
-            },
-        );
-    }
+    s.materials.insert(
+        "concrete".into(),
+        Material {
+            contact_reference_diameter: variant.contact_reference_diameter,
+            strain_rate_effect: variant.strain_rate_effect,
+            ..Material::default()
+        },
+    );
     s.effects.bonds = bonds;
     s.title = format!(
         "0.5t tetrapod against a rigid wall at {velocity} m/s, {} first",
