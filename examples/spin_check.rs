@@ -1,7 +1,7 @@
 //! Development aid (the horizon check): a bonded block spinning in free flight with the
 //! concrete law; prints bond energy, the energy balance's remainder and the failed bonds.
 //!
-//!     [SPIN_GPU=1] [SPIN_TIME='elastic_safety = 0.25'] \
+//!     [SPIN_GPU=1] [SPIN_TIME='elastic_safety = 0.25'] [SPIN_TABLES='[resolution] ...'] \
 //!     cargo run --release --example spin_check -- [TYPE] [PARTICLES] [WX] [WY] [WZ] [REVOLUTIONS]
 //!
 //! TYPE is a tetrapod type (0.5t, 5t, 80t) or `bar:L,B,D`, a box L x B x B of particles D across.
@@ -30,7 +30,11 @@ fn main() {
     };
     let t0 = std::time::Instant::now();
     let r = spin_run::<f64>(
-        &std::env::var("SPIN_TIME").unwrap_or_default(),
+        &format!(
+            "[time]\n{}\n{}",
+            std::env::var("SPIN_TIME").unwrap_or_default(),
+            std::env::var("SPIN_TABLES").unwrap_or_default()
+        ),
         &body,
         w,
         t_end,

@@ -133,6 +133,21 @@ fn a_block_tumbling_ten_revolutions_keeps_its_bonds() {
     check_objective(&r, "tumbling", 0.03, 0.30);
 }
 
+/// The same tumbling block filled with the random packing (polydisperse, Laguerre bonds), ten
+/// revolutions. KNOWN TO FAIL (VALIDATION.md, issue 12 part 5, "The random packing over a
+/// user's horizon"): at 100 particles one particle hangs on one bond and two on two, and the
+/// smallest Laguerre faces are 0.005-0.015 d^2, so such a particle's centrifugal load exceeds
+/// its bonds' strength; 55 bonds fail, no energy is created (the remainder stays positive).
+/// Ignored until the packing bonds or removes its weakly held particles.
+#[test]
+#[ignore = "known defect: weakly bonded particles of the random packing break off (VALIDATION.md)"]
+fn a_random_block_tumbling_ten_revolutions_keeps_its_bonds() {
+    let w = [11.547, -11.547, 11.547];
+    let tables = "[resolution]\npacking = \"random\"";
+    let r = spin_run::<f64>(tables, TETRAPOD, w, horizon(w, 10.0), 40, Backend::Cpu).unwrap();
+    check_objective(&r, "random packing, tumbling", 0.03, 0.30);
+}
+
 /// The GPU against the CPU, tumbling for a quarter revolution (ten revolutions are the ignored
 /// test below, 11 min on lavapipe): the same bond energy and remainder within 1e-6 relative
 /// (measured: 1e-11), no failure, no energy created.

@@ -63,10 +63,11 @@ pub fn spinning_bar_energy(area: f64, h: f64, rho: f64, e: f64, omega: f64) -> f
 
 /// A body given as scene TOML (`[[bodies]]` table lines without the header), spinning at
 /// `angular_velocity` \[rad/s\] about its centroid, without gravity, run for `t_end` \[s\] on
-/// `backend`, recorded `records` times. `time` holds extra lines of the scene's `[time]` table
-/// (e.g. `elastic_safety = 0.25`), or is empty.
+/// `backend`, recorded `records` times. `tables` holds extra top-level tables of the scene
+/// (e.g. `[time]` with `elastic_safety = 0.25`, or `[resolution]` and `[materials.concrete]`
+/// for a random packing), or is empty.
 pub fn spin_run<T: crate::engine::gpu::GpuReal>(
-    time: &str,
+    tables: &str,
     body: &str,
     angular_velocity: [f64; 3],
     t_end: f64,
@@ -75,7 +76,7 @@ pub fn spin_run<T: crate::engine::gpu::GpuReal>(
 ) -> Result<SpinRun, String> {
     let [wx, wy, wz] = angular_velocity;
     let text = format!(
-        "title = \"spin\"\n[time]\n{time}\n[effects]\ngravity = false\n[[bodies]]\n{body}\n\
+        "title = \"spin\"\n{tables}\n[effects]\ngravity = false\n[[bodies]]\n{body}\n\
          angular_velocity = [{wx:?}, {wy:?}, {wz:?}]\n"
     );
     let s = scene::parse(&text, "spin").map_err(|e| e.to_string())?;
