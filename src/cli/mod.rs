@@ -37,22 +37,28 @@ pub fn worker_threads(threads: Option<usize>) -> Result<usize> {
 }
 
 /// Prints what a built scene will cost before it runs (memory; the longest step, steps per
-/// simulated second and steps to `end`; a wall-time estimate on the CPU), warns when the
-/// run will take very long and refuses one that cannot end.
+/// simulated second and steps to `end`; the records and frames on the disk; a wall-time
+/// estimate on the CPU, writing included), warns when the run will take very long or write
+/// very much, and refuses one that cannot end or whose outputs cannot fit on the disk of
+/// `out` (where the run has a folder).
 pub fn report_estimate(
     b: &crate::setup::Built,
+    time: &crate::scene::TimeControl,
     end: f64,
     threads: usize,
     backend: crate::engine::Backend,
+    out: Option<&std::path::Path>,
 ) -> Result<()> {
     use crate::setup::estimate::*;
     let particles = b.model.particles.len() as f64;
     let prep = crate::engine::prepared::Prepared::<f64>::new(&b.model)?;
     let (dt, law, contact_dt) = prep.largest_dt(&b.model);
-    let steps = end / dt;
+    let io = output_cost(time, end, particles, b.bodies.len() as f64);
+    // A record between two steps shortens one of them: every record can cost a step.
+    let steps = end / dt + io.records;
     let wall = |steps: f64| match backend {
         crate::engine::Backend::Cpu => {
-            Some(steps * particles / (PARTICLE_STEPS_PER_THREAD_S * threads as f64))
+            Some(steps * particles / (PARTICLE_STEPS_PER_THREAD_S * threads as f64) + io.seconds)
         }
         // No rate of a real GPU is measured yet (BENCHMARKS.md).
         crate::engine::Backend::Gpu => None,
@@ -69,10 +75,10 @@ pub fn report_estimate(
         took(steps)
     );
     if let Some(c) = contact_dt {
+        let contact_steps = end / c + io.records;
         line += &format!(
-            "; in contact steps of about {c:.3e} s, {:.2e} steps{} if contacts last throughout",
-            end / c,
-            took(end / c)
+            "; in contact steps of about {c:.3e} s, {contact_steps:.2e} steps{} if contacts last throughout",
+            took(contact_steps)
         );
     }
     if wall(1.0).is_some() {
@@ -81,21 +87,86 @@ pub fn report_estimate(
         );
     }
     println!("{line}");
-    if steps > MAX_STEPS {
+    println!(
+        "outputs: {} records, {} frames, about {} on disk (about {} of writing)",
+        count(io.records),
+        count(io.frames),
+        human_bytes(io.bytes),
+        human_seconds(io.seconds)
+    );
+    if !(io.records <= MAX_STEPS) {
+        bail!(
+            "time.output_interval {:e} s: {} records to {end} s, more than any run can take ({MAX_STEPS:.0e} steps; every record costs a step); give a longer output_interval",
+            time.output_interval,
+            count(io.records)
+        );
+    }
+    if let Some(c) = contact_dt {
+        if !(c > 0.0 && (end / c).is_finite()) {
+            bail!(
+                "bodies' velocities: the contact step at the scene's speeds is {c:.3e} s, which cannot advance the time (a speed out of range); check the bodies' velocity and angular_velocity"
+            );
+        }
+    }
+    if !(steps <= MAX_STEPS) {
         bail!(
             "the run needs at least {steps:.2e} steps (steps of at most {dt:.3e} s, set by {law}, to {end} s), more than any run can take ({MAX_STEPS:.0e}); check the time step's keys and the materials' moduli"
+        );
+    }
+    if let Some(dir) = out {
+        if let Some(free) = free_disk(dir) {
+            if io.bytes > free {
+                bail!(
+                    "time.output_interval {:e} s (and frame_interval): the outputs to {end} s would be about {} ({} records, {} frames of {particles} particles), more than the {} free on the disk of {}; give a longer output_interval or frame_interval",
+                    time.output_interval,
+                    human_bytes(io.bytes),
+                    count(io.records),
+                    count(io.frames),
+                    human_bytes(free),
+                    dir.display()
+                );
+            }
+        }
+    }
+    if io.bytes > LARGE_OUTPUT_BYTES {
+        eprintln!(
+            "warning: the outputs will take about {} on disk ({} records, {} frames); a longer time.output_interval or frame_interval makes them smaller",
+            human_bytes(io.bytes),
+            count(io.records),
+            count(io.frames)
         );
     }
     if let Some(w) = wall(steps) {
         if w > LONG_RUN_HOURS * 3600.0 {
             eprintln!(
-                "warning: this run will take about {} (estimated, {:.2e} steps of {particles} particles); a coarser resolution or a shorter end time shortens it",
+                "warning: this run will take about {} (estimated, {:.2e} steps of {particles} particles, {} of writing); a coarser resolution, a shorter end time or fewer records shortens it",
                 human_seconds(w),
-                steps
+                steps,
+                human_seconds(io.seconds)
             );
         }
     }
     Ok(())
+}
+
+/// Writes `text` to standard output; a reader that closed the pipe early (`| head`) ends
+/// the command quietly, as other Unix tools do, instead of a panic.
+pub fn print_or_pipe_closed(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
+}
+
+/// A count as people read it: whole below a million, else with an exponent.
+fn count(n: f64) -> String {
+    if n < 1e6 {
+        format!("{n:.0}")
+    } else {
+        format!("{n:.3e}")
+    }
 }
 
 /// A flag that SIGINT and SIGTERM set: a run given it finishes its step, flushes its outputs
@@ -121,7 +192,7 @@ pub fn check(path: &std::path::Path) -> Result<()> {
     let (s, b) = load(path)?;
     println!("{}: ok ({})", path.display(), s.title);
     print_bodies(&b);
-    report_estimate(&b, s.time.end, hardware_threads(), s.backend)
+    report_estimate(&b, &s.time, s.time.end, hardware_threads(), s.backend, None)
 }
 
 /// Prints the bodies of a built scene: particles, bonds, diameter, volume, mass against nominal.

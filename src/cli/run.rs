@@ -58,6 +58,9 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     } = args;
 
     let mut backend: Option<Backend> = backend;
+    // A restart finishes the run that was started: its end, checkpoint interval and threads
+    // unless a flag says otherwise.
+    let mut carried: Option<crate::driver::RunSettings> = None;
     let (mut s, text, file, precision) = match (scene, default, &restart) {
         (Some(p), false, None) => {
             let (s, text) = scene::load_with_text(&p)?;
@@ -120,6 +123,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
                 );
             }
             backend = Some(h.backend);
+            carried = Some(h.settings);
             (
                 scene::parse(&h.scene_text, &h.scene_file)?,
                 h.scene_text,
@@ -133,14 +137,27 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         if !(t.is_finite() && t > 0.0) {
             bail!("--end must be a positive time in seconds, got {t}");
         }
-        s.time.end = t;
     }
     if let Some(c) = checkpoint_every {
         if !(c.is_finite() && c > 0.0) {
             bail!("--checkpoint-every must be a positive time in seconds, got {c}");
         }
     }
-    let threads = worker_threads(threads)?;
+    let (end, checkpoint_every, threads) = match carried {
+        Some(run) => carry_on(run, end, checkpoint_every, threads)?,
+        None => (end, checkpoint_every, worker_threads(threads)?),
+    };
+    if let Some(t) = end {
+        s.time.end = t;
+    }
+    if let Some(c) = checkpoint_every {
+        if c < s.time.output_interval {
+            eprintln!(
+                "warning: --checkpoint-every {c} s is shorter than time.output_interval ({} s): checkpoints are written at records, so one is written at every record (each a copy of the whole state and of run.nc)",
+                s.time.output_interval
+            );
+        }
+    }
     let out = out.unwrap_or_else(|| PathBuf::from("out"));
     let backend = backend.unwrap_or(s.backend);
     // Open the GPU once before anything else: a missing driver or f64 support is reported in
@@ -172,11 +189,11 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     let stop = super::stop_on_signals()?;
     println!("{}", s.title);
     print_bodies(&b);
-    super::report_estimate(&b, s.time.end, threads, backend)?;
     let out = restart
         .as_ref()
         .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))
         .unwrap_or(out);
+    super::report_estimate(&b, &s.time, s.time.end, threads, backend, Some(&out))?;
     let opts = RunOptions {
         precision,
         threads,
@@ -206,8 +223,81 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             eprintln!("{e}");
             return Ok(130);
         }
-        Err(e) => return Err(anyhow::Error::new(e).context("run failed")),
+        Err(e) => {
+            let hint = failure_hint(&e, &out);
+            if hint.is_empty() {
+                return Err(anyhow::Error::new(e).context("run failed"));
+            }
+            bail!("run failed: {e}{hint}");
+        }
     }
 
     Ok(0)
+}
+
+/// A restart's end, checkpoint interval and threads: each flag given, else the run's own from
+/// its checkpoint (threads: at most this machine's). Says what it carries on with.
+fn carry_on(
+    run: crate::driver::RunSettings,
+    end: Option<f64>,
+    checkpoint_every: Option<f64>,
+    threads: Option<usize>,
+) -> Result<(Option<f64>, Option<f64>, usize)> {
+    let from = |given: bool| {
+        if given {
+            "given"
+        } else {
+            "the run's, from its checkpoint"
+        }
+    };
+    let end_t = end.unwrap_or(run.end);
+    let every = checkpoint_every.or(run.checkpoint_every);
+    let hw = super::hardware_threads();
+    let threads = match threads {
+        Some(n) => worker_threads(Some(n))?,
+        None if run.threads <= hw => run.threads,
+        None => {
+            eprintln!(
+                "restart: the run had {} threads; this machine runs {hw}, the restart takes {hw}",
+                run.threads
+            );
+            hw
+        }
+    };
+    eprintln!(
+        "restart: continues to t = {end_t} s ({}), {} ({}), on {threads} thread(s)",
+        from(end.is_some()),
+        every.map_or("no periodic checkpoints".to_string(), |c| format!(
+            "a checkpoint every {c} s"
+        )),
+        from(checkpoint_every.is_some()),
+    );
+    Ok((Some(end_t), every, threads))
+}
+
+/// What a failed run leaves to go on with: a full disk named as such (HDF5 says only "HDF
+/// error"), and the checkpoint that still stands.
+fn failure_hint(e: &crate::driver::RunError, out: &std::path::Path) -> String {
+    use crate::driver::RunError;
+    if !matches!(e, RunError::Output { .. } | RunError::NetCdf(_)) {
+        return String::new();
+    }
+    let mut hint = String::new();
+    if let Some(free) = crate::setup::estimate::free_disk(out) {
+        if free < 64e6 {
+            hint += &format!(
+                " (the disk holding {} has {} free)",
+                out.display(),
+                crate::setup::estimate::human_bytes(free)
+            );
+        }
+    }
+    let ck = out.join("checkpoint.json");
+    if crate::driver::checkpoint_header(&ck).is_ok() {
+        hint += &format!(
+            "; the outputs up to its last checkpoint are kept: make room and continue with: breakwater run --restart {}",
+            ck.display()
+        );
+    }
+    hint
 }

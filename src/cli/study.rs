@@ -103,7 +103,14 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
     );
     // The run phase's cost, from the scene as laid out (before packing).
     let laid_out = crate::setup::build(&a.scene, &a.file)?;
-    super::report_estimate(&laid_out, a.scene.time.end, a.threads, a.backend)?;
+    super::report_estimate(
+        &laid_out,
+        &a.scene.time,
+        a.scene.time.end,
+        a.threads,
+        a.backend,
+        Some(&a.out),
+    )?;
     drop(laid_out);
     let opts = RunOptions {
         precision: a.precision,

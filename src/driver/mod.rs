@@ -104,14 +104,71 @@ pub struct Checkpoint<T> {
     pub next_checkpoint: Option<f64>,
     /// VTK frames written.
     pub vtk: VtkSeries,
+    /// The run's own settings: a restart with no flags carries on with them.
+    pub settings: RunSettings,
     /// Engine state.
     pub snapshot: SimSnapshot<T>,
 }
 
+/// What a run was asked to do beyond its scene, kept in its checkpoints: a restart finishes
+/// the run that was started (to its end, with its checkpoints, on its threads) unless its
+/// flags say otherwise.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunSettings {
+    /// The end time in force (the scene's, or `--end`) \[s\].
+    pub end: f64,
+    /// The checkpoint interval \[s\] (None: no periodic checkpoints).
+    pub checkpoint_every: Option<f64>,
+    /// Worker threads.
+    pub threads: usize,
+}
+
 /// The checkpoint format this version writes and reads (3: bonds carry their largest tensile
 /// opening, the fracture-energy softening's memory; 4: the run's identity, the scene's hash and
-/// the CSV's length and hash instead of its text).
-pub const CHECKPOINT_VERSION: u32 = 4;
+/// the CSV's length and hash instead of its text; 5: the run's settings, and a hash of the
+/// whole content as its last field).
+pub const CHECKPOINT_VERSION: u32 = 5;
+
+/// The field that closes a checkpoint's JSON: FNV-1a (hex) of everything before it, closed
+/// with `}`. Any edit of the content (a shifted `snapshot.time`) or damage is refused.
+const CONTENT_HASH_FIELD: &str = ",\"content_hash\":\"";
+
+/// A checkpoint's JSON with its content hash as the last field.
+pub fn checkpoint_json<T: serde::Serialize>(c: &Checkpoint<T>) -> Vec<u8> {
+    let mut json = serde_json::to_vec(c).expect("checkpoint serialises");
+    let hash = crate::output::csv::fnv1a(crate::output::csv::FNV_START, &json);
+    json.pop(); // the closing brace, now after the hash
+    json.extend_from_slice(format!("{CONTENT_HASH_FIELD}{hash:016x}\"}}").as_bytes());
+    json
+}
+
+/// A checkpoint file's text after its content hash is checked; the message names the file
+/// and what is wrong.
+pub fn read_checkpoint_text(path: &std::path::Path) -> Result<String, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read checkpoint: {e}", path.display()))?;
+    let body = text.trim_end();
+    let at = body.rfind(CONTENT_HASH_FIELD).ok_or_else(|| {
+        format!(
+            "{}: field content_hash: missing (a checkpoint of an older breakwater, or not a checkpoint); it cannot be trusted for a restart",
+            path.display()
+        )
+    })?;
+    let stated = body[at + CONTENT_HASH_FIELD.len()..]
+        .strip_suffix("\"}")
+        .filter(|h| h.len() == 16)
+        .and_then(|h| u64::from_str_radix(h, 16).ok());
+    let mut content = body[..at].as_bytes().to_vec();
+    content.push(b'}');
+    let actual = crate::output::csv::fnv1a(crate::output::csv::FNV_START, &content);
+    if stated != Some(actual) {
+        return Err(format!(
+            "{}: field content_hash: the content does not match its hash (the file was edited or damaged); a restart from it would not continue the run it claims to",
+            path.display()
+        ));
+    }
+    Ok(text)
+}
 
 /// A new run's identity: the wall-clock time in nanoseconds and the process id (unique on a
 /// host; it labels files, it enters no result).
@@ -141,17 +198,18 @@ pub struct CheckpointHeader {
     pub precision: Precision,
     /// Backend.
     pub backend: Backend,
+    /// The run's settings (end, checkpoint interval, threads).
+    pub settings: RunSettings,
 }
 
-/// Reads a checkpoint's header.
+/// Reads a checkpoint's header (after checking its content hash).
 pub fn checkpoint_header(path: &std::path::Path) -> Result<CheckpointHeader, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read checkpoint: {e}", path.display()))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a breakwater checkpoint: {e}", path.display()))?;
-    let scene = v["scene_text"]
-        .as_str()
-        .ok_or_else(|| format!("{}: checkpoint has no scene_text", path.display()))?;
+    let v: serde_json::Value = match std::fs::read_to_string(path) {
+        Ok(text) => serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a breakwater checkpoint: {e}", path.display()))?,
+        Err(e) => return Err(format!("{}: cannot read checkpoint: {e}", path.display())),
+    };
+    // The version first: an older checkpoint is named as such, not as a damaged one.
     if v["version"].as_u64() != Some(CHECKPOINT_VERSION as u64) {
         return Err(format!(
             "{}: checkpoint version {} cannot be read by this breakwater (it reads version {CHECKPOINT_VERSION})",
@@ -159,6 +217,12 @@ pub fn checkpoint_header(path: &std::path::Path) -> Result<CheckpointHeader, Str
             v["version"]
         ));
     }
+    read_checkpoint_text(path)?;
+    let scene = v["scene_text"]
+        .as_str()
+        .ok_or_else(|| format!("{}: checkpoint has no scene_text", path.display()))?;
+    let settings: RunSettings = serde_json::from_value(v["settings"].clone())
+        .map_err(|e| format!("{}: field settings: {e}", path.display()))?;
     let file = v["scene_file"].as_str().unwrap_or("<checkpoint>");
     let precision = match v["precision"].as_str() {
         Some("f64") => Precision::F64,
@@ -185,6 +249,7 @@ pub fn checkpoint_header(path: &std::path::Path) -> Result<CheckpointHeader, Str
         scene_file: file.to_string(),
         precision,
         backend,
+        settings,
     })
 }
 
@@ -228,12 +293,12 @@ pub enum RunError {
     #[error(transparent)]
     Folder(#[from] crate::output::folder::ClaimError),
     /// An output could not be written.
-    #[error("output {path}: {source}")]
+    #[error("output {path}: {cause}")]
     Output {
         /// The file or folder.
         path: String,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message; not a `source`, which would print it twice).
+        cause: std::io::Error,
     },
 }
 
@@ -292,8 +357,7 @@ pub fn restart(
     opts: &RunOptions,
     path: &std::path::Path,
 ) -> Result<Summary, RunError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RunError::Checkpoint(format!("{}: {e}", path.display())))?;
+    let text = read_checkpoint_text(path).map_err(RunError::Checkpoint)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -375,7 +439,7 @@ fn write_record(
         row.external_work = en.external_work;
         c.push(&row).map_err(|source| RunError::Output {
             path: c.path().display().to_string(),
-            source,
+            cause: source,
         })?;
     }
     Ok(())
@@ -415,7 +479,7 @@ fn frame_of<T: Real>(
     })
     .map_err(|source| RunError::Output {
         path: "frames.pvd".into(),
-        source,
+        cause: source,
     })?;
     Ok(())
 }
@@ -448,16 +512,85 @@ pub fn row_of<T: Real>(sim: &dyn Simulator<T>) -> Row {
 }
 
 /// The output times of a scene: every `output_interval` from 0, and the end time exactly (the
-/// last interval may be shorter).
-pub fn output_times(end: f64, interval: f64) -> Vec<f64> {
-    let n = (end / interval).ceil() as u64;
-    let mut t: Vec<f64> = (0..n).map(|k| (k as f64 * interval).min(end)).collect();
-    // The last record is the end time itself, not n * interval rounded below it.
-    if t.last().is_some_and(|&l| crate::engine::reached(l, end)) {
-        t.pop();
+/// last interval may be shorter). Computed one at a time, never held as a list: a tiny
+/// interval is a long run (refused by its estimate), not an allocation of gigabytes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputTimes {
+    end: f64,
+    interval: f64,
+    len: u64,
+}
+
+/// More records than this cannot be written by any run (at ~100 bytes each they are 100 TB;
+/// their count also stops being exact in the f64 the times are computed in).
+pub const MAX_RECORDS: f64 = 1e12;
+
+impl OutputTimes {
+    /// The records of a run to `end` every `interval` (both positive and finite); `None` when
+    /// they are more than [`MAX_RECORDS`].
+    pub fn new(end: f64, interval: f64) -> Option<Self> {
+        let n = (end / interval).ceil();
+        if !(n.is_finite() && n <= MAX_RECORDS && end > 0.0 && interval > 0.0) {
+            return None;
+        }
+        let n = (n as u64).max(1);
+        // The last record is the end time itself, not (n - 1) * interval rounded below it.
+        let last_regular = ((n - 1) as f64 * interval).min(end);
+        let len = if crate::engine::reached(last_regular, end) {
+            n
+        } else {
+            n + 1
+        };
+        Some(OutputTimes { end, interval, len })
     }
-    t.push(end);
-    t
+
+    /// How many records: the regular ones and the end.
+    pub fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    /// Never empty (the end is always a record); for clippy's `len_without_is_empty`.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The `k`-th output time.
+    pub fn get(&self, k: usize) -> f64 {
+        if k as u64 + 1 >= self.len {
+            self.end
+        } else {
+            (k as f64 * self.interval).min(self.end)
+        }
+    }
+
+    /// The times from record `k0` on.
+    pub fn from(self, k0: usize) -> impl Iterator<Item = (usize, f64)> {
+        (k0..self.len()).map(move |k| (k, self.get(k)))
+    }
+}
+
+/// The output times as a list (tests and small scenes; a run iterates [`OutputTimes`]).
+pub fn output_times(end: f64, interval: f64) -> Vec<f64> {
+    OutputTimes::new(end, interval)
+        .map(|t| t.from(0).map(|(_, t)| t).collect())
+        .unwrap_or_default()
+}
+
+/// The first checkpoint time after `t` on the grid of `every` (0, every, 2 every, ...), in
+/// closed form: a loop adding `every` until it passes `t` never ends where `every` is below
+/// the spacing of the floats near `t` (`--checkpoint-every 1e-300`). Where the grid is finer
+/// than that spacing the next checkpoint is the next float after `t`, that is, at the next
+/// record.
+pub fn next_checkpoint_after(t: f64, every: f64) -> f64 {
+    if !(every.is_finite() && every > 0.0) {
+        return f64::INFINITY;
+    }
+    let next = ((t / every).floor() + 1.0) * every;
+    if next > t {
+        next
+    } else {
+        t.next_up()
+    }
 }
 
 /// Replaces the engine's loads by the wave load with tributary areas of the current positions.
@@ -521,7 +654,11 @@ fn run_typed<T: GpuReal>(
         .filter(|_| !scene.cosim.as_ref().is_some_and(|c| c.dem.wave));
     let end = scene.time.end;
     let interval = scene.time.output_interval;
-    let times = output_times(end, interval);
+    let times = OutputTimes::new(end, interval).ok_or_else(|| {
+        RunError::Options(format!(
+            "time.output_interval {interval} s to time.end {end} s gives more than {MAX_RECORDS:.0e} records, more than any run can write"
+        ))
+    })?;
     if let Some(c) = &resume {
         verify_checkpoint(c, scene, built, opts, times.len())?;
     }
@@ -558,7 +695,7 @@ fn run_typed<T: GpuReal>(
             Some(
                 CsvSeries::resume(&p, bytes, rows, hash).map_err(|source| RunError::Output {
                     path: p.display().to_string(),
-                    source,
+                    cause: source,
                 })?,
             )
         }
@@ -592,7 +729,7 @@ fn run_typed<T: GpuReal>(
     let mut vtk = match &opts.out {
         Some(dir) => VtkSeries::new(dir).map_err(|source| RunError::Output {
             path: dir.join("frames").display().to_string(),
-            source,
+            cause: source,
         })?,
         None => VtkSeries::default(),
     };
@@ -675,12 +812,17 @@ fn run_typed<T: GpuReal>(
             e_start,
             next_checkpoint: next_checkpoint.is_finite().then_some(next_checkpoint),
             vtk: vtk.clone(),
+            settings: RunSettings {
+                end: scene.time.end,
+                checkpoint_every: opts.checkpoint_every,
+                threads: opts.threads,
+            },
             snapshot: sim.snapshot(),
         };
-        let json = serde_json::to_vec(&c).expect("checkpoint serialises");
+        let json = checkpoint_json(&c);
         crate::output::csv::write_atomic(path, &json).map_err(|source| RunError::Output {
             path: path.display().to_string(),
-            source,
+            cause: source,
         })
     };
     let mut ended = false;
@@ -689,7 +831,7 @@ fn run_typed<T: GpuReal>(
     let loop_start = std::time::Instant::now();
     let mut record_time = std::time::Duration::ZERO;
     let mut records_written = 0u64;
-    for (k, &t) in times.iter().enumerate().skip(k0) {
+    for (k, t) in times.from(k0) {
         // An interrupt is honoured at every record too, also where a window takes no step.
         let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
         let reached = match (&mut stepper, observer.as_mut()) {
@@ -784,9 +926,8 @@ fn run_typed<T: GpuReal>(
         }
         record_time += t0.elapsed();
         if checkpoint_due {
-            while next_checkpoint <= t {
-                next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
-            }
+            next_checkpoint =
+                next_checkpoint_after(t, opts.checkpoint_every.unwrap_or(f64::INFINITY));
             checkpoint(
                 &*sim,
                 k + 1,
@@ -897,7 +1038,7 @@ pub fn claim_mode(opts: &RunOptions, resuming: bool) -> Mode {
 fn flush_csv(c: &mut CsvSeries) -> Result<(), RunError> {
     c.flush().map_err(|source| RunError::Output {
         path: c.path().display().to_string(),
-        source,
+        cause: source,
     })
 }
 
@@ -970,7 +1111,7 @@ fn verify_checkpoint<T: Real>(
         let p = dir.join("timeseries.csv");
         CsvSeries::verify(&p, c.csv_bytes, c.csv_hash).map_err(|source| RunError::Output {
             path: p.display().to_string(),
-            source,
+            cause: source,
         })?;
     }
     Ok(())
@@ -982,13 +1123,13 @@ fn open_outputs(opts: &RunOptions) -> Result<Option<CsvSeries>, RunError> {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|source| RunError::Output {
                 path: dir.display().to_string(),
-                source,
+                cause: source,
             })?;
             let p = dir.join("timeseries.csv");
             Ok(Some(CsvSeries::new(&p).map_err(|source| {
                 RunError::Output {
                     path: p.display().to_string(),
-                    source,
+                    cause: source,
                 }
             })?))
         }
@@ -1003,9 +1144,90 @@ fn write_summary(opts: &RunOptions, summary: &Summary) -> Result<(), RunError> {
         crate::output::csv::write_atomic(&path, json.as_bytes()).map_err(|source| {
             RunError::Output {
                 path: path.display().to_string(),
-                source,
+                cause: source,
             }
         })?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The list the driver built before issue 30, kept here to show the lazy times equal it.
+    fn listed(end: f64, interval: f64) -> Vec<f64> {
+        let n = (end / interval).ceil() as u64;
+        let mut t: Vec<f64> = (0..n).map(|k| (k as f64 * interval).min(end)).collect();
+        if t.last().is_some_and(|&l| crate::engine::reached(l, end)) {
+            t.pop();
+        }
+        t.push(end);
+        t
+    }
+
+    #[test]
+    fn the_lazy_output_times_are_the_old_list_bit_for_bit() {
+        for (end, interval) in [
+            (0.01, 0.001),
+            (0.02, 0.001),
+            (0.03, 0.0002),
+            (0.01, 0.0003),
+            (5.0, 0.01),
+            (0.1, 0.1),
+            (0.1, 0.3),
+            (0.6, 0.05),
+            (1.0, 1e-5),
+            (0.3, 1.0 / 3.0 / 100.0),
+        ] {
+            let lazy: Vec<f64> = OutputTimes::new(end, interval)
+                .unwrap()
+                .from(0)
+                .map(|(_, t)| t)
+                .collect();
+            let old = listed(end, interval);
+            assert_eq!(lazy.len(), old.len(), "{end} {interval}");
+            assert!(
+                lazy.iter()
+                    .zip(&old)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{end} {interval}"
+            );
+        }
+        // A tiny interval is a count, not an allocation; past MAX_RECORDS it is refused.
+        let t = OutputTimes::new(0.01, 1e-12).unwrap();
+        assert_eq!(t.len(), 10_000_000_001);
+        assert_eq!(t.get(t.len() - 1), 0.01);
+        assert!(OutputTimes::new(0.01, 1e-300).is_none());
+    }
+
+    #[test]
+    fn the_next_checkpoint_is_after_now_for_any_interval() {
+        assert_eq!(next_checkpoint_after(0.0105, 0.002), 0.012);
+        assert_eq!(next_checkpoint_after(0.01, 0.01), 0.02);
+        // Below the floats' spacing at t: the next float, i.e. the next record.
+        let t = 0.0123;
+        assert_eq!(next_checkpoint_after(t, 1e-300), t.next_up());
+        assert!(next_checkpoint_after(t, 1e-300) > t);
+        assert_eq!(next_checkpoint_after(t, f64::INFINITY), f64::INFINITY);
+    }
+
+    #[test]
+    fn a_checkpoint_is_read_only_with_its_content_hash() {
+        let dir = std::env::temp_dir().join(format!("bw-ck-hash-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("c.json");
+        let body = br#"{"version":5,"time":0.01}"#;
+        let h = crate::output::csv::fnv1a(crate::output::csv::FNV_START, body);
+        let signed = format!("{{\"version\":5,\"time\":0.01,\"content_hash\":\"{h:016x}\"}}");
+        std::fs::write(&p, &signed).unwrap();
+        assert_eq!(read_checkpoint_text(&p).unwrap(), signed);
+        std::fs::write(&p, signed.replace("0.01", "0.02")).unwrap();
+        let e = read_checkpoint_text(&p).unwrap_err();
+        assert!(
+            e.contains("content_hash: the content does not match"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -21,6 +21,70 @@ pub const LONG_RUN_HOURS: f64 = 12.0;
 /// More steps than this cannot end on any machine (1e13 steps of even one particle are months).
 pub const MAX_STEPS: f64 = 1e13;
 
+/// Bytes a particle costs in one frame, run.nc and the VTK frame together: 1.19 kB measured
+/// (`cases/freefall_1.toml`, 700 particles, 101 frames: 36.1 MB of run.nc and 48.2 MB of
+/// frames/, 2026-12-18), rounded up. Cracked blocks add their crack faces.
+pub const FRAME_BYTES_PER_PARTICLE: f64 = 1300.0;
+
+/// Bytes a record costs (NetCDF series and CSV row) beyond its blocks: the CSV's row is 145 B.
+pub const RECORD_BYTES: f64 = 400.0;
+
+/// Bytes a record costs per block (centroid, velocity, orientation, energy, damage, force).
+pub const RECORD_BYTES_PER_BLOCK: f64 = 200.0;
+
+/// Seconds a frame costs per particle to write: 28 ms for 700 particles measured (the same
+/// runs: 2.9 s more for 97 more frames and 990 more records, of which the records took
+/// 0.14 s), rounded up.
+pub const FRAME_SECONDS_PER_PARTICLE: f64 = 4.5e-5;
+
+/// Seconds a record costs: 145 us measured for 700 particles (its energy terms and its
+/// writing), as a fixed part and a part per particle.
+pub const RECORD_SECONDS: f64 = 5e-5;
+
+/// Seconds a record costs per particle (its energy pass).
+pub const RECORD_SECONDS_PER_PARTICLE: f64 = 2e-7;
+
+/// Outputs beyond this many bytes get a warning with their estimate.
+pub const LARGE_OUTPUT_BYTES: f64 = 10e9;
+
+/// What a run's records and frames will cost on the disk and in time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputCost {
+    /// Time-series records (every `time.output_interval`, and the end).
+    pub records: f64,
+    /// Particle frames (every `time.frame_interval`, and the end).
+    pub frames: f64,
+    /// Bytes on the disk (run.nc, timeseries.csv, frames/).
+    pub bytes: f64,
+    /// Seconds of writing them (records' energy terms included).
+    pub seconds: f64,
+}
+
+/// The records and frames of a run to `end` with this time control, `particles` and `blocks`,
+/// from the measured costs above (computed, never listed: a tiny interval is counted in a
+/// microsecond).
+pub fn output_cost(
+    time: &crate::scene::TimeControl,
+    end: f64,
+    particles: f64,
+    blocks: f64,
+) -> OutputCost {
+    let interval = time.output_interval;
+    let records = (end / interval).ceil() + 1.0;
+    let frame_every = (time.frame_interval.unwrap_or(10.0 * interval) / interval)
+        .round()
+        .max(1.0);
+    let frames = (records / frame_every).ceil() + 1.0;
+    OutputCost {
+        records,
+        frames,
+        bytes: records * (RECORD_BYTES + RECORD_BYTES_PER_BLOCK * blocks)
+            + frames * FRAME_BYTES_PER_PARTICLE * particles,
+        seconds: records * (RECORD_SECONDS + RECORD_SECONDS_PER_PARTICLE * particles)
+            + frames * FRAME_SECONDS_PER_PARTICLE * particles,
+    }
+}
+
 /// The particles a body will have, estimated from its resolution without filling it.
 /// `volumes` keeps the tetrapod volumes computed so far by dimensions (a breakwater repeats one
 /// block type many times).
@@ -64,12 +128,81 @@ fn body_particles(s: &Scene, k: usize, volumes: &mut Vec<([f64; 5], f64)>) -> (f
     (volume * std::f64::consts::SQRT_2 / d.powi(3), key)
 }
 
-/// The memory the operating system says is available \[bytes\] (Linux's MemAvailable), if known.
+/// The memory this process can still take \[bytes\], if known: the least of the machine's
+/// MemAvailable, what the process's resource limits leave (`ulimit -v`: RLIMIT_AS less the
+/// address space in use; `ulimit -d`: RLIMIT_DATA less the data in use) and what its cgroup's
+/// `memory.max` leaves. A limit is what aborts a run, not the machine's free memory.
 pub fn available_memory() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let in_use = |field: &str| kb_field(&status, field).unwrap_or(0.0);
+    let candidates = [
+        std::fs::read_to_string("/proc/meminfo")
+            .ok()
+            .and_then(|t| kb_field(&t, "MemAvailable:")),
+        rlimit(libc::RLIMIT_AS).map(|l| l - in_use("VmSize:")),
+        rlimit(libc::RLIMIT_DATA).map(|l| l - in_use("VmData:")),
+        cgroup_memory_left(),
+    ];
+    candidates
+        .into_iter()
+        .flatten()
+        .map(|b| b.max(0.0))
+        .reduce(f64::min)
+}
+
+/// A `Name:  123 kB` field of a /proc file, in bytes.
+fn kb_field(text: &str, name: &str) -> Option<f64> {
+    let line = text.lines().find(|l| l.starts_with(name))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024.0)
+}
+
+/// A resource limit's soft value \[bytes\]; `None` when unlimited.
+fn rlimit(resource: libc::__rlimit_resource_t) -> Option<f64> {
+    let mut r = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: getrlimit writes the struct it is given and nothing else.
+    let ok = unsafe { libc::getrlimit(resource, &mut r) } == 0;
+    (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(r.rlim_cur as f64)
+}
+
+/// What this process's cgroup (v2) leaves under its `memory.max` \[bytes\]; `None` without one.
+fn cgroup_memory_left() -> Option<f64> {
+    let cg = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let rel = cg.lines().find_map(|l| l.strip_prefix("0::"))?.trim();
+    let dir = std::path::Path::new("/sys/fs/cgroup").join(rel.trim_start_matches('/'));
+    let max: f64 = std::fs::read_to_string(dir.join("memory.max"))
+        .ok()?
+        .trim()
+        .parse()
+        .ok()?; // "max": no limit
+    let current: f64 = std::fs::read_to_string(dir.join("memory.current"))
+        .ok()
+        .and_then(|t| t.trim().parse().ok())
+        .unwrap_or(0.0);
+    Some(max - current)
+}
+
+/// Free space for an unprivileged writer on the filesystem holding `dir` (or its nearest
+/// existing parent) \[bytes\], if known.
+pub fn free_disk(dir: &std::path::Path) -> Option<f64> {
+    let mut p = dir;
+    loop {
+        if p.as_os_str().is_empty() {
+            p = std::path::Path::new(".");
+        }
+        if p.exists() {
+            break;
+        }
+        p = p.parent()?;
+    }
+    let c = std::ffi::CString::new(p.as_os_str().as_encoded_bytes()).ok()?;
+    // SAFETY: statvfs reads the NUL-terminated path and writes the struct it is given.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    let ok = unsafe { libc::statvfs(c.as_ptr(), &mut st) } == 0;
+    ok.then(|| st.f_bavail as f64 * st.f_frsize as f64)
 }
 
 /// The scene's particles and memory, estimated before it is built.
