@@ -350,16 +350,37 @@ enum Bench {
 
 fn main() {
     match real_main() {
-        Ok(code) => std::process::exit(code),
+        Ok(0) => std::process::exit(0),
+        Ok(code) => exit_now(code),
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::exit(2);
+            exit_now(2);
         }
     }
 }
 
+/// Ends a run that failed or was interrupted without the C libraries' exit handlers: every
+/// file of ours is closed (or its close failed) by now, and HDF5's handler, closing a file
+/// whose write failed (a full disk), crashes in `H5F__close_cb` (exit 139 instead of the
+/// error). Standard output is flushed first.
+fn exit_now(code: i32) -> ! {
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    // SAFETY: _exit ends the process; nothing runs after it.
+    unsafe { libc::_exit(code) }
+}
+
 fn real_main() -> Result<i32> {
     let cli = Cli::parse();
+    // Commands that only print (no files of their own) end quietly when their reader closes
+    // the pipe (`| head`), as Unix tools do, instead of panicking in a print.
+    if matches!(cli.command, Command::Check { .. } | Command::Bench { .. }) {
+        // SAFETY: restores the default disposition of one signal before any thread starts.
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
+    }
     match cli.command {
         Command::Run {
             scene,

@@ -402,7 +402,10 @@ pub fn realisation(
     let t0 = std::time::Instant::now();
     let out_err = |p: &Path| {
         let path = p.display().to_string();
-        move |source| RunError::Output { path, source }
+        move |source| RunError::Output {
+            path,
+            cause: source,
+        }
     };
     // The realisation's folder is its own from the packed state on.
     let _claim = crate::output::folder::Claim::take(dir, super::claim_mode(opts, false))?;
@@ -569,9 +572,12 @@ pub fn realisation(
     )
     .map_err(|e| RunError::Output {
         path: dir.join("cross_section.png").display().to_string(),
-        source: std::io::Error::other(e),
+        cause: std::io::Error::other(e),
     })?;
-    write_realisation(dir, &r).map_err(|(path, source)| RunError::Output { path, source })?;
+    write_realisation(dir, &r).map_err(|(path, source)| RunError::Output {
+        path,
+        cause: source,
+    })?;
     Ok(r)
 }
 

@@ -209,21 +209,38 @@ impl Drop for CsvSeries {
 /// Copies `from` to `to` via a temporary file beside `to`, synced, and a rename: `to` is always
 /// either its old content or the whole copy.
 pub fn copy_atomic(from: &Path, to: &Path) -> std::io::Result<()> {
-    let mut name = to.file_name().unwrap_or_default().to_os_string();
-    name.push(".part");
-    let tmp = to.with_file_name(name);
-    std::fs::copy(from, &tmp)?;
-    std::fs::File::open(&tmp)?.sync_all()?;
-    std::fs::rename(&tmp, to)
+    let tmp = temporary(to, "part");
+    let r = std::fs::copy(from, &tmp)
+        .and_then(|_| std::fs::File::open(&tmp)?.sync_all())
+        .and_then(|_| std::fs::rename(&tmp, to));
+    if r.is_err() {
+        // A full disk (or any failure) leaves no partial file behind.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r
 }
 
-/// Writes `bytes` to `path` via a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` via a temporary file in the same folder (`NAME.tmp`) and a
+/// rename; on failure the temporary file is removed and `path` is as it was.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    let tmp = temporary(path, "tmp");
+    let r = std::fs::File::create(&tmp)
+        .and_then(|mut f| {
+            f.write_all(bytes)?;
+            f.sync_all()
+        })
+        .and_then(|_| std::fs::rename(&tmp, path));
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path)
+    r
+}
+
+/// `path` with `.ext` appended to its file name (`checkpoint.json.tmp`): one temporary name
+/// per file, so that `summary.json` and `summary.csv` never share one.
+fn temporary(path: &Path, ext: &str) -> std::path::PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".");
+    name.push(ext);
+    path.with_file_name(name)
 }

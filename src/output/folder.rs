@@ -45,6 +45,21 @@ pub const OUTPUTS: &[&str] = &[
     "cross_section.png",
 ];
 
+/// A partial file an output's atomic write or copy left behind (a crash between writing
+/// and renaming): `NAME.tmp` or `NAME.part` of an output's `NAME`, and the temporary names of
+/// earlier versions (`checkpoint.tmp`). `overwrite` removes them with the outputs.
+pub fn is_partial_output(name: &str) -> bool {
+    let Some(stem) = name
+        .strip_suffix(".tmp")
+        .or_else(|| name.strip_suffix(".part"))
+    else {
+        return false;
+    };
+    OUTPUTS
+        .iter()
+        .any(|o| *o == stem || o.rsplit_once('.').is_some_and(|(base, _)| base == stem))
+}
+
 /// Folders claimed by this process (for nested claims).
 static HELD: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
 
@@ -156,7 +171,8 @@ pub fn earlier_outputs(dir: &Path) -> Vec<String> {
         let mut subs: Vec<String> = rd
             .filter_map(|e| e.ok())
             .map(|e| e.file_name().to_string_lossy().into_owned())
-            .filter(|n| n.starts_with("realisation_seed"))
+            .filter(|n| n.starts_with("realisation_seed") || is_partial_output(n))
+            .filter(|n| !OUTPUTS.contains(&n.as_str()))
             .collect();
         subs.sort();
         found.extend(subs);
