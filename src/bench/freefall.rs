@@ -127,7 +127,8 @@ pub fn run_freefall(
     if random_packing {
         scene.resolution.packing = crate::scene::PackingKind::Random;
     }
-    let built = crate::setup::build(&scene, "<freefall>").expect("benchmark scene builds");
+    let built = crate::setup::build(&scene, "<freefall>")
+        .map_err(|e| EngineError::Invalid(format!("the benchmark's scene: {e}")))?;
     let load = load.then(|| bench_load(&built.model));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -46,6 +46,18 @@ pub fn freefall(args: FreefallArgs) -> Result<()> {
     for &t in &threads {
         super::worker_threads(Some(t))?;
     }
+    if let Some(n) = blocks.iter().find(|&&n| n == 0 || n > 10_000) {
+        anyhow::bail!("--blocks {n}: give 1 to 10000 blocks (the paper's case has up to 64)");
+    }
+    if particles == 0 {
+        anyhow::bail!("--particles must be at least 1 (particles per block)");
+    }
+    if !(1..=1_000_000).contains(&steps) {
+        anyhow::bail!("--steps {steps}: give 1 to 1000000 timed steps");
+    }
+    if !(1..=100).contains(&repeat) {
+        anyhow::bail!("--repeat {repeat}: give 1 to 100 repetitions");
+    }
 
     if !json {
         println!(

@@ -6,13 +6,13 @@ use anyhow::{anyhow, Result};
 /// Prints the FMU's description as a table, or as JSON with `json`.
 pub fn inspect(file: &std::path::Path, json: bool) -> Result<()> {
     let info = fmu::inspect(file).map_err(|e| anyhow!(e))?;
-    if json {
-        println!(
-            "{}",
+    let text = if json {
+        format!(
+            "{}\n",
             serde_json::to_string_pretty(&info).expect("the description serialises")
-        );
+        )
     } else {
-        print!("{}", info.table());
-    }
-    Ok(())
+        info.table()
+    };
+    super::print_or_pipe_closed(&text)
 }

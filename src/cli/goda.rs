@@ -12,12 +12,21 @@ pub fn execute(mut inp: GodaInput, covered: bool, json: bool) -> Result<()> {
         inp.lambda = covered_lambdas(h_d, inp.h);
     }
     let p = goda(&inp).map_err(|e| anyhow!("goda: {e}"))?;
-    if json {
-        println!("{}", to_json(&p));
-    } else {
-        print!("{}", table(&inp, &p));
+    if inp.h13.is_none() {
+        eprintln!(
+            "note: without --h13, the depth 5 H1/3 seaward is taken as h_b = h = {} m (a flat bed); give --h13 and --slope for Goda's h_b",
+            inp.h
+        );
     }
-    Ok(())
+    for w in p.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let text = if json {
+        format!("{}\n", to_json(&p))
+    } else {
+        table(&inp, &p)
+    };
+    super::print_or_pipe_closed(&text)
 }
 
 /// The JSON object: the keys the issue fixed (pressures in Pa, forces in N/m) and the rest of

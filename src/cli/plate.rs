@@ -62,8 +62,13 @@ pub fn execute(args: PlateArgs) -> Result<()> {
     if rebar_cover.is_some_and(|c| !(c.is_finite() && c > 0.0)) {
         bail!("--rebar-cover must be a positive length in m");
     }
-    if end.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
-        bail!("--end must be a positive time in s");
+    // A plate impact lasts about 10 ms: a longer end is a mistake that would run for days
+    // without an estimate of its own.
+    if end.is_some_and(|t| !(t.is_finite() && t > 0.0 && t <= 10.0)) {
+        bail!("--end must be a time of more than 0 and at most 10 s (an impact lasts about 10 ms)");
+    }
+    if lattice_angle.is_some_and(|a| !(a.is_finite() && a.abs() <= 360.0)) {
+        bail!("--lattice-angle must be a turn of -360 to 360 degrees");
     }
     let threads = worker_threads(threads)?;
     // Ctrl-C ends the current run with a message (the finished runs' files are written).
@@ -73,8 +78,11 @@ pub fn execute(args: PlateArgs) -> Result<()> {
         .num_threads(threads)
         .build()
         .context("thread pool")?;
-    if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        bail!("--velocities must be positive speeds in m/s");
+    if let Some(v) = velocities
+        .iter()
+        .find(|v| !(v.is_finite() && **v > 0.0 && **v <= 100.0))
+    {
+        bail!("--velocities {v}: give impact speeds of more than 0 and at most 100 m/s");
     }
     for case in &cases {
         let stem = case

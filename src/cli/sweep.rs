@@ -58,14 +58,43 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         crate::scene::PackingKind::Fcc
     };
 
-    if velocities.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        bail!("--velocities must be positive speeds in m/s");
+    // The block starts 1 mm from the wall and the run ends at 0.1 s: below 0.05 m/s it would
+    // end before the contact is over; above 100 m/s no wave throws a block.
+    if let Some(v) = velocities
+        .iter()
+        .find(|v| !(v.is_finite() && (0.05..=100.0).contains(*v)))
+    {
+        bail!("--velocities {v}: the sweep takes impact speeds of 0.05 to 100 m/s (the block starts 1 mm from the wall, the run ends at 0.1 s)");
+    }
+    if particles == 0 {
+        bail!("--particles must be at least 1 (particles per block)");
     }
     std::fs::create_dir_all(&out).with_context(|| format!("output folder {}", out.display()))?;
     use crate::validation::regression::mean_sd;
     use crate::validation::wall::{impact_on, power_law, Orientation, WallVariant};
     if orientations.is_empty() {
         bail!("--orientations needs at least one of tip, side");
+    }
+    // The scene is checked (its memory among the rest) before the first impact, not inside it.
+    {
+        let variant = WallVariant {
+            contact_reference_diameter: reference,
+            packing,
+            seed: seeds[0],
+            strain_rate_effect,
+        };
+        let s = crate::validation::wall::wall_scene(
+            velocities[0],
+            particles,
+            bonds,
+            orientations[0],
+            &variant,
+        );
+        crate::setup::estimate::check_memory(
+            &s,
+            "--particles",
+            crate::setup::estimate::available_memory(),
+        )?;
     }
     println!(
         "{:>6} {:>8} {:>6} {:>14} {:>14} {:>10} {:>12}",

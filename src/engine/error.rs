@@ -13,6 +13,16 @@ pub enum EngineError {
         /// First bad particle.
         particle: usize,
     },
+    /// The time step vanished: the run cannot advance (it would sit at one time forever).
+    #[error("the time step vanished at t = {time:.6e} s: the {limit} limit gives dt = {dt:.3e} s, too small to advance the time (a speed, stiffness or load out of range: check the bodies' velocities, the materials and the loads)")]
+    NoProgress {
+        /// Simulated time.
+        time: f64,
+        /// The step the limit gave \[s\].
+        dt: f64,
+        /// Which limit, in words.
+        limit: String,
+    },
     /// The model cannot be run.
     #[error("invalid model: {0}")]
     Invalid(String),

@@ -189,6 +189,33 @@ impl BreakwaterSpec {
         if self.rows == Some(0) || self.rows.is_some_and(|r| r > 50) {
             return Err(("rows".into(), "must be 1 to 50".into()));
         }
+        // The slice must hold a block across: its width (two reaches of a lower leg, the
+        // gaps at both side walls).
+        let t = self.dims();
+        let reach = 8f64.sqrt() / 3.0 * t.leg_length() + t.r1;
+        let least = 2.0 * reach + 2.0 * self.gap;
+        if self.width < least {
+            return Err((
+                "width".into(),
+                format!(
+                    "the slice ({} m) must hold one {} block across: at least {least:.3} m (the block's width {:.3} m and the gap {} m at each side wall)",
+                    self.width,
+                    self.block_type,
+                    2.0 * reach,
+                    self.gap
+                ),
+            ));
+        }
+        let along = (self.width - self.gap) / self.spacing().0;
+        if self.rows.is_none() && along > 50.0 {
+            return Err((
+                "width".into(),
+                format!(
+                    "the slice ({} m) holds {along:.3e} blocks along it, more than the 50 a slice takes (`rows` 1 to 50); give a narrower width or rows",
+                    self.width
+                ),
+            ));
+        }
         if 2.0 * self.wall_diameter > self.wall_thickness {
             return Err((
                 "wall_diameter".into(),
@@ -327,7 +354,7 @@ pub fn expand_scene(s: &mut Scene, file: &str) -> Result<(), super::SceneError> 
             .parent()
             .unwrap_or(std::path::Path::new("."))
             .join(p);
-        let text = std::fs::read_to_string(&path).map_err(|e| {
+        let text = super::read_text(&path, super::MAX_PACKED_BYTES).map_err(|e| {
             super::SceneError::new(
                 file,
                 "breakwater.packed",

@@ -66,9 +66,39 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 /// Reads, parses and validates a scene file; also returns its text (kept in the outputs).
 pub fn load_with_text(path: &Path) -> Result<(Scene, String), SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    let text = read_text(path, MAX_SCENE_BYTES)
         .map_err(|e| SceneError::new(&file, "(file)", format!("cannot read: {e}")))?;
     Ok((parse(&text, &file)?, text))
+}
+
+/// The largest scene file read \[bytes\]: scenes are a few kB; a bigger file is the wrong file
+/// (`check /dev/zero` would otherwise read until the memory runs out).
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+
+/// The largest packed state (`breakwater.packed`) read \[bytes\]: about 300 bytes a block.
+pub const MAX_PACKED_BYTES: u64 = 256 << 20;
+
+/// Reads a text file of at most `max` bytes; a longer one (or an endless device) is refused
+/// after reading `max + 1` bytes, never read to its end.
+pub fn read_text(path: &Path, max: u64) -> Result<String, String> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    f.take(max + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > max {
+        return Err(format!(
+            "longer than {} MiB, more than such a file can be; is it the right file?",
+            max >> 20
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not UTF-8 text (byte {} is not valid UTF-8)",
+            e.utf8_error().valid_up_to()
+        )
+    })
 }
 
 /// The built-in default scene: one 80t tetrapod dropped 0.5 m onto a floor (the README's

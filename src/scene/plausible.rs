@@ -87,6 +87,13 @@ const SPEED: Bound = Bound {
     typical: "blocks under waves move below 20 m/s",
 };
 
+const ANGULAR_SPEED: Bound = Bound {
+    lo: -1e3,
+    hi: 1e3,
+    unit: "rad/s",
+    typical: "a rocking or tumbling block turns below 10 rad/s",
+};
+
 /// Collects the checks of one scene and the keys it allows outside their bounds.
 struct Checker<'a> {
     file: &'a str,
@@ -177,6 +184,14 @@ pub fn check(s: &Scene, file: &str) -> Result<(), SceneError> {
     for (k, b) in s.bodies.iter().enumerate() {
         c.check3(format!("bodies[{k}].position"), b.position, &POSITION)?;
         c.check3(format!("bodies[{k}].velocity"), b.velocity, &SPEED)?;
+        c.check3(
+            format!("bodies[{k}].angular_velocity"),
+            b.angular_velocity,
+            &ANGULAR_SPEED,
+        )?;
+        if let Some(z) = b.lowest_surface {
+            c.check(format!("bodies[{k}].lowest_surface"), z, &POSITION)?;
+        }
     }
     for (k, p) in s.planes.iter().enumerate() {
         c.check3(format!("planes[{k}].point"), p.point, &POSITION)?;
@@ -187,7 +202,7 @@ pub fn check(s: &Scene, file: &str) -> Result<(), SceneError> {
                 file,
                 "allow_implausible",
                 format!(
-                    "\"{key}\" is not a key with plausibility bounds in this scene; such keys are the materials' density, contact_e, young, compressive_strength, tensile_strength, the peak strains, friction, the damping ratios and fracture_energy, effects.g, time.dt_max, time.fixed_dt, and the bodies' position and velocity, the planes' point (e.g. \"materials.concrete.density\", \"bodies[0].velocity\")"
+                    "\"{key}\" is not a key with plausibility bounds in this scene; such keys are the materials' density, contact_e, young, compressive_strength, tensile_strength, the peak strains, friction, the damping ratios and fracture_energy, effects.g, time.dt_max, time.fixed_dt, and the bodies' position, velocity, angular_velocity and lowest_surface, the planes' point (e.g. \"materials.concrete.density\", \"bodies[0].velocity\")"
                 ),
             ));
         }

@@ -473,16 +473,26 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
         finite3(file, &key("position"), b.position)?;
         finite3(file, &key("velocity"), b.velocity)?;
         finite3(file, &key("angular_velocity"), b.angular_velocity)?;
+        if let Some(z) = b.lowest_surface {
+            if !z.is_finite() {
+                return Err(SceneError::new(
+                    file,
+                    key("lowest_surface"),
+                    format!("must be a finite height in metres, got {z}"),
+                ));
+            }
+        }
         finite3(file, &key("axis"), b.axis)?;
         if !b.angle_deg.is_finite() {
             return Err(SceneError::new(file, key("angle_deg"), "must be finite"));
         }
-        if b.angle_deg != 0.0 && b.axis.iter().all(|c| *c == 0.0) {
-            return Err(SceneError::new(
+        if b.angle_deg != 0.0 {
+            direction(
                 file,
-                key("axis"),
+                &key("axis"),
+                b.axis,
                 "a rotation needs a non-zero axis",
-            ));
+            )?;
         }
         if b.material != "concrete" && !s.materials.contains_key(&b.material) {
             let known: Vec<String> = std::iter::once("concrete".to_string())
@@ -540,13 +550,12 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
     for (k, p) in s.planes.iter().enumerate() {
         finite3(file, &format!("planes[{k}].point"), p.point)?;
         finite3(file, &format!("planes[{k}].normal"), p.normal)?;
-        if p.normal.iter().all(|c| *c == 0.0) {
-            return Err(SceneError::new(
-                file,
-                format!("planes[{k}].normal"),
-                "must be a non-zero vector",
-            ));
-        }
+        direction(
+            file,
+            &format!("planes[{k}].normal"),
+            p.normal,
+            "must be a non-zero vector",
+        )?;
         plane_kind(file, k, p)?;
     }
     Ok(())
@@ -618,4 +627,21 @@ pub fn plane_kind(
             format!("\"{other}\" is not one of \"same_material\", \"rigid\", \"elastic\""),
         )),
     }
+}
+
+/// A vector the engine normalises: its squared length must be a normal float, so that the
+/// unit vector is finite (a normal of [0, 0, 1e-300] squares to 0 and gives NaN).
+fn direction(file: &str, key: &str, v: [f64; 3], what: &str) -> Result<(), SceneError> {
+    let n2 = v.iter().map(|c| c * c).sum::<f64>();
+    if n2.is_normal() && (1e-100..=1e100).contains(&n2.sqrt()) {
+        return Ok(());
+    }
+    Err(SceneError::new(
+        file,
+        key,
+        format!(
+            "{what}: a direction of length 1e-100 to 1e100 (this one's is {:e})",
+            v.iter().map(|c| c.abs()).fold(0.0, f64::max)
+        ),
+    ))
 }

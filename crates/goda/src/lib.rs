@@ -367,7 +367,7 @@ pub fn goda(inp: &GodaInput) -> Result<GodaPressure, String> {
     let hc_star = eta_star.min(inp.hc);
     let fh = 0.5 * (p1 + p3) * inp.h_prime + 0.5 * (p1 + p4) * hc_star;
     let fu = 0.5 * pu * inp.b;
-    Ok(GodaPressure {
+    let out = GodaPressure {
         l0,
         l,
         h_b,
@@ -388,7 +388,79 @@ pub fn goda(inp: &GodaInput) -> Result<GodaPressure, String> {
         h: inp.h,
         h_prime: inp.h_prime,
         hc: inp.hc,
-    })
+    };
+    out.check_finite(inp)?;
+    Ok(out)
+}
+
+/// Miche's limiting steepness (1944): no wave is higher than 0.142 L tanh(2 pi h / L) at a
+/// depth h where its wavelength is L (0.142 = 1/7 in deep water).
+pub const MICHE_STEEPNESS: f64 = 0.142;
+
+/// The highest wave \[m\] of wavelength `l` at depth `h` (Miche 1944).
+pub fn miche_height(l: f64, h: f64) -> f64 {
+    MICHE_STEEPNESS * l * (2.0 * std::f64::consts::PI * h / l).tanh()
+}
+
+impl GodaPressure {
+    /// Every value finite, or an error naming the first that is not and the inputs that make
+    /// it (a period of 1e-300 s gives a wavelength of 0 and NaN pressures).
+    fn check_finite(&self, inp: &GodaInput) -> Result<(), String> {
+        let values = [
+            ("L0", self.l0),
+            ("L", self.l),
+            ("h_b", self.h_b),
+            ("H_D", self.h_d),
+            ("eta*", self.eta_star),
+            ("alpha1", self.alpha1),
+            ("alpha2", self.alpha2),
+            ("alpha3", self.alpha3),
+            ("alpha*", self.alpha_star),
+            ("p1", self.p1),
+            ("p2", self.p2),
+            ("p3", self.p3),
+            ("p4", self.p4),
+            ("pu", self.pu),
+            ("F_H", self.fh),
+            ("F_U", self.fu),
+        ];
+        match values.iter().find(|(_, v)| !v.is_finite()) {
+            None if self.l > 0.0 && self.l0 > 0.0 => Ok(()),
+            found => Err(format!(
+                "the wave (t = {:e} s, h = {} m) gives {} = {}: no wave has this period and depth; wind waves and swell have periods of about 2 to 25 s",
+                inp.t,
+                inp.h,
+                found.map_or("L", |f| f.0),
+                found.map_or(self.l, |f| f.1)
+            )),
+        }
+    }
+
+    /// What the engineer should know about the wave given, in words: a design height beyond
+    /// the breaking height at h_b by Goda's breaker index (the wave breaks before it reaches
+    /// the wall; Goda's H_max is capped there), or beyond Miche's limit at the structure (no
+    /// such wave exists at that depth).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let goda_cap = breaking_height(self.l0, self.h_b, 0.0);
+        let miche = miche_height(self.l, self.h);
+        if self.h_d > miche {
+            w.push(format!(
+                "H_D = {} m is {:.1} times the highest wave at h = {} m (Miche's limit 0.142 L tanh(kh) = {:.2} m for L = {:.1} m): no such wave reaches the wall unbroken; Goda's formula is outside its range",
+                self.h_d,
+                self.h_d / miche,
+                self.h,
+                miche,
+                self.l
+            ));
+        } else if self.h_d > goda_cap * 1.0001 {
+            w.push(format!(
+                "H_D = {} m exceeds the breaking height {:.2} m at h_b = {} m (Goda 1970's breaker index on a flat bed): the wave breaks before the wall, and Goda's rule caps H_max there (give --h13 and --slope to derive H_max)",
+                self.h_d, goda_cap, self.h_b
+            ));
+        }
+        w
+    }
 }
 
 impl GodaPressure {

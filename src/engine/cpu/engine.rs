@@ -175,6 +175,15 @@ impl<T: Real> Engine<T> {
         let t2 = std::time::Instant::now();
         // DetermineDt
         let (mut dt, mut limit, violates) = timestep::determine_dt(self, &report);
+        // A step that cannot advance the time (a speed of 1e300 m/s makes the contact limit
+        // vanish) would repeat forever: stop with its cause.
+        if !(dt > 0.0 && self.time + dt > self.time) {
+            return Err(EngineError::NoProgress {
+                time: self.time,
+                dt,
+                limit: format!("{limit:?}").to_lowercase(),
+            });
+        }
         if violates {
             self.stats.fixed_dt_violations += 1;
         }

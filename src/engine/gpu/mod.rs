@@ -942,10 +942,19 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
             if stop.load(Ordering::Relaxed) {
                 break false;
             }
+            let before = self.counters.time;
             self.submit_steps(self.batch);
             self.refresh_counters()?;
             if self.counters.halted {
                 break true;
+            }
+            // A batch that did not advance the time would repeat forever (a vanished dt).
+            if !(self.counters.time > before) {
+                return Err(EngineError::NoProgress {
+                    time: self.counters.time,
+                    dt: self.counters.dt,
+                    limit: format!("{:?}", LIMITS[self.counters.last_limit]).to_lowercase(),
+                });
             }
         };
         self.book(t0);
