@@ -152,6 +152,18 @@ fn checkpointed(name: &str) -> (PathBuf, PathBuf, String) {
     (d, out, s)
 }
 
+/// A checkpoint's JSON with `content_hash` made to match its content (FNV-1a of the JSON
+/// before the field, closed with `}`), as breakwater writes it.
+fn sign(mut w: serde_json::Value) -> String {
+    w.as_object_mut().unwrap().remove("content_hash");
+    let body = serde_json::to_string(&w).unwrap();
+    let h = breakwater::output::csv::fnv1a(breakwater::output::csv::FNV_START, body.as_bytes());
+    format!(
+        "{},\"content_hash\":\"{h:016x}\"}}",
+        &body[..body.len() - 1]
+    )
+}
+
 /// HDF5 is not crash-safe: a kill inside a flush can leave `run.nc` unreadable (seen once, in
 /// a coupled run). A checkpoint keeps a copy of the synced file; the restart puts it back and
 /// ends bit for bit where the uninterrupted run ended, though the file it found was torn.
@@ -276,9 +288,10 @@ fn a_restart_checks_its_time_fields_arrays_and_flags() {
         let mut w = v.clone();
         f(&mut w);
         count.set(count.get() + 1);
-        // The edited checkpoint sits in the run's folder so the outputs match.
+        // The edited checkpoint sits in the run's folder so the outputs match; it is signed
+        // again (its content hash made to match), as a tool that writes wrong fields would.
         let p = out.join(format!("edited{}.json", count.get()));
-        std::fs::write(&p, serde_json::to_string(&w).unwrap()).unwrap();
+        std::fs::write(&p, sign(w)).unwrap();
         p.display().to_string()
     };
     let csv_before = std::fs::read(out.join("timeseries.csv")).unwrap();
@@ -326,8 +339,11 @@ fn sigint_with_records_closer_than_the_time_step_ends_in_a_checkpoint() {
     let s = scene_file(
         &d,
         &SCENE
-            .replace("output_interval = 0.001", "output_interval = 1e-8")
-            .replace("end = 0.02", "end = 1.0"),
+            .replace(
+                "output_interval = 0.001",
+                "output_interval = 1e-8\nframe_interval = 0.01",
+            )
+            .replace("end = 0.02", "end = 0.01"),
     );
     let out = d.join("out");
     let child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
@@ -633,5 +649,527 @@ fn an_output_folder_that_cannot_be_made_says_why_once() {
     ]);
     refused(&o, "cannot create the output folder: Not a directory");
     assert_eq!(err(&o).matches("Not a directory").count(), 1, "{}", err(&o));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+// ---- Issue 30: a restart that finishes the run, bounded records, no crash on any input ----
+
+/// The CSV's last record time, 0 while it has none.
+fn last_csv_time(dir: &Path) -> f64 {
+    std::fs::read_to_string(dir.join("timeseries.csv"))
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .rev()
+                .filter(|l| !l.starts_with('#') && !l.starts_with("time"))
+                .find_map(|l| l.split(',').next()?.parse().ok())
+        })
+        .unwrap_or(0.0)
+}
+
+/// The checkpoint's simulated time, if it has one.
+fn checkpoint_time(dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("checkpoint.json")).ok()?;
+    serde_json::from_str::<serde_json::Value>(&text).ok()?["time"].as_f64()
+}
+
+/// Waits (at most 60 s) until `ready` holds.
+fn wait_for(what: &str, ready: impl Fn() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !ready() {
+        assert!(t0.elapsed().as_secs() < 60, "60 s without {what}");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+fn spawn(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Point 1: `run F --end T`, SIGINT, then the printed "continue with" line as it stands: the
+/// restart ends at T (not at the scene's end), exit 0, and says what it carries on with.
+#[test]
+fn following_the_interrupts_own_hint_finishes_the_run_to_its_end() {
+    let d = tmp("hint");
+    let s = scene_file(&d, SCENE); // the scene ends at 0.02 s
+    let out = d.join("out");
+    let child = spawn(&["run", &s, "--out", out.to_str().unwrap(), "--end", "0.3"]);
+    // Interrupted past the scene's own end, so a restart that forgot --end cannot go on.
+    wait_for("a record past 0.03 s", || last_csv_time(&out) >= 0.03);
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", err(&o));
+    let e = err(&o);
+    let hint = e
+        .split("continue with: ")
+        .nth(1)
+        .expect("a continue-with line")
+        .trim();
+    let args: Vec<&str> = hint.split_whitespace().skip(1).collect(); // "breakwater ..."
+    let o = bw(&args);
+    assert!(o.status.success(), "{hint}: {}", err(&o));
+    assert!(
+        err(&o).contains("restart: continues to t = 0.3 s (the run's, from its checkpoint)"),
+        "{}",
+        err(&o)
+    );
+    assert!(
+        (last_csv_time(&out) - 0.3).abs() < 1e-12,
+        "{}",
+        last_csv_time(&out)
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Points 2 and the kill -9 acceptance: a run with checkpoints, killed; restarted with no
+/// flags, it goes on writing checkpoints (more than one), is killed again, and the second
+/// flagless restart ends where the first run was asked to, bitwise equal to an uninterrupted
+/// run.
+#[test]
+fn a_restarted_run_killed_again_keeps_its_checkpoints_and_ends_bitwise() {
+    let d = tmp("kill-twice");
+    let s = scene_file(&d, SCENE);
+    let args = |out: &Path| {
+        vec![
+            "run".to_string(),
+            s.clone(),
+            "--out".into(),
+            out.display().to_string(),
+            "--end".into(),
+            "0.3".into(),
+            "--checkpoint-every".into(),
+            "0.01".into(),
+            "--threads".into(),
+            "1".into(),
+        ]
+    };
+    let reference = d.join("reference");
+    let a: Vec<String> = args(&reference);
+    let o = bw(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", err(&o));
+    let out = d.join("out");
+    let a = args(&out);
+    let mut child = spawn(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    wait_for("a first checkpoint", || {
+        checkpoint_time(&out).is_some_and(|t| t >= 0.02)
+    });
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let first = checkpoint_time(&out).unwrap();
+    let ck = out.join("checkpoint.json").display().to_string();
+    let mut child = spawn(&["run", "--restart", &ck]);
+    // The restart writes checkpoints on the run's own interval: two beyond the one it started
+    // from (the defect wrote one and then none).
+    wait_for("two more checkpoints in the restarted run", || {
+        checkpoint_time(&out).is_some_and(|t| t >= first + 0.02 - 1e-9)
+    });
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+    assert!(
+        c["next_checkpoint"].as_f64().is_some(),
+        "{}",
+        c["next_checkpoint"]
+    );
+    assert_eq!(c["settings"]["end"].as_f64(), Some(0.3));
+    let o = bw(&["run", "--restart", &ck]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!((last_csv_time(&out) - 0.3).abs() < 1e-12);
+    assert!(
+        read_all(&out.join("run.nc")) == read_all(&reference.join("run.nc")),
+        "run.nc differs from the uninterrupted run's"
+    );
+    assert_eq!(
+        std::fs::read(out.join("timeseries.csv")).unwrap(),
+        std::fs::read(reference.join("timeseries.csv")).unwrap()
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Point 3: a checkpoint interval below the floats' spacing ends (a checkpoint at every
+/// record, warned of) and SIGTERM stops it; the catch-up loop never ended and ignored SIGTERM.
+#[test]
+fn a_checkpoint_interval_of_1e_300_ends_and_obeys_sigterm() {
+    let d = tmp("ck-tiny");
+    let s = scene_file(&d, SCENE);
+    let out = d.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args([
+            "run",
+            &s,
+            "--out",
+            out.to_str().unwrap(),
+            "--checkpoint-every",
+            "1e-300",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("one is written at every record"),
+        "{}",
+        err(&o)
+    );
+    let long = d.join("out-long");
+    let child = spawn(&[
+        "run",
+        &s,
+        "--out",
+        long.to_str().unwrap(),
+        "--end",
+        "0.3",
+        "--checkpoint-every",
+        "1e-300",
+    ]);
+    wait_for("a checkpoint", || {
+        checkpoint_time(&long).is_some_and(|t| t > 0.005)
+    });
+    let t0 = std::time::Instant::now();
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", err(&o));
+    assert!(t0.elapsed().as_secs_f64() < 10.0, "{:?}", t0.elapsed());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Point 4: the output times are never one list: 1e-300 and 1e-12 are refused in well under
+/// a second naming time.output_interval (no panic, no 80 GB allocation, no lock left); 1e-8
+/// and a 1e5 s run state their records, frames and disk in the estimate.
+#[test]
+fn a_tiny_output_interval_is_refused_or_priced_records_frames_and_disk() {
+    let d = tmp("records");
+    for interval in ["1e-300", "1e-12"] {
+        let f = scene_file(
+            &d,
+            &SCENE.replace(
+                "output_interval = 0.001",
+                &format!("output_interval = {interval}"),
+            ),
+        );
+        let out = d.join(format!("o{interval}"));
+        let t0 = std::time::Instant::now();
+        let o = bw(&["run", &f, "--out", out.to_str().unwrap()]);
+        refused(&o, "time.output_interval");
+        assert!(t0.elapsed().as_secs_f64() < 5.0, "{:?}", t0.elapsed());
+        assert!(!out.join(".breakwater.lock").exists());
+        assert!(!out.join("run.nc").exists());
+    }
+    let f = scene_file(
+        &d,
+        &SCENE
+            .replace("output_interval = 0.001", "output_interval = 1e-8")
+            .replace("end = 0.02", "end = 0.01"),
+    );
+    let o = bw(&["check", &f]);
+    assert!(o.status.success(), "{}", err(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("outputs: 1.000e6 records, 100002 frames, about 13.7 GB on disk"),
+        "{stdout}"
+    );
+    // Each record costs a step: the estimate counts them (it said "about 1.0 s").
+    assert!(stdout.contains("1.00e6 steps to 0.01 s"), "{stdout}");
+    assert!(
+        err(&o).contains("warning: the outputs will take about 13.7 GB"),
+        "{}",
+        err(&o)
+    );
+    let f = scene_file(&d, &SCENE.replace("end = 0.02", "end = 100000.0"));
+    let o = bw(&["check", &f]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("1.000e8 records, 1.000e7 frames"),
+        "{stdout}"
+    );
+    assert!(
+        err(&o).contains("warning: the outputs will take about"),
+        "{}",
+        err(&o)
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Point 5: a disk that fills up under a running run (a tmpfs filled by another writer) ends
+/// in exit 2 with one message that names the full disk and the checkpoint to go on from, not
+/// SIGSEGV in HDF5's exit handler; no partial file is left; after room is made, the restart
+/// ends bitwise where an uninterrupted run ends; `--overwrite` removes a partial file left by
+/// an earlier version. Needs root to mount the tmpfs: elsewhere it says so and checks only the
+/// overwrite part.
+#[test]
+fn a_full_disk_ends_with_its_cause_keeps_the_checkpoint_and_leaves_no_partial_file() {
+    let d = tmp("disk");
+    let s = scene_file(&d, SCENE);
+    // --overwrite takes the partial files of earlier versions and of this one.
+    let o = bw(&["run", &s, "--out", d.join("ow").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", err(&o));
+    for partial in [
+        "checkpoint.tmp",
+        "checkpoint.json.tmp",
+        "run.nc.checkpoint.part",
+    ] {
+        std::fs::write(d.join("ow").join(partial), "x").unwrap();
+    }
+    let o = bw(&[
+        "run",
+        &s,
+        "--out",
+        d.join("ow").to_str().unwrap(),
+        "--overwrite",
+    ]);
+    assert!(o.status.success(), "{}", err(&o));
+    for partial in [
+        "checkpoint.tmp",
+        "checkpoint.json.tmp",
+        "run.nc.checkpoint.part",
+    ] {
+        assert!(!d.join("ow").join(partial).exists(), "{partial} left");
+    }
+    let mnt = d.join("small");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=48M",
+            "tmpfs",
+            mnt.to_str().unwrap(),
+        ])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped the full-disk part: cannot mount a tmpfs here (needs root)");
+        std::fs::remove_dir_all(&d).ok();
+        return;
+    }
+    let result = std::panic::catch_unwind(|| {
+        let args = |out: &Path| {
+            vec![
+                "run".to_string(),
+                s.clone(),
+                "--out".into(),
+                out.display().to_string(),
+                "--end".into(),
+                "1.0".into(),
+                "--checkpoint-every".into(),
+                "0.01".into(),
+            ]
+        };
+        let reference = d.join("reference");
+        let a = args(&reference);
+        let o = bw(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", err(&o));
+        let out = mnt.join("out");
+        let a = args(&out);
+        let child = spawn(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        wait_for("a checkpoint", || checkpoint_time(&out).is_some());
+        // Another writer fills the disk.
+        let filler = mnt.join("filler");
+        {
+            use std::io::Write;
+            let mut f = std::fs::File::create(&filler).unwrap();
+            let block = vec![0u8; 1 << 16];
+            while f.write_all(&block).is_ok() {}
+        }
+        let o = child.wait_with_output().unwrap();
+        let e = err(&o);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(
+            e.contains(&format!("the disk holding {} has", out.display())),
+            "{e}"
+        );
+        assert!(e.contains("continue with: breakwater run --restart"), "{e}");
+        assert!(e.matches("No space left").count() <= 1, "{e}");
+        let left: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp") || n.ends_with(".part"))
+            .collect();
+        assert!(left.is_empty(), "partial files left: {left:?}");
+        assert!(!out.join(".breakwater.lock").exists());
+        std::fs::remove_file(&filler).unwrap();
+        let ck = out.join("checkpoint.json");
+        let o = bw(&["run", "--restart", ck.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", err(&o));
+        assert!(read_all(&out.join("run.nc")) == read_all(&reference.join("run.nc")));
+        assert_eq!(
+            std::fs::read(out.join("timeseries.csv")).unwrap(),
+            std::fs::read(reference.join("timeseries.csv")).unwrap()
+        );
+    });
+    let _ = Command::new("umount").arg(&mnt).status();
+    std::fs::remove_dir_all(&d).ok();
+    if let Err(p) = result {
+        std::panic::resume_unwind(p);
+    }
+}
+
+/// Point 6: the memory check reads the process's limits (`ulimit -v`), not only MemAvailable;
+/// a scene file that never ends (/dev/zero) is refused after its first 16 MiB.
+#[test]
+fn memory_limits_and_endless_files_are_refused_up_front() {
+    let d = tmp("limits");
+    // 1.5e6 particles need about 4.5 GB; under a 1.5 GB address-space limit: refused.
+    let f = scene_file(&d, &SCENE.replace("particles = 100", "particles = 1500000"));
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 1500000 && exec {} check {f}",
+            env!("CARGO_BIN_EXE_breakwater")
+        ))
+        .output()
+        .unwrap();
+    refused(
+        &o,
+        "bodies[0].particles: the scene needs about 1.500e6 particles",
+    );
+    let t0 = std::time::Instant::now();
+    let o = bw(&["check", "/dev/zero"]);
+    refused(&o, "/dev/zero: (file): cannot read: longer than 16 MiB");
+    assert!(t0.elapsed().as_secs_f64() < 5.0);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Point 7: values `check` let through: a lowest surface of 1e300 m (blew up at step 0), and,
+/// allowed as implausible, a speed of 1e300 m/s ("inf steps", then sat at t = 0).
+#[test]
+fn values_that_cannot_run_are_refused_by_check() {
+    let d = tmp("values");
+    let f = scene_file(
+        &d,
+        &SCENE.replace("lowest_surface = 0.002", "lowest_surface = 1e300"),
+    );
+    refused(
+        &bw(&["check", &f]),
+        "bodies[0].lowest_surface: 1e300 m is outside the plausible range",
+    );
+    let f = scene_file(
+        &d,
+        &format!(
+            "allow_implausible = [\"bodies[0].velocity\"]\n{}",
+            SCENE.replace(
+                "velocity = [0.0, 0.0, -2.0]",
+                "velocity = [0.0, 0.0, -1e300]"
+            )
+        ),
+    );
+    refused(&bw(&["check", &f]), "cannot advance the time");
+    refused(
+        &bw(&["run", &f, "--out", d.join("o").to_str().unwrap()]),
+        "cannot advance the time",
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Point 8: the command line. `goda --t 1e-300` is refused (it printed NaN with exit 0); a
+/// wave far beyond the breaking limit is warned of; `goda --json` into a closed pipe ends
+/// quietly; `sweep --particles 0` and `bench freefall --blocks 100000` are refused (they
+/// panicked in an `expect`).
+#[test]
+fn the_command_line_refuses_nonsense_and_survives_a_closed_pipe() {
+    let goda = [
+        "goda",
+        "--hd",
+        "10",
+        "--t",
+        "12",
+        "--h",
+        "15",
+        "--h-prime",
+        "10",
+        "--d",
+        "8",
+        "--hc",
+        "5",
+    ];
+    let with = |k: &str, v: &str| {
+        let mut a: Vec<&str> = goda.to_vec();
+        let i = a.iter().position(|x| *x == k).unwrap();
+        a[i + 1] = v;
+        bw(&a)
+    };
+    refused(&with("--t", "1e-300"), "no wave has this period and depth");
+    let o = with("--hd", "40");
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("warning: H_D = 40 m is 3.5 times the highest wave at h = 15 m"),
+        "{}",
+        err(&o)
+    );
+    let o = with("--hd", "10");
+    assert!(!err(&o).contains("warning"), "{}", err(&o));
+    // A reader that is gone before the first write.
+    let mut a = goda.to_vec();
+    a.push("--json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+        .args(&a)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(!err(&o).contains("panicked"), "{}", err(&o));
+    let d = tmp("cli");
+    refused(
+        &bw(&["sweep", "--particles", "0", "--out", d.to_str().unwrap()]),
+        "--particles must be at least 1",
+    );
+    refused(
+        &bw(&["bench", "freefall", "--blocks", "100000"]),
+        "--blocks 100000: give 1 to 10000 blocks",
+    );
+    refused(
+        &bw(&[
+            "bench",
+            "freefall",
+            "--blocks",
+            "2",
+            "--particles",
+            "100000000",
+        ]),
+        "the benchmark's scene",
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Point 9: a checkpoint's content is covered by its hash: an edited `snapshot.time` (it
+/// shifted every later record) is refused, naming the field, and the folder is untouched.
+#[test]
+fn an_edited_checkpoint_is_refused_by_its_content_hash() {
+    let (d, out, _) = checkpointed("hash");
+    let ck = out.join("checkpoint.json");
+    let text = std::fs::read_to_string(&ck).unwrap();
+    let t = checkpoint_time(&out).unwrap();
+    let edited = text.replace(&format!("\"time\":{t}"), &format!("\"time\":{}", t + 0.001));
+    assert_ne!(edited, text);
+    let p = out.join("edited.json");
+    std::fs::write(&p, &edited).unwrap();
+    let before = std::fs::read(out.join("timeseries.csv")).unwrap();
+    let o = bw(&["run", "--restart", p.to_str().unwrap(), "--end", "0.03"]);
+    refused(
+        &o,
+        "field content_hash: the content does not match its hash",
+    );
+    assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), before);
+    // A checkpoint without the field (an older version's) is named as such.
+    let unsigned = &text[..text.rfind(",\"content_hash\"").unwrap()];
+    std::fs::write(&p, format!("{unsigned}}}")).unwrap();
+    refused(
+        &bw(&["run", "--restart", p.to_str().unwrap(), "--end", "0.03"]),
+        "field content_hash: missing",
+    );
+    // The untouched checkpoint continues.
+    let o = bw(&["run", "--restart", ck.to_str().unwrap(), "--end", "0.03"]);
+    assert!(o.status.success(), "{}", err(&o));
     std::fs::remove_dir_all(&d).ok();
 }
