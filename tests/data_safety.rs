@@ -682,6 +682,11 @@ fn wait_for(what: &str, ready: impl Fn() -> bool) {
     }
 }
 
+/// Owned arguments as the `&str`s `bw` and `spawn` take.
+fn strs(a: &[String]) -> Vec<&str> {
+    a.iter().map(|s| s.as_str()).collect()
+}
+
 fn spawn(args: &[&str]) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_breakwater"))
         .args(args)
@@ -749,12 +754,11 @@ fn a_restarted_run_killed_again_keeps_its_checkpoints_and_ends_bitwise() {
         ]
     };
     let reference = d.join("reference");
-    let a: Vec<String> = args(&reference);
-    let o = bw(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    let o = bw(&strs(&args(&reference)));
     assert!(o.status.success(), "{}", err(&o));
     let out = d.join("out");
     let a = args(&out);
-    let mut child = spawn(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    let mut child = spawn(&strs(&a));
     wait_for("a first checkpoint", || {
         checkpoint_time(&out).is_some_and(|t| t >= 0.02)
     });
@@ -964,11 +968,11 @@ fn a_full_disk_ends_with_its_cause_keeps_the_checkpoint_and_leaves_no_partial_fi
         };
         let reference = d.join("reference");
         let a = args(&reference);
-        let o = bw(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        let o = bw(&strs(&a));
         assert!(o.status.success(), "{}", err(&o));
         let out = mnt.join("out");
         let a = args(&out);
-        let child = spawn(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        let child = spawn(&strs(&a));
         wait_for("a checkpoint", || checkpoint_time(&out).is_some());
         // Another writer fills the disk.
         let filler = mnt.join("filler");

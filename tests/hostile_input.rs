@@ -186,6 +186,10 @@ fn every_numeric_argument_of_every_command_is_refused_or_run_without_a_panic() {
         "--hc",
         "5",
     ];
+    let packed = d.join("packed.json").display().to_string();
+    let breakwater_scene = d.join("default.toml");
+    std::fs::write(&breakwater_scene, breakwater::scene::DEFAULT_SCENE).unwrap();
+    let bw_scene = breakwater_scene.display().to_string();
     // (base command, its numeric flags); a base with "OUT" gets a fresh folder per case.
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
@@ -275,6 +279,10 @@ fn every_numeric_argument_of_every_command_is_refused_or_run_without_a_panic() {
                 "--threads",
             ],
         ),
+        (
+            vec!["pack", &bw_scene, "--max-time", "0.05", "--out", &packed],
+            vec!["--seed", "--max-time", "--threads"],
+        ),
     ];
     let t0 = Instant::now();
     let mut n = 0;
@@ -286,7 +294,16 @@ fn every_numeric_argument_of_every_command_is_refused_or_run_without_a_panic() {
                 if let Some(i) = args.iter().position(|a| a == "OUT") {
                     args[i] = out(n);
                 }
-                let e = run(&args, Duration::from_secs(3));
+                // A whole packing (`--max-time 1e300` packs until the blocks rest) takes
+                // about 5 s.
+                let timeout = if args[0] == "pack" { 15 } else { 3 };
+                let e = run(&args, Duration::from_secs(timeout));
+                if args[0] == "pack" && e.code == Some(3) {
+                    // pack's own status: written, but still moving at --max-time.
+                    assert!(e.stdout.contains("still moving"), "{args:?}: {}", e.stdout);
+                    n += 1;
+                    continue;
+                }
                 judge(&args, &e);
                 n += 1;
                 if e.interrupted {

@@ -94,7 +94,7 @@ pub fn report_estimate(
         human_bytes(io.bytes),
         human_seconds(io.seconds)
     );
-    if !(io.records <= MAX_STEPS) {
+    if io.records.is_nan() || io.records > MAX_STEPS {
         bail!(
             "time.output_interval {:e} s: {} records to {end} s, more than any run can take ({MAX_STEPS:.0e} steps; every record costs a step); give a longer output_interval",
             time.output_interval,
@@ -108,7 +108,7 @@ pub fn report_estimate(
             );
         }
     }
-    if !(steps <= MAX_STEPS) {
+    if steps.is_nan() || steps > MAX_STEPS {
         bail!(
             "the run needs at least {steps:.2e} steps (steps of at most {dt:.3e} s, set by {law}, to {end} s), more than any run can take ({MAX_STEPS:.0e}); check the time step's keys and the materials' moduli"
         );

@@ -158,7 +158,7 @@ pub fn read_checkpoint_text(path: &std::path::Path) -> Result<String, String> {
         .strip_suffix("\"}")
         .filter(|h| h.len() == 16)
         .and_then(|h| u64::from_str_radix(h, 16).ok());
-    let mut content = body[..at].as_bytes().to_vec();
+    let mut content = body.as_bytes()[..at].to_vec();
     content.push(b'}');
     let actual = crate::output::csv::fnv1a(crate::output::csv::FNV_START, &content);
     if stated != Some(actual) {

@@ -202,7 +202,7 @@ pub fn free_disk(dir: &std::path::Path) -> Option<f64> {
     // SAFETY: statvfs reads the NUL-terminated path and writes the struct it is given.
     let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
     let ok = unsafe { libc::statvfs(c.as_ptr(), &mut st) } == 0;
-    ok.then(|| st.f_bavail as f64 * st.f_frsize as f64)
+    ok.then_some(st.f_bavail as f64 * st.f_frsize as f64)
 }
 
 /// The scene's particles and memory, estimated before it is built.

@@ -949,7 +949,7 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
                 break true;
             }
             // A batch that did not advance the time would repeat forever (a vanished dt).
-            if !(self.counters.time > before) {
+            if self.counters.time.is_nan() || self.counters.time <= before {
                 return Err(EngineError::NoProgress {
                     time: self.counters.time,
                     dt: self.counters.dt,
