@@ -82,7 +82,7 @@ pub fn execute(args: PlateArgs) -> Result<()> {
         .iter()
         .find(|v| !(v.is_finite() && **v > 0.0 && **v <= 100.0))
     {
-        bail!("--velocities {v}: give impact speeds of more than 0 and at most 100 m/s");
+        bail!("--velocities must be positive speeds of at most 100 m/s (got {v})");
     }
     for case in &cases {
         let stem = case

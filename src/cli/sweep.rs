@@ -64,7 +64,7 @@ pub fn execute(args: SweepArgs) -> Result<()> {
         .iter()
         .find(|v| !(v.is_finite() && (0.05..=100.0).contains(*v)))
     {
-        bail!("--velocities {v}: the sweep takes impact speeds of 0.05 to 100 m/s (the block starts 1 mm from the wall, the run ends at 0.1 s)");
+        bail!("--velocities must be positive speeds of 0.05 to 100 m/s (got {v}; the block starts 1 mm from the wall, the run ends at 0.1 s)");
     }
     if particles == 0 {
         bail!("--particles must be at least 1 (particles per block)");
