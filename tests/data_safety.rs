@@ -954,6 +954,19 @@ fn a_full_disk_ends_with_its_cause_keeps_the_checkpoint_and_leaves_no_partial_fi
         return;
     }
     let result = std::panic::catch_unwind(|| {
+        // A study's realisations each write their outputs: 100 of the default's (about 29 MB
+        // each) do not fit on 48 MB, and are refused before any packing.
+        let study = mnt.join("study");
+        let o = bw(&[
+            "run",
+            "--default",
+            "--realisations",
+            "100",
+            "--out",
+            study.to_str().unwrap(),
+        ]);
+        refused(&o, "for the 100 realisations");
+        assert!(!study.join("realisation_seed1").exists());
         let args = |out: &Path| {
             vec![
                 "run".to_string(),

@@ -463,7 +463,7 @@ fn outcome(text: &str) -> Result<(), String> {
         return Err(format!("skipped: {} particles", est.particles));
     }
     let b = breakwater::setup::build(&s, "hostile.toml").map_err(|e| e.to_string())?;
-    breakwater::cli::report_estimate(&b, &s.time, s.time.end, 1, Backend::Cpu, None)
+    breakwater::cli::report_estimate(&b, &s.time, s.time.end, 1, Backend::Cpu, None, 1)
         .map_err(|e| e.to_string())?;
     let mut sim =
         breakwater::engine::build::<f64>(&b.model, Backend::Cpu).map_err(|e| e.to_string())?;

@@ -40,7 +40,8 @@ pub fn worker_threads(threads: Option<usize>) -> Result<usize> {
 /// simulated second and steps to `end`; the records and frames on the disk; a wall-time
 /// estimate on the CPU, writing included), warns when the run will take very long or write
 /// very much, and refuses one that cannot end or whose outputs cannot fit on the disk of
-/// `out` (where the run has a folder).
+/// `out` (where the run has a folder) for all `runs` (a study's realisations each write
+/// their own).
 pub fn report_estimate(
     b: &crate::setup::Built,
     time: &crate::scene::TimeControl,
@@ -48,6 +49,7 @@ pub fn report_estimate(
     threads: usize,
     backend: crate::engine::Backend,
     out: Option<&std::path::Path>,
+    runs: usize,
 ) -> Result<()> {
     use crate::setup::estimate::*;
     let particles = b.model.particles.len() as f64;
@@ -113,25 +115,35 @@ pub fn report_estimate(
             "the run needs at least {steps:.2e} steps (steps of at most {dt:.3e} s, set by {law}, to {end} s), more than any run can take ({MAX_STEPS:.0e}); check the time step's keys and the materials' moduli"
         );
     }
+    let all = io.bytes * runs as f64;
+    let of_runs = if runs > 1 {
+        format!(" for the {runs} realisations")
+    } else {
+        String::new()
+    };
+    if runs > 1 {
+        println!("outputs{of_runs}: about {} on disk", human_bytes(all));
+    }
     if let Some(dir) = out {
         if let Some(free) = free_disk(dir) {
-            if io.bytes > free {
+            if all > free {
                 bail!(
-                    "time.output_interval {:e} s (and frame_interval): the outputs to {end} s would be about {} ({} records, {} frames of {particles} particles), more than the {} free on the disk of {}; give a longer output_interval or frame_interval",
+                    "time.output_interval {:e} s (and frame_interval): the outputs to {end} s would be about {}{of_runs} ({} records, {} frames of {particles} particles each), more than the {} free on the disk of {}; give a longer output_interval or frame_interval{}",
                     time.output_interval,
-                    human_bytes(io.bytes),
+                    human_bytes(all),
                     count(io.records),
                     count(io.frames),
                     human_bytes(free),
-                    dir.display()
+                    dir.display(),
+                    if runs > 1 { ", or fewer realisations" } else { "" }
                 );
             }
         }
     }
-    if io.bytes > LARGE_OUTPUT_BYTES {
+    if all > LARGE_OUTPUT_BYTES {
         eprintln!(
-            "warning: the outputs will take about {} on disk ({} records, {} frames); a longer time.output_interval or frame_interval makes them smaller",
-            human_bytes(io.bytes),
+            "warning: the outputs will take about {} on disk{of_runs} ({} records, {} frames each); a longer time.output_interval or frame_interval makes them smaller",
+            human_bytes(all),
             count(io.records),
             count(io.frames)
         );
@@ -192,7 +204,15 @@ pub fn check(path: &std::path::Path) -> Result<()> {
     let (s, b) = load(path)?;
     println!("{}: ok ({})", path.display(), s.title);
     print_bodies(&b);
-    report_estimate(&b, &s.time, s.time.end, hardware_threads(), s.backend, None)
+    report_estimate(
+        &b,
+        &s.time,
+        s.time.end,
+        hardware_threads(),
+        s.backend,
+        None,
+        1,
+    )
 }
 
 /// Prints the bodies of a built scene: particles, bonds, diameter, volume, mass against nominal.

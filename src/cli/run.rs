@@ -193,7 +193,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         .as_ref()
         .and_then(|ck| ck.parent().map(|p| p.to_path_buf()))
         .unwrap_or(out);
-    super::report_estimate(&b, &s.time, s.time.end, threads, backend, Some(&out))?;
+    super::report_estimate(&b, &s.time, s.time.end, threads, backend, Some(&out), 1)?;
     let opts = RunOptions {
         precision,
         threads,

@@ -110,32 +110,8 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
         a.threads,
         a.backend,
         Some(&a.out),
+        a.realisations,
     )?;
-    // Each realisation writes its own outputs: the disk must hold them all.
-    if a.realisations > 1 {
-        use crate::setup::estimate::{free_disk, human_bytes, output_cost};
-        let io = output_cost(
-            &a.scene.time,
-            a.scene.time.end,
-            laid_out.model.particles.len() as f64,
-            laid_out.bodies.len() as f64,
-        );
-        let all = io.bytes * a.realisations as f64;
-        println!(
-            "outputs of the {} realisations: about {} on disk",
-            a.realisations,
-            human_bytes(all)
-        );
-        if let Some(free) = free_disk(&a.out).filter(|&f| all > f) {
-            anyhow::bail!(
-                "--realisations {}: their outputs would be about {}, more than the {} free on the disk of {}; fewer realisations or a longer time.output_interval or frame_interval",
-                a.realisations,
-                human_bytes(all),
-                human_bytes(free),
-                a.out.display()
-            );
-        }
-    }
     drop(laid_out);
     let opts = RunOptions {
         precision: a.precision,

@@ -191,8 +191,7 @@ impl BreakwaterSpec {
         }
         // The slice must hold a block across: its width (two reaches of a lower leg, the
         // gaps at both side walls).
-        let t = self.dims();
-        let reach = 8f64.sqrt() / 3.0 * t.leg_length() + t.r1;
+        let reach = self.reach();
         let least = 2.0 * reach + 2.0 * self.gap;
         if self.width < least {
             return Err((
@@ -232,16 +231,20 @@ impl BreakwaterSpec {
         TetrapodDims::of_type(&self.block_type).expect("checked")
     }
 
+    /// The horizontal reach of a lower leg from the block's axis \[m\] (half the block's width).
+    fn reach(&self) -> f64 {
+        let t = self.dims();
+        let s8 = 8f64.sqrt() / 3.0; // sin of the lower legs' angle to the vertical
+        s8 * t.leg_length() + t.r1
+    }
+
     /// Block spacing in the placing grid \[m\]: across, the block's width (two horizontal
     /// reaches of a lower leg) plus the gap plus twice the largest perturbation, so that
     /// perturbed neighbours never overlap; up, its height plus the gap between tiers.
     fn spacing(&self) -> (f64, f64) {
         let t = self.dims();
-        let l = t.leg_length();
-        let s8 = 8f64.sqrt() / 3.0; // sin of the lower legs' angle to the vertical
-        let reach = s8 * l + t.r1;
         (
-            2.0 * reach + self.gap + 2.0 * self.perturbation * l,
+            2.0 * self.reach() + self.gap + 2.0 * self.perturbation * t.leg_length(),
             t.h + self.gap,
         )
     }

@@ -640,7 +640,7 @@ fn direction(file: &str, key: &str, v: [f64; 3], what: &str) -> Result<(), Scene
         file,
         key,
         format!(
-            "{what}: a direction of length 1e-100 to 1e100 (this one's is {:e})",
+            "{what}: a direction of length 1e-100 to 1e100 (its largest component is {:e})",
             v.iter().map(|c| c.abs()).fold(0.0, f64::max)
         ),
     ))
