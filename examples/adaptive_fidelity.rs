@@ -116,8 +116,8 @@ fn main() {
     );
     for (name, x) in [("deformable", &r), ("rigid until loaded", &a)] {
         println!(
-            "{name}: {} steps, dt {:.3e}..{:.3e} s, limited by {:?}; energy remainder {:.4e} J (negative: dissipated)",
-            x.stats.steps, x.stats.dt_min, x.stats.dt_max, x.stats.limited_by, x.energy_remainder
+            "{name}: {} steps, dt {:.3e}..{:.3e} s, limited by {:?}; energy dissipated {:.4e} J (negative would be created)",
+            x.stats.steps, x.stats.dt_min, x.stats.dt_max, x.stats.limited_by, x.energy_dissipated
         );
     }
     println!(

@@ -65,7 +65,8 @@ fn block_dropped_half_a_metre_comes_to_rest() {
         .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
         .fold(0.0, f64::max);
     eprintln!("after 1.8 s: kinetic energy {ke:.3e} J (impact {ke0:.3e} J), fastest particle {vmax:.3e} m/s");
-    assert!(ke < 1e-6 * ke0, "still moving: {ke} J");
+    // Measured: 7.1e-9 of the impact energy (3.17e-3 J of 4.46e5 J, 2026-12-19).
+    assert!(ke < 5e-8 * ke0, "still moving: {ke} J");
     assert!(vmax < 1e-3);
 }
 

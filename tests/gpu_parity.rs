@@ -1,13 +1,16 @@
 //! GPU backend against the CPU backend, on lavapipe in CI (or any Vulkan adapter).
 //!
-//! Bound: after a few hundred steps GPU f64 positions match CPU f64 to 1e-11 relative (of the
-//! displacement scale, see `compare`). Both run the same formulas in the same order; they differ
-//! only where the GPU rounds differently: its own x^N (exp/log in software, about 1e-15
-//! relative against libm's pow) and fused multiply-adds the shader compiler may form. Such
-//! last-bit differences grow slowly in a few hundred steps. Measured on lavapipe (2026-12-15):
-//! 2.8e-12 for the free fall with landing (the largest: the landing's tensile time-step limit
-//! rounds 1e3 times worse, see `run_both`), 1.4e-13 breaking at 20 m/s, 1.7e-13 loose
-//! particles, 8.4e-14 the plate; the bound 1e-11 leaves a factor 3.5 above the largest.
+//! Bounds: after a few hundred steps GPU f64 positions match CPU f64 to a few times what is
+//! measured, each test its own bound (relative to the displacement scale, see `compare`), and
+//! the failed and broken bond sets are identical. Both run the same formulas in the same order;
+//! they differ only where the GPU rounds differently: its own x^N (exp/log in software, about
+//! 1e-15 relative against libm's pow) and fused multiply-adds the shader compiler may form.
+//! Such last-bit differences grow slowly in a few hundred steps. Measured on lavapipe
+//! (2026-12-19), each bound 2 to 10 times that: 4.3e-12 the free fall with landing (the largest:
+//! the landing's tensile time-step limit rounds 1e3 times worse, see `run_both`), 4.1e-14 to
+//! 2.7e-13 breaking at 20 m/s, 1.2e-12 loose particles (1.7e-13 on 2026-12-15: contacts with
+//! friction amplify last bits differently from one lavapipe build to the next), 1.0e-13 the
+//! plate.
 //! Without a Vulkan adapter these tests print why and pass, unless BREAKWATER_REQUIRE_GPU=1
 //! (set by .ci/run), where they fail.
 
@@ -110,6 +113,7 @@ fn free_fall_gpu_f64_matches_cpu_f64() {
     let m = drop_model(1.0, "");
     let (rel, cs, gs, cc, gc) = run_both::<f64>(&m, 300);
     eprintln!("free fall + landing, 300 steps: max position difference {rel:.3e} of the displacement; bonds cpu {cc:?} gpu {gc:?}");
+    // Measured on lavapipe (2026-12-19): 4.3e-12.
     assert!(rel < 1e-11, "{rel}");
     assert_eq!(cs, gs, "bond status differs");
 }
@@ -126,7 +130,8 @@ fn breaking_case_gpu_f64_matches_cpu_f64_with_identical_failed_and_broken_sets()
     assert!(broken > 0, "the case must break bonds");
     assert_eq!(cs, gs, "failed and broken sets differ");
     assert_eq!(cc, gc);
-    assert!(rel < 1e-11, "{rel}");
+    // Measured on lavapipe (2026-12-19): 4.1e-14.
+    assert!(rel < 3e-13, "{rel}");
 }
 
 /// The same impact with the strain-rate effect (fib MC2010's dynamic increase factors on the
@@ -145,7 +150,8 @@ fn breaking_case_with_the_rate_effect_matches_cpu_f64() {
     eprintln!("20 m/s impact with the rate effect, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
     assert!(cs.iter().any(|s| *s & status::BROKEN != 0));
     assert_eq!(cs, gs, "failed and broken sets differ");
-    assert!(rel < 1e-11, "{rel}");
+    // Measured on lavapipe (2026-12-19): 4.6e-14.
+    assert!(rel < 3e-13, "{rel}");
 }
 
 /// The same impact with a random packing (one bond law per bond, polydisperse radii, Laguerre
@@ -168,7 +174,8 @@ fn breaking_case_with_a_random_packing_area_contact_and_the_linear_interaction_m
     eprintln!("20 m/s impact, random packing, area contact, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
     assert!(cs.iter().any(|s| *s & status::BROKEN != 0));
     assert_eq!(cs, gs, "failed and broken sets differ");
-    assert!(rel < 1e-11, "{rel}");
+    // Measured on lavapipe (2026-12-19): 5.1e-14.
+    assert!(rel < 3e-13, "{rel}");
 }
 
 /// The random packing with a larger interaction range (`bond_interaction_range`): the added
@@ -195,7 +202,8 @@ fn breaking_case_with_a_random_packing_and_an_interaction_range_matches_cpu_f64(
     eprintln!("20 m/s impact, random packing, interaction range 1.6, 1500 steps: max position difference {rel:.3e}; failed/broken cpu {cc:?} gpu {gc:?}");
     assert!(cs.iter().any(|s| *s & status::BROKEN != 0));
     assert_eq!(cs, gs, "failed and broken sets differ");
-    assert!(rel < 1e-11, "{rel}");
+    // Measured on lavapipe (2026-12-19): 2.7e-13.
+    assert!(rel < 2e-12, "{rel}");
 }
 
 /// A small reinforced plate on its edge supports hit hard by a block: fixed support particles,
@@ -240,7 +248,8 @@ velocity = [-8.0, 0.0, 0.0]
         assert_eq!(gs[k], 0, "a rebar bond failed on the GPU");
     }
     assert_eq!(cs, gs, "failed and broken sets differ");
-    assert!(rel < 1e-11, "{rel}");
+    // Measured on lavapipe (2026-12-19): 1.0e-13 (8.4e-14 on 2026-12-15).
+    assert!(rel < 8e-13, "{rel}");
 }
 
 /// Loose particles (no bonds) hitting the floor: many particle-particle contacts with history
@@ -266,6 +275,7 @@ normal = [0.0, 0.0, 1.0]
     let m = scene_above_floor(t, 2e-3).1.model;
     let (rel, _, _, _, _) = run_both::<f64>(&m, 2000);
     eprintln!("loose particles onto the floor, 2000 steps: max position difference {rel:.3e} of the displacement");
+    // Measured on lavapipe (2026-12-19): 1.2e-12 (1.7e-13 on 2026-12-15).
     assert!(rel < 1e-11, "{rel}");
 }
 

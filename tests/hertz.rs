@@ -126,7 +126,7 @@ fn undamped_head_on_matches_hertz_peak_force_and_duration_within_0_1_percent() {
     for be in backends() {
         let (f, t, v0) = collide(&pair_model(0.0, dt), be, dt);
         let e = -v0 / (V / 2.0);
-        eprintln!("{be:?}: peak force {f:.6e} N (Hertz {f_max:.6e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}");
+        eprintln!("{be:?}: peak force {f:.6e} N (Hertz {f_max:.6e}, off by {:.2e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}", f / f_max - 1.0);
         // Measured: the peak to 1e-7, the duration to one step (dt = t_c / 4000).
         assert!(
             (f / f_max - 1.0).abs() < 1e-5,
@@ -160,7 +160,7 @@ fn a_rigid_wall_and_an_elastic_half_space_match_hertz_with_their_moduli() {
             let (_, f_max, t_c) = hertz(M, R, e_star, V);
             let dt = t_c / 4000.0;
             let (f, t, v) = collide(&wall_model(kind, dt), be, dt);
-            eprintln!("{be:?} {kind:?}: peak {f:.6e} (Hertz {f_max:.6e}), duration {t:.6e} (Hertz {t_c:.6e})");
+            eprintln!("{be:?} {kind:?}: peak {f:.6e} (Hertz {f_max:.6e}, off by {:.2e}), duration {t:.6e} (Hertz {t_c:.6e})", f / f_max - 1.0);
             assert!(
                 (f / f_max - 1.0).abs() < 1e-5,
                 "{be:?} {kind:?}: peak {f} vs {f_max}"
@@ -261,7 +261,7 @@ fn an_area_scaled_face_presses_a_wall_with_a_force_per_area_that_does_not_depend
             let (_, f_max, t_c) = hertz(m, r_scaled, e_s, V);
             let dt = t_c / 4000.0;
             let (f, t, _) = collide(&face_particle_model(r, sigma, r_ref_pair, dt), be, dt);
-            eprintln!("{be:?} r {r}: peak {f:.6e} N (Hertz with R* {r_scaled:.3e}: {f_max:.6e}), per area {:.6e} Pa, duration {t:.4e} s", f / (4.0 * r * r));
+            eprintln!("{be:?} r {r}: peak {f:.6e} N (Hertz with R* {r_scaled:.3e}: {f_max:.6e}, off by {:.2e}), per area {:.6e} Pa, duration {t:.4e} s", f / f_max - 1.0, f / (4.0 * r * r));
             assert!(
                 (f / f_max - 1.0).abs() < 1e-5,
                 "{be:?} r {r}: {f} vs {f_max}"

@@ -293,6 +293,6 @@ hc = 1.5
     // The blocks did move: the comparison is not of two states at rest.
     assert!(reference.blocks.iter().any(|b| b.max_rotation_deg > 0.2));
     // Neither run creates energy.
-    assert!(reference.energy_remainder < 0.0 && adaptive.energy_remainder < 0.0);
+    assert!(reference.energy_dissipated > 0.0 && adaptive.energy_dissipated > 0.0);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -11,7 +11,7 @@
 //!   vibration has died out the dash-pots have dissipated exactly U_s. The energy balance's
 //!   remainder must equal the bond energy.
 //!
-//! The GPU runs (lavapipe in CI, a CPU Vulkan driver: about 1.2 ms a step) cover half a
+//! The GPU runs (lavapipe in CI, a CPU Vulkan driver: about 1.2 ms a step) cover a quarter
 //! revolution against the CPU; the ten-revolution GPU run is `#[ignore]`d
 //! (`cargo test --release --test spin -- --ignored`), its result in VALIDATION.md.
 mod common;
@@ -149,10 +149,12 @@ fn a_random_block_tumbling_ten_revolutions_keeps_its_bonds() {
 }
 
 /// The GPU against the CPU, tumbling for a quarter revolution (ten revolutions are the ignored
-/// test below, 11 min on lavapipe): the same bond energy and remainder within 1e-6 relative
+/// test below, 23 min on lavapipe): the same bond energy and remainder within 1e-6 relative
 /// (measured: 1e-11), no failure, no energy created.
 #[test]
 fn the_gpu_tumbles_like_the_cpu() {
+    const BOND_BOUND: f64 = 1e-6;
+    const DISSIPATED_BOUND: f64 = 1e-6;
     if !common::gpu_available(true) {
         return;
     }
@@ -160,18 +162,22 @@ fn the_gpu_tumbles_like_the_cpu() {
     let t = horizon(w, 0.25);
     let cpu = spin_run::<f64>("", TETRAPOD, w, t, 4, Backend::Cpu).unwrap();
     let gpu = spin_run::<f64>("", TETRAPOD, w, t, 4, Backend::Gpu).unwrap();
+    let (mut bond, mut dissipated) = (0.0f64, 0.0f64);
     for (c, g) in cpu.records.iter().zip(&gpu.records) {
         eprintln!("{c:?}\n{g:?}");
         assert_eq!(g.failed, (0, 0));
-        assert!((g.bond_elastic / c.bond_elastic - 1.0).abs() < 1e-6);
-        assert!((g.remainder / c.remainder - 1.0).abs() < 1e-6);
+        bond = bond.max((g.bond_elastic / c.bond_elastic - 1.0).abs());
+        dissipated = dissipated.max((g.remainder / c.remainder - 1.0).abs());
     }
+    eprintln!("GPU against CPU: bond energy to {bond:.2e}, dissipated remainder to {dissipated:.2e}");
+    assert!(bond < BOND_BOUND, "bond energy differs by {bond:.3e}");
+    assert!(dissipated < DISSIPATED_BOUND, "remainder differs by {dissipated:.3e}");
     assert!(gpu.worst_remainder() > -1e-9);
 }
 
-/// Ten revolutions on the GPU, spinning and tumbling (about 11 min each on lavapipe).
+/// Ten revolutions on the GPU, spinning and tumbling (1391 s both on lavapipe, 2026-12-15).
 #[test]
-#[ignore]
+#[ignore = "long: ten revolutions twice on the GPU, 23 min on lavapipe; its result is in VALIDATION.md"]
 fn the_gpu_keeps_its_bonds_for_ten_revolutions() {
     if !common::gpu_available(true) {
         return;

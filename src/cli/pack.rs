@@ -30,7 +30,7 @@ pub fn execute(
             if let Some(b) = raw.breakwater.as_mut() {
                 b.packed = None;
             }
-            crate::scene::breakwater::expand_scene(&mut raw, &file)?;
+            crate::scene::expand_breakwater(&mut raw, &file)?;
             s = raw;
         }
     }

@@ -38,7 +38,7 @@ pub struct StudyArgs {
 }
 
 /// The columns of `summary.csv`, one row per realisation and one over all (means).
-pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,deformable_blocks,steps,energy_remainder_J,packing_s,run_wall_s";
+pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,deformable_blocks,steps,energy_dissipated_J,packing_s,run_wall_s";
 
 fn summary_row(r: &Realisation) -> Vec<f64> {
     let sum = |f: &dyn Fn(&crate::driver::breakwater::BlockRecord) -> f64| -> f64 {
@@ -73,7 +73,7 @@ fn summary_row(r: &Realisation) -> Vec<f64> {
             .filter(|b| b.deformable_from.is_some())
             .count() as f64,
         r.stats.steps as f64,
-        r.energy_remainder,
+        r.energy_dissipated,
         r.seconds.0,
         r.seconds.1,
     ]

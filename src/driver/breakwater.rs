@@ -135,10 +135,10 @@ pub struct Realisation {
     pub seconds: (f64, f64),
     /// The run's step statistics (steps, dt range, what limited dt).
     pub stats: crate::engine::RunStats,
-    /// The energy balance's remainder over the run, (E - W_ext)_end - (E - W_ext)_start \[J\]:
-    /// the energy dissipated (damping, fracture, friction) with a minus sign; positive would
-    /// be energy created.
-    pub energy_remainder: f64,
+    /// The energy dissipated over the run (damping, fracture, friction), the energy balance's
+    /// remainder E_start + W_ext - E_end \[J\]: the one sign of every output and test (positive
+    /// is dissipated, negative would be energy created).
+    pub energy_dissipated: f64,
 }
 
 struct Episode {
@@ -414,7 +414,7 @@ pub fn realisation(
     if let Some(b) = s.breakwater.as_mut() {
         b.packed = None;
     }
-    crate::scene::breakwater::expand_scene(&mut s, file)?;
+    crate::scene::expand_breakwater(&mut s, file)?;
     let packed: PackResult = pack(&s, file, PackOptions::default()).map_err(RunError::Options)?;
     let t_pack = t0.elapsed().as_secs_f64();
     std::fs::create_dir_all(dir).map_err(out_err(dir))?;
@@ -506,7 +506,7 @@ pub fn realisation(
     let summary = run_observed(&s, &built, &opts, &mut obs)?;
     let t_run = t1.elapsed().as_secs_f64();
     let balance = |e: &crate::engine::Energy| e.total() - e.external_work;
-    let energy_remainder = balance(&summary.energy_end) - balance(&summary.energy_start);
+    let energy_dissipated = balance(&summary.energy_start) - balance(&summary.energy_end);
     let mut blocks: Vec<BlockRecord> = obs
         .records
         .iter()
@@ -557,7 +557,7 @@ pub fn realisation(
         split_blocks: obs.split.clone(),
         seconds: (t_pack, t_run),
         stats: summary.stats.clone(),
-        energy_remainder,
+        energy_dissipated,
     };
     crate::output::plot::plate_faces_png(
         &dir.join("cross_section.png"),

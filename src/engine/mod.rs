@@ -17,8 +17,10 @@
 pub mod blocks;
 pub mod cpu;
 pub mod cracks;
+pub mod dt;
 mod error;
 pub mod gpu;
+pub(crate) mod interact;
 pub mod model;
 pub mod prepared;
 pub mod simulator;
@@ -27,10 +29,10 @@ pub mod state;
 pub mod timers;
 
 pub use blocks::{BlockFrame, BlockState};
-pub use cpu::{reached, Engine};
+pub use cpu::Engine;
 pub use error::EngineError;
 pub use model::{BondMode, ClumpInit, DtControl, Effects, Model, ParticleInit, Wall};
-pub use simulator::{Backend, BodyContact, SimSnapshot, Simulator};
+pub use simulator::{reached, Backend, BodyContact, SimSnapshot, Simulator};
 pub use state::StateView;
 pub use timers::StageTimers;
 

@@ -3,7 +3,7 @@
 //! constant, the bonds' stiffness per particle). Both backends start from it, so they run
 //! the same numbers: the CPU engine keeps it as its state, the GPU engine uploads it.
 
-use super::cpu::timestep;
+use super::dt;
 use super::model::{self, BondMode, DtControl, Effects, Model, Wall};
 use super::state::{Bonds, Clumps, Particles, NO_CLUMP};
 use super::EngineError;
@@ -41,7 +41,7 @@ pub struct Prepared<T: Real> {
     /// Stability factors sqrt(1 + zeta^2) - zeta of the bond and contact dash-pots.
     pub damping_factors: (f64, f64),
     /// Hertz constant for the contact-duration limit: t_c = hertz_time * v^(-1/5) (see
-    /// `cpu::timestep::hertz_time_constant`); infinite without contacts.
+    /// `dt::hertz_time_constant`); infinite without contacts.
     pub hertz_time: f64,
     /// Neighbour skin as a fraction of the largest particle diameter.
     pub skin_factor: f64,
@@ -78,10 +78,10 @@ impl<T: Real> Prepared<T> {
             .collect();
         let max_zeta = |z: &mut dyn Iterator<Item = f64>| z.fold(0.0, f64::max);
         let damping_factors = (
-            timestep::damping_factor(max_zeta(&mut model.bond_classes.iter().map(|c| c.zeta))),
-            timestep::damping_factor(max_zeta(&mut model.contact_laws.iter().map(|l| l.zeta))),
+            dt::damping_factor(max_zeta(&mut model.bond_classes.iter().map(|c| c.zeta))),
+            dt::damping_factor(max_zeta(&mut model.contact_laws.iter().map(|l| l.zeta))),
         );
-        p.k_bond = timestep::bond_stiffness(&p, &bonds, &classes);
+        p.k_bond = dt::bond_stiffness(&p, &bonds, &classes);
         let class_stiffness = classes.iter().map(|c| c.k_n0() + c.k_s).collect();
         let mut prep = Prepared {
             p,
@@ -106,7 +106,7 @@ impl<T: Real> Prepared<T> {
         };
         if prep.effects.contacts {
             // The stiffest law, walls included (a rigid wall doubles E*).
-            prep.hertz_time = timestep::hertz_time_constant(&prep.p, &prep.laws, &prep.wall_laws);
+            prep.hertz_time = dt::hertz_time_constant(&prep.p, &prep.laws, &prep.wall_laws);
         }
         if let DtControl::Fixed(dt) = prep.dt_control {
             prep.check_fixed_dt(dt, model)?;

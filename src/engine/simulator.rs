@@ -3,7 +3,7 @@
 //! window without knowing which backend runs it.
 
 use super::blocks::{self, BlockFrame, BlockState};
-use super::snapshot::Snapshot;
+use super::snapshot::{GpuSnapshot, Snapshot};
 use super::state::StateView;
 use super::{DtLimit, Energy, EngineError, RunStats, StageTimers};
 use crate::loads::SurfaceLoad;
@@ -39,7 +39,7 @@ pub enum SimSnapshot<T> {
     /// The CPU engine's state.
     Cpu(Box<Snapshot<T>>),
     /// The GPU engine's buffers.
-    Gpu(super::gpu::GpuSnapshot),
+    Gpu(GpuSnapshot),
 }
 
 /// The contact force between two bodies (blocks, plates, walls' supports are bodies too).
@@ -206,4 +206,28 @@ pub trait Simulator<T: Real> {
         }
         b
     }
+}
+
+/// Whether `t` is reached from `now` (to the rounding of a sum of steps).
+pub fn reached(now: f64, t: f64) -> bool {
+    t - now <= 1e-12 * t.abs().max(1e-300)
+}
+
+/// Checks a wall move: the index exists and the point is finite (both backends).
+pub(crate) fn check_wall_point(
+    index: usize,
+    walls: usize,
+    point: [f64; 3],
+) -> Result<(), EngineError> {
+    if index >= walls {
+        return Err(EngineError::Load(format!(
+            "wall {index} does not exist (the model has {walls} walls)"
+        )));
+    }
+    if point.iter().any(|c| !c.is_finite()) {
+        return Err(EngineError::Load(format!(
+            "wall {index}'s new point {point:?} is not finite"
+        )));
+    }
+    Ok(())
 }

@@ -190,4 +190,19 @@ mod tests {
             g.shape_volume
         );
     }
+
+    #[test]
+    fn the_80t_leg_cracks_where_s_over_d_cubed_peaks() {
+        // The frustum cantilever of `physics::concrete::frustum_cantilever_crack_force` on the
+        // 80t tetrapod's leg (r1 0.75, r2 1.5, L 3.219670 m): s* = L / 2 = 1.609835 m,
+        // d(s*) = 2.25 m, P = 3e6 pi 2.25^3 / (32 s*) = 2,083,950.26 N by hand.
+        let t = TetrapodDims::of_type("80t").unwrap();
+        let p = t.leg_crack_force(3e6);
+        assert!((p / 2_083_950.263_599_094_7 - 1.0).abs() < 1e-12, "{p}");
+        // Any other section of that leg is weaker in load: P(s) = f_t pi d(s)^3 / (32 s).
+        for s in [0.5, 1.0, 1.5, 1.7, 2.5, 3.2] {
+            let d: f64 = 1.5 + 1.5 * s / t.leg_length();
+            assert!(3e6 * std::f64::consts::PI * d.powi(3) / (32.0 * s) >= p);
+        }
+    }
 }

@@ -249,7 +249,7 @@ impl WaveLoad {
         armour: &[bool],
     ) -> Result<Self, String> {
         let pressure = spec.pressure()?;
-        let mut profile = crate::physics::goda::profile_table(&pressure);
+        let mut profile = profile_table(&pressure);
         for z in &mut profile.x {
             *z += spec.swl;
         }
@@ -355,5 +355,15 @@ mod tests {
         assert_eq!(bad(&|w| w.direction = [1.0, 0.0, 0.5]), "direction");
         assert_eq!(bad(&|w| w.goda.d = 12.0), "goda");
         assert_eq!(bad(&|w| w.cell = Some(-1.0)), "cell");
+    }
+}
+
+/// Goda's profile as a load table over z relative to the SWL (exact: the profile is piecewise
+/// linear between its corners, `GodaPressure::profile_points`).
+fn profile_table(p: &crate::physics::goda::GodaPressure) -> super::Table {
+    let (x, y) = p.profile_points();
+    super::Table {
+        x: x.to_vec(),
+        y: y.to_vec(),
     }
 }

@@ -25,7 +25,7 @@
 //! (SplitMix64), by up to `perturbation` leg lengths and +-60 degrees of yaw (a standing
 //! tetrapod repeats every 120 degrees about the vertical, so this covers every yaw).
 
-use super::types::{BodySpec, PlaneSpec, Scene, Shape, SupportSpec, SupportedEdges};
+use super::bodies::{BodySpec, PlaneSpec, Shape, SupportSpec, SupportedEdges};
 use crate::geometry::packing::SplitMix64;
 use crate::geometry::tetrapod::TetrapodDims;
 use serde::{Deserialize, Serialize};
@@ -333,59 +333,4 @@ impl BreakwaterSpec {
         ];
         (bodies, planes)
     }
-}
-
-/// Expands a scene's `[breakwater]` into its bodies and planes (appended after any the file
-/// lists) and applies its packed state. `file` locates a relative `packed` path.
-pub fn expand_scene(s: &mut Scene, file: &str) -> Result<(), super::SceneError> {
-    let Some(bw) = s.breakwater.clone() else {
-        return Ok(());
-    };
-    bw.check()
-        .map_err(|(k, m)| super::SceneError::new(file, format!("breakwater.{k}"), m))?;
-    let mound = bw
-        .mound_depth
-        .or(s.wave.as_ref().map(|w| w.goda.h_prime))
-        .unwrap_or(10.0);
-    let crest = bw
-        .crest
-        .or(s.wave.as_ref().map(|w| w.goda.hc))
-        .unwrap_or(5.0);
-    let (mut bodies, planes) = bw.expand(s.seed, mound, crest);
-    if let Some(p) = &bw.packed {
-        let path = std::path::Path::new(file)
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .join(p);
-        let text = super::read_text(&path, super::MAX_PACKED_BYTES).map_err(|e| {
-            super::SceneError::new(
-                file,
-                "breakwater.packed",
-                format!("cannot read {}: {e}", path.display()),
-            )
-        })?;
-        let packed: PackedState = serde_json::from_str(&text).map_err(|e| {
-            super::SceneError::new(
-                file,
-                "breakwater.packed",
-                format!("{} is not a packed state: {e}", path.display()),
-            )
-        })?;
-        if packed.seed != s.seed {
-            return Err(super::SceneError::new(
-                file,
-                "breakwater.packed",
-                format!(
-                    "{} was packed from seed {}, this scene has seed {}: its poses apply only to the blocks placed from that seed",
-                    path.display(),
-                    packed.seed,
-                    s.seed
-                ),
-            ));
-        }
-        s.packed = Some(packed);
-    }
-    s.bodies.append(&mut bodies);
-    s.planes.extend(planes);
-    Ok(())
 }

@@ -4,12 +4,14 @@
 //! the file, the key and what is allowed. `crate::setup::build` turns a scene into the
 //! engine's [`Model`](crate::engine::Model).
 
+pub mod bodies;
 pub mod breakwater;
 pub mod cosim;
 pub mod plausible;
 mod types;
 mod validate;
 
+pub use bodies::*;
 pub use types::*;
 pub use validate::{plane_kind, validate_material};
 
@@ -52,7 +54,7 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
         SceneError::new(file, key, msg)
     })?;
     let mut scene = scene;
-    breakwater::expand_scene(&mut scene, file)?;
+    expand_breakwater(&mut scene, file)?;
     validate::validate(&scene, file)?;
     plausible::check(&scene, file)?;
     Ok(scene)
@@ -104,3 +106,58 @@ pub fn read_text(path: &Path, max: u64) -> Result<String, String> {
 /// The built-in default scene: one 80t tetrapod dropped 0.5 m onto a floor (the README's
 /// first command runs it).
 pub const DEFAULT_SCENE: &str = include_str!("default.toml");
+
+/// Expands a scene's `[breakwater]` into its bodies and planes (appended after any the file
+/// lists) and applies its packed state. `file` locates a relative `packed` path.
+pub fn expand_breakwater(s: &mut Scene, file: &str) -> Result<(), SceneError> {
+    let Some(bw) = s.breakwater.clone() else {
+        return Ok(());
+    };
+    bw.check()
+        .map_err(|(k, m)| SceneError::new(file, format!("breakwater.{k}"), m))?;
+    let mound = bw
+        .mound_depth
+        .or(s.wave.as_ref().map(|w| w.goda.h_prime))
+        .unwrap_or(10.0);
+    let crest = bw
+        .crest
+        .or(s.wave.as_ref().map(|w| w.goda.hc))
+        .unwrap_or(5.0);
+    let (mut bodies, planes) = bw.expand(s.seed, mound, crest);
+    if let Some(p) = &bw.packed {
+        let path = std::path::Path::new(file)
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .join(p);
+        let text = read_text(&path, MAX_PACKED_BYTES).map_err(|e| {
+            SceneError::new(
+                file,
+                "breakwater.packed",
+                format!("cannot read {}: {e}", path.display()),
+            )
+        })?;
+        let packed: breakwater::PackedState = serde_json::from_str(&text).map_err(|e| {
+            SceneError::new(
+                file,
+                "breakwater.packed",
+                format!("{} is not a packed state: {e}", path.display()),
+            )
+        })?;
+        if packed.seed != s.seed {
+            return Err(SceneError::new(
+                file,
+                "breakwater.packed",
+                format!(
+                    "{} was packed from seed {}, this scene has seed {}: its poses apply only to the blocks placed from that seed",
+                    path.display(),
+                    packed.seed,
+                    s.seed
+                ),
+            ));
+        }
+        s.packed = Some(packed);
+    }
+    s.bodies.append(&mut bodies);
+    s.planes.extend(planes);
+    Ok(())
+}

@@ -1,5 +1,6 @@
 //! Value checks with errors that name the file, the key and what is allowed.
 
+use super::bodies::*;
 use super::types::*;
 use super::SceneError;
 use crate::geometry::tetrapod::{TetrapodDims, TYPES};

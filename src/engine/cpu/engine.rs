@@ -2,7 +2,7 @@
 
 use super::super::model::DtControl;
 use super::super::prepared::Prepared;
-use super::super::simulator::{Backend, SimSnapshot, Simulator};
+use super::super::simulator::{reached, Backend, SimSnapshot, Simulator};
 use super::super::state::{Bonds, Clumps, Particles, StateView};
 use super::super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers, Wall};
 use super::{forces, grid, integrate, loads, release, rigid, timestep};
@@ -285,11 +285,6 @@ impl<T: Real> Engine<T> {
     }
 }
 
-/// Whether `t` is reached from `now` (to the rounding of a sum of steps).
-pub fn reached(now: f64, t: f64) -> bool {
-    t - now <= 1e-12 * t.abs().max(1e-300)
-}
-
 impl<T: Real> Simulator<T> for Engine<T> {
     fn backend(&self) -> Backend {
         Backend::Cpu
@@ -392,7 +387,7 @@ impl<T: Real> Simulator<T> for Engine<T> {
     }
 
     fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError> {
-        super::check_wall_point(index, self.walls.len(), point)?;
+        super::super::simulator::check_wall_point(index, self.walls.len(), point)?;
         self.walls[index].point = point.map(T::c);
         Ok(())
     }

@@ -2,15 +2,17 @@
 //! pair, then a gather per particle that adds its bonds', pairs' and walls' forces in a fixed
 //! order (no atomics, so the sum order never depends on scheduling).
 
+use super::super::interact::{
+    bond_elastic_energy, bond_energy_at, pair_force_now, pair_kinematics, sum_body_contacts,
+    wall_contact, wall_energy, wall_forces_at,
+};
 use super::super::model::BondMode;
-use super::super::model::Wall;
 use super::super::state::BondState;
 use super::super::{Energy, Engine};
 use super::SUM_CHUNK;
-use crate::physics::bond::{bond_energy_with, bond_force, status, BondParams};
+use crate::physics::bond::{bond_force, status, BondParams};
 use crate::physics::contact::{
-    carry_spring, contact_energy, contact_force, effective_mass, pair_radius, rotate_spring,
-    wall_radius, ContactLaw,
+    carry_spring, contact_energy, contact_force, effective_mass, pair_radius,
 };
 use crate::real::{add, cross, dot, norm, scale, sub, Real, V3};
 use rayon::prelude::*;
@@ -55,40 +57,6 @@ impl BondPartial {
             rate2: a.rate2.max(b.rate2),
         }
     }
-}
-
-/// Kinematics of a pair at its contact point: unit normal i->j, distance, lever arms, relative
-/// velocity of j w.r.t. i split into its normal component (along n) and tangential part.
-struct PairKinematics<T> {
-    n: V3<T>,
-    dist: T,
-    v_n: T,
-    v_t: V3<T>,
-}
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_kinematics<T: Real>(
-    xi: V3<T>,
-    xj: V3<T>,
-    vi: V3<T>,
-    vj: V3<T>,
-    wi: V3<T>,
-    wj: V3<T>,
-    arm_i: impl Fn(T) -> T,
-    arm_j: impl Fn(T) -> T,
-) -> PairKinematics<T> {
-    let d = sub(xj, xi);
-    let dist = norm(d);
-    let n = scale(d, T::one() / dist);
-    let (ai, aj) = (arm_i(dist), arm_j(dist));
-    // Velocity of each body's material point at the contact point.
-    let ci = add(vi, cross(wi, scale(n, ai)));
-    let cj = add(vj, cross(wj, scale(n, -aj)));
-    let v = sub(cj, ci);
-    let v_n = dot(v, n);
-    let v_t = sub(v, scale(n, v_n));
-    PairKinematics { n, dist, v_n, v_t }
 }
 
 /// What a bond evaluation reads besides the bond itself.
@@ -304,76 +272,6 @@ fn pair_pass<T: Real>(e: &mut Engine<T>) -> bool {
         .reduce(|| false, |a, b| a || b)
 }
 
-/// The contact force on particle i from particle j now, re-evaluated from the stored tangential
-/// spring `xi` (not advanced) at the current positions and velocities: None when apart. Both
-/// backends report contact forces between bodies through it.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn pair_force_now<T: Real>(
-    law: &ContactLaw<T>,
-    x: [V3<T>; 2],
-    v: [V3<T>; 2],
-    w: [V3<T>; 2],
-    r: [T; 2],
-    inv_mass: [T; 2],
-    xi: V3<T>,
-) -> Option<V3<T>> {
-    let sum_r = r[0] + r[1];
-    let d = sub(x[1], x[0]);
-    if dot(d, d) >= sum_r * sum_r {
-        return None;
-    }
-    let half_overlap = |dist: T| T::c(0.5) * (sum_r - dist);
-    let kin = pair_kinematics(
-        x[0],
-        x[1],
-        v[0],
-        v[1],
-        w[0],
-        w[1],
-        |dist| r[0] - half_overlap(dist),
-        |dist| r[1] - half_overlap(dist),
-    );
-    let mut xi = xi;
-    let cf = contact_force(
-        law,
-        sum_r - kin.dist,
-        pair_radius(T::c(2.0) * r[0], T::c(2.0) * r[1]),
-        effective_mass(inv_mass[0], inv_mass[1]),
-        -kin.v_n,
-        kin.v_t,
-        &mut xi,
-    );
-    Some(add(scale(kin.n, -cf.f_n), cf.f_t))
-}
-
-/// Sums per-particle-pair contact forces into forces between bodies: `pairs` yields (i, j,
-/// force on i); pairs within one body (fragments of a broken block) are left out.
-pub(crate) fn sum_body_contacts(
-    body: &[u32],
-    pairs: impl Iterator<Item = (usize, usize, [f64; 3])>,
-) -> Vec<super::super::simulator::BodyContact> {
-    let mut map: std::collections::BTreeMap<(u32, u32), [f64; 3]> = Default::default();
-    for (i, j, f) in pairs {
-        let (a, b) = (body[i], body[j]);
-        if a == b {
-            continue;
-        }
-        // Stored as the force on the lower-numbered body.
-        let (key, sign) = if a < b { ((a, b), 1.0) } else { ((b, a), -1.0) };
-        let e = map.entry(key).or_insert([0.0; 3]);
-        for k in 0..3 {
-            e[k] += sign * f[k];
-        }
-    }
-    map.into_iter()
-        .map(|((a, b), f)| super::super::simulator::BodyContact {
-            a,
-            b,
-            force_on_a: f,
-        })
-        .collect()
-}
-
 /// The contact forces between bodies now (each pair re-evaluated by `pair_force_now`).
 pub fn body_contacts<T: Real>(e: &Engine<T>) -> Vec<super::super::simulator::BodyContact> {
     if !e.effects.contacts {
@@ -411,47 +309,6 @@ fn accumulate<T: Real>(fs: &mut V3<T>, ts: &mut V3<T>, a: u32, o: &[V3<T>; 2], r
         sub(*fs, o[0])
     };
     *ts = add(*ts, scale(o[1], r));
-}
-
-/// A particle's contact with a wall at distance `gap` (the wall plays particle j, on the far
-/// side of -normal): advances the tangential spring by this step's drift and returns the force
-/// on the particle, its torque and the tangent stiffness; resets the spring when apart.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub(crate) fn wall_contact<T: Real>(
-    law: &ContactLaw<T>,
-    wall: &Wall<T>,
-    gap: T,
-    v: V3<T>,
-    w: V3<T>,
-    r: T,
-    inv_mass: T,
-    xi: &mut V3<T>,
-    dt: T,
-) -> Option<(V3<T>, V3<T>, T)> {
-    if gap >= r {
-        *xi = [T::zero(); 3];
-        return None;
-    }
-    let delta = r - gap;
-    let n = scale(wall.normal, -T::one());
-    let arm = r - delta;
-    let v_rel = scale(add(v, cross(w, scale(n, arm))), -T::one());
-    let v_n = dot(v_rel, n);
-    let v_t = sub(v_rel, scale(n, v_n));
-    *xi = add(rotate_spring(*xi, n), scale(v_t, dt));
-    // The effective mass: the particle's own, or a clump's at this particle.
-    let cf = contact_force(
-        law,
-        delta,
-        wall_radius(T::c(2.0) * r),
-        T::one() / inv_mass,
-        -v_n,
-        v_t,
-        xi,
-    );
-    let f_i = add(scale(n, -cf.f_n), cf.f_t);
-    Some((f_i, scale(cross(n, f_i), arm), cf.k_tangent))
 }
 
 /// Gathers bonds, pairs, walls, gravity and external forces per particle; returns the smallest
@@ -665,69 +522,6 @@ fn one_bond_energy<T: Real>(e: &Engine<T>, b: usize, st: &BondState<T>, fracture
     bond_elastic_energy(prm, e.p.x[i], e.p.x[j], st, fracture)
 }
 
-/// Elastic energy of the particle-wall contacts at positions `x` with tangential springs
-/// `wall_xi` (one slot per particle and wall), walls' laws per (wall, material).
-pub(crate) fn wall_energy<T: Real>(
-    walls: &[Wall<T>],
-    wall_laws: &[ContactLaw<T>],
-    n_materials: usize,
-    x: &[V3<T>],
-    radius: &[T],
-    material: &[u32],
-    wall_xi: &[V3<T>],
-) -> f64 {
-    let nw = walls.len().max(1);
-    let mut sum = 0.0;
-    for i in 0..x.len() {
-        for (wk, wall) in walls.iter().enumerate() {
-            let delta = radius[i] - dot(sub(x[i], wall.point), wall.normal);
-            if delta > T::zero() {
-                let law = &wall_laws[wk * n_materials + material[i] as usize];
-                sum += contact_energy(
-                    law,
-                    delta,
-                    wall_radius(T::c(2.0) * radius[i]),
-                    wall_xi[i * nw + wk],
-                )
-                .f64();
-            }
-        }
-    }
-    sum
-}
-
-/// Elastic energy of an intact bond between particles at `xi` and `xj` in state `st`: the bond
-/// law's recoverable energy (`physics::bond::bond_energy`) under the fracture law, else the
-/// linear springs.
-pub(crate) fn bond_elastic_energy<T: Real>(
-    prm: &BondParams<T>,
-    xi: V3<T>,
-    xj: V3<T>,
-    st: &BondState<T>,
-    fracture: bool,
-) -> f64 {
-    bond_energy_at(prm, prm.l0 - norm(sub(xj, xi)), st, fracture, f64::NAN)
-}
-
-/// [`bond_elastic_energy`] at the normal displacement `q_n`; `x_pow` is the power of eq 5 at
-/// q_n if known (see [`bond_energy_with`]), NaN otherwise.
-#[inline(always)]
-fn bond_energy_at<T: Real>(
-    prm: &BondParams<T>,
-    q_n: T,
-    st: &BondState<T>,
-    fracture: bool,
-    x_pow: f64,
-) -> f64 {
-    let q_e = st.q_e;
-    if fracture && prm.fracture {
-        bond_energy_with(prm, q_n, q_e, st.q_tmax, st.rate_max, x_pow)
-    } else {
-        let (q, qe) = (q_n.f64(), norm(q_e).f64());
-        0.5 * prm.k_n0().f64() * q * q + 0.5 * prm.k_s.f64() * qe * qe
-    }
-}
-
 /// The force on each wall from its contacts at the current state (normal and tangential, the
 /// tangential springs read, not advanced).
 pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
@@ -745,112 +539,4 @@ pub fn wall_forces<T: Real>(e: &Engine<T>) -> Vec<[f64; 3]> {
         &p.material,
         &e.wall_xi,
     )
-}
-
-/// The force every wall takes from particles at positions, velocities and spins `xvw` with
-/// tangential springs `wall_xi` (read, not advanced): the sum both backends report.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn wall_forces_at<T: Real>(
-    walls: &[Wall<T>],
-    wall_laws: &[ContactLaw<T>],
-    n_materials: usize,
-    xvw: [&[V3<T>]; 3],
-    radius: &[T],
-    inv_mass: &[T],
-    material: &[u32],
-    wall_xi: &[V3<T>],
-) -> Vec<[f64; 3]> {
-    let [x, v, w] = xvw;
-    let nw = walls.len();
-    let mut out = vec![[0.0; 3]; nw];
-    for i in 0..x.len() {
-        if inv_mass[i] == T::zero() {
-            continue;
-        }
-        for (wk, wall) in walls.iter().enumerate() {
-            let law = &wall_laws[wk * n_materials + material[i] as usize];
-            let gap = dot(sub(x[i], wall.point), wall.normal);
-            let mut xi = wall_xi[i * nw.max(1) + wk];
-            if let Some((f_i, _, _)) = wall_contact(
-                law,
-                wall,
-                gap,
-                v[i],
-                w[i],
-                radius[i],
-                inv_mass[i],
-                &mut xi,
-                T::zero(),
-            ) {
-                for k in 0..3 {
-                    out[wk][k] -= f_i[k].f64();
-                }
-            }
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A 0.5t block torn apart along x and crushed along z (a velocity field of 20/s each way),
-    /// so that its bonds pass through compression, tension, the softening past the tensile
-    /// peak, shear failure and breaking.
-    fn torn_block<T: Real>() -> Engine<T> {
-        let text = r#"
-[time]
-fixed_dt = 1e-6
-[effects]
-gravity = false
-[[bodies]]
-shape = "tetrapod"
-type = "0.5t"
-particles = 100
-position = [0.0, 0.0, 0.0]
-"#;
-        let s = crate::scene::parse(text, "test.toml").unwrap();
-        let b = crate::setup::build(&s, "test.toml").unwrap();
-        let mut e = Engine::new(&b.model).unwrap();
-        for k in 0..e.p.len() {
-            let x = e.p.x[k];
-            e.p.v[k] = [T::c(20.0) * x[0], T::zero(), T::c(-20.0) * x[2]];
-        }
-        e
-    }
-
-    /// The bond energy summed inside the bond pass (a record's) equals the separate pass of
-    /// `potential_energy` after the same update: bitwise in f64, where the pass reuses the
-    /// force's power of eq 5, and in f32, where it does not. Checked at every step of a tearing
-    /// that takes bonds through every branch of the law.
-    fn fused_energy_is_the_separate_pass<T: Real>() {
-        let mut e = torn_block::<T>();
-        let (mut failed, mut broken) = (0, 0);
-        for _ in 0..3000 {
-            let (mut one, mut other) = (e.clone(), e.clone());
-            let fused = force_particles(&mut one, true).bond_elastic.unwrap();
-            force_particles(&mut other, false);
-            let separate = potential_energy(&other).bond_elastic;
-            assert_eq!(fused.to_bits(), separate.to_bits(), "{fused} vs {separate}");
-            e.step_inner(None, false).unwrap();
-            failed = e.n_failed;
-            broken = e.n_broken;
-        }
-        // The tearing reached the law's failure branches, not only its elastic start.
-        assert!(
-            failed > 10 && broken > 0,
-            "{failed} failed, {broken} broken"
-        );
-    }
-
-    #[test]
-    fn fused_bond_energy_is_the_separate_pass_in_f64() {
-        fused_energy_is_the_separate_pass::<f64>();
-    }
-
-    #[test]
-    fn fused_bond_energy_is_the_separate_pass_in_f32() {
-        fused_energy_is_the_separate_pass::<f32>();
-    }
 }

@@ -10,29 +10,10 @@ pub mod grid;
 pub mod integrate;
 pub mod loads;
 pub mod release;
-pub use engine::reached;
 pub use engine::Engine;
 pub mod rigid;
+mod snapshot;
 pub mod timestep;
 
 /// Chunk length of deterministic parallel sums.
 pub(crate) const SUM_CHUNK: usize = 1024;
-
-/// Checks a wall move: the index exists and the point is finite (both backends).
-pub(crate) fn check_wall_point(
-    index: usize,
-    walls: usize,
-    point: [f64; 3],
-) -> Result<(), crate::engine::error::EngineError> {
-    if index >= walls {
-        return Err(crate::engine::error::EngineError::Load(format!(
-            "wall {index} does not exist (the model has {walls} walls)"
-        )));
-    }
-    if point.iter().any(|c| !c.is_finite()) {
-        return Err(crate::engine::error::EngineError::Load(format!(
-            "wall {index}'s new point {point:?} is not finite"
-        )));
-    }
-    Ok(())
-}

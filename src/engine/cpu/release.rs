@@ -103,6 +103,6 @@ pub(crate) fn after_release<T: Real>(e: &mut Engine<T>) {
 /// The contact-duration constant from the particles' current (own or clump) masses.
 pub(crate) fn update_hertz_time<T: Real>(e: &mut Engine<T>) {
     if e.effects.contacts {
-        e.hertz_time = super::timestep::hertz_time_constant(&e.p, &e.laws, &e.wall_laws);
+        e.hertz_time = super::super::dt::hertz_time_constant(&e.p, &e.laws, &e.wall_laws);
     }
 }

@@ -1,13 +1,13 @@
 //! Host-side sums over state read back from the GPU: the energy terms and the wall forces,
-//! with the same pure laws the CPU backend uses (`physics`, `cpu::forces`).
+//! with the same pure laws the CPU backend uses (`physics`, `engine::interact`).
 
+use super::super::interact::{
+    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_energy, wall_forces_at,
+};
 use super::super::model::BondMode;
 use super::super::prepared::Prepared;
 use super::super::state::BondState;
 use super::super::Energy;
-use crate::engine::cpu::forces::{
-    bond_elastic_energy, pair_force_now, sum_body_contacts, wall_energy, wall_forces_at,
-};
 use crate::physics::bond::status;
 use crate::physics::contact::{contact_energy, pair_radius};
 use crate::real::{dot, norm, sub, Real, V3};

@@ -25,6 +25,7 @@ pub mod layout;
 use super::model::{BondMode, DtControl};
 use super::prepared::Prepared;
 use super::simulator::{Backend, SimSnapshot, Simulator};
+use super::snapshot::GpuSnapshot;
 use super::state::{BondState, StateView};
 use super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers};
 use crate::loads::SurfaceLoad;
@@ -164,17 +165,6 @@ pub struct GpuCounters {
     halted: bool,
     flags: u32,
     first_bad: u32,
-}
-
-/// The GPU engine's complete mutable state: every read-write buffer as raw words, and the
-/// host's settings (loads, whether plain external forces were set).
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct GpuSnapshot {
-    /// Precision name, checked on restore.
-    pub precision: String,
-    buffers: Vec<(String, Vec<u32>)>,
-    loads: Vec<SurfaceLoad>,
-    external_set: bool,
 }
 
 /// Limits in the order of the kernels' `SIMU_LIMITED` slots.
@@ -919,7 +909,7 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
     }
 
     fn step_toward(&mut self, t: f64) -> Result<(), EngineError> {
-        if super::cpu::reached(self.counters.time, t) {
+        if super::reached(self.counters.time, t) {
             return Ok(());
         }
         self.set_end(t);
@@ -931,7 +921,7 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
     }
 
     fn advance_to_or_stop(&mut self, t: f64, stop: &AtomicBool) -> Result<bool, EngineError> {
-        if super::cpu::reached(self.counters.time, t) {
+        if super::reached(self.counters.time, t) {
             self.snap_time(t);
             return Ok(true);
         }
@@ -1095,7 +1085,7 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
     }
 
     fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError> {
-        crate::engine::cpu::check_wall_point(index, self.host.walls.len(), point)?;
+        super::simulator::check_wall_point(index, self.host.walls.len(), point)?;
         let w = &mut self.host.walls[index];
         w.point = point.map(T::c);
         // The buffer holds point (3) and normal (3) per wall.
