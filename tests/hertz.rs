@@ -17,6 +17,10 @@ const R: f64 = 0.1;
 const M: f64 = 10.0;
 const V: f64 = 2.0; // closing speed
 
+
+/// The bound on the peak force against Hertz, relative: measured 6.8e-9 to 6.7e-8 over every
+/// case here on both backends (2026-12-19, the GPU on lavapipe).
+const PEAK_BOUND: f64 = 5e-7;
 fn law(zeta: f64) -> ContactLaw<f64> {
     ContactLaw {
         e: E,
@@ -127,9 +131,9 @@ fn undamped_head_on_matches_hertz_peak_force_and_duration_within_0_1_percent() {
         let (f, t, v0) = collide(&pair_model(0.0, dt), be, dt);
         let e = -v0 / (V / 2.0);
         eprintln!("{be:?}: peak force {f:.6e} N (Hertz {f_max:.6e}, off by {:.2e}), duration {t:.6e} s (Hertz {t_c:.6e}), e {e:.6}", f / f_max - 1.0);
-        // Measured: the peak to 1e-7, the duration to one step (dt = t_c / 4000).
+        // Measured: the duration to one step (dt = t_c / 4000); the peak, see PEAK_BOUND.
         assert!(
-            (f / f_max - 1.0).abs() < 1e-5,
+            (f / f_max - 1.0).abs() < PEAK_BOUND,
             "{be:?}: peak force {f} vs Hertz {f_max}"
         );
         assert!(
@@ -162,7 +166,7 @@ fn a_rigid_wall_and_an_elastic_half_space_match_hertz_with_their_moduli() {
             let (f, t, v) = collide(&wall_model(kind, dt), be, dt);
             eprintln!("{be:?} {kind:?}: peak {f:.6e} (Hertz {f_max:.6e}, off by {:.2e}), duration {t:.6e} (Hertz {t_c:.6e})", f / f_max - 1.0);
             assert!(
-                (f / f_max - 1.0).abs() < 1e-5,
+                (f / f_max - 1.0).abs() < PEAK_BOUND,
                 "{be:?} {kind:?}: peak {f} vs {f_max}"
             );
             assert!(
@@ -263,7 +267,7 @@ fn an_area_scaled_face_presses_a_wall_with_a_force_per_area_that_does_not_depend
             let (f, t, _) = collide(&face_particle_model(r, sigma, r_ref_pair, dt), be, dt);
             eprintln!("{be:?} r {r}: peak {f:.6e} N (Hertz with R* {r_scaled:.3e}: {f_max:.6e}, off by {:.2e}), per area {:.6e} Pa, duration {t:.4e} s", f / f_max - 1.0, f / (4.0 * r * r));
             assert!(
-                (f / f_max - 1.0).abs() < 1e-5,
+                (f / f_max - 1.0).abs() < PEAK_BOUND,
                 "{be:?} r {r}: {f} vs {f_max}"
             );
             assert!((t / t_c - 1.0).abs() < 5e-4, "{be:?} r {r}: {t} vs {t_c}");

@@ -149,12 +149,13 @@ fn a_random_block_tumbling_ten_revolutions_keeps_its_bonds() {
 }
 
 /// The GPU against the CPU, tumbling for a quarter revolution (ten revolutions are the ignored
-/// test below, 23 min on lavapipe): the same bond energy and remainder within 1e-6 relative
-/// (measured: 1e-11), no failure, no energy created.
+/// test below, 23 min on lavapipe): the same bond energy and dissipated remainder within a few
+/// times what is measured, no failure, no energy created.
 #[test]
 fn the_gpu_tumbles_like_the_cpu() {
-    const BOND_BOUND: f64 = 1e-6;
-    const DISSIPATED_BOUND: f64 = 1e-6;
+    // Measured on lavapipe (2026-12-19): the bond energy to 4.1e-11, the remainder to 4.1e-10.
+    const BOND_BOUND: f64 = 3e-10;
+    const DISSIPATED_BOUND: f64 = 3e-9;
     if !common::gpu_available(true) {
         return;
     }
