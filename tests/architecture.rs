@@ -1,6 +1,7 @@
 //! The crate's layers, read from its sources: no module cycle at any level of `src/`, the two
 //! engine backends import nothing of each other, `physics` imports nothing of the crate but
-//! itself and `real`.
+//! itself and `real`, no code outside the engine and the driver steps an engine (they all go
+//! through `engine::stepping::advance`), one step-observer trait, and no downcast (`as_any`).
 //!
 //! A module's imports are every path it names (`use` trees and inline `crate::`/`super::`
 //! paths), resolved to the deepest module that exists. A name a parent module re-exports from a
@@ -504,4 +505,75 @@ fn the_checker_sees_a_cycle_and_a_reexport() {
     assert!(code_of("let s = \"crate::x\"; // crate::y\n")
         .find("crate")
         .is_none());
+}
+
+/// Every source file under `src/` with its module path and its code (comments and strings
+/// blanked).
+fn sources() -> Vec<(Module, String)> {
+    modules()
+        .into_iter()
+        .map(|(m, p)| (m, code_of(&std::fs::read_to_string(p).unwrap())))
+        .collect()
+}
+
+#[test]
+fn only_the_engine_and_the_driver_step_an_engine() {
+    // The engine's stepping methods (`Simulator` and the backends'); everything else calls
+    // `engine::advance`.
+    let methods = [
+        ".step(",
+        ".steps(",
+        ".step_toward(",
+        ".advance_to(",
+        ".advance_to_or_stop(",
+        ".step_with_energy(",
+        ".step_inner(",
+        ".step_deferring(",
+    ];
+    let mut bad = Vec::new();
+    for (m, code) in sources() {
+        if under(&m, &path("engine")) || under(&m, &path("driver")) {
+            continue;
+        }
+        for (n, line) in code.lines().enumerate() {
+            for meth in methods {
+                if line.contains(meth) {
+                    bad.push(format!("{}:{}: {}", name(&m), n + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "stepping outside the engine and the driver: {bad:#?}"
+    );
+}
+
+#[test]
+fn one_step_observer_trait_and_no_downcast() {
+    let mut observers = Vec::new();
+    let mut bad = Vec::new();
+    for (m, code) in sources() {
+        for (n, line) in code.lines().enumerate() {
+            let at = format!("{}:{}", name(&m), n + 1);
+            if line.contains("as_any") || line.contains("downcast") {
+                bad.push(format!("{at}: {}", line.trim()));
+            }
+            // A step observer is a trait or a closure type called after engine steps.
+            let t = line.trim_start();
+            if (t.starts_with("pub trait ") || t.starts_with("trait ")) && t.contains("Observer")
+                || (t.starts_with("pub type ") || t.starts_with("type "))
+                    && t.contains("Simulator")
+                    && t.contains("FnMut")
+            {
+                observers.push(format!("{at}: {t}"));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "downcasts: {bad:#?}");
+    assert_eq!(observers.len(), 1, "step observer types: {observers:#?}");
+    assert!(
+        observers[0].starts_with("engine::stepping:"),
+        "{observers:?}"
+    );
 }

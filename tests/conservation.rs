@@ -1,5 +1,6 @@
 //! Conservation, on both backends: an undamped elastic bonded block bouncing off the floor keeps
-//! its total energy, and a spinning block in free flight keeps its linear and angular momentum.
+//! its total energy, and a spinning block in free flight keeps its linear and angular momentum;
+//! the CPU's bond energy summed in its force pass is the separate pass's, bit for bit.
 //! The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and pass, unless
 //! BREAKWATER_REQUIRE_GPU=1.
 
@@ -111,4 +112,61 @@ angular_velocity = [0.3, -0.2, 0.5]
         assert!(dp < 1e-12, "{be:?}: linear momentum {dp}");
         assert!(dl < 1e-12, "{be:?}: angular momentum {dl}");
     }
+}
+
+/// A 0.5t block torn apart along x and crushed along z (a velocity field of 20/s each way),
+/// so that its bonds pass through compression, tension, the softening past the tensile
+/// peak, shear failure and breaking.
+fn torn_block<T: breakwater::real::Real>() -> breakwater::engine::Engine<T> {
+    let (_, mut b) = scene(
+        r#"
+[time]
+fixed_dt = 1e-6
+[effects]
+gravity = false
+[[bodies]]
+shape = "tetrapod"
+type = "0.5t"
+particles = 100
+position = [0.0, 0.0, 0.0]
+"#,
+    );
+    for p in &mut b.model.particles {
+        p.v = [20.0 * p.x[0], 0.0, -20.0 * p.x[2]];
+    }
+    breakwater::engine::Engine::new(&b.model).unwrap()
+}
+
+/// The bond energy summed inside the CPU's bond pass (a record's) equals the separate pass of
+/// `potential_energy` after the same update: bitwise in f64, where the pass reuses the force's
+/// power of eq 5, and in f32, where it does not. Checked at every step of a tearing that takes
+/// bonds through every branch of the law.
+fn fused_energy_is_the_separate_pass<T: breakwater::real::Real>() {
+    use breakwater::engine::cpu::forces::{force_particles, potential_energy};
+    use breakwater::engine::Simulator;
+    let mut e = torn_block::<T>();
+    for _ in 0..3000 {
+        let (mut one, mut other) = (e.clone(), e.clone());
+        let fused = force_particles(&mut one, true).bond_elastic.unwrap();
+        force_particles(&mut other, false);
+        let separate = potential_energy(&other).bond_elastic;
+        assert_eq!(fused.to_bits(), separate.to_bits(), "{fused} vs {separate}");
+        e.step().unwrap();
+    }
+    // The tearing reached the law's failure branches, not only its elastic start.
+    let (failed, broken) = e.bond_counts();
+    assert!(
+        failed > 10 && broken > 0,
+        "{failed} failed, {broken} broken"
+    );
+}
+
+#[test]
+fn fused_bond_energy_is_the_separate_pass_in_f64() {
+    fused_energy_is_the_separate_pass::<f64>();
+}
+
+#[test]
+fn fused_bond_energy_is_the_separate_pass_in_f32() {
+    fused_energy_is_the_separate_pass::<f32>();
 }

@@ -9,10 +9,12 @@
 mod common;
 use breakwater::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
 use breakwater::cosim::fmu::{fmu_log, inspect, FmiVersion, FmuPartner, FmuSpec};
-use breakwater::cosim::{Connection, Extrapolation, Master, Ordering, Partner};
+use breakwater::cosim::{Connection, Extrapolation, Master, Ordering, Partner, Shared};
 use breakwater::engine::{self, Backend, Simulator};
+use std::cell::RefCell;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 fn fmu(name: &str) -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -232,21 +234,23 @@ fn the_goda_fmu_drives_the_dem_like_the_built_in_load() {
     // (2), (3): the DEM as a partner, its profile from the built-in Goda partner or the FMU.
     let run = |source: Box<dyn Partner>| -> (f64, Vec<f64>, f64) {
         let sim = engine::build::<f64>(&b.model, Backend::Cpu).unwrap();
-        let dem = DemPartner::new(
-            "dem",
-            sim,
-            Some(DemWave {
-                exposure: wave.clone(),
-                swl: 0.0,
-                points: 3,
-                factor: false,
-            }),
-            None,
-        )
-        .unwrap();
+        let dem = Rc::new(RefCell::new(
+            DemPartner::new(
+                "dem",
+                sim,
+                Some(DemWave {
+                    exposure: wave.clone(),
+                    swl: 0.0,
+                    points: 3,
+                    factor: false,
+                }),
+                None,
+            )
+            .unwrap(),
+        ));
         let src = source.name().to_string();
         let mut m = Master::new(
-            vec![source, Box::new(dem)],
+            vec![source, Box::new(Shared::new(&dem))],
             &[
                 Connection::new(&src, "elevation", "dem", "wave_elevation"),
                 Connection::new(&src, "pressure", "dem", "wave_pressure"),
@@ -257,11 +261,8 @@ fn the_goda_fmu_drives_the_dem_like_the_built_in_load() {
         )
         .unwrap();
         m.run_to(end).unwrap();
-        let dem = m.partners()[1]
-            .as_any()
-            .unwrap()
-            .downcast_ref::<DemPartner<f64>>()
-            .unwrap();
+        // The test keeps its own handle on the DEM partner the master steps.
+        let dem = dem.borrow();
         let (partners, master) = m.cost();
         (momentum_x(dem.sim()), partners, master)
     };
@@ -763,21 +764,23 @@ fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
             breakwater::driver::refresh_wave(&mut *direct, &wave).unwrap();
             direct.advance_to(k as f64 * window).unwrap();
         }
-        let dem = DemPartner::new(
-            "dem",
-            engine::build::<f64>(&b.model, backend).unwrap(),
-            Some(DemWave {
-                exposure: wave.clone(),
-                swl: 0.0,
-                points: 3,
-                factor: true,
-            }),
-            None,
-        )
-        .unwrap();
+        let dem = Rc::new(RefCell::new(
+            DemPartner::new(
+                "dem",
+                engine::build::<f64>(&b.model, backend).unwrap(),
+                Some(DemWave {
+                    exposure: wave.clone(),
+                    swl: 0.0,
+                    points: 3,
+                    factor: true,
+                }),
+                None,
+            )
+            .unwrap(),
+        ));
         let goda = GodaPartner::new("goda", wave.pressure.clone(), wave.schedule.clone(), 0.0);
         let mut m = Master::new(
-            vec![Box::new(goda), Box::new(dem)],
+            vec![Box::new(goda), Box::new(Shared::new(&dem))],
             &[
                 Connection::new("goda", "elevation", "dem", "wave_elevation"),
                 Connection::new("goda", "peak_pressure", "dem", "wave_pressure"),
@@ -791,11 +794,8 @@ fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
         for k in 1..=n {
             m.run_to(k as f64 * window).unwrap();
         }
-        let dem = m.partners()[1]
-            .as_any()
-            .unwrap()
-            .downcast_ref::<DemPartner<f64>>()
-            .unwrap();
+        // The test keeps its own handle on the DEM partner the master steps.
+        let dem = dem.borrow();
         let (a, c) = (direct.state(), dem.sim().state());
         assert_eq!(direct.time(), dem.sim().time());
         assert_eq!(direct.stats().steps, dem.sim().stats().steps, "{backend:?}");

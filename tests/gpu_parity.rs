@@ -16,9 +16,9 @@
 
 mod common;
 use breakwater::engine::gpu::{GpuContext, GpuEngine};
-use breakwater::engine::Engine;
 use breakwater::engine::EngineError;
 use breakwater::engine::Simulator;
+use breakwater::engine::{Backend, Engine};
 use breakwater::physics::bond::status;
 use common::scene_above_floor;
 
@@ -418,3 +418,141 @@ fn cli_f64_on_an_adapter_without_f64_exits_with_a_clear_message() {
     // leaves no outputs.
     assert!(!dir.exists(), "{} was written", dir.display());
 }
+
+/// Numbers in scientific notation, for the printed differences.
+fn sci(d: &[f64]) -> String {
+    d.iter()
+        .map(|x| format!("{x:.2e}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The relative difference of two results (0 when both are 0).
+fn rel_diff(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        ((a - b) / a.abs().max(b.abs())).abs()
+    }
+}
+
+/// The tension bar of the calibration (`validation::uniaxial`), of a quarter of its section
+/// (0.8 x 0.15 x 0.15 m, particles of 0.05 m), pulled five times faster (lavapipe's steps are
+/// slow) to just past its peak, on the GPU against the CPU: its modulus, peak and work of fracture, and the failure
+/// modes at the peak.
+#[test]
+fn the_tension_bar_calibrates_on_the_gpu_as_on_the_cpu() {
+    use breakwater::validation::uniaxial::{uniaxial_test_on, Bar};
+    if !gpu_available(true) {
+        return;
+    }
+    let m = breakwater::physics::concrete::Material::default();
+    let run = |be| {
+        uniaxial_test_on(
+            &m,
+            [0.8, 0.15, 0.15],
+            0.05,
+            Bar::Lattice(0.0),
+            0.025,
+            0.002,
+            be,
+        )
+        .unwrap()
+    };
+    let (c, g) = (run(Backend::Cpu), run(Backend::Gpu));
+    let d = [
+        rel_diff(c.modulus, g.modulus),
+        rel_diff(c.peak.0, g.peak.0),
+        rel_diff(c.work_per_area, g.work_per_area),
+    ];
+    eprintln!("tension bar: modulus {:.4e} / {:.4e} Pa, peak {:.6e} / {:.6e} Pa, work {:.6e} / {:.6e} J/m^2 (CPU / GPU): differences {}; modes at the peak {:?} / {:?}", c.modulus, g.modulus, c.peak.0, g.peak.0, c.work_per_area, g.work_per_area, sci(&d), c.modes_at_peak, g.modes_at_peak);
+    assert!(
+        d[0] < TENSION_BOUND[0] && d[1] < TENSION_BOUND[1] && d[2] < TENSION_BOUND[2],
+        "{d:?}"
+    );
+    assert_eq!(c.modes_at_peak, g.modes_at_peak);
+    // Past the peak: the bar softens.
+    assert!(
+        c.final_stress < 0.9 * c.peak.0,
+        "{} of {}",
+        c.final_stress,
+        c.peak.0
+    );
+}
+
+/// The splitting disc (`validation::brazilian`), 0.1 m across, 0.03 m long, particles of
+/// 0.015 m, loaded five times faster than the calibration through its peak, on both backends: the peak load and its time, where it failed first.
+#[test]
+fn the_splitting_disc_calibrates_on_the_gpu_as_on_the_cpu() {
+    use breakwater::validation::brazilian::{splitting_test_on, ASTM_STRIP};
+    if !gpu_available(true) {
+        return;
+    }
+    let m = breakwater::physics::concrete::Material::default();
+    let run = |be| {
+        splitting_test_on(
+            &m,
+            (0.1, 0.03, 0.015),
+            ("random", 1),
+            (0.01, 0.004, ASTM_STRIP),
+            be,
+        )
+        .unwrap()
+    };
+    let (c, g) = (run(Backend::Cpu), run(Backend::Gpu));
+    let d = [
+        rel_diff(c.peak_load, g.peak_load),
+        rel_diff(c.strip_failure_load.unwrap(), g.strip_failure_load.unwrap()),
+        rel_diff(c.failed_fraction, g.failed_fraction),
+    ];
+    eprintln!("splitting disc: peak {:.6e} / {:.6e} N at {:.4e} / {:.4e} s, first failure near a strip at {:?} / {:?} N (CPU / GPU): differences {}", c.peak_load, g.peak_load, c.peak_time, g.peak_time, c.strip_failure_load, g.strip_failure_load, sci(&d));
+    assert!(
+        d[0] < SPLITTING_BOUND[0] && d[1] < SPLITTING_BOUND[1] && d[2] < SPLITTING_BOUND[2],
+        "{d:?}"
+    );
+}
+
+/// The notched beam (`validation::bending`, 139 particles) loaded past its peak, the loader
+/// five times faster once the load has fallen (the speed set between two advances): the peak,
+/// the work and the failure modes on both backends.
+#[test]
+fn the_notched_beam_calibrates_on_the_gpu_as_on_the_cpu() {
+    use breakwater::validation::bending::{notched_beam_on, BeamLoading};
+    if !gpu_available(true) {
+        return;
+    }
+    let m = breakwater::physics::concrete::Material::default();
+    let loading = BeamLoading {
+        v0: 0.1,
+        v_post: 0.5,
+        deflection_end: 6e-4,
+    };
+    let run = |be| notched_beam_on(&m, 0.2, 0.05, ("random", 1), loading, be).unwrap();
+    let (c, g) = (run(Backend::Cpu), run(Backend::Gpu));
+    let d = [
+        rel_diff(c.peak.0, g.peak.0),
+        rel_diff(c.work, g.work),
+        rel_diff(c.nominal_strength, g.nominal_strength),
+    ];
+    eprintln!("notched beam: peak {:.6e} / {:.6e} N, work {:.6e} / {:.6e} J, modes {:?} / {:?} (CPU / GPU): differences {}", c.peak.0, g.peak.0, c.work, g.work, c.modes, g.modes, sci(&d));
+    assert!(
+        d[0] < BEAM_BOUND[0] && d[1] < BEAM_BOUND[1] && d[2] < BEAM_BOUND[2],
+        "{d:?}"
+    );
+    // The load fell below 80 % of the peak with bonds failed: the loader's speed was switched.
+    let last = c.curve.last().unwrap().1;
+    assert!(
+        last < 0.8 * c.peak.0 && c.modes[3] > 0,
+        "{last} of {}",
+        c.peak.0
+    );
+    assert_eq!(c.modes, g.modes);
+}
+
+/// Bounds on the relative differences, in the order each test lists them. Measured on lavapipe
+/// (2026-12-19): the bar's modulus 9.3e-16, its peak and work 0 (the sums agree to the last
+/// bit), so 1e-13; the disc's peak 6.0e-12 and first strip failure 4.0e-12, and the same
+/// failed bonds; the beam's peak 6.6e-12, work 5.5e-12, nominal strength 6.6e-12.
+const TENSION_BOUND: [f64; 3] = [1e-13, 1e-13, 1e-13];
+const SPLITTING_BOUND: [f64; 3] = [5e-11, 4e-11, 1e-15];
+const BEAM_BOUND: [f64; 3] = [5e-11, 5e-11, 5e-11];

@@ -17,7 +17,6 @@ const R: f64 = 0.1;
 const M: f64 = 10.0;
 const V: f64 = 2.0; // closing speed
 
-
 /// The bound on the peak force against Hertz, relative: measured 6.8e-9 to 6.7e-8 over every
 /// case here on both backends (2026-12-19, the GPU on lavapipe).
 const PEAK_BOUND: f64 = 5e-7;

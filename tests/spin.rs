@@ -170,9 +170,14 @@ fn the_gpu_tumbles_like_the_cpu() {
         bond = bond.max((g.bond_elastic / c.bond_elastic - 1.0).abs());
         dissipated = dissipated.max((g.remainder / c.remainder - 1.0).abs());
     }
-    eprintln!("GPU against CPU: bond energy to {bond:.2e}, dissipated remainder to {dissipated:.2e}");
+    eprintln!(
+        "GPU against CPU: bond energy to {bond:.2e}, dissipated remainder to {dissipated:.2e}"
+    );
     assert!(bond < BOND_BOUND, "bond energy differs by {bond:.3e}");
-    assert!(dissipated < DISSIPATED_BOUND, "remainder differs by {dissipated:.3e}");
+    assert!(
+        dissipated < DISSIPATED_BOUND,
+        "remainder differs by {dissipated:.3e}"
+    );
     assert!(gpu.worst_remainder() > -1e-9);
 }
 

@@ -4,7 +4,7 @@
 
 use crate::driver::Precision;
 use crate::engine::gpu::{GpuEngine, GpuReal};
-use crate::engine::{Engine, EngineError, Simulator, StageTimers};
+use crate::engine::{advance_uninterrupted, Engine, EngineError, Simulator, StageTimers, Until};
 use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::real::Real;
 use crate::scene::{BodySpec, PlaneSpec, Scene};
@@ -224,16 +224,21 @@ fn timed_cpu<T: Real>(
     if let Some(l) = load {
         e.add_load(l.clone())?;
     }
-    for _ in 0..10 {
-        e.step()?;
-    }
+    advance_uninterrupted(&mut e, Until::Steps(10), None)?;
     let before = e.timers();
-    let mut intact = 0usize;
+    // The intact bonds summed over the steps' starts, for the bond-steps: the count before the
+    // first, then after each but the last.
+    let mut intact = if steps > 0 { e.n_intact_bonds() } else { 0 };
     let t0 = std::time::Instant::now();
-    for _ in 0..steps {
-        intact += e.n_intact_bonds();
-        e.step()?;
-    }
+    let mut counted = 0u64;
+    let mut count = |s: &dyn Simulator<T>| {
+        counted += 1;
+        if counted < steps {
+            intact += s.n_bonds() - s.bond_counts().1;
+        }
+        true
+    };
+    advance_uninterrupted(&mut e, Until::Steps(steps), Some(&mut count))?;
     let total = t0.elapsed().as_secs_f64();
     let after = e.timers();
     let diff = StageTimers {
@@ -272,7 +277,7 @@ fn timed_gpu<T: GpuReal>(
     if let Some(l) = load {
         g.add_load(l.clone())?;
     }
-    g.steps(10)?;
+    advance_uninterrupted(&mut g, Until::Steps(10), None)?;
     // Batched rate: all steps in few command buffers, no synchronisation between stages; the
     // intact bonds are counted per batch (the counters are read back after each).
     let t0 = std::time::Instant::now();
@@ -280,7 +285,7 @@ fn timed_gpu<T: GpuReal>(
     while left > 0 {
         let k = left.min(g.batch as u64);
         intact += g.n_intact_bonds() * k as usize;
-        g.steps(k)?;
+        advance_uninterrupted(&mut g, Until::Steps(k), None)?;
         left -= k;
     }
     let total = t0.elapsed().as_secs_f64();

@@ -29,14 +29,11 @@
 //! as one partner among others.
 
 use super::{Partner, SignalSpec, WindowInput};
-use crate::engine::{SimSnapshot, Simulator};
+use crate::engine::{advance_uninterrupted, Advanced, SimSnapshot, Simulator, StepObserver, Until};
 use crate::loads::wave::WaveLoad;
 use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::physics::goda::GodaPressure;
 use crate::real::Real;
-
-/// A study's step observer as the DEM partner calls it: false ends the run.
-pub type AfterStep<'a, T> = dyn FnMut(&dyn Simulator<T>) -> bool + 'a;
 
 /// The wave the DEM partner takes as a profile.
 #[derive(Clone, Debug)]
@@ -152,7 +149,7 @@ impl<T: Real> DemPartner<T> {
     }
 
     /// The engine, to change (between windows).
-    pub fn sim_mut(&mut self) -> &mut dyn Simulator<T> {
+    pub fn sim_mut(&mut self) -> &mut (dyn Simulator<T> + 'static) {
         &mut *self.sim
     }
 
@@ -373,14 +370,6 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         Ok(false)
     }
 
-    fn as_any(&self) -> Option<&dyn std::any::Any> {
-        Some(self)
-    }
-
-    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
-        Some(self)
-    }
-
     fn can_save(&self) -> bool {
         true
     }
@@ -411,14 +400,14 @@ impl<T: Real + 'static> DemPartner<T> {
         self.ended
     }
 
-    /// [`Partner::do_step`], with `after_step` called after every engine step (a study's
-    /// observer); once it returns false it is called no more, the window is finished and
+    /// [`Partner::do_step`], with `observer` (a study's) called after every engine step; once
+    /// it returns false it is called no more, the window is finished and
     /// [`DemPartner::ended`] says so.
-    pub fn step_observed(
+    pub fn step_observed<'o>(
         &mut self,
         t: f64,
         h: f64,
-        after_step: Option<&mut AfterStep<T>>,
+        observer: Option<&mut (dyn StepObserver<T> + 'o)>,
     ) -> Result<(), String> {
         if !crate::engine::reached(self.sim.time(), t) {
             return Err(format!(
@@ -447,18 +436,14 @@ impl<T: Real + 'static> DemPartner<T> {
                     .map_err(|e| e.to_string())?;
             }
         }
-        match after_step {
-            Some(obs) if !self.ended => {
-                while !crate::engine::reached(self.sim.time(), t + h) {
-                    self.sim.step_toward(t + h).map_err(|e| e.to_string())?;
-                    if !obs(&*self.sim) {
-                        self.ended = true;
-                        break;
-                    }
-                }
-                self.sim.advance_to(t + h).map_err(|e| e.to_string())?;
-            }
-            _ => self.sim.advance_to(t + h).map_err(|e| e.to_string())?,
+        let end = Until::Time(t + h);
+        let observer = observer.filter(|_| !self.ended);
+        if advance_uninterrupted(&mut *self.sim, end, observer).map_err(|e| e.to_string())?
+            == Advanced::Ended
+        {
+            // The rest of the window unobserved.
+            self.ended = true;
+            advance_uninterrupted(&mut *self.sim, end, None).map_err(|e| e.to_string())?;
         }
         // The outputs once, at the window's end (booked as the DEM's time, not the master's).
         self.outputs_now = Some(self.outputs_at(t + h));

@@ -144,15 +144,6 @@ pub trait Partner {
     ) -> Result<bool, String> {
         Ok(false)
     }
-    /// The partner as `Any`, for a caller that knows its type (to read an engine back after a
-    /// run); None by default.
-    fn as_any(&self) -> Option<&dyn std::any::Any> {
-        None
-    }
-    /// The partner as mutable `Any` (see [`Partner::as_any`]).
-    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
-        None
-    }
     /// Whether [`Partner::save`] and [`Partner::restore`] work (iterated coupling needs them).
     fn can_save(&self) -> bool {
         false
@@ -164,6 +155,70 @@ pub trait Partner {
     /// Goes back to the state last saved.
     fn restore(&mut self) -> Result<(), String> {
         Err("this partner cannot restore a state".into())
+    }
+}
+
+/// A partner the master steps and its owner keeps reading between windows (the run's DEM
+/// partner, whose engine the run records): the master holds this handle, the owner another
+/// clone of `Rc`, so neither has to find the partner's type again.
+pub struct Shared<P: Partner> {
+    partner: std::rc::Rc<std::cell::RefCell<P>>,
+    name: String,
+}
+
+impl<P: Partner> Shared<P> {
+    /// A handle on `partner` for the master.
+    pub fn new(partner: &std::rc::Rc<std::cell::RefCell<P>>) -> Self {
+        let name = partner.borrow().name().to_string();
+        Shared {
+            partner: partner.clone(),
+            name,
+        }
+    }
+}
+
+impl<P: Partner> Partner for Shared<P> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn inputs(&self) -> Vec<SignalSpec> {
+        self.partner.borrow().inputs()
+    }
+    fn outputs(&self) -> Vec<SignalSpec> {
+        self.partner.borrow().outputs()
+    }
+    fn set_input(&mut self, index: usize, input: &WindowInput) -> Result<(), String> {
+        self.partner.borrow_mut().set_input(index, input)
+    }
+    fn holds_inputs(&self) -> bool {
+        self.partner.borrow().holds_inputs()
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.partner.borrow_mut().do_step(t, h)
+    }
+    fn output(&self, index: usize) -> Vec<f64> {
+        self.partner.borrow().output(index)
+    }
+    fn output_schedule(&self, index: usize) -> Option<crate::loads::Schedule> {
+        self.partner.borrow().output_schedule(index)
+    }
+    fn set_input_schedule(
+        &mut self,
+        index: usize,
+        schedule: &crate::loads::Schedule,
+    ) -> Result<bool, String> {
+        self.partner
+            .borrow_mut()
+            .set_input_schedule(index, schedule)
+    }
+    fn can_save(&self) -> bool {
+        self.partner.borrow().can_save()
+    }
+    fn save(&mut self) -> Result<(), String> {
+        self.partner.borrow_mut().save()
+    }
+    fn restore(&mut self) -> Result<(), String> {
+        self.partner.borrow_mut().restore()
     }
 }
 

@@ -11,19 +11,23 @@ use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
 use crate::cosim::fmu::{FmuPartner, FmuSpec};
 use crate::cosim::openfoam::{OpenFoamPartner, OpenFoamSpec, PressureKind};
-use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner};
+use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared};
 use crate::engine::gpu::GpuReal;
 use crate::engine::Simulator;
 use crate::output::netcdf::{ExchangeSignal, NcWriter};
 use crate::scene::cosim::{CosimSpec, DEM};
 use crate::scene::Scene;
 use crate::setup::Built;
+use std::cell::{RefCell, RefMut};
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 
-/// The master of a run and where its DEM partner is.
-pub struct CosimRun {
+/// The master of a run and its DEM partner (the master steps it through a [`Shared`] handle;
+/// the run reads its engine between windows through this one).
+pub struct CosimRun<T: GpuReal> {
     master: Master,
-    dem: usize,
+    dem: Rc<RefCell<DemPartner<T>>>,
+    dem_index: usize,
     window: f64,
 }
 
@@ -40,7 +44,7 @@ pub fn build<T: GpuReal>(
     opts: &super::RunOptions,
     resumed: bool,
     sim: Box<dyn Simulator<T>>,
-) -> Result<CosimRun, RunError> {
+) -> Result<CosimRun<T>, RunError> {
     let (scene_file, out, checkpoint_every) = (
         opts.scene_file.as_str(),
         opts.out.as_deref(),
@@ -78,7 +82,9 @@ pub fn build<T: GpuReal>(
         }
         None => None,
     };
-    let dem = DemPartner::new(DEM, sim, dem_wave, dem_wall).map_err(setup)?;
+    let dem = Rc::new(RefCell::new(
+        DemPartner::new(DEM, sim, dem_wave, dem_wall).map_err(setup)?,
+    ));
     let mut partners: Vec<Box<dyn Partner>> = Vec::new();
     if let Some(name) = &spec.goda {
         let (w, _) = wave.ok_or_else(|| setup("goda needs [wave]"))?;
@@ -172,7 +178,7 @@ pub fn build<T: GpuReal>(
         partners.push(Box::new(p));
     }
     let dem_index = partners.len();
-    partners.push(Box::new(dem));
+    partners.push(Box::new(Shared::new(&dem)));
     let ordering = match spec.ordering.as_str() {
         "jacobi" => Ordering::Jacobi,
         _ => Ordering::GaussSeidel,
@@ -196,37 +202,21 @@ pub fn build<T: GpuReal>(
     }
     Ok(CosimRun {
         master,
-        dem: dem_index,
+        dem,
+        dem_index,
         window: spec.window,
     })
 }
 
-impl CosimRun {
-    /// The engine inside the DEM partner.
-    pub fn sim<T: GpuReal>(&self) -> &dyn Simulator<T> {
-        self.dem_partner::<T>().sim()
-    }
-
-    fn dem_partner<T: GpuReal>(&self) -> &DemPartner<T> {
-        self.master.partners()[self.dem]
-            .as_any()
-            .and_then(|a| a.downcast_ref::<DemPartner<T>>())
-            .expect("the DEM partner is where it was put")
+impl<T: GpuReal> CosimRun<T> {
+    /// The engine inside the DEM partner, to read or change between windows.
+    pub fn sim_mut(&mut self) -> RefMut<'_, dyn Simulator<T>> {
+        RefMut::map(self.dem.borrow_mut(), |d| d.sim_mut())
     }
 
     /// The work the partners did on the particles so far (the moved wall's) \[J\].
-    pub fn coupled_work<T: GpuReal>(&self) -> f64 {
-        self.dem_partner::<T>().wall_work()
-    }
-
-    /// The engine inside the DEM partner, to change between windows.
-    pub fn sim_mut<T: GpuReal>(&mut self) -> &mut dyn Simulator<T> {
-        self.master
-            .partner_mut(self.dem)
-            .as_any_mut()
-            .and_then(|a| a.downcast_mut::<DemPartner<T>>())
-            .expect("the DEM partner is where it was put")
-            .sim_mut()
+    pub fn coupled_work(&self) -> f64 {
+        self.dem.borrow().wall_work()
     }
 
     /// The recorded signals for the NetCDF output: one per connection, then every partner
@@ -291,7 +281,7 @@ impl CosimRun {
     /// Advances window by window to `t`, recording each window's exchanged values in `nc`,
     /// with `observer` (a study's) called after every DEM step; returns `Ok(false)` at the
     /// first window end after `stop` is set.
-    pub fn advance_to<'o, T: GpuReal>(
+    pub fn advance_to<'o>(
         &mut self,
         t: f64,
         stop: &AtomicBool,
@@ -309,16 +299,14 @@ impl CosimRun {
             } else {
                 next
             };
-            let dem = self.dem;
+            let (dem, index) = (self.dem.clone(), self.dem_index);
             let r = match observer.as_mut() {
                 None => self.master.run_to(next),
-                Some(obs) => self.master.run_to_with(next, &mut |p, partner, t, h| {
-                    (p == dem).then(|| {
-                        let d = partner
-                            .as_any_mut()
-                            .and_then(|a| a.downcast_mut::<DemPartner<T>>())
-                            .expect("the DEM partner is where it was put");
-                        d.step_observed(t, h, Some(&mut |sim| obs.after_step(sim)))
+                // The DEM partner's windows observed; the master's handle on it is not used.
+                Some(obs) => self.master.run_to_with(next, &mut |p, _, t, h| {
+                    (p == index).then(|| {
+                        let obs: &mut dyn super::StepObserver<T> = &mut **obs;
+                        dem.borrow_mut().step_observed(t, h, Some(obs))
                     })
                 }),
             };
@@ -331,8 +319,8 @@ impl CosimRun {
     }
 
     /// Whether a step observer asked the run to end (it ends at that window's end).
-    pub fn ended<T: GpuReal>(&self) -> bool {
-        self.dem_partner::<T>().ended()
+    pub fn ended(&self) -> bool {
+        self.dem.borrow().ended()
     }
 
     /// Where the wall time went, the windows and (iterated coupling) the passes.

@@ -3,7 +3,9 @@
 //! written once against [`Simulator`] and working on both backends.
 
 use crate::engine::gpu::GpuReal;
-use crate::engine::{self, Backend, BlockFrame, Energy, EngineError, SimSnapshot, Simulator};
+use crate::engine::{
+    self, Advanced, Backend, BlockFrame, Energy, EngineError, SimSnapshot, Simulator, Until,
+};
 use crate::output::csv::{CsvSeries, Row};
 use crate::output::folder::{Claim, Mode};
 use crate::output::netcdf::{Frame, NcHeader, NcWriter, SeriesRecord};
@@ -314,18 +316,12 @@ pub fn run(scene: &Scene, built: &Built, opts: &RunOptions) -> Result<Summary, R
     })
 }
 
-/// A study's view of a run beyond the driver's records: called after every step (a peak force
-/// sampled per step, a verdict every millisecond) and once at the end. With an observer the
-/// driver steps one step at a time (on the GPU a read-back per step, if the observer reads the
-/// state); without one it advances from record to record.
-pub trait StepObserver<T: Real> {
-    /// After every step; `false` ends the run at this step (its last record and the summary
-    /// are written as at the end time).
-    fn after_step(&mut self, sim: &dyn Simulator<T>) -> bool;
-
-    /// Once, after the last step and record.
-    fn finish(&mut self, _sim: &dyn Simulator<T>) {}
-}
+/// A study's view of a run beyond the driver's records (a peak force sampled per step, a
+/// verdict every millisecond): the engine's one observer trait. With an observer the driver
+/// steps one step at a time (on the GPU a read-back per step, if the observer reads the state);
+/// without one it advances from record to record. `false` from `after_step` ends the run at
+/// that step (its last record and the summary are written as at the end time).
+pub use crate::engine::StepObserver;
 
 /// Runs a built scene in f64 with `observer` called after every step (see [`StepObserver`]);
 /// the outputs, interruption and summary are those of [`run`].
@@ -834,34 +830,28 @@ fn run_typed<T: GpuReal>(
     for (k, t) in times.from(k0) {
         // An interrupt is honoured at every record too, also where a window takes no step.
         let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
-        let reached = match (&mut stepper, observer.as_mut()) {
+        let reached = match (&mut stepper, observer.as_deref_mut()) {
             _ if interrupted => false,
             (Stepper::Cosim(c), obs) => {
-                let go_on = c.advance_to(t, stop, &mut nc, obs.map(|o| &mut **o))?;
-                ended |= c.ended::<T>();
+                let go_on = c.advance_to(t, stop, &mut nc, obs)?;
+                ended |= c.ended();
                 go_on
             }
-            (Stepper::Direct(sim), None) => sim.advance_to_or_stop(t, stop)?,
-            (Stepper::Direct(sim), Some(obs)) => {
-                let mut go_on = true;
-                while go_on && !engine::reached(sim.time(), t) {
-                    if stop.load(std::sync::atomic::Ordering::Relaxed) {
-                        go_on = false;
-                        break;
-                    }
-                    sim.step_toward(t)?;
-                    if !obs.after_step(&**sim) {
+            (Stepper::Direct(sim), obs) => {
+                match engine::advance(&mut **sim, Until::Time(t), stop, obs)? {
+                    Advanced::Reached => true,
+                    Advanced::Stopped => false,
+                    Advanced::Ended => {
                         ended = true;
-                        break;
+                        true
                     }
                 }
-                go_on
             }
         };
         // Work the partners did on the particles (a moved wall's), for the energy books.
         let coupled = matches!(stepper, Stepper::Cosim(_));
         let coupled_work = stepper.coupled_work();
-        let sim = stepper.sim();
+        let mut sim = stepper.sim();
         // The previous record's energy: from this window's first step, or, if the window took
         // no step (an interrupt at once), read now at the record's own time.
         if let Some(record) = pending.take() {
@@ -875,8 +865,7 @@ fn run_typed<T: GpuReal>(
             records_written += 1;
         }
         if !reached {
-            let cosim = matches!(stepper, Stepper::Cosim(_));
-            let sim = stepper.sim();
+            let cosim = coupled;
             if cosim {
                 // No checkpoint now (a fluid partner has no fields at this time): the outputs
                 // so far are kept, flushed; the last periodic checkpoint, if any, stands.
@@ -1004,7 +993,7 @@ fn run_typed<T: GpuReal>(
 /// the engine in its DEM partner.
 enum Stepper<T: GpuReal> {
     Direct(Box<dyn Simulator<T>>),
-    Cosim(cosim::CosimRun),
+    Cosim(cosim::CosimRun<T>),
 }
 
 impl<T: GpuReal> Stepper<T> {
@@ -1012,14 +1001,39 @@ impl<T: GpuReal> Stepper<T> {
     fn coupled_work(&self) -> f64 {
         match self {
             Stepper::Direct(_) => 0.0,
-            Stepper::Cosim(c) => c.coupled_work::<T>(),
+            Stepper::Cosim(c) => c.coupled_work(),
         }
     }
 
-    fn sim(&mut self) -> &mut dyn Simulator<T> {
+    fn sim(&mut self) -> SimRef<'_, T> {
         match self {
-            Stepper::Direct(s) => &mut **s,
-            Stepper::Cosim(c) => c.sim_mut::<T>(),
+            Stepper::Direct(s) => SimRef::Direct(&mut **s),
+            Stepper::Cosim(c) => SimRef::Cosim(c.sim_mut()),
+        }
+    }
+}
+
+/// The engine of a [`Stepper`], borrowed: the run's own, or the DEM partner's.
+enum SimRef<'a, T: GpuReal> {
+    Direct(&'a mut dyn Simulator<T>),
+    Cosim(std::cell::RefMut<'a, dyn Simulator<T>>),
+}
+
+impl<'a, T: GpuReal> std::ops::Deref for SimRef<'a, T> {
+    type Target = dyn Simulator<T> + 'a;
+    fn deref(&self) -> &Self::Target {
+        match self {
+            SimRef::Direct(s) => &**s,
+            SimRef::Cosim(s) => &**s,
+        }
+    }
+}
+
+impl<T: GpuReal> std::ops::DerefMut for SimRef<'_, T> {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        match self {
+            SimRef::Direct(s) => &mut **s,
+            SimRef::Cosim(s) => &mut **s,
         }
     }
 }

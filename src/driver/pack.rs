@@ -118,7 +118,8 @@ pub fn pack(s: &Scene, file: &str, opts: PackOptions) -> Result<PackResult, Stri
         let mut quiet_since: Option<f64> = None;
         while *t < until {
             *t = (*t + opts.window).min(until);
-            sim.advance_to(*t).map_err(|e: EngineError| e.to_string())?;
+            engine::advance_uninterrupted(&mut **sim, engine::Until::Time(*t), None)
+                .map_err(|e: EngineError| e.to_string())?;
             *specific = sim.energy().map_err(|e| e.to_string())?.kinetic / block_mass;
             // The blocks start at rest in the air: the first half second is never "at rest".
             if *t - start >= 0.5 && *specific < opts.rest_energy {

@@ -26,6 +26,7 @@ pub mod prepared;
 pub mod simulator;
 pub mod snapshot;
 pub mod state;
+pub mod stepping;
 pub mod timers;
 
 pub use blocks::{BlockFrame, BlockState};
@@ -34,6 +35,7 @@ pub use error::EngineError;
 pub use model::{BondMode, ClumpInit, DtControl, Effects, Model, ParticleInit, Wall};
 pub use simulator::{reached, Backend, BodyContact, SimSnapshot, Simulator};
 pub use state::StateView;
+pub use stepping::{advance, advance_uninterrupted, Advanced, StepObserver, Until};
 pub use timers::StageTimers;
 
 /// Which condition limited a time step.

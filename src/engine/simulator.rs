@@ -160,6 +160,10 @@ pub trait Simulator<T: Real> {
     /// restores its point.
     fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError>;
 
+    /// Sets the velocity \[m/s\] of kinematic (fixed) particles from the next step on: a test
+    /// machine's loader changing its speed. A particle that is not fixed is an error.
+    fn set_velocities(&mut self, particles: &[usize], v: [f64; 3]) -> Result<(), EngineError>;
+
     /// Sets a plain external force per particle \[N\], applied from the next step on until
     /// set again (loads come on top).
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError>;
@@ -228,6 +232,32 @@ pub(crate) fn check_wall_point(
         return Err(EngineError::Load(format!(
             "wall {index}'s new point {point:?} is not finite"
         )));
+    }
+    Ok(())
+}
+
+/// Checks a velocity change of kinematic particles (both backends): each index exists and is
+/// fixed (`fixed(i)`), and the velocity is finite.
+pub(crate) fn check_kinematic(
+    particles: &[usize],
+    n: usize,
+    fixed: impl Fn(usize) -> bool,
+    v: [f64; 3],
+) -> Result<(), EngineError> {
+    if v.iter().any(|c| !c.is_finite()) {
+        return Err(EngineError::Load(format!("velocity {v:?} is not finite")));
+    }
+    for &i in particles {
+        if i >= n {
+            return Err(EngineError::Load(format!(
+                "particle {i} does not exist (the model has {n})"
+            )));
+        }
+        if !fixed(i) {
+            return Err(EngineError::Load(format!(
+                "particle {i} is not fixed: only a kinematic particle moves at a set velocity"
+            )));
+        }
     }
     Ok(())
 }

@@ -294,6 +294,16 @@ impl WaveLoad {
     }
 }
 
+/// Goda's profile as a load table over z relative to the SWL (exact: the profile is piecewise
+/// linear between its corners, `GodaPressure::profile_points`).
+fn profile_table(p: &crate::physics::goda::GodaPressure) -> super::Table {
+    let (x, y) = p.profile_points();
+    super::Table {
+        x: x.to_vec(),
+        y: y.to_vec(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -355,15 +365,5 @@ mod tests {
         assert_eq!(bad(&|w| w.direction = [1.0, 0.0, 0.5]), "direction");
         assert_eq!(bad(&|w| w.goda.d = 12.0), "goda");
         assert_eq!(bad(&|w| w.cell = Some(-1.0)), "cell");
-    }
-}
-
-/// Goda's profile as a load table over z relative to the SWL (exact: the profile is piecewise
-/// linear between its corners, `GodaPressure::profile_points`).
-fn profile_table(p: &crate::physics::goda::GodaPressure) -> super::Table {
-    let (x, y) = p.profile_points();
-    super::Table {
-        x: x.to_vec(),
-        y: y.to_vec(),
     }
 }

@@ -15,8 +15,6 @@ use crate::physics::concrete::{weibull_strength_factor, Material};
 use crate::real::{mat_vec, rotation_matrix};
 use crate::scene::*;
 
-#[cfg(test)]
-mod engine_checks;
 pub mod estimate;
 
 /// What `build` reports per body.

@@ -15,7 +15,7 @@
 //! separated (P back below 1 % of its peak after the peak) or the end deflection, over the
 //! ligament b (h - a0), is the work of fracture G_F.
 
-use crate::engine::{Engine, Simulator};
+use crate::engine::{advance_uninterrupted, build, Backend, Simulator, Until};
 use crate::physics::concrete::Material;
 
 /// What a beam test gives.
@@ -140,6 +140,18 @@ pub fn notched_beam_with(
     seed: u64,
     loading: BeamLoading,
 ) -> Result<BendingResult, String> {
+    notched_beam_on(material, h, d, (packing, seed), loading, Backend::Cpu)
+}
+
+/// [`notched_beam_with`] on `backend`, the beam filled as (packing, seed).
+pub fn notched_beam_on(
+    material: &Material,
+    h: f64,
+    d: f64,
+    (packing, seed): (&str, u64),
+    loading: BeamLoading,
+    backend: Backend,
+) -> Result<BendingResult, String> {
     let BeamLoading {
         v0,
         v_post,
@@ -208,7 +220,7 @@ pub fn notched_beam_with(
         return Err("notched beam: no loading particles; use smaller particles".into());
     }
     let n_beam = model.particles.len() - 2 * rows;
-    let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
+    let mut e = build::<f64>(&model, backend).map_err(|e| e.to_string())?;
     let (mut peak, mut work, mut t_last) = ((0.0_f64, 0.0_f64), 0.0, 0.0);
     let mut separated = false;
     let mut curve = Vec::new();
@@ -229,51 +241,63 @@ pub fn notched_beam_with(
         }
     };
     let (mut v, mut deflection, mut p_end) = (v0, 0.0, 0.0);
-    while deflection < deflection_end {
-        e.step().map_err(|e| e.to_string())?;
-        let t = e.time();
-        deflection += v * (t - t_last);
-        let st = e.state();
-        // The beam pushes the loader up (+z) and the rollers down: the load is the rollers'
-        // reaction (free of the beam's inertia before it reaches them); the work is the
-        // loader's force times its speed.
-        let p_load = -(n_beam..st.force.len())
-            .map(|i| st.force[i][2])
-            .sum::<f64>();
-        let p_loader = loader.iter().map(|&i| st.force[i][2]).sum::<f64>();
-        p_end = p_load;
-        work += p_loader * v * (t - t_last);
-        t_last = t;
-        if p_load > 0.0 && touch.is_none() {
-            touch = Some(deflection);
-        }
-        if p_load > peak.0 {
-            peak = (p_load, deflection);
-        }
-        if deflection >= next_sample {
-            curve.push((deflection, p_load));
-            next_sample += deflection_end / 400.0;
-        }
-        if damage_after_peak.is_none() && p_load < 0.95 * peak.0 && e.bond_counts().0 > 0 {
-            let mut a = [0.0; 4];
-            for c in crate::engine::cracks::bond_cracks(&st, &model) {
-                a[region(c.position)] += c.area;
+    // The loader's speed changes between two advances (the observer ends one to ask for it).
+    let mut going = deflection < deflection_end;
+    while going {
+        let mut switch_speed = false;
+        let mut probe = |e: &dyn Simulator<f64>| -> bool {
+            let t = e.time();
+            deflection += v * (t - t_last);
+            let st = e.state();
+            // The beam pushes the loader up (+z) and the rollers down: the load is the rollers'
+            // reaction (free of the beam's inertia before it reaches them); the work is the
+            // loader's force times its speed.
+            let p_load = -(n_beam..st.force.len())
+                .map(|i| st.force[i][2])
+                .sum::<f64>();
+            let p_loader = loader.iter().map(|&i| st.force[i][2]).sum::<f64>();
+            p_end = p_load;
+            work += p_loader * v * (t - t_last);
+            t_last = t;
+            if p_load > 0.0 && touch.is_none() {
+                touch = Some(deflection);
             }
-            damage_after_peak = Some(a);
-        }
-        if v != v_post && p_load < 0.8 * peak.0 && e.bond_counts().0 > 0 {
-            v = v_post;
-            for &i in &loader {
-                e.p.v[i] = [0.0, 0.0, -v];
+            if p_load > peak.0 {
+                peak = (p_load, deflection);
             }
-        }
-        if let Some(tc) = touch {
-            let (dl, dl_peak) = (deflection - tc, peak.1 - tc);
-            // (A bounce at the first touch also drops the load: a separation needs broken bonds.)
-            if dl > 3.0 * dl_peak && p_load < 0.01 * peak.0 && e.bond_counts().1 > 0 {
-                separated = true;
-                break;
+            if deflection >= next_sample {
+                curve.push((deflection, p_load));
+                next_sample += deflection_end / 400.0;
             }
+            if damage_after_peak.is_none() && p_load < 0.95 * peak.0 && e.bond_counts().0 > 0 {
+                let mut a = [0.0; 4];
+                for c in crate::engine::cracks::bond_cracks(&st, &model) {
+                    a[region(c.position)] += c.area;
+                }
+                damage_after_peak = Some(a);
+            }
+            if v != v_post && p_load < 0.8 * peak.0 && e.bond_counts().0 > 0 {
+                v = v_post;
+                switch_speed = true;
+            }
+            if let Some(tc) = touch {
+                let (dl, dl_peak) = (deflection - tc, peak.1 - tc);
+                // (A bounce at the first touch also drops the load: a separation needs broken bonds.)
+                if dl > 3.0 * dl_peak && p_load < 0.01 * peak.0 && e.bond_counts().1 > 0 {
+                    separated = true;
+                    return false;
+                }
+            }
+            !switch_speed && deflection < deflection_end
+        };
+        advance_uninterrupted(&mut *e, Until::Observed, Some(&mut probe))
+            .map_err(|e| e.to_string())?;
+        going = false;
+        if switch_speed {
+            // The new speed from the next step on, then on as before.
+            e.set_velocities(&loader, [0.0, 0.0, -v])
+                .map_err(|e| e.to_string())?;
+            going = !separated && deflection < deflection_end;
         }
     }
     let ligament = b * (h - a0);
@@ -289,7 +313,7 @@ pub fn notched_beam_with(
             }
         }
     }
-    let en = crate::engine::Simulator::energy(&e).map_err(|e| e.to_string())?;
+    let en = e.energy().map_err(|e| e.to_string())?;
     at_end.kinetic = en.kinetic;
     at_end.elastic = en.bond_elastic + en.contact_elastic;
     Ok(BendingResult {

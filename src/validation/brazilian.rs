@@ -11,7 +11,7 @@
 //! the disc's extreme x, moving towards each other at v0 each. P: the force the disc pushes back
 //! on one strip. Ends when P falls below 1 % of its peak after the peak (split) or at `t_end`.
 
-use crate::engine::{Engine, Simulator};
+use crate::engine::{advance_uninterrupted, build, Backend, Simulator, Until};
 use crate::physics::bond::status;
 use crate::physics::concrete::Material;
 
@@ -63,6 +63,24 @@ pub fn splitting_test(
     t_end: f64,
     strip: f64,
 ) -> Result<SplittingResult, String> {
+    splitting_test_on(
+        material,
+        (diameter, length, d),
+        (packing, seed),
+        (v0, t_end, strip),
+        Backend::Cpu,
+    )
+}
+
+/// [`splitting_test`] on `backend`: the disc's (diameter, length, particle diameter), its
+/// (packing, seed), the strips' (speed, end time, relative width).
+pub fn splitting_test_on(
+    material: &Material,
+    (diameter, length, d): (f64, f64, f64),
+    (packing, seed): (&str, u64),
+    (v0, t_end, strip): (f64, f64, f64),
+    backend: Backend,
+) -> Result<SplittingResult, String> {
     if !(0.0..1.0).contains(&strip) {
         return Err(format!(
             "splitting test: the strip's relative width b / D must lie in [0, 1), got {strip}"
@@ -101,7 +119,7 @@ pub fn splitting_test(
     if right.is_empty() {
         return Err("splitting test: no loading particles; use smaller particles".into());
     }
-    let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
+    let mut e = build::<f64>(&model, backend).map_err(|e| e.to_string())?;
     // Bonds by where their midpoint lies: the centre, near a strip (the other ones are watched
     // for nothing).
     let (centre, near_strip): (Vec<usize>, Vec<usize>) = {
@@ -128,12 +146,11 @@ pub fn splitting_test(
     let (mut centre_crack_load, mut strip_failure_load) = (None, None);
     let (mut peak, mut t_peak) = (0.0_f64, 0.0);
     let mut split = false;
-    while e.time() < t_end {
-        e.step().map_err(|e| e.to_string())?;
+    let mut probe = |e: &dyn Simulator<f64>| -> bool {
+        let st = e.state();
         // The disc pushes the right strip towards +x.
-        let p_load = right.iter().map(|&i| e.state().force[i][0]).sum::<f64>();
+        let p_load = right.iter().map(|&i| st.force[i][0]).sum::<f64>();
         if centre_crack_load.is_none() || strip_failure_load.is_none() {
-            let st = e.state();
             let bits = |k: &usize| st.bond_state[*k].status;
             if centre_crack_load.is_none()
                 && centre.iter().any(|k| bits(k) & status::FAILED_TENSION != 0)
@@ -152,8 +169,13 @@ pub fn splitting_test(
         }
         if peak > 0.0 && e.time() > 2.0 * t_peak && p_load < 0.01 * peak {
             split = true;
-            break;
+            return false;
         }
+        e.time() < t_end
+    };
+    if e.time() < t_end {
+        advance_uninterrupted(&mut *e, Until::Observed, Some(&mut probe))
+            .map_err(|e| e.to_string())?;
     }
     let (failed, _) = e.bond_counts();
     Ok(SplittingResult {

@@ -7,7 +7,7 @@
 //! normal to it): in uniaxial stress sigma(x) = rho Omega^2 (h^2 - x^2) / 2 along the half
 //! length h, the strain energy is U = 2 A rho^2 Omega^4 h^5 / (15 E) ([`spinning_bar_energy`]).
 
-use crate::engine::{build, Backend, EngineError};
+use crate::engine::{advance_uninterrupted, build, Backend, EngineError, Until};
 use crate::scene;
 
 /// One record of a spin run.
@@ -86,7 +86,11 @@ pub fn spin_run<T: crate::engine::gpu::GpuReal>(
         let e0 = e.energy()?;
         let mut out = Vec::with_capacity(records);
         for k in 1..=records {
-            e.advance_to(t_end * k as f64 / records as f64)?;
+            advance_uninterrupted(
+                &mut *e,
+                Until::Time(t_end * k as f64 / records as f64),
+                None,
+            )?;
             let en = e.energy()?;
             let counts = e.bond_counts();
             out.push(SpinRecord {

@@ -8,8 +8,7 @@
 //! module measures it.
 
 use super::regression::line_fit;
-use crate::engine::Engine;
-use crate::engine::Simulator;
+use crate::engine::{advance_uninterrupted, build, Backend, Simulator, Until};
 use crate::physics::concrete::Material;
 
 /// What a uniaxial test gives. Stresses and strains are signed, positive in tension.
@@ -96,6 +95,19 @@ pub fn uniaxial_test_with(
     v0: f64,
     t_end: f64,
 ) -> Result<UniaxialResult, String> {
+    uniaxial_test_on(material, size, d, bar, v0, t_end, Backend::Cpu)
+}
+
+/// [`uniaxial_test_with`] on `backend` (the calibration runs on the GPU as on the CPU).
+pub fn uniaxial_test_on(
+    material: &Material,
+    size: [f64; 3],
+    d: f64,
+    bar: Bar,
+    v0: f64,
+    t_end: f64,
+    backend: Backend,
+) -> Result<UniaxialResult, String> {
     let (angle, packing, axis) = match bar {
         Bar::Lattice(a) => (a, String::new(), 0),
         Bar::Random { axis, seed } => (
@@ -142,7 +154,7 @@ pub fn uniaxial_test_with(
         .filter(|&i| xs[i] > x_lo + 2.0 * d && xs[i] < x_hi - 2.0 * d)
         .collect();
     let area = size[1] * size[2];
-    let mut e = Engine::<f64>::new(&model).map_err(|e| e.to_string())?;
+    let mut e = build::<f64>(&model, backend).map_err(|e| e.to_string())?;
     let mut samples: Vec<(f64, f64)> = Vec::new();
     let (mut peak, mut modes_at_peak) = ((0.0_f64, 0.0_f64), [0usize; 4]);
     let mut elastic_at_peak = 0.0;
@@ -150,10 +162,12 @@ pub fn uniaxial_test_with(
     let mut t_next = 0.0;
     let (mut work, mut final_stress, mut t_last) = (0.0, 0.0, 0.0);
     let sample = 2e-5;
-    while e.time() < t_end {
-        e.step().map_err(|e| e.to_string())?;
+    let mut failure = None;
+    // A sample every `sample` seconds of the steps DetermineDt chooses, to the first step at or
+    // past t_end.
+    let mut probe = |e: &dyn Simulator<f64>| -> bool {
         if e.time() < t_next {
-            continue;
+            return e.time() < t_end;
         }
         t_next += sample;
         let st = e.state();
@@ -175,9 +189,22 @@ pub fn uniaxial_test_with(
         if stress.abs() > peak.0.abs() {
             peak = (stress, strain);
             modes_at_peak = modes;
-            let en = e.energy().map_err(|e| e.to_string())?;
-            elastic_at_peak = en.bond_elastic + en.contact_elastic;
+            match e.energy() {
+                Ok(en) => elastic_at_peak = en.bond_elastic + en.contact_elastic,
+                Err(err) => {
+                    failure = Some(err.to_string());
+                    return false;
+                }
+            }
         }
+        e.time() < t_end
+    };
+    if e.time() < t_end {
+        advance_uninterrupted(&mut *e, Until::Observed, Some(&mut probe))
+            .map_err(|e| e.to_string())?;
+    }
+    if let Some(err) = failure {
+        return Err(err);
     }
     // Least-squares slope of stress on strain over the elastic window.
     let window: Vec<&(f64, f64)> = samples

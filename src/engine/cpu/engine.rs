@@ -392,6 +392,20 @@ impl<T: Real> Simulator<T> for Engine<T> {
         Ok(())
     }
 
+    fn set_velocities(&mut self, particles: &[usize], v: [f64; 3]) -> Result<(), EngineError> {
+        let p = &self.p;
+        super::super::simulator::check_kinematic(
+            particles,
+            p.len(),
+            |i| p.inv_mass[i] == T::zero() && p.clump[i] == super::super::state::NO_CLUMP,
+            v,
+        )?;
+        for &i in particles {
+            self.p.v[i] = v.map(T::c);
+        }
+        Ok(())
+    }
+
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError> {
         if f.len() != self.p.len() {
             return Err(EngineError::Load(format!(

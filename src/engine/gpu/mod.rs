@@ -1097,6 +1097,24 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
         Ok(())
     }
 
+    fn set_velocities(&mut self, particles: &[usize], v: [f64; 3]) -> Result<(), EngineError> {
+        let p = &self.host.p;
+        super::simulator::check_kinematic(
+            particles,
+            self.n as usize,
+            |i| p.inv_mass[i] == T::zero() && p.clump[i] == super::state::NO_CLUMP,
+            v,
+        )?;
+        let row = v.map(T::c);
+        for &i in particles {
+            let offset = (3 * i * std::mem::size_of::<T>()) as u64;
+            self.ctx
+                .queue
+                .write_buffer(self.buf("vel"), offset, bytemuck::cast_slice(&row));
+        }
+        Ok(())
+    }
+
     fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError> {
         if f.len() != self.n as usize {
             return Err(EngineError::Load(format!(
