@@ -801,6 +801,37 @@ impl<T: GpuReal> GpuEngine<T> {
         Ok(())
     }
 
+    /// Runs the `apply_loads` kernel alone, so that `fapp` holds the applied force at the
+    /// current positions and time (the next step recomputes the same before it uses it). The
+    /// halt flags a finished advance leaves (the kernels skip their work while halted) are
+    /// lifted for the dispatch and put back.
+    fn evaluate_loads(&self) {
+        let slots = [SIMU_HALTED, SIMU_HALT_PENDING];
+        let words: Vec<u32> = self.read("simu", slots[0].max(slots[1]) + 1);
+        let q = &self.ctx.queue;
+        let set = |slot: usize, value: u32| {
+            q.write_buffer(
+                self.buf("simu"),
+                slot as u64 * 4,
+                bytemuck::cast_slice(&[value]),
+            )
+        };
+        for s in slots {
+            set(s, 0);
+        }
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_pipeline(&self.pipes.loads);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
+        q.submit([enc.finish()]);
+        for s in slots {
+            set(s, words[s]);
+        }
+    }
+
     /// Copies every read-write buffer into a new one (on the device).
     fn backup(&self) -> Vec<(usize, wgpu::Buffer)> {
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
@@ -1154,20 +1185,15 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
     }
 
     fn applied_forces(&self) -> Vec<V3<f64>> {
-        let f_ext = self.read3("fext");
-        let x = self.read3("pos");
-        let t = self.counters.time;
-        (0..self.n as usize)
-            .map(|i| {
-                let mut f = f_ext[i].map(|c| c.f64());
-                for l in &self.loads {
-                    let g = l.force(t, x[i][2].f64(), l.area[i]);
-                    for k in 0..3 {
-                        f[k] += g[k];
-                    }
-                }
-                f
-            })
+        // What the kernel computes, not a host recomputation: with loads, `apply_loads` runs
+        // alone at the current positions and time (as the next step's will); without, the
+        // applied force is the plain one, already in `fapp`.
+        if !self.loads.is_empty() {
+            self.evaluate_loads();
+        }
+        self.read3("fapp")
+            .into_iter()
+            .map(|f| f.map(|c| c.f64()))
             .collect()
     }
 
