@@ -1,7 +1,7 @@
 //! Rigid until loaded against deformable throughout, on a small breakwater: the same scene and
 //! seed (the same packing) run twice, once with every block bonded concrete from the start and
 //! once with `breakwater.deform_at`; the differences against their tolerances
-//! (`driver::fidelity`), the blocks that turned deformable, the steps, what limited dt, and the
+//! (`studies::fidelity`), the blocks that turned deformable, the steps, what limited dt, and the
 //! run times as medians of interleaved repeats.
 //!
 //!     cargo run --release --example adaptive_fidelity -- [--scene FILE] [--end T]
@@ -10,10 +10,10 @@
 //! Defaults: the built-in default scene (`breakwater run --default`), end 1.5 s (the loading
 //! pulse and half a second after it), deform_at 0.5, its own block resolution, 1 repeat, all
 //! threads. Exit code 1 if a difference exceeds its tolerance.
-use breakwater::driver::breakwater::{realisation, Realisation};
-use breakwater::driver::fidelity::Comparison;
 use breakwater::driver::{Precision, RunOptions};
 use breakwater::engine::Backend;
+use breakwater::studies::breakwater::{realisation, Realisation};
+use breakwater::studies::fidelity::Comparison;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -45,7 +45,7 @@ fn main() {
             .expect("a [breakwater] scene")
             .block_particles = Some(n.parse().unwrap());
     }
-    let raw = breakwater::driver::breakwater::unexpanded(&scene);
+    let raw = breakwater::studies::breakwater::unexpanded(&scene);
     let variant = |f: Option<f64>| {
         let mut s = raw.clone();
         s.breakwater

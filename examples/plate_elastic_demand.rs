@@ -9,8 +9,8 @@ use breakwater::engine::Simulator;
 use breakwater::engine::{BondMode, Engine};
 use breakwater::geometry::tetrapod::TetrapodDims;
 use breakwater::scene;
+use breakwater::studies::plate::{place_block, PlateFrame};
 use breakwater::validation::failure_mode::{in_cone, FailurePoint, PlateLoad};
-use breakwater::validation::plate::{place_block, PlateFrame};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

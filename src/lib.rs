@@ -25,4 +25,5 @@ pub mod physics;
 pub mod real;
 pub mod scene;
 pub mod setup;
+pub mod studies;
 pub mod validation;

@@ -1,8 +1,8 @@
 //! The breakwater's packing computation: deterministic from the seed, different between seeds,
 //! at rest at the end, and a run that starts from the packed state starts at rest.
 
-use breakwater::driver::pack::{pack, PackOptions};
 use breakwater::engine::{self, Backend};
+use breakwater::studies::pack::{pack, PackOptions};
 
 /// A small slice: 5t blocks of 60 particles, two tiers (one column at the crown), a 0.4 m
 /// caisson wall of 0.2 m particles.
@@ -32,7 +32,7 @@ rigid_blocks = true
     )
 }
 
-fn packed(seed: u64) -> breakwater::driver::pack::PackResult {
+fn packed(seed: u64) -> breakwater::studies::pack::PackResult {
     let s = breakwater::scene::parse(&scene_text(seed, None), "<test>").expect("scene");
     pack(&s, "<test>", PackOptions::default()).expect("packs")
 }
@@ -41,7 +41,7 @@ fn packed(seed: u64) -> breakwater::driver::pack::PackResult {
 fn packing_is_deterministic_and_comes_to_rest() {
     let a = packed(7);
     let b = packed(7);
-    let json = |r: &breakwater::driver::pack::PackResult| serde_json::to_string(&r.state).unwrap();
+    let json = |r: &breakwater::studies::pack::PackResult| serde_json::to_string(&r.state).unwrap();
     assert_eq!(
         json(&a),
         json(&b),

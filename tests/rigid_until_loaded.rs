@@ -217,7 +217,7 @@ fn checkpoints_before_and_after_the_release_continue_bit_for_bit() {
 /// `deform_at = 0.5` the blocks start rigid (the packed layer loads none past half its leg's
 /// crack force) and the wave releases them; failed bonds, every block's motion, the caisson's
 /// reaction and the wall's load agree with the all-deformable run within the tolerances of
-/// `driver::fidelity`.
+/// `studies::fidelity`.
 #[test]
 fn a_small_breakwater_rigid_until_loaded_moves_like_the_deformable_one() {
     let text = r#"
@@ -250,7 +250,7 @@ d = 2.5
 hc = 1.5
 "#;
     let scene = breakwater::scene::parse(text, "small.toml").unwrap();
-    let raw = breakwater::driver::breakwater::unexpanded(&scene);
+    let raw = breakwater::studies::breakwater::unexpanded(&scene);
     let dir = std::env::temp_dir().join(format!("bw-fidelity-test-{}", std::process::id()));
     let opts = breakwater::driver::RunOptions {
         precision: breakwater::driver::Precision::F64,
@@ -267,12 +267,12 @@ hc = 1.5
     let run = |deform_at: Option<f64>, name: &str| {
         let mut s = raw.clone();
         s.breakwater.as_mut().unwrap().deform_at = deform_at;
-        breakwater::driver::breakwater::realisation(&s, "small.toml", 3, &dir.join(name), &opts)
+        breakwater::studies::breakwater::realisation(&s, "small.toml", 3, &dir.join(name), &opts)
             .unwrap()
     };
     let reference = run(None, "deformable");
     let adaptive = run(Some(0.5), "adaptive");
-    let cmp = breakwater::driver::fidelity::Comparison::of(&reference, &adaptive).unwrap();
+    let cmp = breakwater::studies::fidelity::Comparison::of(&reference, &adaptive).unwrap();
     eprint!("{}", cmp.table());
     let when: Vec<Option<f64>> = adaptive.blocks.iter().map(|b| b.deformable_from).collect();
     eprintln!(

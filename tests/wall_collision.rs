@@ -2,7 +2,7 @@
 //! first. Full-resolution figures: `breakwater sweep` (see the closing notes).
 
 use breakwater::engine::BondMode;
-use breakwater::validation::wall::{impact, power_law, Orientation};
+use breakwater::studies::wall::{impact, power_law, Orientation};
 
 /// With elastic bonds (contact stiffness alone), the peak force follows Hertz's v^(6/5) and the
 /// magnitude of a Hertz sphere of the tip's radius (r1 = 0.135 m). Measured at this resolution
@@ -35,7 +35,7 @@ fn tip_impact_peak_force_follows_hertz() {
 /// faces' edges), symmetric about the block's plane y = 0; no particle of the upright leg leads.
 #[test]
 fn side_first_meets_the_wall_with_two_legs() {
-    let s = breakwater::validation::wall::wall_scene(
+    let s = breakwater::studies::wall::wall_scene(
         1.0,
         700,
         BondMode::Elastic,
@@ -68,12 +68,12 @@ fn the_area_scaled_contact_gives_the_same_tip_force_at_700_and_1500_particles() 
     // Fig. 6's resolution study (VALIDATION.md): with elastic bonds the tip-first peak force at
     // 1 m/s grows by 11.7 % from 700 to 1500 particles with eq 1 per particle, by 3.9 % with
     // the area-scaled contact (reference: the block's 700-particle diameter).
-    let variant = breakwater::validation::wall::WallVariant {
-        contact_reference_diameter: Some(breakwater::validation::wall::paper_reference_diameter()),
+    let variant = breakwater::studies::wall::WallVariant {
+        contact_reference_diameter: Some(breakwater::studies::wall::paper_reference_diameter()),
         ..Default::default()
     };
     let f = |n: usize| {
-        breakwater::validation::wall::impact_on(
+        breakwater::studies::wall::impact_on(
             breakwater::engine::Backend::Cpu,
             1.0,
             n,
@@ -94,7 +94,7 @@ fn the_area_scaled_contact_gives_the_same_tip_force_at_700_and_1500_particles() 
 #[test]
 fn the_wall_block_is_a_random_packing_of_its_seed() {
     use breakwater::scene::PackingKind;
-    use breakwater::validation::wall::{wall_scene, WallVariant};
+    use breakwater::studies::wall::{wall_scene, WallVariant};
     let positions = |packing, seed| {
         let v = WallVariant {
             packing,

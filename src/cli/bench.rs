@@ -1,32 +1,47 @@
 //! `breakwater bench freefall`: the paper's Fig. 4 case timed per stage on the chosen backends.
 
+use super::args::{BackendArg, PrecisionArg};
 use crate::bench::freefall::{run_freefall, FreefallResult};
 use crate::driver::Precision;
 use crate::engine::Backend;
 use anyhow::Result;
 
 /// What `bench freefall` is asked to do.
+#[derive(clap::Args)]
 pub struct FreefallArgs {
-    /// Block counts.
+    /// Block counts, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,8")]
     pub blocks: Vec<usize>,
-    /// Timed steps.
+    /// Timed steps per measurement.
+    #[arg(long, default_value_t = 200)]
     pub steps: u64,
-    /// Thread counts (CPU).
+    /// Thread counts, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
     pub threads: Vec<usize>,
-    /// Precisions.
-    pub precision: Vec<Precision>,
+    /// Precisions, comma separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "f64")]
+    pub precision: Vec<PrecisionArg>,
     /// Particles per block.
+    #[arg(long, default_value_t = 700)]
     pub particles: usize,
-    /// Backends.
-    pub backend: Vec<Backend>,
-    /// Repeats per measurement.
+    /// Backends, comma separated; with both, the acceleration rate CPU / GPU is printed
+    /// per stage and in total (the paper's Fig. 4).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu")]
+    pub backend: Vec<BackendArg>,
+    /// Repetitions per measurement; the median is reported with the smallest and largest.
+    #[arg(long, default_value_t = 3)]
     pub repeat: usize,
-    /// JSON lines instead of a table.
-    pub json: bool,
-    /// Evaluate a wave load every step.
+    /// Evaluate a wave load (a pressure profile on the blocks' faces seen from upstream,
+    /// periodic in time) in every step, to price the load mechanism.
+    #[arg(long)]
     pub load: bool,
-    /// Random packing instead of the FCC lattice.
+    /// Fill the blocks with a random packing (`resolution.packing = "random"`) instead of
+    /// the FCC lattice, to price it.
+    #[arg(long)]
     pub random_packing: bool,
+    /// Print JSON lines instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs the measurements and prints them (and the acceleration rates with both backends).
@@ -43,6 +58,8 @@ pub fn freefall(args: FreefallArgs) -> Result<()> {
         load,
         random_packing,
     } = args;
+    let precision: Vec<Precision> = precision.into_iter().map(Into::into).collect();
+    let backend: Vec<Backend> = backend.into_iter().map(Into::into).collect();
     for &t in &threads {
         super::worker_threads(Some(t))?;
     }

@@ -3,9 +3,106 @@
 use crate::physics::goda::{covered_lambdas, goda, GodaInput, GodaPressure};
 use anyhow::{anyhow, Result};
 
+/// A sea state and a caisson for `goda`, as the command line gives them.
+#[derive(clap::Args)]
+pub struct GodaArgs {
+    /// Design wave height H_D = H_max [m] (or give --h13 to derive it).
+    #[arg(long)]
+    pub hd: Option<f64>,
+    /// Wave period [s] (Goda's T_max ~ T_1/3).
+    #[arg(long)]
+    pub t: f64,
+    /// Water depth at the structure [m].
+    #[arg(long)]
+    pub h: f64,
+    /// Depth of the caisson's base below the still water level, h' [m].
+    #[arg(long = "h-prime")]
+    pub h_prime: f64,
+    /// Depth above the armour of the mound's berm, d [m].
+    #[arg(long)]
+    pub d: f64,
+    /// Crest freeboard above the still water level, h_c [m].
+    #[arg(long)]
+    pub hc: f64,
+    /// Wave angle to the breakwater's normal [deg].
+    #[arg(long, default_value_t = 0.0)]
+    pub beta: f64,
+    /// Significant wave height H_1/3 [m]: gives h_b = h + 5 H_1/3 tan(theta) and, without
+    /// --hd, H_max = min(1.8 H_1/3, the breaking height at h_b).
+    #[arg(long)]
+    pub h13: Option<f64>,
+    /// Sea bed slope tan(theta) in front of the breakwater.
+    #[arg(long, default_value_t = 0.0)]
+    pub slope: f64,
+    /// Berm width B_M [m] (for --takahashi).
+    #[arg(long)]
+    pub bm: Option<f64>,
+    /// Takahashi's impulsive pressure coefficient: alpha2 becomes max(alpha2, alpha_I).
+    #[arg(long)]
+    pub takahashi: bool,
+    /// Modification factors lambda1, lambda2, lambda3 (hydrostatic, dynamic, uplift).
+    #[arg(long, value_delimiter = ',', num_args = 3, default_value = "1,1,1")]
+    pub lambda: Vec<f64>,
+    /// The factors for a caisson covered by wave-dissipating blocks (overrides --lambda).
+    #[arg(long)]
+    pub covered: bool,
+    /// Water density [kg/m^3].
+    #[arg(long, default_value_t = crate::physics::goda::SEA_WATER_DENSITY)]
+    pub rho: f64,
+    /// Caisson width B [m] (for the uplift force).
+    #[arg(long, default_value_t = crate::physics::goda::DEFAULT_CAISSON_WIDTH)]
+    pub b: f64,
+    /// Print JSON (keys l, eta_star, alpha1, alpha2, alpha3, alpha_i, p1..p4, pu, fh, fu).
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl GodaArgs {
+    /// Goda's input, and the `covered` and `json` switches.
+    fn into_input(self) -> (GodaInput, bool, bool) {
+        let GodaArgs {
+            hd,
+            t,
+            h,
+            h_prime,
+            d,
+            hc,
+            beta,
+            h13,
+            slope,
+            bm,
+            takahashi,
+            lambda,
+            covered,
+            rho,
+            b,
+            json,
+        } = self;
+        let inp = GodaInput {
+            hd,
+            t,
+            h,
+            h_prime,
+            d,
+            hc,
+            beta,
+            h13,
+            slope,
+            bm,
+            takahashi,
+            // clap takes exactly three (`num_args = 3`).
+            lambda: [lambda[0], lambda[1], lambda[2]],
+            rho,
+            b,
+        };
+        (inp, covered, json)
+    }
+}
+
 /// Evaluates Goda's formula for `inp` (with the block-covered factors when `covered`) and
 /// prints every intermediate, or JSON with `json`.
-pub fn execute(mut inp: GodaInput, covered: bool, json: bool) -> Result<()> {
+pub fn execute(args: GodaArgs) -> Result<()> {
+    let (mut inp, covered, json) = args.into_input();
     if covered {
         // The factors depend on H_D / h: evaluate once for H_D, then with the factors.
         let h_d = goda(&inp).map_err(|e| anyhow!("goda: {e}"))?.h_d;

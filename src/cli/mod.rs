@@ -1,7 +1,9 @@
 //! The sub-commands' work: what `breakwater run`, `check`, `sweep`, `plate` and `bench` do with
 //! their options, printing included. `main.rs` only parses the command line (clap) into these
-//! options and dispatches; nothing here knows about clap.
+//! options (each sub-command's one `Args` struct, declared here with its help) and
+//! dispatches.
 
+pub mod args;
 pub mod bench;
 pub mod fmu;
 pub mod goda;

@@ -1,20 +1,41 @@
 //! `breakwater pack`: settles a breakwater's blocks and writes the packed state.
 
 use super::worker_threads;
-use crate::driver::pack::{pack, PackOptions};
+use crate::studies::pack::{pack, PackOptions};
 use anyhow::{anyhow, Context, Result};
 use std::path::{Path, PathBuf};
+
+/// What `pack` is asked to do.
+#[derive(clap::Args)]
+pub struct PackArgs {
+    /// Scene file with a [breakwater] table.
+    pub scene: PathBuf,
+    /// Output file (default: packed_seed<S>.json beside the scene).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed, overriding the scene's (each seed is one realisation's packing).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Largest simulated packing time [s].
+    #[arg(long, default_value_t = 8.0)]
+    pub max_time: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
 
 /// Packs `scene` (with `seed` overriding its own) and writes the state to `out`; returns the
 /// exit code (0 at rest, 3 if the blocks were still moving at `max_time`: the state is
 /// written either way).
-pub fn execute(
-    scene: &Path,
-    out: Option<PathBuf>,
-    seed: Option<u64>,
-    max_time: f64,
-    threads: Option<usize>,
-) -> Result<i32> {
+pub fn execute(args: PackArgs) -> Result<i32> {
+    let PackArgs {
+        scene,
+        out,
+        seed,
+        max_time,
+        threads,
+    } = args;
+    let scene = scene.as_path();
     if !(max_time.is_finite() && max_time > 0.0) {
         anyhow::bail!("--max-time must be a positive number of seconds (got {max_time})");
     }
@@ -27,6 +48,8 @@ pub fn execute(
             let mut raw: crate::scene::Scene =
                 toml::from_str(&text).map_err(|e| anyhow!("{file}: {e}"))?;
             raw.seed = seed;
+            // The load tables (the wave's heights are the breakwater's defaults).
+            raw.loads = s.loads.clone();
             if let Some(b) = raw.breakwater.as_mut() {
                 b.packed = None;
             }

@@ -1,6 +1,7 @@
 //! `breakwater plate`: the paper's Figs. 7-8, a block against a reinforced plate; one run per
 //! case, or a mode map over impact speeds.
 
+use super::args::BackendArg;
 use super::worker_threads;
 use crate::engine::Backend;
 use crate::scene;
@@ -8,29 +9,44 @@ use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 
 /// What `plate` is asked to do.
+#[derive(clap::Args)]
 pub struct PlateArgs {
-    /// Case files.
+    /// Plate case files (e.g. cases/plate_impact_1.2.toml).
+    #[arg(required = true)]
     pub cases: Vec<PathBuf>,
-    /// Plate particle diameter \[m\].
+    /// Plate particle diameter (m) instead of the case's (a coarse run).
+    #[arg(long)]
     pub plate_diameter: Option<f64>,
-    /// Block particles.
+    /// Block particles instead of the case's.
+    #[arg(long)]
     pub block_particles: Option<usize>,
-    /// Plate thickness \[m\].
+    /// Plate thickness (m) instead of the case's (a sensitivity study).
+    #[arg(long)]
     pub plate_thickness: Option<f64>,
-    /// Rebar cover \[m\].
+    /// Reinforcement in two layers, this depth (m) below each face, instead of the case's
+    /// (a sensitivity study; the paper's is one layer at mid-thickness).
+    #[arg(long)]
     pub rebar_cover: Option<f64>,
-    /// Lattice turn \[degrees\].
+    /// Turn of the plate's lattice about its normal (degrees) instead of the case's (0: the
+    /// in-plane bonds along the plate's diagonals; 45: along its edges).
+    #[arg(long)]
     pub lattice_angle: Option<f64>,
-    /// Mode-map speeds [m/s].
+    /// A mode map: one run per impact speed [m/s] (comma-separated) in the case's direction;
+    /// outputs <case>_v<speed>.* and the table <case>_modes.csv.
+    #[arg(long, value_delimiter = ',')]
     pub velocities: Vec<f64>,
-    /// End time \[s\].
+    /// End time (s) instead of the case's.
+    #[arg(long)]
     pub end: Option<f64>,
-    /// Worker threads.
+    /// Worker threads (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
-    /// Output folder.
+    /// Output folder (per case: <name>.json and <name>_faces.png).
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Backend.
-    pub backend: Backend,
+    /// Backend (the run reads the state every step: on the GPU a read-back per step).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: BackendArg,
 }
 
 /// Runs the cases (or the mode map), prints and writes their results.
@@ -48,8 +64,9 @@ pub fn execute(args: PlateArgs) -> Result<()> {
         out,
         backend,
     } = args;
+    let backend: Backend = backend.into();
 
-    use crate::validation::plate::{run_plate, PlateOptions};
+    use crate::studies::plate::{run_plate, PlateOptions};
     if plate_diameter.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         bail!("--plate-diameter must be a positive length in m");
     }
@@ -159,7 +176,7 @@ pub fn execute(args: PlateArgs) -> Result<()> {
 }
 
 /// Prints a plate run: set-up, contact, failures, the verdict and its history.
-pub fn print_plate_run(r: &crate::validation::plate::PlateRun) {
+pub fn print_plate_run(r: &crate::studies::plate::PlateRun) {
     let c = &r.classification;
     println!("{} (impact at {} m/s)", r.title, r.velocity);
     println!(
@@ -220,7 +237,7 @@ pub fn print_plate_run(r: &crate::validation::plate::PlateRun) {
 
 /// Writes a plate run's face images and its JSON result as `<name>*` in `out`.
 pub fn write_plate_run(
-    r: &crate::validation::plate::PlateRun,
+    r: &crate::studies::plate::PlateRun,
     out: &std::path::Path,
     name: &str,
 ) -> Result<()> {

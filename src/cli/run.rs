@@ -1,5 +1,6 @@
 //! `breakwater run`: a scene file, the built-in default, or a checkpoint, through the one driver.
 
+use super::args::{BackendArg, PrecisionArg};
 use super::{print_bodies, worker_threads};
 use crate::driver::{run, Precision, RunOptions};
 use crate::engine::Backend;
@@ -9,32 +10,48 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// What `run` is asked to do.
+#[derive(clap::Args)]
 pub struct RunArgs {
     /// Scene file (TOML).
     pub scene: Option<PathBuf>,
-    /// Run the built-in default scene.
+    /// Run the built-in default scene (a small breakwater slice under one Goda wave cycle).
+    #[arg(long)]
     pub default: bool,
-    /// Precision (default f64).
-    pub precision: Option<Precision>,
+    /// Floating-point precision (default f64; a restart takes its checkpoint's).
+    #[arg(long, value_enum)]
+    pub precision: Option<PrecisionArg>,
     /// Worker threads (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
-    /// Output folder (default "out").
+    /// Output folder for run.nc, timeseries.csv and summary.json (default "out"; a restart
+    /// continues in its checkpoint's folder).
+    #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Backend, overriding the scene's.
-    pub backend: Option<Backend>,
-    /// Checkpoint interval \[s\] of simulated time.
+    /// Backend (overrides the scene's `backend`).
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendArg>,
+    /// Write DIR/checkpoint.json every this many simulated seconds.
+    #[arg(long)]
     pub checkpoint_every: Option<f64>,
-    /// Continue from this checkpoint.
+    /// Continue from a checkpoint (its folder is the output folder).
+    #[arg(long)]
     pub restart: Option<PathBuf>,
-    /// End time \[s\], overriding the scene's.
+    /// End time (s), overriding the scene's (e.g. to extend a restarted run).
+    #[arg(long)]
     pub end: Option<f64>,
-    /// Realisations of a `[breakwater]` scene.
+    /// A [breakwater] scene: how many realisations (each packed from its own seed).
+    #[arg(long, default_value_t = 1)]
     pub realisations: usize,
-    /// The first realisation's seed.
+    /// A [breakwater] scene: the first realisation's seed (default the scene's); the
+    /// others take the next seeds.
+    #[arg(long)]
     pub seed: Option<u64>,
-    /// Realisations run at once.
+    /// A [breakwater] scene: realisations run at once, each on threads / jobs worker
+    /// threads (default: as many as there are realisations and threads).
+    #[arg(long)]
     pub jobs: Option<usize>,
-    /// Replace an earlier run's outputs in `out`.
+    /// Replace an earlier run's outputs in --out (without it such a folder is refused).
+    #[arg(long)]
     pub overwrite: bool,
 }
 
@@ -57,7 +74,8 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         overwrite,
     } = args;
 
-    let mut backend: Option<Backend> = backend;
+    let precision: Option<Precision> = precision.map(Into::into);
+    let mut backend: Option<Backend> = backend.map(Into::into);
     // A restart finishes the run that was started: its end, checkpoint interval and threads
     // unless a flag says otherwise.
     let mut carried: Option<crate::driver::RunSettings> = None;

@@ -2,9 +2,9 @@
 //! threads / jobs worker threads each (the results do not depend on the thread count), a folder
 //! per realisation and a table over all of them.
 
-use crate::driver::breakwater::{realisation, Realisation};
 use crate::driver::{Precision, RunOptions};
 use crate::engine::Backend;
+use crate::studies::breakwater::{realisation, Realisation};
 use anyhow::{bail, Context, Result};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -41,10 +41,10 @@ pub struct StudyArgs {
 pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,deformable_blocks,steps,energy_dissipated_J,packing_s,run_wall_s";
 
 fn summary_row(r: &Realisation) -> Vec<f64> {
-    let sum = |f: &dyn Fn(&crate::driver::breakwater::BlockRecord) -> f64| -> f64 {
+    let sum = |f: &dyn Fn(&crate::studies::breakwater::BlockRecord) -> f64| -> f64 {
         r.blocks.iter().map(f).sum()
     };
-    let max = |f: &dyn Fn(&crate::driver::breakwater::BlockRecord) -> f64| -> f64 {
+    let max = |f: &dyn Fn(&crate::studies::breakwater::BlockRecord) -> f64| -> f64 {
         r.blocks.iter().map(f).fold(0.0, f64::max)
     };
     let bb = r.impacts.iter().filter(|i| !i.against_caisson).count();

@@ -1,16 +1,15 @@
-//! The paper's validation cases (section 4): block against a rigid wall (Fig. 6), block against
-//! a concrete plate (Figs. 7-8); and the model concrete's own stiffness and strength (uniaxial tests
-//! of the lattice).
+//! The model concrete's own stiffness and strength (the calibration tests: uniaxial, splitting,
+//! bending; the spin check of objectivity) and the classifiers and fits the paper's cases use
+//! (crack mode, failure mode, regression). The paper's cases themselves (Figs. 6-8) run as
+//! studies (`crate::studies`).
 
 pub mod bending;
 pub mod brazilian;
 pub mod crack_mode;
 pub mod failure_mode;
-pub mod plate;
 pub mod regression;
 pub mod spin;
 pub mod uniaxial;
-pub mod wall;
 
 /// The default concrete with the `[materials.concrete]` keys of the environment variable
 /// `MATERIAL` over it (see [`material_from_toml`]): how the calibration examples try other bond

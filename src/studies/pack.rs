@@ -61,7 +61,7 @@ pub fn packing_scene(s: &Scene) -> Result<Scene, String> {
     }
     let mut p = s.clone();
     p.packed = None;
-    p.wave = None;
+    p.loads.clear();
     p.effects.gravity = true;
     p.effects.contacts = true;
     p.effects.bonds = BondMode::None;

@@ -232,6 +232,109 @@ impl crate::driver::StepObserver<f64> for WallPeak {
 
 /// Least-squares fit of F = a v^b to (v, F); returns (a, b).
 pub fn power_law(points: &[(f64, f64)]) -> (f64, f64) {
-    let (ln_a, b) = super::regression::line_fit(points.iter().map(|&(v, f)| (v.ln(), f.ln())));
+    let (ln_a, b) =
+        crate::validation::regression::line_fit(points.iter().map(|&(v, f)| (v.ln(), f.ln())));
     (ln_a.exp(), b)
+}
+
+/// A sweep (the `sweep` command): every orientation at every speed, each with every seed.
+pub struct Sweep<'a> {
+    /// Impact speeds [m/s].
+    pub velocities: &'a [f64],
+    /// Particles per block.
+    pub particles: usize,
+    /// Bond law.
+    pub bonds: BondMode,
+    /// Orientations; the first is the one fitted and plotted.
+    pub orientations: &'a [Orientation],
+    /// The block's make (its `seed` is replaced by each of `seeds`).
+    pub variant: WallVariant,
+    /// The random packing's seeds (realisations): each runs at every speed.
+    pub seeds: &'a [u64],
+    /// Backend.
+    pub backend: Backend,
+}
+
+/// One speed of one orientation: the peak force over the seeds.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepPoint {
+    /// Impact speed [m/s].
+    pub velocity: f64,
+    /// Mean peak force over the seeds \[N\].
+    pub mean: f64,
+    /// Its sample standard deviation \[N\] (0 with one seed).
+    pub sd: f64,
+    /// Seeds in the mean.
+    pub seeds: usize,
+}
+
+/// One orientation over the speeds.
+#[derive(Clone, Debug)]
+pub struct SweepSeries {
+    /// The orientation.
+    pub orientation: Orientation,
+    /// Its points, in the order of the speeds.
+    pub points: Vec<SweepPoint>,
+    /// F = a v^b fitted to the mean peaks, (a, b), with two speeds or more.
+    pub fit: Option<(f64, f64)>,
+}
+
+/// What a sweep reports as it goes, in order: each impact, each speed's mean once its seeds are
+/// done, each orientation once its speeds are done.
+pub enum SweepEvent<'a> {
+    /// One impact, with the seed of its block.
+    Impact(u64, &'a WallImpact),
+    /// One speed's mean over the seeds.
+    Point(Orientation, &'a SweepPoint),
+    /// One orientation's series.
+    Series(&'a SweepSeries),
+}
+
+/// What a sweep found: a series per orientation and the Hertz estimate at each speed.
+pub struct SweepResult {
+    /// A series per orientation, in the order asked.
+    pub series: Vec<SweepSeries>,
+    /// (speed, Hertz peak for a sphere of the tip radius) at each speed.
+    pub hertz: Vec<(f64, f64)>,
+}
+
+/// Runs the sweep's impacts one after another, telling `report` as it goes.
+pub fn sweep(s: &Sweep, mut report: impl FnMut(SweepEvent)) -> SweepResult {
+    let mut out = SweepResult {
+        series: Vec::new(),
+        hertz: Vec::new(),
+    };
+    for &o in s.orientations {
+        let mut points = Vec::with_capacity(s.velocities.len());
+        for &v in s.velocities {
+            let mut peaks = Vec::with_capacity(s.seeds.len());
+            for &seed in s.seeds {
+                let variant = WallVariant { seed, ..s.variant };
+                let r = impact_on(s.backend, v, s.particles, s.bonds, o, &variant);
+                report(SweepEvent::Impact(seed, &r));
+                if out.hertz.len() < s.velocities.len() && peaks.is_empty() {
+                    out.hertz.push((v, r.hertz_force));
+                }
+                peaks.push(r.peak_force);
+            }
+            let (mean, sd) = crate::validation::regression::mean_sd(&peaks);
+            let p = SweepPoint {
+                velocity: v,
+                mean,
+                sd,
+                seeds: peaks.len(),
+            };
+            report(SweepEvent::Point(o, &p));
+            points.push(p);
+        }
+        let mv: Vec<(f64, f64)> = points.iter().map(|p| (p.velocity, p.mean)).collect();
+        let series = SweepSeries {
+            orientation: o,
+            fit: (mv.len() >= 2).then(|| power_law(&mv)),
+            points,
+        };
+        report(SweepEvent::Series(&series));
+        out.series.push(series);
+    }
+    out
 }

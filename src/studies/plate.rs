@@ -1,5 +1,5 @@
 //! A block hitting a reinforced concrete plate (the paper's section 4(2), Figs. 7-8): runs a
-//! plate case, measures the impact, classifies the plate's failure ([`super::failure_mode`]) and
+//! plate case, measures the impact, classifies the plate's failure ([`crate::validation::failure_mode`]) and
 //! draws its faces with the failed particles black.
 //!
 //! A plate case has one free plate body (the target, a `plate` with its thickness along body z
@@ -7,14 +7,14 @@
 //! moved along the plate normal so that it starts 1 mm from the plate at any resolution (the
 //! case file's position is only the side it starts on), so the run spends no time in flight.
 
-use super::crack_mode::{classify_cracks, Crack, CrackClassification, PlateGeometry};
-use super::failure_mode::{classify, Classification, FailurePoint, PlateLoad};
 use crate::engine::Simulator;
 use crate::geometry::tetrapod::TetrapodDims;
 use crate::output::plot::{plate_faces_png, FaceDot, FacePanel};
 use crate::physics::bond::status;
 use crate::real::{mat_vec, rotation_matrix};
 use crate::scene::{Scene, Shape};
+use crate::validation::crack_mode::{classify_cracks, Crack, CrackClassification, PlateGeometry};
+use crate::validation::failure_mode::{classify, Classification, FailurePoint, PlateLoad};
 use serde::Serialize;
 
 /// Interval of the classifier's history during a run \[s\].

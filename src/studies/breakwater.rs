@@ -17,7 +17,7 @@
 //! with another block otherwise, "hit by a block"; with no impact open, "under the wave load".
 
 use super::pack::{pack, PackOptions, PackResult};
-use super::{run_observed, RunError, RunOptions, StepObserver};
+use crate::driver::{run_observed, RunError, RunOptions, StepObserver};
 use crate::engine::{BlockFrame, Simulator};
 use crate::scene::breakwater::WALL;
 use crate::scene::Scene;
@@ -408,7 +408,7 @@ pub fn realisation(
         }
     };
     // The realisation's folder is its own from the packed state on.
-    let _claim = crate::output::folder::Claim::take(dir, super::claim_mode(opts, false))?;
+    let _claim = crate::output::folder::Claim::take(dir, crate::driver::claim_mode(opts, false))?;
     let mut s = unexpanded(raw);
     s.seed = seed;
     if let Some(b) = s.breakwater.as_mut() {
@@ -446,7 +446,8 @@ pub fn realisation(
     }
     let text = format!(
         "# Realisation of {file} with seed {seed}, written by breakwater run.\n{}",
-        toml::to_string(&own).map_err(|e| RunError::Options(format!("scene to TOML: {e}")))?
+        crate::scene::to_toml(&own)
+            .map_err(|e| RunError::Options(format!("scene to TOML: {e}")))?
     );
     let scene_path = dir.join("scene.toml");
     crate::output::csv::write_atomic(&scene_path, text.as_bytes()).map_err(out_err(&scene_path))?;
