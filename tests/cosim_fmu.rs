@@ -220,13 +220,18 @@ fn momentum_x(sim: &dyn Simulator<f64>) -> f64 {
 fn the_goda_fmu_drives_the_dem_like_the_built_in_load() {
     let s = breakwater::scene::parse(SLAB, "<slab>").unwrap();
     let b = breakwater::setup::build(&s, "<slab>").unwrap();
-    let wave = b.wave.clone().unwrap();
+    let wave = breakwater::loads::wave::wave_load(&s.loads, &b.load_context())
+        .unwrap()
+        .unwrap();
+    // What the run applies: the scene's built loads.
+    let active: Vec<&dyn breakwater::loads::model::ActiveLoad> =
+        b.loads.iter().map(|l| &**l).collect();
     let (end, window): (f64, f64) = (0.3, 0.01);
     let n = (end / window).round() as usize;
     // (1) The built-in load: exposure refreshed every window, as the run does at each record.
     let mut direct = engine::build::<f64>(&b.model, Backend::Cpu).unwrap();
     for k in 1..=n {
-        breakwater::driver::refresh_wave(&mut *direct, &wave).unwrap();
+        breakwater::driver::refresh_loads(&mut *direct, &active).unwrap();
         direct.advance_to(k as f64 * window).unwrap();
     }
     let p_direct = momentum_x(&*direct);
@@ -744,7 +749,12 @@ fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
     // schedule; windows land on the records. Both backends where a GPU is there.
     let s = breakwater::scene::parse(SLAB, "<slab>").unwrap();
     let b = breakwater::setup::build(&s, "<slab>").unwrap();
-    let wave = b.wave.clone().unwrap();
+    let wave = breakwater::loads::wave::wave_load(&s.loads, &b.load_context())
+        .unwrap()
+        .unwrap();
+    // What the run applies: the scene's built loads.
+    let active: Vec<&dyn breakwater::loads::model::ActiveLoad> =
+        b.loads.iter().map(|l| &**l).collect();
     let window = 0.01;
     let mut backends = vec![Backend::Cpu];
     match breakwater::engine::gpu::GpuContext::open(true) {
@@ -761,7 +771,7 @@ fn the_built_in_goda_partner_equals_the_direct_run_bit_for_bit() {
         let n = if backend == Backend::Cpu { 12 } else { 3 };
         let mut direct = engine::build::<f64>(&b.model, backend).unwrap();
         for k in 1..=n {
-            breakwater::driver::refresh_wave(&mut *direct, &wave).unwrap();
+            breakwater::driver::refresh_loads(&mut *direct, &active).unwrap();
             direct.advance_to(k as f64 * window).unwrap();
         }
         let dem = Rc::new(RefCell::new(

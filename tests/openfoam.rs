@@ -118,7 +118,9 @@ fn slab_width_as_loaded() {
     std::fs::write(&file, scene(1.0, 60.0)).unwrap();
     let s = breakwater::scene::load(&file).unwrap();
     let built = breakwater::setup::build(&s, "<test>").unwrap();
-    let w = built.wave.as_ref().unwrap();
+    let w = &breakwater::loads::wave::wave_load(&s.loads, &built.load_context())
+        .unwrap()
+        .unwrap();
     let p = &built.model.particles;
     let x: Vec<[f64; 3]> = p.iter().map(|q| q.x).collect();
     let r: Vec<f64> = p.iter().map(|q| q.radius).collect();

@@ -2,6 +2,7 @@
 //! loaded area (a flat wall, a block layer), shielding, and exposure that follows moving blocks.
 
 use breakwater::engine::{self, Backend, Simulator};
+use breakwater::loads::model::ActiveLoad;
 use breakwater::loads::wave::WaveLoad;
 use breakwater::physics::goda::GodaPressure;
 
@@ -9,6 +10,19 @@ fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::setup::Built) {
     let s = breakwater::scene::parse(text, "<test>").expect("scene parses");
     let b = breakwater::setup::build(&s, "<test>").expect("scene builds");
     (s, b)
+}
+
+/// The scene's Goda wave load, as its model builds it.
+fn wave_of(s: &breakwater::scene::Scene, b: &breakwater::setup::Built) -> WaveLoad {
+    breakwater::loads::wave::wave_load(&s.loads, &b.load_context())
+        .expect("wave builds")
+        .expect("wave")
+}
+
+/// The scene's loads at the engine's current positions, as the run refreshes them.
+fn refresh(sim: &mut dyn Simulator<f64>, b: &breakwater::setup::Built) {
+    let active: Vec<&dyn ActiveLoad> = b.loads.iter().map(|l| &**l).collect();
+    breakwater::driver::refresh_loads(sim, &active).unwrap();
 }
 
 /// The paper's Goda profile (H_D = 10 m, T = 12 s, h = 15 m, h' = 10 m, d = 8 m, h_c = 5 m)
@@ -84,7 +98,7 @@ fn applied_total(w: &WaveLoad, x: &[[f64; 3]], r: &[f64], t: f64) -> (f64, Vec<f
 fn a_flat_wall_takes_the_profile_integral() {
     // A wall 6 m high (z from -3 to 3 across the still water level) and 4 m wide facing the
     // wave, 0.5 m thick, particles of 0.2 m.
-    let (_, b) = scene(&format!(
+    let (s, b) = scene(&format!(
         r#"
 [[bodies]]
 name = "wall"
@@ -93,7 +107,7 @@ size = [0.6, 4.0, 6.0]
 diameter = 0.2
 {WAVE}"#
     ));
-    let w = b.wave.as_ref().expect("wave");
+    let w = &wave_of(&s, &b);
     let (x, r) = positions(&b);
     let (f, area) = applied_total(w, &x, &r, 0.5);
     // Only the front face's particles take load.
@@ -142,8 +156,8 @@ fn a_block_layer_takes_the_integral_over_what_the_wave_sees() {
             "[[bodies]]\nname = \"{name}\"\nshape = \"tetrapod\"\ntype = \"5t\"\nposition = [{x}, {y}, 0.0]\nparticles = 300\n"
         );
     }
-    let (_, b) = scene(&format!("{bodies}{WAVE}"));
-    let w = b.wave.as_ref().expect("wave");
+    let (s, b) = scene(&format!("{bodies}{WAVE}"));
+    let w = &wave_of(&s, &b);
     let (x, r) = positions(&b);
     let (f, area) = applied_total(w, &x, &r, 0.5);
     let per_body = |k: u32| -> f64 {
@@ -175,7 +189,7 @@ fn exposure_follows_a_block_that_moves_out_of_the_lee() {
     // A block straight behind another slides sideways (6 m/s along y, no gravity, no
     // contacts): at the start it takes nothing; 0.75 m aside part of it is seen; 4.5 m aside
     // all of it.
-    let (_, b) = scene(&format!(
+    let (s, b) = scene(&format!(
         r#"
 [effects]
 gravity = false
@@ -197,7 +211,7 @@ velocity = [0.0, 6.0, 0.0]
 {}"#,
         WAVE.replace("[wave]\n", "[wave]\nbodies = [\"rear\"]\n")
     ));
-    let w = b.wave.as_ref().expect("wave");
+    let w = &wave_of(&s, &b);
     let mut sim = engine::build::<f64>(&b.model, Backend::Cpu).expect("engine");
     let rear_force = |sim: &dyn Simulator<f64>| -> f64 {
         let f = sim.applied_forces();
@@ -209,18 +223,18 @@ velocity = [0.0, 6.0, 0.0]
             .map(|(_, f)| f[0])
             .sum()
     };
-    breakwater::driver::refresh_wave(&mut *sim, w).unwrap();
+    refresh(&mut *sim, &b);
     sim.advance_to(0.125).unwrap();
     assert_eq!(
         rear_force(&*sim),
         0.0,
         "shielded at first (areas of the start)"
     );
-    breakwater::driver::refresh_wave(&mut *sim, w).unwrap();
+    refresh(&mut *sim, &b);
     let partial = rear_force(&*sim);
     assert!(partial > 0.0, "0.75 m aside, part of it is seen");
     sim.advance_to(0.75).unwrap();
-    breakwater::driver::refresh_wave(&mut *sim, w).unwrap();
+    refresh(&mut *sim, &b);
     let f = rear_force(&*sim);
     // Clear of the front block (0.5t: about 1.3 m across) at y = 4.5 m: its whole silhouette,
     // at s(0.75) = sin(0.75 pi) = 0.707 of full load.

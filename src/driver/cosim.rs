@@ -52,8 +52,12 @@ pub fn build<T: GpuReal>(
     );
     // A restart starts at its checkpoint's time.
     let t0 = sim.time();
-    let wave = match (&built.wave, &scene.wave) {
-        (Some(w), Some(ws)) => Some((w.clone(), ws.swl)),
+    let wave_load = crate::loads::wave::wave_load(&scene.loads, &built.load_context())
+        .map_err(|m| setup(format!("wave: {m}")))?;
+    let wave_spec =
+        crate::loads::wave::spec(&scene.loads).map_err(|m| setup(format!("wave: {m}")))?;
+    let wave = match (wave_load, wave_spec) {
+        (Some(w), Some(ws)) => Some((w, ws.swl)),
         _ => None,
     };
     let dem_wave = if spec.dem.wave {

@@ -16,10 +16,7 @@ use crate::scene::Scene;
 use crate::setup::Built;
 use std::path::PathBuf;
 
-pub mod breakwater;
 pub mod cosim;
-pub mod fidelity;
-pub mod pack;
 
 /// Floating-point precision of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -589,19 +586,23 @@ pub fn next_checkpoint_after(t: f64, every: f64) -> f64 {
     }
 }
 
-/// Replaces the engine's loads by the wave load with tributary areas of the current positions.
-pub fn refresh_wave<T: Real>(
+/// Replaces the engine's loads by those of the load models `active` at the current positions
+/// (their tributary areas made from them).
+pub fn refresh_loads<T: Real>(
     sim: &mut dyn Simulator<T>,
-    wave: &crate::loads::wave::WaveLoad,
+    active: &[&dyn crate::loads::model::ActiveLoad],
 ) -> Result<(), EngineError> {
-    let load = {
+    let loads: Vec<crate::loads::SurfaceLoad> = {
         let st = sim.state();
         let x: Vec<[f64; 3]> = st.x.iter().map(|p| p.map(|c| c.f64())).collect();
         let r: Vec<f64> = st.radius.iter().map(|r| r.f64()).collect();
-        wave.surface_load(&x, &r)
+        active.iter().flat_map(|l| l.loads(&x, &r)).collect()
     };
     sim.clear_loads();
-    sim.add_load(load)
+    for load in loads {
+        sim.add_load(load)?;
+    }
+    Ok(())
 }
 
 fn run_typed<T: GpuReal>(
@@ -643,11 +644,19 @@ fn run_typed<T: GpuReal>(
     if opts.backend == Backend::Gpu {
         eprintln!("GPU adapter: {}", sim.device());
     }
-    // The built-in wave applied by the run itself, unless the DEM partner takes its profile.
-    let direct_wave = built
-        .wave
+    // The load models applied by the run itself: all but a table the DEM partner of a
+    // co-simulation takes over (the wave, whose profile it takes from its partners).
+    let taken = scene
+        .cosim
         .as_ref()
-        .filter(|_| !scene.cosim.as_ref().is_some_and(|c| c.dem.wave));
+        .map(|c| c.tables_taken())
+        .unwrap_or_default();
+    let direct_loads: Vec<&dyn crate::loads::model::ActiveLoad> = built
+        .loads
+        .iter()
+        .map(|l| &**l)
+        .filter(|l| !taken.contains(&l.table()))
+        .collect();
     let end = scene.time.end;
     let interval = scene.time.output_interval;
     let times = OutputTimes::new(end, interval).ok_or_else(|| {
@@ -749,8 +758,8 @@ fn run_typed<T: GpuReal>(
     };
     let frame = BlockFrame::new(&built.model, built.bodies.len());
     // A restored snapshot carries its loads (the areas of its last record).
-    if let (Some(w), false) = (direct_wave, resumed) {
-        refresh_wave(&mut *sim, w)?;
+    if !direct_loads.is_empty() && !resumed {
+        refresh_loads(&mut *sim, &direct_loads)?;
     }
     // A co-simulation's master takes the engine into its DEM partner.
     let mut stepper = match &scene.cosim {
@@ -927,9 +936,9 @@ fn run_typed<T: GpuReal>(
                 next_checkpoint,
             )?;
         }
-        // The wave's exposure follows the blocks: new areas from the positions at each record.
-        if let Some(w) = direct_wave {
-            refresh_wave(&mut *sim, w)?;
+        // The loads' exposure follows the blocks: new areas from the positions at each record.
+        if !direct_loads.is_empty() {
+            refresh_loads(&mut *sim, &direct_loads)?;
         }
         bar.set_position(k as u64);
         bar.set_message(format!("{t:.4} s"));

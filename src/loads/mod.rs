@@ -14,7 +14,12 @@
 //! exposure of its start. A driver that needs the exposure of the current positions makes the
 //! load again from the state and replaces it between windows.
 
+pub mod model;
 pub mod wave;
+
+/// The load models, each registered by one line (see [`model`] and the README's "Adding a load
+/// model"): the scene reads the table each names.
+pub static MODELS: &[&dyn model::LoadModel] = &[&wave::GodaWave];
 
 /// A piecewise-linear function of one coordinate, constant beyond its first and last points.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -16,6 +16,9 @@
 //! pressure a caisson takes behind blocks by the design standard, use the block-covered
 //! factors (`covered = true`: lambda1 = lambda3 = 0.8 at H/h > 0.6, lambda2 = 0).
 
+use super::model::{
+    table_from_text, ActiveLoad, CheckError, LoadContext, LoadModel, LoadTable, TableError,
+};
 use super::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::physics::goda::{covered_lambdas, goda, GodaInput, GodaPressure};
 
@@ -291,6 +294,114 @@ impl WaveLoad {
                 .map(|(a, f)| a * f)
                 .collect(),
         }
+    }
+}
+
+/// The scene table of the Goda wave.
+pub const TABLE: &str = "wave";
+
+/// The Goda wave as a load model (registered in [`super::MODELS`]): the `[wave]` table
+/// ([`WaveSpec`]), its checks, its build ([`WaveLoad`]) and its runtime (the exposure of the
+/// current positions, [`WaveLoad::surface_load`]).
+pub struct GodaWave;
+
+impl LoadModel for GodaWave {
+    fn table(&self) -> &'static str {
+        TABLE
+    }
+
+    fn check(&self, text: &str, bodies: Option<&[String]>) -> Result<(), CheckError> {
+        let Some(w) = table_from_text::<WaveSpec>(text, TABLE).map_err(CheckError::Parse)? else {
+            return Ok(());
+        };
+        w.check().map_err(CheckError::Check)?;
+        for name in w.bodies.iter().flatten() {
+            if let Some(names) = bodies.filter(|b| !b.contains(name)) {
+                return Err(CheckError::Check((
+                    "bodies".into(),
+                    format!(
+                        "no body is named \"{name}\"; the bodies are {}",
+                        names
+                            .iter()
+                            .map(|n| format!("\"{n}\""))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn complete(&self, table: toml::Value) -> Result<toml::Value, TableError> {
+        let spec = spec_of(&table).map_err(|m| (String::new(), m))?;
+        toml::Value::try_from(spec).map_err(|e| (String::new(), e.to_string()))
+    }
+
+    fn build(
+        &self,
+        table: &toml::Value,
+        ctx: &LoadContext,
+    ) -> Result<Box<dyn ActiveLoad>, TableError> {
+        let spec = spec_of(table).map_err(|m| (String::new(), m))?;
+        Ok(Box::new(WaveLoad::for_scene(&spec, ctx)?))
+    }
+}
+
+impl ActiveLoad for WaveLoad {
+    fn table(&self) -> &'static str {
+        TABLE
+    }
+
+    fn loads(&self, x: &[[f64; 3]], radius: &[f64]) -> Vec<SurfaceLoad> {
+        vec![self.surface_load(x, radius)]
+    }
+}
+
+fn spec_of(table: &toml::Value) -> Result<WaveSpec, String> {
+    use serde::Deserialize;
+    WaveSpec::deserialize(table.clone()).map_err(|e| e.to_string())
+}
+
+/// The scene's `[wave]` table among its load tables, if it has one: for what reads the Goda
+/// wave beyond its load (a breakwater's default heights, the co-simulation's DEM partner).
+pub fn spec(tables: &[LoadTable]) -> Result<Option<WaveSpec>, String> {
+    tables
+        .iter()
+        .find(|t| t.model.table() == TABLE)
+        .map(|t| spec_of(&t.value))
+        .transpose()
+}
+
+/// The scene's wave load made for its particles, if it has a `[wave]` table (what the run
+/// applies; the co-simulation's DEM partner takes its exposure).
+pub fn wave_load(tables: &[LoadTable], ctx: &LoadContext) -> Result<Option<WaveLoad>, String> {
+    match spec(tables)? {
+        None => Ok(None),
+        Some(w) => WaveLoad::for_scene(&w, ctx).map(Some).map_err(|(_, m)| m),
+    }
+}
+
+impl WaveLoad {
+    /// The load for a scene's particles: every particle of the bodies `spec.bodies` names (all
+    /// bodies by default) that is not fixed takes pressure, the armour (every body but the
+    /// caisson wall) times the armour factor.
+    pub fn for_scene(spec: &WaveSpec, ctx: &LoadContext) -> Result<Self, TableError> {
+        let name = |i: usize| ctx.body_names[ctx.body[i]].as_str();
+        let n = ctx.radius.len();
+        let loaded: Vec<bool> = (0..n)
+            .map(|i| {
+                !ctx.fixed[i]
+                    && spec
+                        .bodies
+                        .as_ref()
+                        .is_none_or(|b| b.iter().any(|b| b == name(i)))
+            })
+            .collect();
+        let armour: Vec<bool> = (0..n)
+            .map(|i| ctx.caisson_wall.as_deref() != Some(name(i)))
+            .collect();
+        WaveLoad::new(spec, &ctx.radius, loaded, &armour).map_err(|m| (String::new(), m))
     }
 }
 

@@ -16,7 +16,7 @@
 //!   the wall (the two layers at the crown) and each tier below one column deeper (a slope of
 //!   about one block per tier; odd tiers over the gaps of the tier below), `rows` blocks along
 //!   the slice, placed with gaps in the air above the mound, then pushed against the caisson
-//!   and dropped to settle (`breakwater pack`, see driver::pack);
+//!   and dropped to settle (`breakwater pack`, see studies::pack);
 //! - side walls: two frictional rigid planes bound the slice at y = +-width/2. A periodic slice
 //!   would let blocks interlock across its ends; the engine has no periodic boundaries, so the
 //!   side walls are a documented stiffening of the layer along the axis.

@@ -231,6 +231,16 @@ impl ConnectSpec {
 pub const DEM: &str = "dem";
 
 impl CosimSpec {
+    /// The load models' tables whose load the DEM partner applies in the run's place
+    /// (`dem.wave`: the wave's exposure with its partners' profile).
+    pub fn tables_taken(&self) -> Vec<&'static str> {
+        if self.dem.wave {
+            vec![crate::loads::wave::TABLE]
+        } else {
+            Vec::new()
+        }
+    }
+
     /// Checks the table against the scene's times and tables; the error is (key, message).
     pub fn check(
         &self,

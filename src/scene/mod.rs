@@ -15,6 +15,7 @@ pub use bodies::*;
 pub use types::*;
 pub use validate::{plane_kind, validate_material};
 
+use crate::loads::model::{CheckError, LoadModel, LoadTable};
 use std::path::Path;
 
 /// A scene error: which file, which key, what is wrong and what is allowed.
@@ -42,22 +43,144 @@ impl SceneError {
 
 /// Parses and validates scene text; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
-    let scene: Scene = toml::from_str(text).map_err(|e| {
-        let msg = e.message().to_string();
-        let key = match e.span() {
-            Some(span) => {
-                let line = text[..span.start].matches('\n').count() + 1;
-                format!("line {line}")
-            }
-            None => "(document)".to_string(),
-        };
-        SceneError::new(file, key, msg)
-    })?;
-    let mut scene = scene;
+    parse_with(text, file, crate::loads::MODELS)
+}
+
+/// [`parse`] with the load models `models` (`loads::MODELS` in a run; a test adds its own).
+pub fn parse_with(
+    text: &str,
+    file: &str,
+    models: &[&'static dyn LoadModel],
+) -> Result<Scene, SceneError> {
+    let mut scene: Scene = toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
+    scene.loads = load_tables(text, file, models)?;
     expand_breakwater(&mut scene, file)?;
     validate::validate(&scene, file)?;
+    let names: Vec<String> = scene
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| b.name.clone().unwrap_or_else(|| format!("body{k}")))
+        .collect();
+    for t in &scene.loads {
+        t.model
+            .check(text, Some(&names))
+            .map_err(|e| check_error(text, file, t.model.table(), e))?;
+    }
     plausible::check(&scene, file)?;
     Ok(scene)
+}
+
+/// A TOML reader's error as a scene error at its line.
+fn toml_error(text: &str, file: &str, e: &toml::de::Error) -> SceneError {
+    let msg = e.message().to_string();
+    let key = match e.span() {
+        Some(span) => {
+            let line = text[..span.start].matches('\n').count() + 1;
+            format!("line {line}")
+        }
+        None => "(document)".to_string(),
+    };
+    SceneError::new(file, key, msg)
+}
+
+/// A load model's refusal of its table as a scene error: at its line, or at its key under the
+/// table.
+fn check_error(text: &str, file: &str, table: &str, e: CheckError) -> SceneError {
+    match e {
+        CheckError::Parse(e) => toml_error(text, file, &e),
+        CheckError::Check((k, m)) if k.is_empty() => SceneError::new(file, table, m),
+        CheckError::Check((k, m)) => SceneError::new(file, format!("{table}.{k}"), m),
+    }
+}
+
+/// The scene's top-level keys that are no field of [`Scene`]: each must be a load model's
+/// table, which that model checks (its values; what it names of the scene is checked once a
+/// breakwater is expanded). Any other key is refused, as the TOML reader refuses one inside
+/// a table.
+fn load_tables(
+    text: &str,
+    file: &str,
+    models: &[&'static dyn LoadModel],
+) -> Result<Vec<LoadTable>, SceneError> {
+    let top: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
+    let fields = scene_fields();
+    let mut tables = Vec::new();
+    for (key, value) in top {
+        if fields.contains(&key) {
+            continue;
+        }
+        let Some(&model) = models.iter().find(|m| m.table() == key) else {
+            let expected = fields
+                .iter()
+                .map(String::as_str)
+                .chain(models.iter().map(|m| m.table()))
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let at = top_level_line(text, &key)
+                .map(|l| format!("line {l}"))
+                .unwrap_or_else(|| "(document)".into());
+            return Err(SceneError::new(
+                file,
+                at,
+                format!("unknown field `{key}`, expected one of {expected}"),
+            ));
+        };
+        model
+            .check(text, None)
+            .map_err(|e| check_error(text, file, model.table(), e))?;
+        let value = model
+            .complete(value)
+            .map_err(|e| check_error(text, file, model.table(), CheckError::Check(e)))?;
+        tables.push(LoadTable { model, value });
+    }
+    Ok(tables)
+}
+
+/// The top-level keys of [`Scene`] (what it writes, `None`s included).
+fn scene_fields() -> Vec<String> {
+    let empty: Scene = toml::from_str("").expect("every field has a default");
+    match serde_json::to_value(&empty) {
+        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+        _ => unreachable!("a scene is a table"),
+    }
+}
+
+/// The first line of `text` that starts the top-level key `key` (`key = ...`, `key.x = ...`,
+/// `[key]`, `[key.x]`, `[[key]]`), outside any table.
+fn top_level_line(text: &str, key: &str) -> Option<usize> {
+    let mut top = true;
+    for (k, line) in text.lines().enumerate() {
+        let l = line.trim_start();
+        let starts = |rest: &str| {
+            rest.strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with(['=', '.', ']']))
+        };
+        if let Some(h) = l.strip_prefix('[') {
+            let h = h.trim_start_matches('[').trim_start();
+            if starts(h) {
+                return Some(k + 1);
+            }
+            top = false;
+        } else if top && starts(l) {
+            return Some(k + 1);
+        }
+    }
+    None
+}
+
+/// The scene as TOML text, its load models' tables included (what [`parse`] reads back).
+pub fn to_toml(s: &Scene) -> Result<String, String> {
+    let mut text = toml::to_string(s).map_err(|e| e.to_string())?;
+    // Each load table after the scene's own: a table (with its sub-tables) may follow any.
+    for t in &s.loads {
+        let mut one = toml::Table::new();
+        one.insert(t.model.table().to_string(), t.value.clone());
+        text += "\n";
+        text += &toml::to_string(&one).map_err(|e| e.to_string())?;
+    }
+    Ok(text)
 }
 
 /// Reads, parses and validates a scene file.
@@ -115,14 +238,13 @@ pub fn expand_breakwater(s: &mut Scene, file: &str) -> Result<(), SceneError> {
     };
     bw.check()
         .map_err(|(k, m)| SceneError::new(file, format!("breakwater.{k}"), m))?;
+    // The Goda wave's caisson, where the scene has one, gives the default heights.
+    let wave = crate::loads::wave::spec(&s.loads).map_err(|m| SceneError::new(file, "wave", m))?;
     let mound = bw
         .mound_depth
-        .or(s.wave.as_ref().map(|w| w.goda.h_prime))
+        .or(wave.as_ref().map(|w| w.goda.h_prime))
         .unwrap_or(10.0);
-    let crest = bw
-        .crest
-        .or(s.wave.as_ref().map(|w| w.goda.hc))
-        .unwrap_or(5.0);
+    let crest = bw.crest.or(wave.as_ref().map(|w| w.goda.hc)).unwrap_or(5.0);
     let (mut bodies, planes) = bw.expand(s.seed, mound, crest);
     if let Some(p) = &bw.packed {
         let path = std::path::Path::new(file)

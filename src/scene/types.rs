@@ -6,9 +6,9 @@ use crate::physics::concrete::Material;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// A scene.
+/// A scene. Its top-level keys are these fields and the load models' tables (`[wave]`, see
+/// `loads::MODELS`); `scene::parse` refuses any other.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Scene {
     /// A title for reports.
     #[serde(default)]
@@ -43,9 +43,10 @@ pub struct Scene {
     /// The packed state the breakwater's blocks start from (read from `breakwater.packed`).
     #[serde(skip)]
     pub packed: Option<super::breakwater::PackedState>,
-    /// The periodic Goda wave load (absent: none).
-    #[serde(default)]
-    pub wave: Option<crate::loads::wave::WaveSpec>,
+    /// The load models' tables the scene has (e.g. `[wave]`, the periodic Goda wave), each
+    /// with its model; read by `scene::parse`, built by `setup::build`.
+    #[serde(skip)]
+    pub loads: Vec<crate::loads::model::LoadTable>,
     /// The run as a co-simulation master (absent: a plain run).
     #[serde(default)]
     pub cosim: Option<super::cosim::CosimSpec>,

@@ -228,8 +228,14 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
         validate_material(m, file, name)?;
     }
     if let Some(c) = &s.cosim {
-        c.check(t.end, t.output_interval, s.wave.is_some())
-            .map_err(|(k, m)| SceneError::new(file, k, m))?;
+        c.check(
+            t.end,
+            t.output_interval,
+            s.loads
+                .iter()
+                .any(|l| l.model.table() == crate::loads::wave::TABLE),
+        )
+        .map_err(|(k, m)| SceneError::new(file, k, m))?;
         if let Some(w) = &c.dem.wall {
             if !s
                 .planes
@@ -252,32 +258,6 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
                         } else {
                             names.join(", ")
                         }
-                    ),
-                ));
-            }
-        }
-    }
-    if let Some(w) = &s.wave {
-        w.check()
-            .map_err(|(k, m)| SceneError::new(file, format!("wave.{k}"), m))?;
-        for name in w.bodies.iter().flatten() {
-            let names: Vec<String> = s
-                .bodies
-                .iter()
-                .enumerate()
-                .map(|(k, b)| b.name.clone().unwrap_or_else(|| format!("body{k}")))
-                .collect();
-            if !names.contains(name) {
-                return Err(SceneError::new(
-                    file,
-                    "wave.bodies",
-                    format!(
-                        "no body is named \"{name}\"; the bodies are {}",
-                        names
-                            .iter()
-                            .map(|n| format!("\"{n}\""))
-                            .collect::<Vec<_>>()
-                            .join(", ")
                     ),
                 ));
             }

@@ -63,9 +63,27 @@ pub struct Built {
     pub model: Model,
     /// Per-body report.
     pub bodies: Vec<BodyReport>,
-    /// The wave load, if the scene has one (the driver makes its areas from the current
-    /// positions at every record).
-    pub wave: Option<crate::loads::wave::WaveLoad>,
+    /// The scene's load models, built (the run asks them for the engine's loads at the
+    /// current positions at its start and at every record).
+    pub loads: Vec<Box<dyn crate::loads::model::ActiveLoad>>,
+}
+
+impl Built {
+    /// What a load model is built against: the particles' radii, fixity and bodies.
+    pub fn load_context(&self) -> crate::loads::model::LoadContext {
+        let p = &self.model.particles;
+        crate::loads::model::LoadContext {
+            radius: p.iter().map(|p| p.radius).collect(),
+            fixed: p.iter().map(|p| p.fixed).collect(),
+            body: p.iter().map(|p| p.body as usize).collect(),
+            body_names: self.bodies.iter().map(|b| b.name.clone()).collect(),
+            caisson_wall: self
+                .bodies
+                .iter()
+                .any(|b| b.name == crate::scene::breakwater::WALL)
+                .then(|| crate::scene::breakwater::WALL.to_string()),
+        }
+    }
 }
 
 /// Builds the engine model of a validated scene.
@@ -397,34 +415,25 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             ));
         }
     }
-    let wave = match &s.wave {
-        None => None,
-        Some(w) => {
-            let loaded: Vec<bool> = model
-                .particles
-                .iter()
-                .map(|p| {
-                    let name = &reports[p.body as usize].name;
-                    !p.fixed && w.bodies.as_ref().is_none_or(|b| b.contains(name))
-                })
-                .collect();
-            let radius: Vec<f64> = model.particles.iter().map(|p| p.radius).collect();
-            let armour: Vec<bool> = model
-                .particles
-                .iter()
-                .map(|p| reports[p.body as usize].name != crate::scene::breakwater::WALL)
-                .collect();
-            Some(
-                crate::loads::wave::WaveLoad::new(w, &radius, loaded, &armour)
-                    .map_err(|m| SceneError::new(file, "wave", m))?,
-            )
-        }
-    };
-    Ok(Built {
+    let mut built = Built {
         model,
         bodies: reports,
-        wave,
-    })
+        loads: Vec::new(),
+    };
+    let ctx = built.load_context();
+    for t in &s.loads {
+        let table = t.model.table();
+        let load = t.model.build(&t.value, &ctx).map_err(|(k, m)| {
+            let key = if k.is_empty() {
+                table.to_string()
+            } else {
+                format!("{table}.{k}")
+            };
+            SceneError::new(file, key, m)
+        })?;
+        built.loads.push(load);
+    }
+    Ok(built)
 }
 
 fn body_name(reports: &[BodyReport], k: usize) -> String {

@@ -1,0 +1,122 @@
+//! Load models: a load model is one module that holds its scene table's schema, its checks,
+//! its build and its runtime, and registers itself by its table's name with one line in
+//! [`MODELS`](super::MODELS). The scene keeps each registered table it finds as a
+//! [`LoadTable`] (the model and the table's TOML); `scene::parse` has the model check it,
+//! `setup::build` has the model build it into an [`ActiveLoad`], and the run asks every active
+//! load for the engine's loads at the current positions at its start and at every record (so a
+//! load's exposure follows the blocks). Nothing outside the model's module knows its table.
+//!
+//! This module knows no scene and no engine: a model sees plain data ([`LoadContext`]) and
+//! reports an error as the key under its table and a message, which the scene turns into an
+//! error naming the file and the key.
+
+use super::SurfaceLoad;
+
+/// An error of a load model's table: the key under the table (empty for the table itself) and
+/// what is wrong and what is allowed.
+pub type TableError = (String, String);
+
+/// What a load model is built against: the scene's particles and bodies.
+#[derive(Clone, Debug, Default)]
+pub struct LoadContext {
+    /// Per particle: its radius \[m\].
+    pub radius: Vec<f64>,
+    /// Per particle: whether it is held fixed (a fixed particle takes no load).
+    pub fixed: Vec<bool>,
+    /// Per particle: its body (an index into `body_names`).
+    pub body: Vec<usize>,
+    /// The bodies' names.
+    pub body_names: Vec<String>,
+    /// The name of a breakwater's caisson wall, if the scene has one.
+    pub caisson_wall: Option<String>,
+}
+
+/// A load model built for a scene: the engine's loads it applies at given positions.
+pub trait ActiveLoad: Send + Sync {
+    /// The scene table it was built from (`"wave"`).
+    fn table(&self) -> &'static str;
+    /// The engine's loads for particles at `x` with radii `radius` (what a load's tributary
+    /// areas are made from; the engine evaluates the loads inside every step).
+    fn loads(&self, x: &[[f64; 3]], radius: &[f64]) -> Vec<SurfaceLoad>;
+}
+
+/// A load model: its scene table's name, its checks and its build.
+pub trait LoadModel: Sync {
+    /// The scene's top-level table the model reads (`[wave]`: `"wave"`).
+    fn table(&self) -> &'static str;
+    /// Parses the table from the scene text (so that an error has its line) and checks its
+    /// values, and with `bodies` (the scene's body names, once a breakwater is expanded) what
+    /// it names of the scene. The parse error is returned as it comes from the TOML reader; a
+    /// check's as a [`TableError`].
+    fn check(&self, text: &str, bodies: Option<&[String]>) -> Result<(), CheckError>;
+    /// The (checked) table with every default written out, as the scene keeps it and writes
+    /// it back (a realisation's own scene file then holds every value it ran with). The table
+    /// as given by default.
+    fn complete(&self, table: toml::Value) -> Result<toml::Value, TableError> {
+        Ok(table)
+    }
+    /// Builds the model for the scene's particles from its (checked) table.
+    fn build(
+        &self,
+        table: &toml::Value,
+        ctx: &LoadContext,
+    ) -> Result<Box<dyn ActiveLoad>, TableError>;
+}
+
+/// Why a load model's table was refused.
+#[derive(Debug)]
+pub enum CheckError {
+    /// The TOML does not fit the table's schema (the reader's error, with its span).
+    Parse(toml::de::Error),
+    /// A value is out of range or names what the scene does not have.
+    Check(TableError),
+}
+
+/// A registered model's table as the scene gives it.
+#[derive(Clone)]
+pub struct LoadTable {
+    /// The model.
+    pub model: &'static dyn LoadModel,
+    /// The table's TOML.
+    pub value: toml::Value,
+}
+
+impl std::fmt::Debug for LoadTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "[{}] {}", self.model.table(), self.value)
+    }
+}
+
+/// The table `name` of the TOML document `text`, read as `T` (`None` if the document has no
+/// such table). Reading from the text, not from a parsed value, keeps the line of an error.
+pub fn table_from_text<T: serde::de::DeserializeOwned>(
+    text: &str,
+    name: &str,
+) -> Result<Option<T>, toml::de::Error> {
+    use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, Visitor};
+    struct Only<'n, T>(&'n str, std::marker::PhantomData<T>);
+    impl<'de, T: serde::de::DeserializeOwned> Visitor<'de> for Only<'_, T> {
+        type Value = Option<T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "a TOML document")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Option<T>, A::Error> {
+            let mut found = None;
+            while let Some(key) = map.next_key::<String>()? {
+                if key == self.0 {
+                    found = Some(map.next_value::<T>()?);
+                } else {
+                    map.next_value::<IgnoredAny>()?;
+                }
+            }
+            Ok(found)
+        }
+    }
+    impl<'de, T: serde::de::DeserializeOwned> DeserializeSeed<'de> for Only<'_, T> {
+        type Value = Option<T>;
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Option<T>, D::Error> {
+            d.deserialize_map(self)
+        }
+    }
+    Only::<T>(name, std::marker::PhantomData).deserialize(toml::Deserializer::new(text))
+}
