@@ -66,6 +66,19 @@ fn run_scene(out: &Path, every: Option<f64>, backend: Backend) {
     run(&s, &b, &opts(out, every, backend)).unwrap();
 }
 
+/// The scene's run on `backend`, made once for the tests that only read it (the GPU's is 19 s
+/// on lavapipe).
+fn shared_run(backend: Backend) -> &'static Path {
+    static RUNS: [std::sync::OnceLock<PathBuf>; 2] =
+        [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
+    RUNS[(backend == Backend::Gpu) as usize].get_or_init(|| {
+        let out = tmp(&format!("shared-{}", backend.name()));
+        let _turn = hdf5_turn();
+        run_scene(&out, None, backend);
+        out
+    })
+}
+
 #[test]
 fn netcdf_frames_equal_the_engine_state() {
     netcdf_frames_equal_the_engine_state_on(Backend::Cpu);
@@ -79,11 +92,7 @@ fn netcdf_frames_equal_the_engine_state_gpu() {
 }
 
 fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
-    let out = tmp(&format!("nc-{}", backend.name()));
-    {
-        let _turn = hdf5_turn();
-        run_scene(&out, None, backend);
-    }
+    let out = shared_run(backend);
     // The same output loop by hand: advance to each output time, frame every 4th. The energy
     // read between windows does not step, so an engine that never reads it matches bit for bit.
     let (s, b) = common::scene(SCENE);
@@ -194,9 +203,8 @@ fn python_netcdf4_reads_the_gpu_file_like_a_user() {
 }
 
 fn python_netcdf4_reads_the_file_like_a_user_on(backend: Backend) {
+    let out = shared_run(backend);
     let _turn = hdf5_turn();
-    let out = tmp(&format!("py-{}", backend.name()));
-    run_scene(&out, None, backend);
     let script = format!(
         r#"
 import netCDF4

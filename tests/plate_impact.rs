@@ -11,15 +11,21 @@
 //! recorded disagreement, so a change of the physics that alters it shows.
 
 use breakwater::scene;
+use breakwater::studies::plate::{run_plate, PlateOptions, PlateRun};
 use breakwater::validation::failure_mode::FailureMode;
-use breakwater::validation::plate::{run_plate, PlateOptions, PlateRun};
 
 fn coarse(case: &str) -> PlateRun {
+    coarse_to(case, None)
+}
+
+/// The case at the coarse resolution, to `end` (the case's own, 10 ms, by default).
+fn coarse_to(case: &str, end: Option<f64>) -> PlateRun {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(case);
     let s = scene::load(&path).unwrap();
     let opt = PlateOptions {
         plate_diameter: Some(0.08),
         block_particles: Some(200),
+        end,
         ..PlateOptions::default()
     };
     let r = run_plate(s, case, opt).unwrap();
@@ -57,7 +63,31 @@ fn coarse(case: &str) -> PlateRun {
     r
 }
 
+/// The first 3 ms of the 1.2 m/s case (1.2 s; CI runs it, the whole of both cases is the
+/// ignored test below): bonds fail, the first verdict once they do is punching shear, at 2 ms,
+/// as in the full run, and by 3 ms the failures have spread beyond the cone.
 #[test]
+fn the_slow_impact_fails_first_by_punching_shear() {
+    let r = coarse_to("cases/plate_impact_1.2.toml", Some(0.003));
+    assert!(r.time >= 0.003 && r.time < 0.003 + 1e-4, "{}", r.time);
+    assert!(r.classification.failed > 0, "{:?}", r.classification);
+    let first = r
+        .history
+        .iter()
+        .find(|(_, h)| h.mode != FailureMode::None)
+        .unwrap();
+    assert_eq!(first.1.mode, FailureMode::PunchingShear, "{first:?}");
+    assert!((first.0 - 0.002).abs() < 1e-4, "{first:?}");
+    // By 3 ms (past the force peak) the failures have spread beyond the cone, as at the end
+    // of the full run: 2426 of 7697 bonds failed, 28 % of the crack area in the cone.
+    let c = &r.classification;
+    assert_eq!(c.mode, FailureMode::Mixed, "{c:?}");
+    assert!(c.f_cone < 0.3, "{c:?}");
+}
+
+#[test]
+#[ignore = "long: both cases to 10 ms, 81 s on two cores (2026-12-23); CI runs their first 3 ms \
+            (the_slow_impact_fails_first_by_punching_shear); run with --ignored"]
 fn plate_impacts_at_1_2_and_3_0_m_s() {
     // The two cases at once, each with a pool of two threads (the results do not depend on
     // the thread count). Side by side they share the two cores; the case that runs longer

@@ -1,6 +1,8 @@
 //! The Goda wave load on particles: the applied total against the profile's integral over the
 //! loaded area (a flat wall, a block layer), shielding, and exposure that follows moving blocks.
 
+mod common;
+
 use breakwater::engine::{self, Backend, Simulator};
 use breakwater::loads::model::ActiveLoad;
 use breakwater::loads::wave::WaveLoad;
@@ -92,6 +94,66 @@ fn applied_total(w: &WaveLoad, x: &[[f64; 3]], r: &[f64], t: f64) -> (f64, Vec<f
         .map(|(xi, a)| load.force(t, xi[2], *a)[0])
         .collect();
     (f.iter().sum(), load.area)
+}
+
+/// What the engine applies, read back from it (the CPU's load pass, the GPU's `apply_loads`
+/// kernel), against the model's own load evaluated on the host at the engine's time and
+/// positions: the flat wall of the next test after 20 steps (t = 20 dt, s(t) ~ 1e-4: the
+/// comparison is relative), on both backends.
+#[test]
+fn the_engine_applies_the_load_the_model_makes() {
+    let (s, b) = scene(&format!(
+        r#"
+[[bodies]]
+name = "wall"
+shape = "plate"
+size = [0.6, 4.0, 6.0]
+diameter = 0.2
+{WAVE}"#
+    ));
+    let w = wave_of(&s, &b);
+    let mut backends = vec![Backend::Cpu];
+    if common::gpu_available(true) {
+        backends.push(Backend::Gpu);
+    }
+    for backend in backends {
+        let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+        // The areas of the start, as the run refreshes them at its first record.
+        let (x0, r) = positions(&b);
+        let load = w.surface_load(&x0, &r);
+        refresh(&mut *sim, &b);
+        engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(20), None).unwrap();
+        let t = sim.time();
+        let x: Vec<[f64; 3]> = sim.state().x.to_vec();
+        let applied = sim.applied_forces();
+        let (mut host, mut engine_sum, mut worst) = (0.0, 0.0, 0.0f64);
+        for i in 0..x.len() {
+            let f = load.force(t, x[i][2], load.area[i]);
+            for c in 0..3 {
+                let d = (applied[i][c] - f[c]).abs();
+                if f[0] != 0.0 {
+                    worst = worst.max(d / f[0].abs());
+                } else {
+                    assert_eq!(
+                        applied[i][c], 0.0,
+                        "{backend:?}: particle {i} is not loaded"
+                    );
+                }
+            }
+            host += f[0];
+            engine_sum += applied[i][0];
+        }
+        eprintln!("{backend:?}: largest relative difference per particle {worst:.2e}");
+        // Measured 2026-12-23: 0 on the CPU (the same function) and 0 on lavapipe (the kernel
+        // evaluates the same operations); a GPU that fuses multiply-adds may differ in the
+        // last bits, which the bound allows.
+        assert!(worst < 1e-15, "{backend:?}: {worst}");
+        assert!(host > 0.0, "{backend:?}: the load is on at t = {t}");
+        assert!(
+            (engine_sum / host - 1.0).abs() < 1e-12,
+            "{backend:?}: {engine_sum} vs {host}"
+        );
+    }
 }
 
 #[test]
