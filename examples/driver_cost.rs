@@ -6,7 +6,8 @@
 //!     cargo run --release --example driver_cost -- [BLOCKS] [STEPS] [RECORDS] [REPEATS]
 use breakwater::bench::freefall::freefall_scene;
 use breakwater::driver::{run, Precision, RunOptions};
-use breakwater::engine::{Backend, Engine, Simulator};
+use breakwater::engine::Step;
+use breakwater::engine::{Backend, Engine};
 use std::time::Instant;
 
 fn median(v: &mut [f64]) -> (f64, f64, f64) {

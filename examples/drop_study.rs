@@ -11,7 +11,8 @@
 //! D = "paper": the block's diameter at 700 particles); DROP_SEED=S sets the scene's seed (the
 //! random packing's realisation).
 use breakwater::engine::cracks::{bond_cracks, crack_area, fragments};
-use breakwater::engine::{Engine, Simulator};
+use breakwater::engine::Engine;
+use breakwater::engine::{Query, Step};
 
 fn main() {
     let counts: Vec<usize> = {

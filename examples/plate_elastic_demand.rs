@@ -5,8 +5,8 @@
 //!
 //!     cargo run --release --example plate_elastic_demand -- cases/plate_impact_1.2.toml [d_plate] [block_particles]
 
-use breakwater::engine::Simulator;
 use breakwater::engine::{BondMode, Engine};
+use breakwater::engine::{Query, Step};
 use breakwater::geometry::tetrapod::TetrapodDims;
 use breakwater::scene;
 use breakwater::studies::plate::{place_block, PlateFrame};

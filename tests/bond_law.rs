@@ -3,7 +3,7 @@
 
 mod common;
 use breakwater::engine::Engine;
-use breakwater::engine::Simulator;
+use breakwater::engine::{Query, Step};
 use breakwater::physics::bond::{bond_force, status, BondParams};
 use breakwater::physics::concrete::{Material, TensionSoftening};
 use common::*;

@@ -6,6 +6,7 @@
 
 mod common;
 use breakwater::engine::{self, Backend};
+use breakwater::engine::{Query, Step};
 use common::{scene, scene_above_floor};
 
 fn backends() -> Vec<Backend> {
@@ -143,7 +144,7 @@ position = [0.0, 0.0, 0.0]
 /// bonds through every branch of the law.
 fn fused_energy_is_the_separate_pass<T: breakwater::real::Real>() {
     use breakwater::engine::cpu::forces::{force_particles, potential_energy};
-    use breakwater::engine::Simulator;
+
     let mut e = torn_block::<T>();
     for _ in 0..3000 {
         let (mut one, mut other) = (e.clone(), e.clone());

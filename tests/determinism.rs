@@ -3,7 +3,7 @@
 
 mod common;
 use breakwater::engine::Engine;
-use breakwater::engine::Simulator;
+use breakwater::engine::{Query, Step};
 use common::scene_above_floor;
 
 const SCENE: &str = r#"

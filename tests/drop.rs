@@ -5,7 +5,7 @@
 
 mod common;
 use breakwater::engine::Engine;
-use breakwater::engine::Simulator;
+use breakwater::engine::{Query, Step};
 use breakwater::physics::bond::status;
 use common::scene_above_floor;
 

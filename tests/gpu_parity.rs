@@ -17,8 +17,8 @@
 mod common;
 use breakwater::engine::gpu::{GpuContext, GpuEngine};
 use breakwater::engine::EngineError;
-use breakwater::engine::Simulator;
 use breakwater::engine::{Backend, Engine};
+use breakwater::engine::{Query, Step};
 use breakwater::physics::bond::status;
 use common::scene_above_floor;
 

@@ -118,7 +118,10 @@ fn a_registered_model_is_read_built_and_applied() {
     // the positions: the impulse is F (t - dt/2).
     let p = sim.momentum().0;
     let impulse = 1000.0 * (t - 0.5 * sim.last_dt().0);
-    assert!((p[0] - impulse).abs() < 1e-9 * impulse, "{p:?} vs {impulse}");
+    assert!(
+        (p[0] - impulse).abs() < 1e-9 * impulse,
+        "{p:?} vs {impulse}"
+    );
     assert!(p[1].abs() < 1e-12 && p[2].abs() < 1e-12, "{p:?}");
     // The scene written back carries the model's table, and reads back the same.
     let text = breakwater::scene::to_toml(&s).expect("writes");

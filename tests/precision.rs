@@ -8,8 +8,8 @@
 //! slower than about ulp(x) / dt. The bond test shows both regimes.
 
 mod common;
-use breakwater::engine::Simulator;
 use breakwater::engine::{BondMode, DtControl, Effects, Engine, Model};
+use breakwater::engine::{Query, Step};
 use breakwater::physics::bond::BondParams;
 use breakwater::physics::contact::ContactLaw;
 use breakwater::real::Real;

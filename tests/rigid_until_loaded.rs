@@ -10,7 +10,8 @@
 //! cracks).
 
 mod common;
-use breakwater::engine::{Engine, Simulator};
+use breakwater::engine::Engine;
+use breakwater::engine::{Mutate, Query, Step};
 use common::{scene, scene_above_floor};
 
 fn norm(a: [f64; 3]) -> f64 {

@@ -4,7 +4,9 @@
 
 use crate::driver::Precision;
 use crate::engine::gpu::{GpuEngine, GpuReal};
-use crate::engine::{advance_uninterrupted, Engine, EngineError, Simulator, StageTimers, Until};
+use crate::engine::{
+    advance_uninterrupted, Engine, EngineError, Mutate, Query, Simulator, StageTimers, Until,
+};
 use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
 use crate::real::Real;
 use crate::scene::{BodySpec, PlaneSpec, Scene};

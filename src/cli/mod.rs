@@ -3,6 +3,10 @@
 //! options (each sub-command's one `Args` struct, declared here with its help) and
 //! dispatches.
 
+// The option structs' doc comments are clap's help text, where `[m]` is a unit and
+// `<case>` a placeholder, not a link or a tag.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 pub mod args;
 pub mod bench;
 pub mod fmu;

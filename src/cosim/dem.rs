@@ -2,7 +2,7 @@
 //!
 //! [`DemPartner`] wraps an engine (either backend, either precision). It subcycles inside a
 //! window with its own adaptive step and lands exactly on the window's end
-//! ([`Simulator::advance_to`]). Its signals:
+//! ([`Step::advance_to`](crate::engine::Step::advance_to)). Its signals:
 //! - input `wave_elevation` (m, n) and `wave_pressure` (Pa, n): a pressure profile over
 //!   heights relative to the still water level, straight between the points and constant
 //!   beyond them, pushing along the wave's direction on the tributary areas of the positions at

@@ -905,7 +905,7 @@ fn run_typed<T: GpuReal>(
         // The record's state parts are taken now, at t; its energy terms are those of t too:
         // on the CPU the next window's first step evaluates them at its start (for the cost of
         // one energy pass, no copy of the state); at the last record, before a checkpoint, and
-        // on the GPU they are read without stepping (`Simulator::energy`, on a copy).
+        // on the GPU they are read without stepping (`Query::energy`, on a copy).
         let t0 = std::time::Instant::now();
         let record = PendingRecord {
             series: nc.is_some().then(|| series_record(&*sim, &frame)),

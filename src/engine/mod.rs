@@ -3,7 +3,7 @@
 //! The engine is driven from outside through the [`Simulator`] interface, which the CPU
 //! [`Engine`] and the [`gpu::GpuEngine`] implement as peers: a driver (the run loop, a
 //! co-simulation master, a test) adds loads that the engine evaluates every step, sets plain
-//! external forces, calls [`Simulator::advance_to`], and reads the state, the energy and the
+//! external forces, calls `engine::advance` (the one step loop, over [`Step`]), and reads the state, the energy and the
 //! per-block reductions between calls, never learning which backend runs. The step is assembled from the effects the
 //! model declares ([`Effects`]): a model without fracture runs the linear bond kernel, one without
 //! contacts runs no neighbour search, and so on.
@@ -33,7 +33,7 @@ pub use blocks::{BlockFrame, BlockState};
 pub use cpu::Engine;
 pub use error::EngineError;
 pub use model::{BondMode, ClumpInit, DtControl, Effects, Model, ParticleInit, Wall};
-pub use simulator::{reached, Backend, BodyContact, SimSnapshot, Simulator};
+pub use simulator::{reached, Backend, BodyContact, Mutate, Query, SimSnapshot, Simulator, Step};
 pub use state::StateView;
 pub use stepping::{advance, advance_uninterrupted, Advanced, StepObserver, Until};
 pub use timers::StageTimers;

@@ -53,18 +53,10 @@ pub struct BodyContact {
     pub force_on_a: [f64; 3],
 }
 
-/// A DEM engine, on either backend, in precision `T`.
-///
-/// Time: the engine stands at [`Simulator::time`] with positions x(t); velocities are the
-/// leapfrog's half-step ones. Reads ([`Simulator::state`], [`Simulator::energy`], the block
-/// reductions) never advance it.
-pub trait Simulator<T: Real> {
-    /// Which backend this is.
-    fn backend(&self) -> Backend;
-
-    /// The device in words (CPU threads, or the GPU adapter).
-    fn device(&self) -> String;
-
+/// What steps an engine: its time and the step methods. Only the engine (`engine::advance`,
+/// the one step loop) and the driver use it; everything else advances an engine through
+/// `engine::advance` (checked by `tests/architecture.rs`).
+pub trait Step<T: Real> {
     /// Simulated time \[s\].
     fn time(&self) -> f64;
 
@@ -95,6 +87,16 @@ pub trait Simulator<T: Real> {
         self.advance_to_or_stop(t, &AtomicBool::new(false))
             .map(|_| ())
     }
+}
+
+/// What reads an engine without changing it: its state, energy, bonds, contacts, forces,
+/// snapshot, statistics and block reductions.
+pub trait Query<T: Real> {
+    /// Which backend this is.
+    fn backend(&self) -> Backend;
+
+    /// The device in words (CPU threads, or the GPU adapter).
+    fn device(&self) -> String;
 
     /// A read-only view of the state. On the CPU it borrows the engine's arrays; on the GPU
     /// it is a copy read back now (positions, velocities, spins, forces, bond states: about
@@ -107,22 +109,11 @@ pub trait Simulator<T: Real> {
     /// the state; the engine stays exactly where it was.
     fn energy(&self) -> Result<Energy, EngineError>;
 
-    /// Whether [`Simulator::defer_energy`] works here: the energy at the current time can come
+    /// Whether [`Mutate::defer_energy`] works here: the energy at the current time can come
     /// from the next step's own force pass instead of a probe on a copy (the CPU; the GPU
     /// computes no energy in its kernels and reads it with a probe).
     fn can_defer_energy(&self) -> bool {
         false
-    }
-
-    /// Asks the next step to compute the energy terms at its start (now) as it goes; they are
-    /// then returned by [`Simulator::take_deferred_energy`]. A driver uses it to read a
-    /// record's energy without a probe when it steps on anyway.
-    fn defer_energy(&mut self) {}
-
-    /// The energy terms a deferred request produced (None if no step has run since, or the
-    /// backend cannot defer).
-    fn take_deferred_energy(&mut self) -> Option<Energy> {
-        None
     }
 
     /// When each clump (rigid body, in model order) turned deformable \[s\], None while it is
@@ -154,35 +145,12 @@ pub trait Simulator<T: Real> {
     /// The walls' points \[m\], in model order.
     fn wall_points(&self) -> Vec<[f64; 3]>;
 
-    /// Moves wall `index` to pass through `point` (its normal kept), from the next step on: a
-    /// wall a co-simulation partner displaces (a caisson on its foundation). The stored
-    /// tangential springs of its contacts are kept. Not part of a snapshot: who moves a wall
-    /// restores its point.
-    fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError>;
-
-    /// Sets the velocity \[m/s\] of kinematic (fixed) particles from the next step on: a test
-    /// machine's loader changing its speed. A particle that is not fixed is an error.
-    fn set_velocities(&mut self, particles: &[usize], v: [f64; 3]) -> Result<(), EngineError>;
-
-    /// Sets a plain external force per particle \[N\], applied from the next step on until
-    /// set again (loads come on top).
-    fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError>;
-
-    /// Adds a load the engine evaluates at every step.
-    fn add_load(&mut self, load: SurfaceLoad) -> Result<(), EngineError>;
-
-    /// Removes every load.
-    fn clear_loads(&mut self);
-
     /// The total external force (plain forces and loads) on each particle at the current
     /// positions and time \[N\].
     fn applied_forces(&self) -> Vec<V3<f64>>;
 
     /// The complete mutable state.
     fn snapshot(&self) -> SimSnapshot<T>;
-
-    /// Restores a snapshot of this backend and precision, taken from the same model.
-    fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError>;
 
     /// Run statistics so far.
     fn stats(&self) -> RunStats;
@@ -211,6 +179,56 @@ pub trait Simulator<T: Real> {
         b
     }
 }
+
+/// What changes an engine between steps: walls, kinematic velocities, external forces and
+/// loads, a restored snapshot, a deferred energy request.
+pub trait Mutate<T: Real> {
+    /// Asks the next step to compute the energy terms at its start (now) as it goes; they are
+    /// then returned by [`Mutate::take_deferred_energy`]. A driver uses it to read a
+    /// record's energy without a probe when it steps on anyway.
+    fn defer_energy(&mut self) {}
+
+    /// The energy terms a deferred request produced (None if no step has run since, or the
+    /// backend cannot defer).
+    fn take_deferred_energy(&mut self) -> Option<Energy> {
+        None
+    }
+
+    /// Moves wall `index` to pass through `point` (its normal kept), from the next step on: a
+    /// wall a co-simulation partner displaces (a caisson on its foundation). The stored
+    /// tangential springs of its contacts are kept. Not part of a snapshot: who moves a wall
+    /// restores its point.
+    fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError>;
+
+    /// Sets the velocity \[m/s\] of kinematic (fixed) particles from the next step on: a test
+    /// machine's loader changing its speed. A particle that is not fixed is an error.
+    fn set_velocities(&mut self, particles: &[usize], v: [f64; 3]) -> Result<(), EngineError>;
+
+    /// Sets a plain external force per particle \[N\], applied from the next step on until
+    /// set again (loads come on top).
+    fn set_external_forces(&mut self, f: &[V3<T>]) -> Result<(), EngineError>;
+
+    /// Adds a load the engine evaluates at every step.
+    fn add_load(&mut self, load: SurfaceLoad) -> Result<(), EngineError>;
+
+    /// Removes every load.
+    fn clear_loads(&mut self);
+
+    /// Restores a snapshot of this backend and precision, taken from the same model.
+    fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError>;
+}
+
+/// A DEM engine, on either backend, in precision `T`.
+///
+/// Time: the engine stands at [`Step::time`] with positions x(t); velocities are the
+/// leapfrog's half-step ones. Reads ([`Query::state`], [`Query::energy`], the block
+/// reductions) never advance it.
+///
+/// It is the three parts together: [`Step`], [`Query`], [`Mutate`]; every engine that has the
+/// three is one.
+pub trait Simulator<T: Real>: Step<T> + Query<T> + Mutate<T> {}
+
+impl<T: Real, S: Step<T> + Query<T> + Mutate<T> + ?Sized> Simulator<T> for S {}
 
 /// Whether `t` is reached from `now` (to the rounding of a sum of steps).
 pub fn reached(now: f64, t: f64) -> bool {

@@ -230,7 +230,7 @@ pub struct Material {
     /// Interaction range gamma of a random packing's bonds (Scholtes and Donze 2013): besides its
     /// Laguerre neighbours, a particle is bonded to every particle closer than gamma (r_i + r_j),
     /// these bonds with the area rho pi min(r_i, r_j)^2, rho the packing's mean ratio of Laguerre
-    /// face area to pi min(r)^2 ([`crate::geometry::packing::BodyGeometry::random`]). More bonds
+    /// face area to pi min(r)^2 (`geometry::packing::BodyGeometry::random`). More bonds
     /// per particle raise the compressive strength more than the tensile one. Default (absent):
     /// 1, the Laguerre neighbours alone. The factors above are calibrated for 1 only: a larger
     /// range makes the packing stiffer and stronger (VALIDATION.md, issue 12 part 5).

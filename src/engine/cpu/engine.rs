@@ -2,7 +2,7 @@
 
 use super::super::model::DtControl;
 use super::super::prepared::Prepared;
-use super::super::simulator::{reached, Backend, SimSnapshot, Simulator};
+use super::super::simulator::{reached, Backend, Mutate, Query, SimSnapshot, Step};
 use super::super::state::{Bonds, Clumps, Particles, StateView};
 use super::super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers, Wall};
 use super::{forces, grid, integrate, loads, release, rigid, timestep};
@@ -285,15 +285,7 @@ impl<T: Real> Engine<T> {
     }
 }
 
-impl<T: Real> Simulator<T> for Engine<T> {
-    fn backend(&self) -> Backend {
-        Backend::Cpu
-    }
-
-    fn device(&self) -> String {
-        format!("CPU, {} thread(s)", rayon::current_num_threads())
-    }
-
+impl<T: Real> Step<T> for Engine<T> {
     fn time(&self) -> f64 {
         self.time
     }
@@ -322,6 +314,16 @@ impl<T: Real> Simulator<T> for Engine<T> {
         self.time = t;
         Ok(true)
     }
+}
+
+impl<T: Real> Query<T> for Engine<T> {
+    fn backend(&self) -> Backend {
+        Backend::Cpu
+    }
+
+    fn device(&self) -> String {
+        format!("CPU, {} thread(s)", rayon::current_num_threads())
+    }
 
     fn state(&self) -> StateView<'_, T> {
         self.view()
@@ -336,15 +338,6 @@ impl<T: Real> Simulator<T> for Engine<T> {
 
     fn can_defer_energy(&self) -> bool {
         true
-    }
-
-    fn defer_energy(&mut self) {
-        self.energy_requested = true;
-        self.deferred = None;
-    }
-
-    fn take_deferred_energy(&mut self) -> Option<Energy> {
-        self.deferred.take()
     }
 
     fn bond_counts(&self) -> (usize, usize) {
@@ -384,6 +377,45 @@ impl<T: Real> Simulator<T> for Engine<T> {
             .iter()
             .map(|w| w.point.map(|c| c.f64()))
             .collect()
+    }
+
+    fn applied_forces(&self) -> Vec<V3<f64>> {
+        // The loads at the current heights and time, as the next step applies them.
+        let factors = loads::factors(&self.loads, self.time);
+        (0..self.p.len())
+            .map(|i| {
+                loads::applied(&self.loads, &factors, i, self.p.x[i][2], self.p.f_ext[i])
+                    .map(|c| c.f64())
+            })
+            .collect()
+    }
+
+    fn snapshot(&self) -> SimSnapshot<T> {
+        SimSnapshot::Cpu(Box::new(self.cpu_snapshot()))
+    }
+
+    fn stats(&self) -> RunStats {
+        self.stats.clone()
+    }
+
+    fn momentum(&self) -> ([f64; 3], [f64; 3]) {
+        // Clumps carry their own angular momentum.
+        integrate::momentum(&self.p, &self.clumps)
+    }
+
+    fn timers(&self) -> StageTimers {
+        self.timers
+    }
+}
+
+impl<T: Real> Mutate<T> for Engine<T> {
+    fn defer_energy(&mut self) {
+        self.energy_requested = true;
+        self.deferred = None;
+    }
+
+    fn take_deferred_energy(&mut self) -> Option<Energy> {
+        self.deferred.take()
     }
 
     fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError> {
@@ -439,21 +471,6 @@ impl<T: Real> Simulator<T> for Engine<T> {
         self.p.f_app.copy_from_slice(&self.p.f_ext);
     }
 
-    fn applied_forces(&self) -> Vec<V3<f64>> {
-        // The loads at the current heights and time, as the next step applies them.
-        let factors = loads::factors(&self.loads, self.time);
-        (0..self.p.len())
-            .map(|i| {
-                loads::applied(&self.loads, &factors, i, self.p.x[i][2], self.p.f_ext[i])
-                    .map(|c| c.f64())
-            })
-            .collect()
-    }
-
-    fn snapshot(&self) -> SimSnapshot<T> {
-        SimSnapshot::Cpu(Box::new(self.cpu_snapshot()))
-    }
-
     fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError> {
         match s {
             SimSnapshot::Cpu(s) => self.cpu_restore(*s).map_err(EngineError::Restore),
@@ -461,18 +478,5 @@ impl<T: Real> Simulator<T> for Engine<T> {
                 "the snapshot is of the GPU backend, this engine runs on the CPU".into(),
             )),
         }
-    }
-
-    fn stats(&self) -> RunStats {
-        self.stats.clone()
-    }
-
-    fn momentum(&self) -> ([f64; 3], [f64; 3]) {
-        // Clumps carry their own angular momentum.
-        integrate::momentum(&self.p, &self.clumps)
-    }
-
-    fn timers(&self) -> StageTimers {
-        self.timers
     }
 }

@@ -1,6 +1,6 @@
 //! The GPU backend: the four stages as WGSL compute kernels on wgpu (Vulkan), f64 and f32 from
 //! one kernel source. A peer of the CPU [`Engine`](super::Engine): both start from the same
-//! [`Prepared`] model and implement [`Simulator`].
+//! [`Prepared`] model and implement [`Simulator`](crate::engine::Simulator).
 //!
 //! The state lives on the GPU between steps. A batch of steps is recorded into one command
 //! buffer; the host reads back a few counters after each batch (to know whether the run landed
@@ -24,7 +24,7 @@ pub mod layout;
 
 use super::model::{BondMode, DtControl};
 use super::prepared::Prepared;
-use super::simulator::{Backend, SimSnapshot, Simulator};
+use super::simulator::{Backend, Mutate, Query, SimSnapshot, Step};
 use super::snapshot::GpuSnapshot;
 use super::state::{BondState, StateView};
 use super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers};
@@ -914,15 +914,7 @@ fn bind_group(
     })
 }
 
-impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
-    fn backend(&self) -> Backend {
-        Backend::Gpu
-    }
-
-    fn device(&self) -> String {
-        format!("{} ({:?})", self.ctx.info.name, self.ctx.info.device_type)
-    }
-
+impl<T: GpuReal> Step<T> for GpuEngine<T> {
     fn time(&self) -> f64 {
         self.counters.time
     }
@@ -983,6 +975,16 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
             self.snap_time(t);
         }
         Ok(done)
+    }
+}
+
+impl<T: GpuReal> Query<T> for GpuEngine<T> {
+    fn backend(&self) -> Backend {
+        Backend::Gpu
+    }
+
+    fn device(&self) -> String {
+        format!("{} ({:?})", self.ctx.info.name, self.ctx.info.device_type)
     }
 
     fn state(&self) -> StateView<'_, T> {
@@ -1115,6 +1117,61 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
             .collect()
     }
 
+    fn applied_forces(&self) -> Vec<V3<f64>> {
+        // What the kernel computes, not a host recomputation: with loads, `apply_loads` runs
+        // alone at the current positions and time (as the next step's will); without, the
+        // applied force is the plain one, already in `fapp`.
+        if !self.loads.is_empty() {
+            self.evaluate_loads();
+        }
+        self.read3("fapp")
+            .into_iter()
+            .map(|f| f.map(|c| c.f64()))
+            .collect()
+    }
+
+    fn snapshot(&self) -> SimSnapshot<T> {
+        let buffers = BINDINGS
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !b.read_only)
+            .map(|(k, b)| {
+                let words = (self.bufs[k].size() / 4) as usize;
+                (b.name.to_string(), self.read::<u32>(b.name, words))
+            })
+            .collect();
+        SimSnapshot::Gpu(GpuSnapshot {
+            precision: T::NAME.into(),
+            buffers,
+            loads: self.loads.clone(),
+            external_set: self.external_set,
+        })
+    }
+
+    fn stats(&self) -> RunStats {
+        let c = &self.counters;
+        RunStats {
+            steps: c.steps,
+            dt_min: c.dt_min,
+            dt_max: c.dt_max,
+            limited_by: LIMITS
+                .iter()
+                .zip(c.limited_by)
+                .filter(|(_, v)| *v > 0)
+                .map(|(l, v)| (format!("{l:?}"), v))
+                .collect(),
+            fixed_dt_violations: c.fixed_dt_violations,
+            // The GPU rebuilds its cell grid every step.
+            grid_rebuilds: c.steps,
+        }
+    }
+
+    fn timers(&self) -> StageTimers {
+        self.timers
+    }
+}
+
+impl<T: GpuReal> Mutate<T> for GpuEngine<T> {
     fn set_wall_point(&mut self, index: usize, point: [f64; 3]) -> Result<(), EngineError> {
         super::simulator::check_wall_point(index, self.host.walls.len(), point)?;
         let w = &mut self.host.walls[index];
@@ -1184,37 +1241,6 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
             .expect("an empty load table always fits");
     }
 
-    fn applied_forces(&self) -> Vec<V3<f64>> {
-        // What the kernel computes, not a host recomputation: with loads, `apply_loads` runs
-        // alone at the current positions and time (as the next step's will); without, the
-        // applied force is the plain one, already in `fapp`.
-        if !self.loads.is_empty() {
-            self.evaluate_loads();
-        }
-        self.read3("fapp")
-            .into_iter()
-            .map(|f| f.map(|c| c.f64()))
-            .collect()
-    }
-
-    fn snapshot(&self) -> SimSnapshot<T> {
-        let buffers = BINDINGS
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| !b.read_only)
-            .map(|(k, b)| {
-                let words = (self.bufs[k].size() / 4) as usize;
-                (b.name.to_string(), self.read::<u32>(b.name, words))
-            })
-            .collect();
-        SimSnapshot::Gpu(GpuSnapshot {
-            precision: T::NAME.into(),
-            buffers,
-            loads: self.loads.clone(),
-            external_set: self.external_set,
-        })
-    }
-
     fn restore(&mut self, s: SimSnapshot<T>) -> Result<(), EngineError> {
         let s = match s {
             SimSnapshot::Gpu(s) => s,
@@ -1254,27 +1280,5 @@ impl<T: GpuReal> Simulator<T> for GpuEngine<T> {
         // The applied forces came back with the buffers.
         self.bind_loads()?;
         self.refresh_counters()
-    }
-
-    fn stats(&self) -> RunStats {
-        let c = &self.counters;
-        RunStats {
-            steps: c.steps,
-            dt_min: c.dt_min,
-            dt_max: c.dt_max,
-            limited_by: LIMITS
-                .iter()
-                .zip(c.limited_by)
-                .filter(|(_, v)| *v > 0)
-                .map(|(l, v)| (format!("{l:?}"), v))
-                .collect(),
-            fixed_dt_violations: c.fixed_dt_violations,
-            // The GPU rebuilds its cell grid every step.
-            grid_rebuilds: c.steps,
-        }
-    }
-
-    fn timers(&self) -> StageTimers {
-        self.timers
     }
 }
