@@ -41,6 +41,16 @@ d = 8.0
 hc = 5.0
 "#;
 
+/// A wall 6 m high (z from -3 to 3 across the still water level) and 4 m wide facing the
+/// wave, 0.5 m thick, particles of 0.2 m.
+const FLAT_WALL: &str = r#"
+[[bodies]]
+name = "wall"
+shape = "plate"
+size = [0.6, 4.0, 6.0]
+diameter = 0.2
+"#;
+
 fn positions(b: &breakwater::setup::Built) -> (Vec<[f64; 3]>, Vec<f64>) {
     (
         b.model.particles.iter().map(|p| p.x).collect(),
@@ -102,15 +112,7 @@ fn applied_total(w: &WaveLoad, x: &[[f64; 3]], r: &[f64], t: f64) -> (f64, Vec<f
 /// comparison is relative), on both backends.
 #[test]
 fn the_engine_applies_the_load_the_model_makes() {
-    let (s, b) = scene(&format!(
-        r#"
-[[bodies]]
-name = "wall"
-shape = "plate"
-size = [0.6, 4.0, 6.0]
-diameter = 0.2
-{WAVE}"#
-    ));
+    let (s, b) = scene(&format!("{FLAT_WALL}{WAVE}"));
     let w = wave_of(&s, &b);
     let mut backends = vec![Backend::Cpu];
     if common::gpu_available(true) {
@@ -158,17 +160,7 @@ diameter = 0.2
 
 #[test]
 fn a_flat_wall_takes_the_profile_integral() {
-    // A wall 6 m high (z from -3 to 3 across the still water level) and 4 m wide facing the
-    // wave, 0.5 m thick, particles of 0.2 m.
-    let (s, b) = scene(&format!(
-        r#"
-[[bodies]]
-name = "wall"
-shape = "plate"
-size = [0.6, 4.0, 6.0]
-diameter = 0.2
-{WAVE}"#
-    ));
+    let (s, b) = scene(&format!("{FLAT_WALL}{WAVE}"));
     let w = &wave_of(&s, &b);
     let (x, r) = positions(&b);
     let (f, area) = applied_total(w, &x, &r, 0.5);
