@@ -559,12 +559,14 @@ fn one_step_observer_trait_and_no_downcast() {
             if line.contains("as_any") || line.contains("downcast") {
                 bad.push(format!("{at}: {}", line.trim()));
             }
-            // A step observer is a trait or a closure type called after engine steps.
+            // A step observer is a trait or a closure type called after steps (an engine's
+            // or a partner's: the master once had a `StepHook` closure stepping the DEM
+            // partner in place of the observer).
             let t = line.trim_start();
-            if (t.starts_with("pub trait ") || t.starts_with("trait ")) && t.contains("Observer")
-                || (t.starts_with("pub type ") || t.starts_with("type "))
-                    && t.contains("Simulator")
-                    && t.contains("FnMut")
+            let is_trait = t.starts_with("pub trait ") || t.starts_with("trait ");
+            let is_alias = t.starts_with("pub type ") || t.starts_with("type ");
+            if is_trait && (t.contains("Observer") || t.contains("Hook"))
+                || is_alias && (t.contains("FnMut") || t.contains("Hook"))
             {
                 observers.push(format!("{at}: {t}"));
             }

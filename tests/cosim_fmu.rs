@@ -1062,3 +1062,81 @@ fn an_fmi3_fmu_that_gives_its_units_directly_is_loaded_with_them() {
         breakwater::physics::goda::goda(&breakwater::physics::goda::GodaInput::paper()).unwrap();
     assert!((p.output(1)[1] / g.p1 - 1.0).abs() < 1e-12);
 }
+
+/// A study's step observer in a co-simulation: the slab under the built-in Goda partner (its
+/// pulse's schedule handed over, so the coupled run equals the direct one bit for bit), run
+/// through the driver with an observer that logs every step. The observer is lent to the DEM
+/// partner for the run: it sees the same steps as in the direct run (windows on the records),
+/// and when it asks to end, the run ends at that window's end.
+#[test]
+fn a_step_observer_sees_every_dem_step_of_a_cosimulation() {
+    let cosim =
+        "\n[cosim]\nwindow = 0.01\ngoda = \"wave\"\n[cosim.dem]\nwave = true\nwave_factor = true\n\
+        [[cosim.connect]]\nfrom = \"wave.elevation\"\nto = \"dem.wave_elevation\"\n\
+        [[cosim.connect]]\nfrom = \"wave.peak_pressure\"\nto = \"dem.wave_pressure\"\n\
+        [[cosim.connect]]\nfrom = \"wave.factor\"\nto = \"dem.wave_factor\"\n";
+    let time = "[time]\nend = 0.03\noutput_interval = 0.01\n";
+    // A log of (time, x-momentum) after every step; `stop_at` steps end the run.
+    struct Log {
+        steps: Vec<(f64, f64)>,
+        stop_at: usize,
+        finished: bool,
+    }
+    impl engine::StepObserver<f64> for Log {
+        fn after_step(&mut self, sim: &dyn Simulator<f64>) -> bool {
+            self.steps.push((sim.time(), momentum_x(sim)));
+            self.steps.len() < self.stop_at
+        }
+        fn finish(&mut self, _: &dyn Simulator<f64>) {
+            self.finished = true;
+        }
+    }
+    let run = |text: &str, stop_at: usize| {
+        let s = breakwater::scene::parse(text, "<slab>").unwrap();
+        let b = breakwater::setup::build(&s, "<slab>").unwrap();
+        let opts = breakwater::driver::RunOptions {
+            precision: breakwater::driver::Precision::F64,
+            threads: 2,
+            out: None,
+            progress: false,
+            backend: Backend::Cpu,
+            checkpoint_every: None,
+            stop: None,
+            scene_text: text.into(),
+            scene_file: "<slab>".into(),
+            overwrite: false,
+        };
+        let mut log = Log {
+            steps: Vec::new(),
+            stop_at,
+            finished: false,
+        };
+        let summary = breakwater::driver::run_observed(&s, &b, &opts, &mut log).unwrap();
+        assert!(log.finished, "the observer's finish was called");
+        (log.steps, summary.simulated_time)
+    };
+    let direct_text = format!("{time}{SLAB}");
+    let coupled_text = format!("{time}{SLAB}{cosim}");
+    let (direct, t_direct) = run(&direct_text, usize::MAX);
+    let (coupled, t_coupled) = run(&coupled_text, usize::MAX);
+    assert_eq!(t_direct, 0.03);
+    assert_eq!(t_coupled, 0.03);
+    assert!(direct.len() > 10, "{} steps", direct.len());
+    assert!(direct.last().unwrap().1 > 0.0, "the wave pushed the slab");
+    let first_difference = direct.iter().zip(&coupled).position(|(a, b)| a != b);
+    assert!(
+        direct.len() == coupled.len() && first_difference.is_none(),
+        "the observer saw other steps: {} and {} steps, first difference at {first_difference:?}",
+        direct.len(),
+        coupled.len()
+    );
+    // Ended by the observer in the first window: the run stops at that window's end.
+    let (ended, t_ended) = run(&coupled_text, 3);
+    assert_eq!(ended.len(), 3);
+    assert_eq!(ended[..], direct[..3]);
+    assert!(ended[2].0 < 0.01 && t_ended == 0.01, "ended at {t_ended} s");
+    println!(
+        "observer in a co-simulation: {} steps seen, equal to the direct run's; ended after 3 steps at {t_ended} s",
+        coupled.len()
+    );
+}

@@ -208,7 +208,10 @@ fn a_window_that_does_not_divide_the_end_lands_on_it() {
 }
 
 /// A Jacobi master with held inputs and windows of 0.1 s.
-fn jacobi(partners: Vec<Box<dyn Partner>>, c: &[Connection]) -> Result<Master, CosimError> {
+fn jacobi(
+    partners: Vec<Box<dyn Partner>>,
+    c: &[Connection],
+) -> Result<Master<'static>, CosimError> {
     Master::new(partners, c, 0.1, Ordering::Jacobi, Extrapolation::Constant)
 }
 

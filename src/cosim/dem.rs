@@ -58,8 +58,9 @@ pub struct DemWall {
     pub direction: [f64; 3],
 }
 
-/// The DEM engine as a partner (see the module's documentation).
-pub struct DemPartner<T: Real> {
+/// The DEM engine as a partner (see the module's documentation), with the run's step
+/// observer, if it has one, lent for the run ([`DemPartner::observe`]).
+pub struct DemPartner<'o, T: Real> {
     name: String,
     sim: Box<dyn Simulator<T>>,
     wave: Option<DemWave>,
@@ -76,12 +77,14 @@ pub struct DemPartner<T: Real> {
     outputs_now: Option<Vec<f64>>,
     /// The wave loads of the window being taken.
     loads: Vec<SurfaceLoad>,
-    /// An observer asked the run to end.
+    /// The run's step observer (a study's), called after every engine step.
+    observer: Option<&'o mut (dyn StepObserver<T> + 'o)>,
+    /// The observer asked the run to end.
     ended: bool,
     saved: Option<(SimSnapshot<T>, f64, f64)>,
 }
 
-impl<T: Real> DemPartner<T> {
+impl<'o, T: Real> DemPartner<'o, T> {
     /// A partner named `name` driving `sim`, with the wave profile and the moving wall it
     /// takes, if any.
     pub fn new(
@@ -138,6 +141,7 @@ impl<T: Real> DemPartner<T> {
             wall_work: 0.0,
             outputs_now: None,
             loads: Vec::new(),
+            observer: None,
             ended: false,
             saved: None,
         })
@@ -298,7 +302,7 @@ impl<T: Real> DemPartner<T> {
     }
 }
 
-impl<T: Real + 'static> Partner for DemPartner<T> {
+impl<T: Real + 'static> Partner for DemPartner<'_, T> {
     fn name(&self) -> &str {
         &self.name
     }
@@ -351,8 +355,52 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
         Ok(())
     }
 
+    /// Subcycles across the window, the observer (if any) called after every step; once it
+    /// returns false it is called no more, the window is finished and
+    /// [`DemPartner::ended`] says so.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        self.step_observed(t, h, None)
+        if !crate::engine::reached(self.sim.time(), t) {
+            return Err(format!(
+                "the engine stands at t = {} s, not at the window's start",
+                self.sim.time()
+            ));
+        }
+        let loads = self.wave_loads(t, h)?;
+        if self.wave.is_some() && self.pressure.is_some() {
+            self.sim.clear_loads();
+            for l in &loads {
+                self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
+            }
+            self.loads = loads;
+        }
+        if let Some((index, point)) = self.wall_point() {
+            let (w, _) = self.wall.expect("a wall point comes from a wall");
+            let old = self.sim.wall_points()[index];
+            let step: f64 = (0..3).map(|k| (point[k] - old[k]) * w.direction[k]).sum();
+            if step != 0.0 {
+                let f = self.sim.wall_forces()[index];
+                let along: f64 = (0..3).map(|k| f[k] * w.direction[k]).sum();
+                self.wall_work -= along * step;
+                self.sim
+                    .set_wall_point(index, point)
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        let end = Until::Time(t + h);
+        let observer = match self.observer.as_deref_mut() {
+            Some(o) if !self.ended => Some(o),
+            _ => None,
+        };
+        if advance_uninterrupted(&mut *self.sim, end, observer).map_err(|e| e.to_string())?
+            == Advanced::Ended
+        {
+            // The rest of the window unobserved.
+            self.ended = true;
+            advance_uninterrupted(&mut *self.sim, end, None).map_err(|e| e.to_string())?;
+        }
+        // The outputs once, at the window's end (booked as the DEM's time, not the master's).
+        self.outputs_now = Some(self.outputs_at(t + h));
+        Ok(())
     }
 
     fn output(&self, index: usize) -> Vec<f64> {
@@ -394,60 +442,21 @@ impl<T: Real + 'static> Partner for DemPartner<T> {
     }
 }
 
-impl<T: Real + 'static> DemPartner<T> {
-    /// Whether an observer asked the run to end (at the end of the window it asked in).
-    pub fn ended(&self) -> bool {
-        self.ended
+impl<'o, T: Real + 'static> DemPartner<'o, T> {
+    /// Lends the run's step observer (a study's) to the partner: it is called after every
+    /// engine step of every window, until it asks to end.
+    pub fn observe(&mut self, observer: &'o mut (dyn StepObserver<T> + 'o)) {
+        self.observer = Some(observer);
     }
 
-    /// [`Partner::do_step`], with `observer` (a study's) called after every engine step; once
-    /// it returns false it is called no more, the window is finished and
-    /// [`DemPartner::ended`] says so.
-    pub fn step_observed<'o>(
-        &mut self,
-        t: f64,
-        h: f64,
-        observer: Option<&mut (dyn StepObserver<T> + 'o)>,
-    ) -> Result<(), String> {
-        if !crate::engine::reached(self.sim.time(), t) {
-            return Err(format!(
-                "the engine stands at t = {} s, not at the window's start",
-                self.sim.time()
-            ));
-        }
-        let loads = self.wave_loads(t, h)?;
-        if self.wave.is_some() && self.pressure.is_some() {
-            self.sim.clear_loads();
-            for l in &loads {
-                self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
-            }
-            self.loads = loads;
-        }
-        if let Some((index, point)) = self.wall_point() {
-            let (w, _) = self.wall.expect("a wall point comes from a wall");
-            let old = self.sim.wall_points()[index];
-            let step: f64 = (0..3).map(|k| (point[k] - old[k]) * w.direction[k]).sum();
-            if step != 0.0 {
-                let f = self.sim.wall_forces()[index];
-                let along: f64 = (0..3).map(|k| f[k] * w.direction[k]).sum();
-                self.wall_work -= along * step;
-                self.sim
-                    .set_wall_point(index, point)
-                    .map_err(|e| e.to_string())?;
-            }
-        }
-        let end = Until::Time(t + h);
-        let observer = observer.filter(|_| !self.ended);
-        if advance_uninterrupted(&mut *self.sim, end, observer).map_err(|e| e.to_string())?
-            == Advanced::Ended
-        {
-            // The rest of the window unobserved.
-            self.ended = true;
-            advance_uninterrupted(&mut *self.sim, end, None).map_err(|e| e.to_string())?;
-        }
-        // The outputs once, at the window's end (booked as the DEM's time, not the master's).
-        self.outputs_now = Some(self.outputs_at(t + h));
-        Ok(())
+    /// Gives the lent observer back (for its [`StepObserver::finish`]).
+    pub fn take_observer(&mut self) -> Option<&'o mut (dyn StepObserver<T> + 'o)> {
+        self.observer.take()
+    }
+
+    /// Whether the observer asked the run to end (at the end of the window it asked in).
+    pub fn ended(&self) -> bool {
+        self.ended
     }
 }
 

@@ -222,12 +222,6 @@ impl<P: Partner> Partner for Shared<P> {
     }
 }
 
-/// A replacement for some partners' [`Partner::do_step`] ([`Master::run_to_with`]): called
-/// with the partner's index, the partner, the window's start and length; `None` lets the
-/// partner step itself.
-pub type StepHook<'a> =
-    dyn FnMut(usize, &mut dyn Partner, f64, f64) -> Option<Result<(), String>> + 'a;
-
 /// Iterated (implicit) coupling: each window is repeated from the saved states until the
 /// exchanged values at its end agree with the ones the partners were given, within `tol`
 /// (relative to the values, at least absolute), with Aitken's dynamic relaxation or a fixed
@@ -298,8 +292,8 @@ struct Link {
 }
 
 /// The master: partners, their connections, the window and the orderings.
-pub struct Master {
-    partners: Vec<Box<dyn Partner>>,
+pub struct Master<'a> {
+    partners: Vec<Box<dyn Partner + 'a>>,
     links: Vec<Link>,
     /// The coupling window \[s\].
     pub window: f64,
@@ -323,11 +317,11 @@ pub struct Master {
     window_end: f64,
 }
 
-impl Master {
+impl<'a> Master<'a> {
     /// A master over `partners` joined by `connections`, checked: names exist, units are the
     /// same and lengths agree, each input is fed at most once, the window is positive.
     pub fn new(
-        partners: Vec<Box<dyn Partner>>,
+        partners: Vec<Box<dyn Partner + 'a>>,
         connections: &[Connection],
         window: f64,
         ordering: Ordering,
@@ -469,7 +463,7 @@ impl Master {
     }
 
     /// The partners, in order.
-    pub fn partners(&self) -> &[Box<dyn Partner>] {
+    pub fn partners(&self) -> &[Box<dyn Partner + 'a>] {
         &self.partners
     }
 
@@ -547,12 +541,7 @@ impl Master {
 
     /// One iterated window: guesses of each link's end value, refined until they reproduce
     /// themselves.
-    fn step_window_iterated(
-        &mut self,
-        h: f64,
-        it: Iteration,
-        hook: &mut StepHook,
-    ) -> Result<(), CosimError> {
+    fn step_window_iterated(&mut self, h: f64, it: Iteration) -> Result<(), CosimError> {
         let t = self.time;
         let fail = |p: &dyn Partner, message: String| CosimError::Partner {
             partner: p.name().to_string(),
@@ -591,7 +580,7 @@ impl Master {
                     })
                     .collect();
                 self.master_seconds += t0.elapsed().as_secs_f64();
-                self.step_partner(p, t, h, inputs, hook)?;
+                self.step_partner(p, t, h, inputs)?;
             }
             self.iterations += 1;
             let t0 = std::time::Instant::now();
@@ -645,7 +634,6 @@ impl Master {
         t: f64,
         h: f64,
         inputs: Vec<(usize, WindowInput)>,
-        hook: &mut StepHook,
     ) -> Result<(), CosimError> {
         let fail = |name: &str, message: String| CosimError::Partner {
             partner: name.to_string(),
@@ -688,11 +676,7 @@ impl Master {
         // Setting inputs is the partner's work (an FMU's fmi2SetReal), booked with its step.
         self.partner_seconds[p] += t0.elapsed().as_secs_f64();
         let t0 = std::time::Instant::now();
-        let r = match hook(p, &mut **partner, t, h) {
-            Some(r) => r,
-            None => partner.do_step(t, h),
-        };
-        r.map_err(|m| fail(partner.name(), m))?;
+        partner.do_step(t, h).map_err(|m| fail(partner.name(), m))?;
         self.partner_seconds[p] += t0.elapsed().as_secs_f64();
         Ok(())
     }
@@ -714,9 +698,9 @@ impl Master {
     }
 
     /// Takes one window of `h` seconds (the last may be shorter).
-    fn step_window(&mut self, h: f64, hook: &mut StepHook) -> Result<(), CosimError> {
+    fn step_window(&mut self, h: f64) -> Result<(), CosimError> {
         if let Some(it) = self.iteration {
-            return self.step_window_iterated(h, it, hook);
+            return self.step_window_iterated(h, it);
         }
         let t = self.time;
         let mut stepped = vec![false; self.partners.len()];
@@ -732,7 +716,7 @@ impl Master {
                 })
                 .collect();
             self.master_seconds += t0.elapsed().as_secs_f64();
-            self.step_partner(p, t, h, inputs, hook)?;
+            self.step_partner(p, t, h, inputs)?;
             stepped[p] = true;
         }
         let t0 = std::time::Instant::now();
@@ -744,12 +728,6 @@ impl Master {
     /// Advances every partner to `t_end` in windows of [`Master::window`] (the last one
     /// shortened to land on `t_end`).
     pub fn run_to(&mut self, t_end: f64) -> Result<(), CosimError> {
-        self.run_to_with(t_end, &mut |_, _, _, _| None)
-    }
-
-    /// [`Master::run_to`], with `hook` stepping the partners it takes (a DEM partner under a
-    /// study's step observer).
-    pub fn run_to_with(&mut self, t_end: f64, hook: &mut StepHook) -> Result<(), CosimError> {
         while !crate::engine::reached(self.time, t_end) {
             let mut end = (self.time + self.window).min(t_end);
             // Window ends on the grid k * window are computed, not summed: 20,000 windows of
@@ -763,7 +741,7 @@ impl Master {
                 end = t_end;
             }
             self.window_end = end;
-            self.step_window(end - self.time, hook)?;
+            self.step_window(end - self.time)?;
         }
         Ok(())
     }

@@ -13,7 +13,7 @@ use crate::cosim::fmu::{FmuPartner, FmuSpec};
 use crate::cosim::openfoam::{OpenFoamPartner, OpenFoamSpec, PressureKind};
 use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared};
 use crate::engine::gpu::GpuReal;
-use crate::engine::Simulator;
+use crate::engine::{Simulator, StepObserver};
 use crate::output::netcdf::{ExchangeSignal, NcWriter};
 use crate::scene::cosim::{CosimSpec, DEM};
 use crate::scene::Scene;
@@ -23,11 +23,11 @@ use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 
 /// The master of a run and its DEM partner (the master steps it through a [`Shared`] handle;
-/// the run reads its engine between windows through this one).
-pub struct CosimRun<T: GpuReal> {
-    master: Master,
-    dem: Rc<RefCell<DemPartner<T>>>,
-    dem_index: usize,
+/// the run reads its engine between windows through this one). `'o` is the run's step
+/// observer's, lent to the DEM partner.
+pub struct CosimRun<'o, T: GpuReal> {
+    master: Master<'o>,
+    dem: Rc<RefCell<DemPartner<'o, T>>>,
     window: f64,
 }
 
@@ -35,16 +35,17 @@ fn setup(m: impl Into<String>) -> RunError {
     RunError::Options(format!("[cosim]: {}", m.into()))
 }
 
-/// Makes the partners and the master of `spec`, moving the engine into the DEM partner.
-/// FMU files are relative to the folder of `scene_file`.
-pub fn build<T: GpuReal>(
+/// Makes the partners and the master of `spec`, moving the engine and the run's step observer
+/// (if any) into the DEM partner. FMU files are relative to the folder of `scene_file`.
+pub fn build<'o, T: GpuReal>(
     scene: &Scene,
     built: &Built,
     spec: &CosimSpec,
     opts: &super::RunOptions,
     resumed: bool,
     sim: Box<dyn Simulator<T>>,
-) -> Result<CosimRun<T>, RunError> {
+    observer: Option<&'o mut (dyn StepObserver<T> + 'o)>,
+) -> Result<CosimRun<'o, T>, RunError> {
     let (scene_file, out, checkpoint_every) = (
         opts.scene_file.as_str(),
         opts.out.as_deref(),
@@ -86,10 +87,12 @@ pub fn build<T: GpuReal>(
         }
         None => None,
     };
-    let dem = Rc::new(RefCell::new(
-        DemPartner::new(DEM, sim, dem_wave, dem_wall).map_err(setup)?,
-    ));
-    let mut partners: Vec<Box<dyn Partner>> = Vec::new();
+    let mut dem = DemPartner::new(DEM, sim, dem_wave, dem_wall).map_err(setup)?;
+    if let Some(o) = observer {
+        dem.observe(o);
+    }
+    let dem = Rc::new(RefCell::new(dem));
+    let mut partners: Vec<Box<dyn Partner + 'o>> = Vec::new();
     if let Some(name) = &spec.goda {
         let (w, _) = wave.ok_or_else(|| setup("goda needs [wave]"))?;
         partners.push(Box::new(GodaPartner::new(
@@ -181,7 +184,6 @@ pub fn build<T: GpuReal>(
         }
         partners.push(Box::new(p));
     }
-    let dem_index = partners.len();
     partners.push(Box::new(Shared::new(&dem)));
     let ordering = match spec.ordering.as_str() {
         "jacobi" => Ordering::Jacobi,
@@ -207,12 +209,11 @@ pub fn build<T: GpuReal>(
     Ok(CosimRun {
         master,
         dem,
-        dem_index,
         window: spec.window,
     })
 }
 
-impl<T: GpuReal> CosimRun<T> {
+impl<'o, T: GpuReal> CosimRun<'o, T> {
     /// The engine inside the DEM partner, to read or change between windows.
     pub fn sim_mut(&mut self) -> RefMut<'_, dyn Simulator<T>> {
         RefMut::map(self.dem.borrow_mut(), |d| d.sim_mut())
@@ -282,15 +283,14 @@ impl<T: GpuReal> CosimRun<T> {
         v
     }
 
-    /// Advances window by window to `t`, recording each window's exchanged values in `nc`,
-    /// with `observer` (a study's) called after every DEM step; returns `Ok(false)` at the
-    /// first window end after `stop` is set.
-    pub fn advance_to<'o>(
+    /// Advances window by window to `t`, recording each window's exchanged values in `nc`
+    /// (the observer, if lent, called after every DEM step); returns `Ok(false)` at the first
+    /// window end after `stop` is set.
+    pub fn advance_to(
         &mut self,
         t: f64,
         stop: &AtomicBool,
         nc: &mut Option<NcWriter>,
-        mut observer: Option<&mut (dyn super::StepObserver<T> + 'o)>,
     ) -> Result<bool, RunError> {
         while !crate::engine::reached(self.master.time(), t) {
             if stop.load(AtomicOrdering::Relaxed) {
@@ -303,23 +303,18 @@ impl<T: GpuReal> CosimRun<T> {
             } else {
                 next
             };
-            let (dem, index) = (self.dem.clone(), self.dem_index);
-            let r = match observer.as_mut() {
-                None => self.master.run_to(next),
-                // The DEM partner's windows observed; the master's handle on it is not used.
-                Some(obs) => self.master.run_to_with(next, &mut |p, _, t, h| {
-                    (p == index).then(|| {
-                        let obs: &mut dyn super::StepObserver<T> = &mut **obs;
-                        dem.borrow_mut().step_observed(t, h, Some(obs))
-                    })
-                }),
-            };
+            let r = self.master.run_to(next);
             r.map_err(|e| RunError::Options(e.to_string()))?;
             if let Some(w) = nc.as_mut() {
                 w.exchange(self.master.time(), self.exchanged_now())?;
             }
         }
         Ok(true)
+    }
+
+    /// Gives the step observer lent to the DEM partner back.
+    pub fn take_observer(&mut self) -> Option<&'o mut (dyn StepObserver<T> + 'o)> {
+        self.dem.borrow_mut().take_observer()
     }
 
     /// Whether a step observer asked the run to end (it ends at that window's end).

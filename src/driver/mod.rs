@@ -764,7 +764,8 @@ fn run_typed<T: GpuReal>(
     // A co-simulation's master takes the engine into its DEM partner.
     let mut stepper = match &scene.cosim {
         Some(c) => {
-            let run = cosim::build(scene, built, c, opts, resumed, sim)?;
+            // The observer goes with the engine into the DEM partner, for the run.
+            let run = cosim::build(scene, built, c, opts, resumed, sim, observer.take())?;
             if let Some(w) = nc.as_mut() {
                 match restored {
                     Some((.., windows)) => w.resume_exchange(&run.signals(), windows),
@@ -841,8 +842,8 @@ fn run_typed<T: GpuReal>(
         let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
         let reached = match (&mut stepper, observer.as_deref_mut()) {
             _ if interrupted => false,
-            (Stepper::Cosim(c), obs) => {
-                let go_on = c.advance_to(t, stop, &mut nc, obs)?;
+            (Stepper::Cosim(c), _) => {
+                let go_on = c.advance_to(t, stop, &mut nc)?;
                 ended |= c.ended();
                 go_on
             }
@@ -951,6 +952,9 @@ fn run_typed<T: GpuReal>(
         Stepper::Cosim(c) => Some(c.cost()),
         Stepper::Direct(_) => None,
     };
+    if let Stepper::Cosim(c) = &mut stepper {
+        observer = observer.or(c.take_observer());
+    }
     let sim = stepper.sim();
     if let Some(obs) = observer.as_mut() {
         obs.finish(&*sim);
@@ -1000,12 +1004,12 @@ fn run_typed<T: GpuReal>(
 
 /// What advances a run between records: the engine itself, or a co-simulation master with
 /// the engine in its DEM partner.
-enum Stepper<T: GpuReal> {
+enum Stepper<'o, T: GpuReal> {
     Direct(Box<dyn Simulator<T>>),
-    Cosim(cosim::CosimRun<T>),
+    Cosim(cosim::CosimRun<'o, T>),
 }
 
-impl<T: GpuReal> Stepper<T> {
+impl<T: GpuReal> Stepper<'_, T> {
     /// Work the co-simulation partners did on the particles so far \[J\] (0: a plain run).
     fn coupled_work(&self) -> f64 {
         match self {
