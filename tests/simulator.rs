@@ -77,9 +77,12 @@ fn advance_to_then_energy_leaves_the_engine_exactly_at_t() {
 
 #[test]
 fn energy_terms_agree_between_backends() {
-    // Same model, same steps: the GPU's host-side sums over its read-back state give the
-    // CPU's energy terms to the rounding of the two runs (f64; positions agree to ~1e-12 of
-    // the displacement, see gpu_parity).
+    // Same model, same steps: the GPU's energy terms and wall force, computed and summed by
+    // its kernels (`energy_terms`, `wall_force_terms`, `reduce_columns`), give the CPU's to
+    // the rounding of the two runs (f64; positions agree to ~1e-12 of the displacement, see
+    // gpu_parity) and of the kernels' tree sums. The block's bonds are under the fracture law
+    // (the Popovics energy on the GPU), its particles touch the floor (the wall's energy and
+    // force).
     if !common::gpu_available(true) {
         return;
     }
@@ -94,20 +97,34 @@ fn energy_terms_agree_between_backends() {
     let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
     let scale = c.total().abs();
     assert!(c.contact_elastic > 0.0, "the block must touch the floor");
-    for (what, a, b) in [
-        ("kinetic", c.kinetic, g.kinetic),
-        ("gravity", c.gravity, g.gravity),
-        ("bond elastic", c.bond_elastic, g.bond_elastic),
-        ("contact elastic", c.contact_elastic, g.contact_elastic),
+    assert!(c.bond_elastic > 0.0, "the bonds are strained");
+    // Measured on lavapipe (2026-12-23), relative to the total: kinetic 7.5e-15, gravity 0,
+    // bond elastic 2.0e-14, contact elastic 2.5e-15, external work 0 (none acts); the wall
+    // force 2.3e-14 of itself. Bounds: 10x (1e-15 where 0 was measured).
+    for (what, a, b, bound) in [
+        ("kinetic", c.kinetic, g.kinetic, 7.5e-14),
+        ("gravity", c.gravity, g.gravity, 1e-15),
+        ("bond elastic", c.bond_elastic, g.bond_elastic, 2e-13),
+        (
+            "contact elastic",
+            c.contact_elastic,
+            g.contact_elastic,
+            2.5e-14,
+        ),
+        ("external work", c.external_work, g.external_work, 1e-15),
     ] {
-        assert!(rel(a, b, scale) < 1e-9, "{what}: cpu {a} gpu {b}");
+        let d = rel(a, b, scale);
+        println!("{what}: cpu {a:e} gpu {b:e}, difference {d:.1e} of the total");
+        assert!(d < bound, "{what}: cpu {a} gpu {b}: {d:e} of the total");
     }
     let (wc, wg) = (cpu.wall_forces(), gpu.wall_forces());
     assert!(wc[0][2] < 0.0);
-    assert!(
-        rel(wc[0][2], wg[0][2], wc[0][2].abs()) < 1e-6,
-        "{wc:?} {wg:?}"
+    let d = rel(wc[0][2], wg[0][2], wc[0][2].abs());
+    println!(
+        "wall force: cpu {:e} gpu {:e}, difference {d:.1e}",
+        wc[0][2], wg[0][2]
     );
+    assert!(d < 2.3e-13, "{wc:?} {wg:?}");
 }
 
 /// A bonded cube of 4 x 4 x 4 particles of diameter 0.2 m (simple cubic, bonds to the six

@@ -100,19 +100,34 @@ struct Contact {
     xi: vec3<real>,
 }
 
-fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t: vec3<real>, xi_in: vec3<real>) -> Contact {
+// physics::contact::hertz_kn at physics::contact::contact_radius (the area scaling
+// R* (R*/r_ref)^3 when r_ref > 0).
+fn contact_kn(law: u32, delta: real, r_eff: real) -> real {
     let e = laws[5u * law];
     let nu = laws[5u * law + 1u];
-    let mu = laws[5u * law + 2u];
-    let zeta = laws[5u * law + 3u];
     let r_ref = laws[5u * law + 4u];
-    // physics::contact::contact_radius: the area scaling R* (R*/r_ref)^3 when r_ref > 0.
     var r_c = r_eff;
     if (r_ref > real(0.0)) {
         let s = r_eff / r_ref;
         r_c = r_eff * s * s * s;
     }
-    let k_n = real(2.0 / 3.0) * e / (real(1.0) - nu * nu) * sqrt(delta * r_c);
+    return real(2.0 / 3.0) * e / (real(1.0) - nu * nu) * sqrt(delta * r_c);
+}
+
+// physics::contact::contact_energy: the Hertz spring's 2/5 k_n delta^2 and the tangential
+// spring's k_s xi^2 / 2.
+fn contact_energy(law: u32, delta: real, r_eff: real, xi: vec3<real>) -> real {
+    let nu = laws[5u * law + 1u];
+    let k_n = contact_kn(law, delta, r_eff);
+    let k_s = k_n / (real(2.0) * (real(1.0) + nu));
+    return real(0.4) * k_n * delta * delta + real(0.5) * k_s * dot3(xi, xi);
+}
+
+fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t: vec3<real>, xi_in: vec3<real>) -> Contact {
+    let nu = laws[5u * law + 1u];
+    let mu = laws[5u * law + 2u];
+    let zeta = laws[5u * law + 3u];
+    let k_n = contact_kn(law, delta, r_eff);
     let k_s = k_n / (real(2.0) * (real(1.0) + nu));
     let c_n = real(2.0) * zeta * sqrt(m_eff * k_n);
     let c_s = c_n / sqrt(real(2.0) * (real(1.0) + nu));
@@ -550,6 +565,30 @@ fn bonds_fracture(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // ---- ForceParticles: per-particle gather, contacts and walls ------------------------------------------
+struct WallHit {
+    f: vec3<real>,
+    t: vec3<real>,
+    k_tangent: real,
+    xi: vec3<real>,
+}
+
+// engine::interact::wall_contact: particle i touching wall (normal wn) at `gap` < r, its
+// tangential spring at wall_xi[o] advanced by the drift dt; the force on the particle, its
+// torque and tangent stiffness, and the new spring.
+fn wall_contact(i: u32, law: u32, wn: vec3<real>, gap: real, r: real, inv_m: real, o: u32, dt: real) -> WallHit {
+    let delta = r - gap;
+    let nn = wn * (-real(1.0));
+    let arm = r - delta;
+    let vc = vel3(i) + cross3(omg3(i), nn * arm);
+    let v_rel = vc * (-real(1.0));
+    let v_n = dot3(v_rel, nn);
+    let v_t = v_rel - nn * v_n;
+    let xi = rotate_spring(vec3<real>(wall_xi[o], wall_xi[o + 1u], wall_xi[o + 2u]), nn) + v_t * dt;
+    let cf = contact_force(law, delta, (real(2.0) * r) * real(0.5), real(1.0) / inv_m, -v_n, v_t, xi);
+    let f_i = nn * (-cf.f_n) + cf.f_t;
+    return WallHit(f_i, cross3(nn, f_i) * arm, cf.k_tangent, cf.xi);
+}
+
 @compute @workgroup_size(WG)
 fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -738,22 +777,13 @@ fn particle_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                 wall_xi[o + 2u] = real(0.0);
                 continue;
             }
-            let delta = r - gap;
-            let nn = wn * (-real(1.0));
-            let arm = r - delta;
-            let vc = vel3(i) + cross3(omg3(i), nn * arm);
-            let v_rel = vc * (-real(1.0));
-            let v_n = dot3(v_rel, nn);
-            let v_t = v_rel - nn * v_n;
-            let xi = rotate_spring(vec3<real>(wall_xi[o], wall_xi[o + 1u], wall_xi[o + 2u]), nn) + v_t * sim[SIM_DT_DRIFT];
-            let cf = contact_force(law, delta, (real(2.0) * r) * real(0.5), real(1.0) / inv_m, -v_n, v_t, xi);
-            wall_xi[o] = cf.xi.x;
-            wall_xi[o + 1u] = cf.xi.y;
-            wall_xi[o + 2u] = cf.xi.z;
-            let f_i = nn * (-cf.f_n) + cf.f_t;
-            fs = fs + f_i;
-            ts = ts + cross3(nn, f_i) * arm;
-            k_sum += cf.k_tangent;
+            let hit = wall_contact(i, law, wn, gap, r, inv_m, o, sim[SIM_DT_DRIFT]);
+            wall_xi[o] = hit.xi.x;
+            wall_xi[o + 1u] = hit.xi.y;
+            wall_xi[o + 2u] = hit.xi.z;
+            fs = fs + hit.f;
+            ts = ts + hit.t;
+            k_sum += hit.k_tangent;
         }
     }
     frc_set(i, fs);
@@ -1011,5 +1041,232 @@ fn probe_laws(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     for (var k = 0u; k < 8u; k++) {
         red[8u * r + k] = out[k];
+    }
+}
+
+// ---- Energy and wall forces, reduced on the GPU ---------------------------------------------------
+// The energy probe (GpuEngine::energy): x_n, v_n, w_n and wext_n are copied into scratch, one
+// step is taken, then `energy_terms` writes each particle's terms and `reduce_columns` sums
+// them per workgroup. The wall forces: `wall_force_terms` and `reduce_columns`.
+
+// physics::bond::popovics_series: sum_j (-y)^j x^2 / (2 + j N) for y <= 1/4.
+fn popovics_series(x: real, y: real, n: real) -> real {
+    var sum = real(0.0);
+    var term = real(1.0);
+    var j = real(0.0);
+    for (var k = 0u; k < 64u; k++) {
+        if (term == real(0.0) || abs(term) <= real(1e-17) * abs(sum)) {
+            break;
+        }
+        sum += term / (real(2.0) + j * n);
+        term = term * (-y);
+        j += real(1.0);
+    }
+    return x * x * sum;
+}
+
+fn popovics_g(t: real, n: real) -> real {
+    return t * n / (n - real(1.0) + powr(t, n));
+}
+
+// physics::bond::popovics_energy: the work of eq 5 on one side of the origin up to u >= 0
+// (the series while y <= 1/4, 4-point-pair Gauss-Legendre panels beyond).
+fn popovics_energy(u: real, f_p: real, q_p: real, n: real) -> real {
+    let x = u / q_p;
+    let y = powr(x, n) / (n - real(1.0));
+    if (y <= real(0.25)) {
+        return f_p * q_p * n / (n - real(1.0)) * popovics_series(x, y, n);
+    }
+    let x0 = powr(real(0.25) * (n - real(1.0)), real(1.0) / n);
+    let gx = array<real, 4>(real(0.183434642495650), real(0.525532409916329), real(0.796666477413627), real(0.960289856497536));
+    let gw = array<real, 4>(real(0.362683783378362), real(0.313706645877887), real(0.222381034453374), real(0.101228536290376));
+    var lo = array<real, 2>(x0, x);
+    var hi = array<real, 2>(x, x);
+    if (x0 < real(1.0) && x > real(1.0)) {
+        hi[0] = real(1.0);
+        lo[1] = real(1.0);
+    }
+    var quad = real(0.0);
+    for (var side = 0u; side < 2u; side++) {
+        let a0 = lo[side];
+        let b0 = hi[side];
+        if (b0 <= a0) {
+            continue;
+        }
+        let panels = max(ceil(n * lnr(b0 / a0) / lnr(real(4.0))), real(1.0));
+        let ratio = powr(b0 / a0, real(1.0) / panels);
+        var a = a0;
+        let np = u32(panels);
+        for (var p = 0u; p < np; p++) {
+            var b = a * ratio;
+            if (p + 1u == np) {
+                b = b0;
+            }
+            let mid = real(0.5) * (a + b);
+            let half = real(0.5) * (b - a);
+            for (var k = 0u; k < 4u; k++) {
+                quad += half * gw[k] * (popovics_g(mid + half * gx[k], n) + popovics_g(mid - half * gx[k], n));
+            }
+            a = b;
+        }
+    }
+    return f_p * q_p * (n / (n - real(1.0)) * popovics_series(x0, real(0.25), n) + quad);
+}
+
+// engine::interact::bond_energy_at: bond b's recoverable energy at normal displacement q_n.
+fn bond_energy(b: u32, q_n: real) -> real {
+    let c = bij[3u * b + 2u];
+    let qe = vec3<real>(bst[BST * b], bst[BST * b + 1u], bst[BST * b + 2u]);
+    if (pu[PU_BOND_MODE] == 2u && cl(c, FRAC) != real(0.0)) {
+        let q_tmax = bst[BST * b + 5u];
+        let l = law_of(c, bst[BST * b + 6u]);
+        let shear = real(0.5) * cl(c, KS) * dot3(qe, qe);
+        if (l.qu > real(0.0) && q_n < real(0.0) && q_tmax > l.qt) {
+            let u = -q_n;
+            return real(0.5) * tension_force(u, q_tmax, l) * u + shear;
+        }
+        if (q_n >= real(0.0)) {
+            return popovics_energy(q_n, l.fc, l.qc, l.nc) + shear;
+        }
+        return popovics_energy(-q_n, l.ft, l.qt, l.nt) + shear;
+    }
+    return real(0.5) * k_n0(c) * q_n * q_n + real(0.5) * cl(c, KS) * dot3(qe, qe);
+}
+
+fn before3(k: u32, i: u32) -> vec3<real> {
+    let o = 3u * (k * pu[PU_N] + i);
+    return vec3<real>(scratch[o], scratch[o + 1u], scratch[o + 2u]);
+}
+
+// Particle i's energy terms at t_n (the CPU's step_with_energy): the kinetic energy
+// m v_n . v_{n+1/2} / 2 (and the spin's), gravity's potential, the external work so far, the
+// bonds it is the first particle of, and its contacts with higher-numbered particles and
+// with the walls, at x_n with the springs the step wrote.
+@compute @workgroup_size(WG)
+fn energy_terms(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let n = pu[PU_N];
+    if (i >= n) {
+        return;
+    }
+    let x0 = before3(0u, i);
+    let r = pprop[4u * i];
+    let mass = pprop[4u * i + 1u];
+    var kinetic = real(0.0);
+    var gravity = real(0.0);
+    if (pprop[4u * i + 2u] != real(0.0)) {
+        let inertia = real(0.4) * mass * r * r;
+        kinetic = real(0.5) * (mass * dot3(before3(1u, i), vel3(i)) + inertia * dot3(before3(2u, i), omg3(i)));
+        let g = vec3<real>(pr[PR_GRAVITY], pr[PR_GRAVITY + 1u], pr[PR_GRAVITY + 2u]);
+        gravity = -mass * dot3(g, x0);
+    }
+    let ext_work = scratch[9u * n + i];
+    var bond = real(0.0);
+    if (pu[PU_BOND_MODE] != 0u) {
+        for (var a = badj[i]; a < badj[i + 1u]; a++) {
+            let e = badj[n + 1u + a];
+            let b = e >> 1u;
+            if ((e & 1u) != 0u || (bstat[b] & BROKEN) != 0u) {
+                continue;
+            }
+            let j = bij[3u * b + 1u];
+            bond += bond_energy(b, cl(bij[3u * b + 2u], L0) - norm3(before3(0u, j) - x0));
+        }
+    }
+    var contact = real(0.0);
+    if (pu[PU_CONTACTS] != 0u) {
+        let K = pu[PU_SLOTS_K];
+        let par = pu[PU_RA_PARITY];
+        let base = par * n * K + i * K;
+        for (var q = 0u; q < scount[par * n + i]; q++) {
+            let j = sid[base + q];
+            // Each pair is at both particles: counted at the lower index.
+            if (j < i) {
+                continue;
+            }
+            let rj = pprop[4u * j];
+            let delta = r + rj - norm3(before3(0u, j) - x0);
+            if (delta > real(0.0)) {
+                let law = pmat[i] * pu[PU_MATERIALS] + pmat[j];
+                let r_eff = (real(2.0) * r) * (real(2.0) * rj) / (real(2.0) * (real(2.0) * r + real(2.0) * rj));
+                let o = 3u * (base + q);
+                contact += contact_energy(law, delta, r_eff, vec3<real>(sxi[o], sxi[o + 1u], sxi[o + 2u]));
+            }
+        }
+        let nw = pu[PU_WALLS];
+        let nm = pu[PU_MATERIALS];
+        for (var wk = 0u; wk < nw; wk++) {
+            let wp = vec3<real>(walls[6u * wk], walls[6u * wk + 1u], walls[6u * wk + 2u]);
+            let wn = vec3<real>(walls[6u * wk + 3u], walls[6u * wk + 4u], walls[6u * wk + 5u]);
+            let delta = r - dot3(x0 - wp, wn);
+            if (delta > real(0.0)) {
+                let o = 3u * (i * max(nw, 1u) + wk);
+                let xi = vec3<real>(wall_xi[o], wall_xi[o + 1u], wall_xi[o + 2u]);
+                contact += contact_energy(nm * nm + wk * nm + pmat[i], delta, (real(2.0) * r) * real(0.5), xi);
+            }
+        }
+    }
+    let t = pu[PU_RA_BASE] + E_TERMS * i;
+    scratch[t] = kinetic;
+    scratch[t + 1u] = gravity;
+    scratch[t + 2u] = ext_work;
+    scratch[t + 3u] = bond;
+    scratch[t + 4u] = contact;
+}
+
+// The force particle i exerts on every wall at the current state (the contact law with the
+// springs as they stand, not advanced): 3 terms per wall (engine::interact::wall_forces_at).
+@compute @workgroup_size(WG)
+fn wall_force_terms(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let n = pu[PU_N];
+    if (i >= n) {
+        return;
+    }
+    let nw = pu[PU_WALLS];
+    let nm = pu[PU_MATERIALS];
+    let r = pprop[4u * i];
+    let inv_m = pprop[4u * i + 2u];
+    for (var wk = 0u; wk < nw; wk++) {
+        var f = vec3<real>(real(0.0));
+        let wp = vec3<real>(walls[6u * wk], walls[6u * wk + 1u], walls[6u * wk + 2u]);
+        let wn = vec3<real>(walls[6u * wk + 3u], walls[6u * wk + 4u], walls[6u * wk + 5u]);
+        let gap = dot3(pos3(i) - wp, wn);
+        if (inv_m != real(0.0) && gap < r) {
+            let hit = wall_contact(i, nm * nm + wk * nm + pmat[i], wn, gap, r, inv_m, 3u * (i * nw + wk), real(0.0));
+            f = hit.f * (-real(1.0));
+        }
+        let o = 3u * (i * nw + wk);
+        scratch[o] = f.x;
+        scratch[o + 1u] = f.y;
+        scratch[o + 2u] = f.z;
+    }
+}
+
+// Sums PU_RA_COLS columns of PU_RA_ROWS rows (row-major in scratch from PU_RA_BASE) per
+// workgroup of WG rows, into scratch[PU_RA_SUMS + group * cols + col]; the host adds the
+// groups' sums.
+@compute @workgroup_size(WG)
+fn reduce_columns(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let rows = pu[PU_RA_ROWS];
+    let cols = pu[PU_RA_COLS];
+    let row = wid.x * WG + lid.x;
+    for (var c = 0u; c < cols; c++) {
+        var v = real(0.0);
+        if (row < rows) {
+            v = scratch[pu[PU_RA_BASE] + row * cols + c];
+        }
+        red_a[lid.x] = v;
+        workgroupBarrier();
+        for (var s = WG / 2u; s > 0u; s = s / 2u) {
+            if (lid.x < s) {
+                red_a[lid.x] = red_a[lid.x] + red_a[lid.x + s];
+            }
+            workgroupBarrier();
+        }
+        if (lid.x == 0u) {
+            scratch[pu[PU_RA_SUMS] + wid.x * cols + c] = red_a[0];
+        }
+        workgroupBarrier();
     }
 }

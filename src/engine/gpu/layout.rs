@@ -11,6 +11,8 @@ pub struct Binding {
     pub elem: &'static str,
     /// Whether the kernels only read it.
     pub read_only: bool,
+    /// Work space of the reductions, not engine state: left out of snapshots and backups.
+    pub scratch: bool,
     /// What it holds.
     pub doc: &'static str,
 }
@@ -20,6 +22,23 @@ const fn b(name: &'static str, elem: &'static str, read_only: bool, doc: &'stati
         name,
         elem,
         read_only,
+        scratch: false,
+        doc,
+    }
+}
+
+/// A work-space binding (see [`Binding::scratch`]).
+const fn scratch(
+    name: &'static str,
+    elem: &'static str,
+    read_only: bool,
+    doc: &'static str,
+) -> Binding {
+    Binding {
+        name,
+        elem,
+        read_only,
+        scratch: true,
         doc,
     }
 }
@@ -57,6 +76,7 @@ pub const BINDINGS: &[Binding] = &[
     b("sxi", "real", false, "contact slots: tangential spring, 3 each"),
     b("scount", "u32", false, "contact slots: count per particle and parity"),
     b("red", "real", false, "reductions: m / K per particle (n), speed^2 per particle (n), (|v_rel| / q_t)^2 per bond (m)"),
+    scratch("scratch", "real", false, "the reductions' rows (the energy probe's x_n, v_n, w_n (3n each), wext_n (n), then E_TERMS terms per particle; or the wall forces, 3 per particle and wall), then from PU_RA_SUMS their sums per workgroup and column"),
 ];
 
 /// The binding number of a buffer by name.
@@ -102,9 +122,14 @@ slots!(PU_SLOTS,
     PU_SLOTS_K = 7, "contact slots per particle";
     PU_EXTERNAL = 8, "external forces or loads act (0/1): accumulate their work";
     PU_LOADS = 9, "number of loads";
+    PU_RA_ROWS = 10, "a reduction's rows (written before each reduction)";
+    PU_RA_COLS = 11, "a reduction's columns";
+    PU_RA_BASE = 12, "where a reduction's rows start in scratch";
+    PU_RA_SUMS = 13, "where its sums per workgroup go in scratch";
+    PU_RA_PARITY = 14, "the contact slots' parity the energy probe's step wrote";
 );
 /// Words in `pu`.
-pub const PU_LEN: usize = 10;
+pub const PU_LEN: usize = 15;
 
 slots!(SIM_SLOTS,
     SIM_TIME = 0, "time (s)";
@@ -134,6 +159,10 @@ slots!(SIMU_SLOTS,
 /// Words in `simu`.
 pub const SIMU_LEN: usize = 16;
 
+/// The energy terms per particle: kinetic, gravity, external work, bond elastic, contact
+/// elastic (the columns of the energy reduction).
+pub const E_TERMS: usize = 5;
+
 /// Reals per bond class in `cls`.
 pub const CLS_FIELDS: usize = 21;
 
@@ -158,6 +187,7 @@ pub fn wgsl_declarations() -> String {
     }
     s += &format!("const CLS_FIELDS: u32 = {CLS_FIELDS}u;\n");
     s += &format!("const BST: u32 = {BST}u;\n");
+    s += &format!("const E_TERMS: u32 = {E_TERMS}u;\n");
     s
 }
 

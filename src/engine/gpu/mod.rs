@@ -19,7 +19,7 @@
 //!
 //! Rigid clumps are not on the GPU yet: such a model gets [`EngineError::Unsupported`].
 
-mod energy;
+mod contacts;
 pub mod layout;
 
 use super::model::{BondMode, DtControl};
@@ -137,6 +137,9 @@ struct Pipelines {
     particles: wgpu::ComputePipeline,
     dt: wgpu::ComputePipeline,
     moves: wgpu::ComputePipeline,
+    energy_terms: wgpu::ComputePipeline,
+    wall_force_terms: wgpu::ComputePipeline,
+    reduce: wgpu::ComputePipeline,
 }
 
 /// Counters and state scalars read back after a batch.
@@ -375,6 +378,9 @@ impl<T: GpuReal> GpuEngine<T> {
         for (i, v) in p.v.iter().enumerate() {
             red[np + i] = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
         }
+        // The reductions' rows, then their sums per workgroup (PU_RA_SUMS).
+        let scratch_rows = ((10 + E_TERMS) * np).max(3 * np * nw);
+        pu[PU_RA_SUMS] = scratch_rows as u32;
         let tb = |v: &[T]| bytemuck::cast_slice::<T, u8>(v).to_vec();
         let ub = |v: &[u32]| bytemuck::cast_slice::<u32, u8>(v).to_vec();
         let zt = |len: usize| tb(&vec![T::zero(); len]);
@@ -409,6 +415,7 @@ impl<T: GpuReal> GpuEngine<T> {
                 "sxi" => zt(6 * np * slots_k as usize),
                 "scount" => zu(2 * np),
                 "red" => tb(&red),
+                "scratch" => zt(scratch_rows + groups(n) as usize * E_TERMS.max(3 * nw)),
                 other => unreachable!("binding {other} has no initial contents"),
             }
         };
@@ -480,6 +487,9 @@ impl<T: GpuReal> GpuEngine<T> {
             particles: pipe("particle_forces"),
             dt: pipe("determine_dt"),
             moves: pipe("move_particles"),
+            energy_terms: pipe("energy_terms"),
+            wall_force_terms: pipe("wall_force_terms"),
+            reduce: pipe("reduce_columns"),
         };
         if let Some(err) = pollster::block_on(scope.pop()) {
             return Err(EngineError::Device(format!("kernel compilation: {err}")));
@@ -607,6 +617,11 @@ impl<T: GpuReal> GpuEngine<T> {
     }
 
     fn read_bytes(&self, buf: &wgpu::Buffer, size: u64) -> Vec<u8> {
+        self.read_bytes_at(buf, 0, size)
+    }
+
+    /// `size` bytes of `buf` from byte `offset` (a multiple of 4).
+    fn read_bytes_at(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Vec<u8> {
         let size = size.max(4).div_ceil(4) * 4;
         let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -615,7 +630,7 @@ impl<T: GpuReal> GpuEngine<T> {
             mapped_at_creation: false,
         });
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
-        enc.copy_buffer_to_buffer(buf, 0, &staging, 0, size);
+        enc.copy_buffer_to_buffer(buf, offset, &staging, 0, size);
         self.ctx.queue.submit([enc.finish()]);
         staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
         self.wait();
@@ -630,6 +645,14 @@ impl<T: GpuReal> GpuEngine<T> {
 
     fn read<U: bytemuck::Pod>(&self, name: &str, count: usize) -> Vec<U> {
         let bytes = self.read_bytes(self.buf(name), (count * std::mem::size_of::<U>()) as u64);
+        bytemuck::pod_collect_to_vec::<u8, U>(&bytes)[..count].to_vec()
+    }
+
+    /// `count` elements of buffer `name` from element `first`.
+    fn read_range<U: bytemuck::Pod>(&self, name: &str, first: usize, count: usize) -> Vec<U> {
+        let size = std::mem::size_of::<U>();
+        let bytes =
+            self.read_bytes_at(self.buf(name), (first * size) as u64, (count * size) as u64);
         bytemuck::pod_collect_to_vec::<u8, U>(&bytes)[..count].to_vec()
     }
 
@@ -832,13 +855,50 @@ impl<T: GpuReal> GpuEngine<T> {
         }
     }
 
+    /// Runs `terms` (a kernel writing `cols` terms per particle into scratch from `base`),
+    /// then `reduce_columns`, and adds the workgroups' sums on the host (in f64, in workgroup
+    /// order): the `cols` column sums.
+    fn reduce(
+        &self,
+        terms: &wgpu::ComputePipeline,
+        cols: usize,
+        base: usize,
+        parity: u32,
+    ) -> Vec<f64> {
+        let rows = self.n;
+        // The reduction's arguments in their parameter slots (read-only to the kernels, so
+        // the reduction's loop bounds are uniform).
+        let args = [rows, cols as u32, base as u32, self.pu[PU_RA_SUMS], parity];
+        self.ctx.queue.write_buffer(
+            self.buf("pu"),
+            PU_RA_ROWS as u64 * 4,
+            bytemuck::cast_slice(&args),
+        );
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_pipeline(terms);
+            pass.dispatch_workgroups(groups(rows), 1, 1);
+            pass.set_pipeline(&self.pipes.reduce);
+            pass.dispatch_workgroups(groups(rows), 1, 1);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let g = groups(rows) as usize;
+        let sums = self.pu[PU_RA_SUMS] as usize;
+        let partial: Vec<T> = self.read_range("scratch", sums, g * cols);
+        (0..cols)
+            .map(|c| (0..g).map(|k| partial[k * cols + c].f64()).sum())
+            .collect()
+    }
+
     /// Copies every read-write buffer into a new one (on the device).
     fn backup(&self) -> Vec<(usize, wgpu::Buffer)> {
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         let copies: Vec<(usize, wgpu::Buffer)> = BINDINGS
             .iter()
             .enumerate()
-            .filter(|(_, b)| !b.read_only)
+            .filter(|(_, b)| !b.read_only && !b.scratch)
             .map(|(k, b)| {
                 let size = self.bufs[k].size();
                 let copy = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -1005,16 +1065,21 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
 
     fn energy(&self) -> Result<Energy, EngineError> {
         // The probe step runs on the live buffers, which are copied aside first and put back
-        // after; `&self` is kept because the host-side state does not change.
+        // after; `&self` is kept because the host-side state does not change. The kernels
+        // compute and sum the terms (`energy_terms`, `reduce_columns`); the host adds the
+        // workgroups' sums.
         let copies = self.backup();
         let n = self.n as usize;
-        let before = energy::Before {
-            x: self.read3("pos"),
-            v: self.read3("vel"),
-            w: self.read3("omg"),
-            wext: self.read("wext", n),
-        };
         let size = std::mem::size_of::<T>() as u64;
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        // x_n, v_n, w_n, wext_n into scratch, in that order.
+        let mut at = 0;
+        for (name, len) in [("pos", 3 * n), ("vel", 3 * n), ("omg", 3 * n), ("wext", n)] {
+            let bytes = len as u64 * size;
+            enc.copy_buffer_to_buffer(self.buf(name), 0, self.buf("scratch"), at, bytes);
+            at += bytes;
+        }
+        self.ctx.queue.submit([enc.finish()]);
         let q = &self.ctx.queue;
         q.write_buffer(
             self.buf("sim"),
@@ -1029,26 +1094,18 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
             );
         }
         self.submit_steps(1);
-        let k = self.pu[PU_SLOTS_K] as usize;
-        let nw = self.host.walls.len().max(1);
-        let after = energy::After {
-            v: self.read3("vel"),
-            w: self.read3("omg"),
-            bonds: self.bond_states(),
-            sid: self.read("sid", 2 * n * k),
-            sxi: unflat3(&self.read::<T>("sxi", 6 * n * k)),
-            scount: self.read("scount", 2 * n),
-            wall_xi: unflat3(&self.read::<T>("wall_xi", 3 * n * nw)),
-            parity: (self.counters.steps & 1) as usize,
-            slots: k,
-        };
+        // The parity the probe step wrote its contact slots in.
+        let parity = (self.counters.steps & 1) as u32;
+        let sums = self.reduce(&self.pipes.energy_terms, E_TERMS, 10 * n, parity);
         self.put_back(&copies);
-        Ok(energy::energy(
-            &self.host,
-            &before,
-            &after,
-            self.counters.time,
-        ))
+        Ok(Energy {
+            time: self.counters.time,
+            kinetic: sums[0],
+            gravity: sums[1],
+            external_work: sums[2],
+            bond_elastic: sums[3],
+            contact_elastic: sums[4],
+        })
     }
 
     fn bond_counts(&self) -> (usize, usize) {
@@ -1072,18 +1129,15 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
     }
 
     fn wall_forces(&self) -> Vec<[f64; 3]> {
-        if !self.contacts || self.host.walls.is_empty() {
-            return vec![[0.0; 3]; self.host.walls.len()];
-        }
         let nw = self.host.walls.len();
-        let wall_xi = unflat3(&self.read::<T>("wall_xi", 3 * self.n as usize * nw));
-        energy::wall_forces(
-            &self.host,
-            &self.read3("pos"),
-            &self.read3("vel"),
-            &self.read3("omg"),
-            &wall_xi,
-        )
+        if !self.contacts || nw == 0 {
+            return vec![[0.0; 3]; nw];
+        }
+        // What the kernels compute and sum (`wall_force_terms`, `reduce_columns`).
+        let sums = self.reduce(&self.pipes.wall_force_terms, 3 * nw, 0, 0);
+        (0..nw)
+            .map(|k| [sums[3 * k], sums[3 * k + 1], sums[3 * k + 2]])
+            .collect()
     }
 
     fn body_contacts(&self) -> Vec<crate::engine::BodyContact> {
@@ -1092,7 +1146,7 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
         }
         let n = self.n as usize;
         let k = self.pu[PU_SLOTS_K] as usize;
-        let slots = energy::Slots {
+        let slots = contacts::Slots {
             sid: self.read("sid", 2 * n * k),
             sxi: unflat3(&self.read::<T>("sxi", 6 * n * k)),
             scount: self.read("scount", 2 * n),
@@ -1100,7 +1154,7 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
             parity: ((self.counters.steps - 1) & 1) as usize,
             slots: k,
         };
-        energy::body_contacts(
+        contacts::body_contacts(
             &self.host,
             &self.read3("pos"),
             &self.read3("vel"),
@@ -1134,7 +1188,7 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
         let buffers = BINDINGS
             .iter()
             .enumerate()
-            .filter(|(_, b)| !b.read_only)
+            .filter(|(_, b)| !b.read_only && !b.scratch)
             .map(|(k, b)| {
                 let words = (self.bufs[k].size() / 4) as usize;
                 (b.name.to_string(), self.read::<u32>(b.name, words))
@@ -1260,7 +1314,7 @@ impl<T: GpuReal> Mutate<T> for GpuEngine<T> {
         for (name, words) in &s.buffers {
             let k = BINDINGS
                 .iter()
-                .position(|b| b.name == name && !b.read_only)
+                .position(|b| b.name == name && !b.read_only && !b.scratch)
                 .ok_or_else(|| EngineError::Restore(format!("unknown GPU buffer {name}")))?;
             if words.len() as u64 * 4 != self.bufs[k].size() {
                 return Err(EngineError::Restore(format!(

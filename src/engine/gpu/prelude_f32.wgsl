@@ -11,6 +11,10 @@ fn powr(x: f32, n: f32) -> f32 {
     return pow(x, n);
 }
 
+fn lnr(x: f32) -> f32 {
+    return log(x);
+}
+
 fn time_rest() -> f32 {
     return (sim[SIM_T_END] - sim[SIM_TIME]) - sim[SIM_TIME_LO];
 }

@@ -45,6 +45,10 @@ fn powr(x: f64, n: f64) -> f64 {
     return exp_f64(n * ln_f64(x));
 }
 
+fn lnr(x: f64) -> f64 {
+    return ln_f64(x);
+}
+
 fn time_rest() -> f64 {
     return sim[SIM_T_END] - sim[SIM_TIME];
 }
