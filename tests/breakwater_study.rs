@@ -77,7 +77,8 @@ fn a_study_writes_its_tables_plots_and_a_restartable_scene() {
         // The realisation's scene loads its own packed state.
         let s = breakwater::scene::load(&r.join("scene.toml")).expect("realisation scene");
         assert_eq!(s.seed, seed);
-        assert!(s.packed.is_some());
+        assert!(s.packed_file.is_some());
+        breakwater::setup::build(&s, "scene.toml").expect("it builds from its packed state");
         let blocks = std::fs::read_to_string(r.join("blocks.csv")).unwrap();
         assert_eq!(blocks.lines().count(), 3, "{blocks}");
         let forces = std::fs::read_to_string(r.join("forces.csv")).unwrap();

@@ -433,3 +433,69 @@ fn cylinders_random_packings_and_area_contacts_are_checked() {
     ));
     assert_has(&m, &["materials.concrete.weibull_modulus", "at least 1"]);
 }
+
+/// `[cosim]` keeps the registered partner models' keys (`cosim::PARTNERS`) and refuses any
+/// other; a partner's table is read by its model from the text, so a wrong key in it is
+/// reported at its line; partner names are unique.
+#[test]
+fn cosim_partner_tables_are_checked_by_their_models() {
+    let cosim = |rest: &str| {
+        format!(
+            "[time]\nend = 0.02\noutput_interval = 0.01\n{BLOCK}\n[cosim]\nwindow = 0.01\n{rest}"
+        )
+    };
+    let m = error_of(&cosim("fluent = { case = \"x\" }\n"));
+    assert_has(
+        &m,
+        &[
+            "cosim: unknown field `fluent`",
+            "`window`",
+            "`goda`",
+            "`openfoam`",
+            "`fmu`",
+        ],
+    );
+    // Line 17 of the scene (3 of [time], 7 of the block and a blank, 2 of [cosim], 4 before
+    // it in [cosim.openfoam]): slice_widht.
+    let m = error_of(&cosim(
+        "[cosim.openfoam]\ncase = \"c\"\npatch = \"p\"\nstill_water_level = 15.0\nslice_widht = 20.0\n",
+    ));
+    assert_has(
+        &m,
+        &["line 17", "unknown field `slice_widht`", "slice_width"],
+    );
+    let m = error_of(&cosim(
+        "[cosim.openfoam]\ncase = \"c\"\npatch = \"p\"\nstill_water_level = 15.0\nslice_width = -2.0\n",
+    ));
+    assert_has(
+        &m,
+        &["cosim.openfoam.slice_width", "must be a positive number"],
+    );
+    let m = error_of(&cosim("[[cosim.fmu]]\nname = \"dem\"\nfile = \"x.fmu\"\n"));
+    assert_has(&m, &["cosim: two partners are named \"dem\""]);
+    // The built-in Goda partner needs the scene's [wave].
+    let m = error_of(&cosim("goda = \"wave\"\n"));
+    assert_has(&m, &["cosim.goda", "needs the scene's [wave] table"]);
+}
+
+/// A scene with partner tables is written back (`scene::to_toml`) with them, and reads back
+/// to the same tables.
+#[test]
+fn cosim_partner_tables_are_written_back() {
+    let text = format!(
+        "[time]\nend = 0.02\noutput_interval = 0.01\n{BLOCK}\n[cosim]\nwindow = 0.01\n\
+         [cosim.openfoam]\ncase = \"c\"\npatch = \"p\"\nstill_water_level = 15.0\nslice_width = 20.0\n\
+         [[cosim.fmu]]\nname = \"caisson\"\nfile = \"x.fmu\"\nparameters = {{ mass = 2e6 }}\n\
+         [[cosim.connect]]\nfrom = \"dem.wall_force\"\nto = \"caisson.force\"\n"
+    );
+    let s = scene::parse(&text, "good.toml").unwrap();
+    let back = scene::to_toml(&s).unwrap();
+    let again = scene::parse(&back, "again.toml").unwrap();
+    let (a, b) = (s.cosim.unwrap(), again.cosim.unwrap());
+    assert_eq!(a.partners, b.partners, "{back}");
+    assert_eq!(
+        a.partners.keys().collect::<Vec<_>>(),
+        ["fmu", "openfoam"],
+        "{back}"
+    );
+}

@@ -540,3 +540,47 @@ impl Partner for GodaPartner {
         Ok(())
     }
 }
+
+/// `goda = "name"` under `[cosim]`: the built-in Goda wave (the scene's `[wave]`) as a partner
+/// of that name, registered in `cosim::registry`.
+pub struct GodaModel;
+
+impl super::registry::PartnerModel for GodaModel {
+    fn key(&self) -> &'static str {
+        "goda"
+    }
+
+    fn check(
+        &self,
+        text: &str,
+        ctx: &super::registry::CheckContext,
+    ) -> Result<Vec<String>, crate::loads::model::CheckError> {
+        use crate::loads::model::{table_at, CheckError};
+        let Some(name) = table_at::<String>(text, &["cosim", "goda"]).map_err(CheckError::Parse)?
+        else {
+            return Ok(Vec::new());
+        };
+        if !ctx.has_wave {
+            return Err(CheckError::Check((
+                "goda".into(),
+                "needs the scene's [wave] table (which bodies the wave loads, its direction, the still water level)".into(),
+            )));
+        }
+        Ok(vec![name])
+    }
+
+    fn build(
+        &self,
+        table: &toml::Value,
+        ctx: &super::registry::BuildContext,
+    ) -> Result<Vec<Box<dyn Partner>>, String> {
+        let name: String = super::registry::typed(table, "goda")?;
+        let w = ctx.wave.ok_or("goda needs [wave]")?;
+        Ok(vec![Box::new(GodaPartner::new(
+            &name,
+            w.pressure.clone(),
+            w.schedule.clone(),
+            ctx.start_time,
+        ))])
+    }
+}

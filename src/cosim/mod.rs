@@ -30,6 +30,18 @@ use std::fmt;
 pub mod dem;
 pub mod fmu;
 pub mod openfoam;
+pub mod registry;
+
+/// The registered partner models (`registry`), in the order their partners step (under
+/// Gauss-Seidel a partner takes its predecessors' outputs of the same window): the built-in
+/// Goda wave, the fluid, the FMUs; the DEM partner steps after them all.
+pub static PARTNERS: &[&dyn registry::PartnerModel] =
+    &[&dem::GodaModel, &openfoam::OpenFoamModel, &fmu::FmuModel];
+
+/// The registered partner model of `key` (under `[cosim]`).
+pub fn partner_model(key: &str) -> Option<&'static dyn registry::PartnerModel> {
+    PARTNERS.iter().copied().find(|m| m.key() == key)
+}
 
 /// One signal a partner takes or gives: a name, a unit and a length (1: a scalar).
 #[derive(Clone, Debug, PartialEq)]

@@ -8,9 +8,8 @@
 //! front. A study's step observer sees every DEM step inside the windows.
 
 use super::RunError;
-use crate::cosim::dem::{DemPartner, DemWall, DemWave, GodaPartner};
-use crate::cosim::fmu::{FmuPartner, FmuSpec};
-use crate::cosim::openfoam::{OpenFoamPartner, OpenFoamSpec, PressureKind};
+use crate::cosim::dem::{DemPartner, DemWall, DemWave};
+use crate::cosim::registry::BuildContext;
 use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared};
 use crate::engine::gpu::GpuReal;
 use crate::engine::{Simulator, StepObserver};
@@ -92,16 +91,6 @@ pub fn build<'o, T: GpuReal>(
         dem.observe(o);
     }
     let dem = Rc::new(RefCell::new(dem));
-    let mut partners: Vec<Box<dyn Partner + 'o>> = Vec::new();
-    if let Some(name) = &spec.goda {
-        let (w, _) = wave.ok_or_else(|| setup("goda needs [wave]"))?;
-        partners.push(Box::new(GodaPartner::new(
-            name,
-            w.pressure.clone(),
-            w.schedule.clone(),
-            t0,
-        )));
-    }
     let mut connections = Vec::new();
     for (k, c) in spec.connect.iter().enumerate() {
         let ((a, x), (b, y)) = c.ends().map_err(|m| setup(format!("connect[{k}]: {m}")))?;
@@ -111,78 +100,24 @@ pub fn build<'o, T: GpuReal>(
         .parent()
         .map(|p| p.to_path_buf())
         .unwrap_or_default();
-    // The fluid steps first: under Gauss-Seidel the DEM takes its pressures at the window's
-    // end.
-    if let Some(o) = &spec.openfoam {
-        let out = out.ok_or_else(|| {
-            setup("an OpenFOAM partner needs the run's folder (--out) for its working copy")
-        })?;
-        let p = OpenFoamPartner::new(&OpenFoamSpec {
-            name: o.name.clone(),
-            case: folder.join(&o.case),
-            work: out.join("openfoam"),
-            patch: o.patch.clone(),
-            still_water_level: o.still_water_level,
-            flume_depth: o.flume_depth,
-            slice_width: o.slice_width,
-            window: spec.window,
-            start_time: t0,
-            end_time: scene.time.end,
-            spin_up: o.spin_up,
-            // Fields at every checkpoint's time, for a restart.
-            write_interval: checkpoint_every
-                .or(o.write_interval)
-                .unwrap_or(scene.time.end),
-            resume: resumed,
-            ranks: o.ranks,
-            timeout: o.timeout,
-            pressure: match o.pressure.as_str() {
-                "total" => PressureKind::Total,
-                _ => PressureKind::Wave {
-                    rho: o.water_density,
-                },
-            },
-        })
-        .map_err(setup)?;
-        partners.push(Box::new(p));
-    }
-    // The FMUs come after the built-in partners and before the DEM: under Gauss-Seidel the
-    // DEM steps on their new outputs (the wave), and they on the DEM's of the window before.
-    for f in &spec.fmu {
-        let file = folder.join(&f.file);
-        let fs = FmuSpec {
-            name: f.name.clone(),
-            file,
-            parameters: f.parameters.clone(),
-            start: f.start.clone(),
-            units: f.units.clone(),
-            inputs: connections
-                .iter()
-                .filter(|c| c.to == f.name)
-                .map(|c| c.input.clone())
-                .collect(),
-            outputs: connections
-                .iter()
-                .filter(|c| c.from == f.name)
-                .map(|c| c.output.clone())
-                .collect::<std::collections::BTreeSet<_>>()
-                .into_iter()
-                .collect(),
-            logging: f.logging,
-            start_time: 0.0,
-            stop_time: scene.time.end,
-        };
-        let p = FmuPartner::new(&fs).map_err(setup)?;
-        if let Some(hi) = p.capabilities().fixed_internal_step_size {
-            let n = (spec.window / hi).round();
-            if n < 1.0 || (n * hi - spec.window).abs() > 1e-9 * spec.window {
-                return Err(setup(format!(
-                    "FMU \"{}\" steps internally by {hi} s (fixedInternalStepSize): the window ({} s) must be a multiple of it",
-                    f.name, spec.window
-                )));
-            }
+    let ctx = BuildContext {
+        folder: &folder,
+        out,
+        window: spec.window,
+        start_time: t0,
+        end_time: scene.time.end,
+        checkpoint_every,
+        resumed,
+        connections: &connections,
+        wave: wave.as_ref().map(|(w, _)| w),
+    };
+    // The registered partner models' partners in their order (the fluid before the FMUs:
+    // under Gauss-Seidel the DEM steps on their new outputs), the DEM last.
+    let mut partners: Vec<Box<dyn Partner + 'o>> = Vec::new();
+    for (model, table) in spec.partner_tables().map_err(|(_, m)| setup(m))? {
+        for p in model.build(table, &ctx).map_err(setup)? {
+            partners.push(p);
         }
-        partners.push(Box::new(p));
     }
     partners.push(Box::new(Shared::new(&dem)));
     let ordering = match spec.ordering.as_str() {

@@ -622,12 +622,13 @@ fn run_typed<T: GpuReal>(
         // The DEM's state is the checkpoint's, the built-in wave's is its time, and an
         // OpenFOAM case restarts from its fields at the checkpoint's time; an FMU's state is
         // in neither.
-        if !c.fmu.is_empty() {
+        let tables = c.partner_tables().map_err(|(_, m)| RunError::Options(m))?;
+        for (what, why) in tables.iter().filter_map(|(m, _)| m.not_restartable()) {
             if resume.is_some() {
-                return refuse("a co-simulation run with FMUs cannot resume from a checkpoint (the FMUs' states are not in it); run it again from the start");
+                return refuse(&format!("a co-simulation run with {what} cannot resume from a checkpoint ({why}); run it again from the start"));
             }
             if opts.checkpoint_every.is_some() {
-                return refuse("a co-simulation run with FMUs writes no checkpoints (it cannot resume from one); leave out --checkpoint-every");
+                return refuse(&format!("a co-simulation run with {what} writes no checkpoints (it cannot resume from one); leave out --checkpoint-every"));
             }
         }
         if let Some(every) = opts.checkpoint_every {

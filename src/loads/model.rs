@@ -93,18 +93,32 @@ pub fn table_from_text<T: serde::de::DeserializeOwned>(
     text: &str,
     name: &str,
 ) -> Result<Option<T>, toml::de::Error> {
+    table_at(text, &[name])
+}
+
+/// The value at the key path `path` of the TOML document `text` (`["cosim", "openfoam"]`:
+/// `[cosim.openfoam]`), read as `T`; `None` if the document has no such key. As
+/// [`table_from_text`], errors keep their line.
+pub fn table_at<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &[&str],
+) -> Result<Option<T>, toml::de::Error> {
     use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, Visitor};
-    struct Only<'n, T>(&'n str, std::marker::PhantomData<T>);
+    struct Only<'n, T>(&'n [&'n str], std::marker::PhantomData<T>);
     impl<'de, T: serde::de::DeserializeOwned> Visitor<'de> for Only<'_, T> {
         type Value = Option<T>;
         fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            write!(f, "a TOML document")
+            write!(f, "a TOML table")
         }
         fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Option<T>, A::Error> {
             let mut found = None;
             while let Some(key) = map.next_key::<String>()? {
-                if key == self.0 {
-                    found = Some(map.next_value::<T>()?);
+                if key == self.0[0] {
+                    found = if self.0.len() == 1 {
+                        Some(map.next_value::<T>()?)
+                    } else {
+                        map.next_value_seed(Only::<T>(&self.0[1..], std::marker::PhantomData))?
+                    };
                 } else {
                     map.next_value::<IgnoredAny>()?;
                 }
@@ -118,5 +132,5 @@ pub fn table_from_text<T: serde::de::DeserializeOwned>(
             d.deserialize_map(self)
         }
     }
-    Only::<T>(name, std::marker::PhantomData).deserialize(toml::Deserializer::new(text))
+    Only::<T>(path, std::marker::PhantomData).deserialize(toml::Deserializer::new(text))
 }

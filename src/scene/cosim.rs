@@ -24,27 +24,24 @@
 //! from = "dem.wall_force"
 //! to = "caisson.force"
 //!
-//! [cosim.openfoam]              # an OpenFOAM case as a partner (see cosim::openfoam)
-//! name = "flume"                # default "openfoam"
-//! case = "openfoam_flume"       # the case folder, relative to the scene file
-//! patch = "caisson"             # the wall patch that is the structure's face
-//! still_water_level = 15.0      # in the case's z [m]
-//! flume_depth = 1.0             # the 2D case's depth in its empty direction [m]
-//! slice_width = 20.0            # the DEM slice's width the patch force is scaled to [m]
-//! ranks = 1                     # MPI ranks (decomposePar, mpirun)
-//! timeout = 120                 # longest wait for one window [s]
-//! write_interval = 1.0          # OpenFOAM writes its fields [s] (default: time.end)
-//! spin_up = 48.0                # the fluid alone first [s]: its clock = the run's + this
-//! pressure = "wave"             # p less the still water's rho g (swl - z); or "total"
-//! water_density = 1030.0        # for "wave" [kg/m^3]: the case's water rho
+//! [cosim.openfoam]              # an OpenFOAM case as a partner
+//! case = "openfoam_flume"       # (cosim::openfoam::table has its keys)
+//! patch = "caisson"
+//! still_water_level = 15.0
+//! slice_width = 20.0
 //! ```
+//!
+//! The partners' keys (`goda`, `[[cosim.fmu]]`, `[cosim.openfoam]`) are the registered
+//! partner models' (`cosim::PARTNERS`): each model's module holds its table's schema
+//! and checks; this table keeps them as they come ([`CosimSpec::partners`]).
 
+use crate::cosim::registry::PartnerModel;
+use crate::cosim::{partner_model, PARTNERS};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The `[cosim]` table.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct CosimSpec {
     /// The coupling window \[s\].
     pub window: f64,
@@ -57,80 +54,17 @@ pub struct CosimSpec {
     /// Iterated coupling (absent: explicit).
     #[serde(default)]
     pub iterate: Option<IterateSpec>,
-    /// The name of a built-in Goda partner made from the scene's `[wave]` (absent: none).
-    #[serde(default)]
-    pub goda: Option<String>,
     /// The DEM partner's signals.
     #[serde(default)]
     pub dem: DemSpec,
-    /// FMU partners.
-    #[serde(default)]
-    pub fmu: Vec<FmuPartnerSpec>,
     /// Connections `from = "partner.output"`, `to = "partner.input"`.
     #[serde(default)]
     pub connect: Vec<ConnectSpec>,
-    /// An OpenFOAM case as a partner.
-    #[serde(default)]
-    pub openfoam: Option<OpenFoamPartnerSpec>,
-}
-
-/// `[cosim.openfoam]`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OpenFoamPartnerSpec {
-    /// The partner's name (default "openfoam").
-    #[serde(default = "openfoam_name")]
-    pub name: String,
-    /// The case folder, relative to the scene file.
-    pub case: String,
-    /// The wall patch that is the structure's face.
-    pub patch: String,
-    /// The still water level in the case's z \[m\].
-    pub still_water_level: f64,
-    /// The 2D case's depth in its empty direction \[m\] (default 1).
-    #[serde(default = "one")]
-    pub flume_depth: f64,
-    /// The DEM slice's width \[m\].
-    pub slice_width: f64,
-    /// MPI ranks (default 1).
-    #[serde(default = "one_rank")]
-    pub ranks: usize,
-    /// Longest wait for one window \[s\] (default 120).
-    #[serde(default = "two_minutes")]
-    pub timeout: f64,
-    /// How often OpenFOAM writes its fields \[s\] (default: the run's end).
-    #[serde(default)]
-    pub write_interval: Option<f64>,
-    /// "wave" (default): OpenFOAM's p less the still water's rho g (swl - z); "total": p as
-    /// it is.
-    #[serde(default = "wave_pressure")]
-    pub pressure: String,
-    /// The water's density for "wave" \[kg/m^3\] (default 1030; must be the case's).
-    #[serde(default = "sea_water")]
-    pub water_density: f64,
-    /// Seconds the fluid runs alone before the coupling starts (the waves travel to the
-    /// structure); its clock is the run's plus this (default 0).
-    #[serde(default)]
-    pub spin_up: f64,
-}
-
-fn wave_pressure() -> String {
-    "wave".into()
-}
-fn sea_water() -> f64 {
-    1030.0
-}
-fn openfoam_name() -> String {
-    "openfoam".into()
-}
-fn one() -> f64 {
-    1.0
-}
-fn one_rank() -> usize {
-    1
-}
-fn two_minutes() -> f64 {
-    120.0
+    /// The partner models' tables by key (`goda`, `fmu`, `openfoam`: see
+    /// `cosim::PARTNERS`), as the scene gives them; any other key is refused by
+    /// [`CosimSpec::check_partners`].
+    #[serde(flatten)]
+    pub partners: BTreeMap<String, toml::Value>,
 }
 
 fn default_ordering() -> String {
@@ -179,28 +113,6 @@ pub struct DemSpec {
     pub wall_direction: Option<[f64; 3]>,
 }
 
-/// One `[[cosim.fmu]]`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FmuPartnerSpec {
-    /// The partner's name.
-    pub name: String,
-    /// The .fmu archive (relative to the scene file).
-    pub file: String,
-    /// Parameters by variable name.
-    #[serde(default)]
-    pub parameters: BTreeMap<String, f64>,
-    /// Start values by variable name.
-    #[serde(default)]
-    pub start: BTreeMap<String, f64>,
-    /// Units for variables without one in the model description.
-    #[serde(default)]
-    pub units: BTreeMap<String, String>,
-    /// Ask for the FMU's debug log.
-    #[serde(default)]
-    pub logging: bool,
-}
-
 /// One `[[cosim.connect]]`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -227,6 +139,9 @@ impl ConnectSpec {
     }
 }
 
+/// A partner key's registered model and its table.
+pub type PartnerTable<'a> = (&'static dyn PartnerModel, &'a toml::Value);
+
 /// The name of the DEM partner in connections.
 pub const DEM: &str = "dem";
 
@@ -241,12 +156,15 @@ impl CosimSpec {
         }
     }
 
-    /// Checks the table against the scene's times and tables; the error is (key, message).
+    /// Checks the table against the scene's times and tables, with `partners` the names of
+    /// the partners its partner models make (in their order, as their checks return them);
+    /// the error is (key, message).
     pub fn check(
         &self,
         end: f64,
         output_interval: f64,
         has_wave: bool,
+        partners: &[String],
     ) -> Result<(), (String, String)> {
         let e = |k: &str, m: String| Err((format!("cosim.{k}"), m));
         if !(self.window.is_finite() && self.window > 0.0) {
@@ -295,9 +213,9 @@ impl CosimSpec {
                 ),
             );
         }
-        if (self.dem.wave || self.goda.is_some()) && !has_wave {
+        if self.dem.wave && !has_wave {
             return e(
-                if self.dem.wave { "dem.wave" } else { "goda" },
+                "dem.wave",
                 "needs the scene's [wave] table (which bodies the wave loads, its direction, the still water level)".into(),
             );
         }
@@ -305,80 +223,14 @@ impl CosimSpec {
             return e("dem.wave_factor", "needs dem.wave = true".into());
         }
         let mut names = vec![DEM.to_string()];
-        names.extend(self.goda.iter().cloned());
-        if let Some(o) = &self.openfoam {
-            if names.contains(&o.name) {
-                return e(
-                    "openfoam.name",
-                    format!("two partners are named \"{}\"", o.name),
-                );
+        for p in partners {
+            if names.contains(p) {
+                return Err((
+                    "cosim".into(),
+                    format!("two partners are named \"{p}\" (\"dem\" is the DEM's)"),
+                ));
             }
-            names.push(o.name.clone());
-            for (k, v) in [
-                ("slice_width", o.slice_width),
-                ("flume_depth", o.flume_depth),
-                ("timeout", o.timeout),
-            ] {
-                if !(v.is_finite() && v > 0.0) {
-                    return e(
-                        &format!("openfoam.{k}"),
-                        format!("must be a positive number (got {v})"),
-                    );
-                }
-            }
-            if !matches!(o.pressure.as_str(), "wave" | "total") {
-                return e(
-                    "openfoam.pressure",
-                    format!("must be \"wave\" or \"total\" (got \"{}\")", o.pressure),
-                );
-            }
-            if !(o.water_density.is_finite() && o.water_density > 0.0) {
-                return e(
-                    "openfoam.water_density",
-                    format!(
-                        "must be a positive density in kg/m^3 (got {})",
-                        o.water_density
-                    ),
-                );
-            }
-            if !(o.spin_up.is_finite() && o.spin_up >= 0.0) {
-                return e(
-                    "openfoam.spin_up",
-                    format!("must be a time of zero or more in s (got {})", o.spin_up),
-                );
-            }
-            if !o.still_water_level.is_finite() {
-                return e(
-                    "openfoam.still_water_level",
-                    "must be a finite height in the case's z [m]".into(),
-                );
-            }
-            if o.ranks == 0 {
-                return e("openfoam.ranks", "must be at least 1".into());
-            }
-            if let Some(w) = o.write_interval {
-                if !divides(w) {
-                    return e(
-                        "openfoam.write_interval",
-                        format!(
-                            "must be a multiple of the window ({} s), got {w}",
-                            self.window
-                        ),
-                    );
-                }
-            }
-        }
-        for f in &self.fmu {
-            if names.contains(&f.name) {
-                return e(
-                    "fmu",
-                    format!(
-                        "two partners are named \"{}\" (\"dem\" is the DEM's)",
-                        f.name
-                    ),
-                );
-            }
-            names.push(f.name.clone());
+            names.push(p.clone());
         }
         for (k, c) in self.connect.iter().enumerate() {
             let ((a, _), (b, _)) = c.ends().map_err(|m| (format!("cosim.connect[{k}]"), m))?;
@@ -395,5 +247,36 @@ impl CosimSpec {
             }
         }
         Ok(())
+    }
+
+    /// The registered partner models of the table's partner keys, with their tables, in the
+    /// models' order (the order their partners step); an unknown key is refused, naming the
+    /// keys there are.
+    pub fn partner_tables(&self) -> Result<Vec<PartnerTable<'_>>, (String, String)> {
+        for key in self.partners.keys() {
+            if partner_model(key).is_none() {
+                let expected = [
+                    "window",
+                    "ordering",
+                    "extrapolation",
+                    "iterate",
+                    "dem",
+                    "connect",
+                ]
+                .into_iter()
+                .chain(PARTNERS.iter().map(|m| m.key()))
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+                return Err((
+                    "cosim".into(),
+                    format!("unknown field `{key}`, expected one of {expected}"),
+                ));
+            }
+        }
+        Ok(PARTNERS
+            .iter()
+            .filter_map(|&m| self.partners.get(m.key()).map(|t| (m, t)))
+            .collect())
     }
 }

@@ -56,6 +56,7 @@ pub fn parse_with(
     scene.loads = load_tables(text, file, models)?;
     expand_breakwater(&mut scene, file)?;
     validate::validate(&scene, file)?;
+    check_cosim(text, file, &scene)?;
     let names: Vec<String> = scene
         .bodies
         .iter()
@@ -92,6 +93,33 @@ fn check_error(text: &str, file: &str, table: &str, e: CheckError) -> SceneError
         CheckError::Check((k, m)) if k.is_empty() => SceneError::new(file, table, m),
         CheckError::Check((k, m)) => SceneError::new(file, format!("{table}.{k}"), m),
     }
+}
+
+/// The `[cosim]` table's checks: its partner models' (each reads its table from the text, so
+/// that an error has its line), then the table's own against the partners they make.
+fn check_cosim(text: &str, file: &str, s: &Scene) -> Result<(), SceneError> {
+    let Some(c) = &s.cosim else { return Ok(()) };
+    let has_wave = s
+        .loads
+        .iter()
+        .any(|l| l.model.table() == crate::loads::wave::TABLE);
+    let ctx = crate::cosim::registry::CheckContext {
+        window: c.window,
+        has_wave,
+    };
+    let mut names = Vec::new();
+    for (model, _) in c
+        .partner_tables()
+        .map_err(|(k, m)| SceneError::new(file, k, m))?
+    {
+        names.extend(
+            model
+                .check(text, &ctx)
+                .map_err(|e| check_error(text, file, "cosim", e))?,
+        );
+    }
+    c.check(s.time.end, s.time.output_interval, has_wave, &names)
+        .map_err(|(k, m)| SceneError::new(file, k, m))
 }
 
 /// The scene's top-level keys that are no field of [`Scene`]: each must be a load model's
@@ -230,8 +258,44 @@ pub fn read_text(path: &Path, max: u64) -> Result<String, String> {
 /// first command runs it).
 pub const DEFAULT_SCENE: &str = include_str!("default.toml");
 
+/// The packed state at `path` (`breakwater.packed` of the scene `file` with seed `seed`):
+/// read, parsed, and refused if it was packed from another seed.
+pub fn read_packed(
+    path: &Path,
+    seed: u64,
+    file: &str,
+) -> Result<breakwater::PackedState, SceneError> {
+    let text = read_text(path, MAX_PACKED_BYTES).map_err(|e| {
+        SceneError::new(
+            file,
+            "breakwater.packed",
+            format!("cannot read {}: {e}", path.display()),
+        )
+    })?;
+    let packed: breakwater::PackedState = serde_json::from_str(&text).map_err(|e| {
+        SceneError::new(
+            file,
+            "breakwater.packed",
+            format!("{} is not a packed state: {e}", path.display()),
+        )
+    })?;
+    if packed.seed != seed {
+        return Err(SceneError::new(
+            file,
+            "breakwater.packed",
+            format!(
+                "{} was packed from seed {}, this scene has seed {seed}: its poses apply only to the blocks placed from that seed",
+                path.display(),
+                packed.seed,
+            ),
+        ));
+    }
+    Ok(packed)
+}
+
 /// Expands a scene's `[breakwater]` into its bodies and planes (appended after any the file
-/// lists) and applies its packed state. `file` locates a relative `packed` path.
+/// lists) and checks its packed state ([`Scene::packed_file`]). `file` locates a relative
+/// `packed` path.
 pub fn expand_breakwater(s: &mut Scene, file: &str) -> Result<(), SceneError> {
     let Some(bw) = s.breakwater.clone() else {
         return Ok(());
@@ -251,33 +315,10 @@ pub fn expand_breakwater(s: &mut Scene, file: &str) -> Result<(), SceneError> {
             .parent()
             .unwrap_or(std::path::Path::new("."))
             .join(p);
-        let text = read_text(&path, MAX_PACKED_BYTES).map_err(|e| {
-            SceneError::new(
-                file,
-                "breakwater.packed",
-                format!("cannot read {}: {e}", path.display()),
-            )
-        })?;
-        let packed: breakwater::PackedState = serde_json::from_str(&text).map_err(|e| {
-            SceneError::new(
-                file,
-                "breakwater.packed",
-                format!("{} is not a packed state: {e}", path.display()),
-            )
-        })?;
-        if packed.seed != s.seed {
-            return Err(SceneError::new(
-                file,
-                "breakwater.packed",
-                format!(
-                    "{} was packed from seed {}, this scene has seed {}: its poses apply only to the blocks placed from that seed",
-                    path.display(),
-                    packed.seed,
-                    s.seed
-                ),
-            ));
-        }
-        s.packed = Some(packed);
+        // Checked now, so that a bad file is the scene's error; its poses are read when the
+        // scene is built.
+        read_packed(&path, s.seed, file)?;
+        s.packed_file = Some(path);
     }
     s.bodies.append(&mut bodies);
     s.planes.extend(planes);

@@ -40,9 +40,11 @@ pub struct Scene {
     /// A breakwater slice, expanded into bodies and planes on load (see `scene::breakwater`).
     #[serde(default)]
     pub breakwater: Option<super::breakwater::BreakwaterSpec>,
-    /// The packed state the breakwater's blocks start from (read from `breakwater.packed`).
+    /// The packed state the breakwater's blocks start from: its own input file
+    /// (`breakwater.packed`, resolved against the scene file's folder and checked on load;
+    /// `setup::build` reads its poses).
     #[serde(skip)]
-    pub packed: Option<super::breakwater::PackedState>,
+    pub packed_file: Option<std::path::PathBuf>,
     /// The load models' tables the scene has (e.g. `[wave]`, the periodic Goda wave), each
     /// with its model; read by `scene::parse`, built by `setup::build`.
     #[serde(skip)]

@@ -227,15 +227,8 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
     for (name, m) in &s.materials {
         validate_material(m, file, name)?;
     }
+    // The table's own checks and its partners' are `scene::check_cosim`'s (from the text).
     if let Some(c) = &s.cosim {
-        c.check(
-            t.end,
-            t.output_interval,
-            s.loads
-                .iter()
-                .any(|l| l.model.table() == crate::loads::wave::TABLE),
-        )
-        .map_err(|(k, m)| SceneError::new(file, k, m))?;
         if let Some(w) = &c.dem.wall {
             if !s
                 .planes

@@ -89,6 +89,11 @@ impl Built {
 /// Builds the engine model of a validated scene.
 pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
     estimate::check_memory(s, file, estimate::available_memory())?;
+    // The breakwater's packed state, its own input file.
+    let packed = match &s.packed_file {
+        Some(path) => Some(crate::scene::read_packed(path, s.seed, file)?),
+        None => None,
+    };
     // Materials: index 0 is "concrete" (defaults unless redefined), then the others by name.
     let mut names = vec!["concrete".to_string()];
     let mut mats = vec![s.materials.get("concrete").cloned().unwrap_or_default()];
@@ -224,8 +229,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
         }
         // A packed state moves the placed block onto its settled pose.
         let name = b.name.clone().unwrap_or_else(|| format!("body{k}"));
-        let pose = s
-            .packed
+        let pose = packed
             .as_ref()
             .and_then(|p| p.blocks.iter().find(|q| q.name == name));
         for (k_p, (q, &held)) in geom.positions.iter().zip(&supported).enumerate() {
@@ -379,7 +383,7 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             }
         }
     }
-    check_overlaps(s, file, &particles, &walls, &reports)?;
+    check_overlaps(s, file, packed.is_some(), &particles, &walls, &reports)?;
     let model = Model {
         particles,
         bonds,
@@ -447,16 +451,13 @@ pub const PACKED_OVERLAP: f64 = 0.01;
 fn check_overlaps(
     s: &Scene,
     file: &str,
+    packed: bool,
     particles: &[ParticleInit],
     walls: &[Wall<f64>],
     reports: &[BodyReport],
 ) -> Result<(), SceneError> {
     // Settled blocks touch: a packed state may start with the small overlaps of its contacts.
-    let allowance = if s.packed.is_some() {
-        PACKED_OVERLAP
-    } else {
-        0.0
-    };
+    let allowance = if packed { PACKED_OVERLAP } else { 0.0 };
     let pos: Vec<[f64; 3]> = particles.iter().map(|p| p.x).collect();
     let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
     for (i, j) in pairs_within(&pos, 2.0 * r_max) {

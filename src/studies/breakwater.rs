@@ -384,7 +384,7 @@ pub fn unexpanded(s: &Scene) -> Scene {
             .as_deref()
             .is_some_and(|n| crate::scene::breakwater::PLANES.contains(&n))
     });
-    s.packed = None;
+    s.packed_file = None;
     s
 }
 
@@ -430,18 +430,10 @@ pub fn realisation(
     // The co-simulation's files are relative to the original scene file, not to this copy.
     if let Some(c) = own.cosim.as_mut() {
         let folder = Path::new(file).parent().unwrap_or(Path::new(""));
-        let absolute = |p: &str| {
-            let joined = folder.join(p);
-            std::fs::canonicalize(&joined)
-                .unwrap_or(joined)
-                .display()
-                .to_string()
-        };
-        if let Some(o) = c.openfoam.as_mut() {
-            o.case = absolute(&o.case);
-        }
-        for f in &mut c.fmu {
-            f.file = absolute(&f.file);
+        for (key, table) in c.partners.iter_mut() {
+            if let Some(model) = crate::cosim::partner_model(key) {
+                model.rebase(table, folder);
+            }
         }
     }
     let text = format!(

@@ -60,7 +60,7 @@ pub fn packing_scene(s: &Scene) -> Result<Scene, String> {
         return Err("the scene has no [breakwater] table: there are no blocks to pack".into());
     }
     let mut p = s.clone();
-    p.packed = None;
+    p.packed_file = None;
     p.loads.clear();
     p.effects.gravity = true;
     p.effects.contacts = true;

@@ -35,8 +35,10 @@
 mod inspect;
 mod log_sink;
 mod partner;
+pub mod table;
 mod xml;
 
 pub use inspect::{inspect, CoSimCaps, DefaultExperiment, FmiVersion, FmuInfo, Variable};
 pub use log_sink::fmu_log;
 pub use partner::{FmuPartner, FmuSpec};
+pub use table::{FmuModel, FmuTable};

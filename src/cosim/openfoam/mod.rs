@@ -35,6 +35,7 @@
 mod case;
 mod process;
 pub mod protocol;
+pub mod table;
 
 pub use case::coupling_dict;
 use case::{
@@ -43,6 +44,7 @@ use case::{
 };
 pub use process::log_tail;
 use process::{chown_tree, is_root, mkfifo, run_tool, wm_project_dir};
+pub use table::{OpenFoamModel, OpenFoamTable};
 
 use super::{Partner, SignalSpec, WindowInput};
 use std::io::{BufRead, Write};
