@@ -101,6 +101,16 @@ pub fn build<T: gpu::GpuReal>(
     model: &Model,
     backend: Backend,
 ) -> Result<Box<dyn Simulator<T>>, EngineError> {
+    T::build_engine(model, backend)
+}
+
+/// [`build`] for one precision, compiled once in this crate: the engines' code behind the
+/// interface is made (monomorphised) here, not again in every crate that builds an engine (a
+/// test binary, an example), which took 10-20 s of compilation each.
+pub(crate) fn build_in<T: gpu::GpuReal>(
+    model: &Model,
+    backend: Backend,
+) -> Result<Box<dyn Simulator<T>>, EngineError> {
     Ok(match backend {
         Backend::Cpu => Box::new(Engine::<T>::new(model)?),
         Backend::Gpu => Box::new(gpu::GpuEngine::<T>::new(model)?),

@@ -62,7 +62,7 @@ pub struct CosimSpec {
     pub connect: Vec<ConnectSpec>,
     /// The partner models' tables by key (`goda`, `fmu`, `openfoam`: see
     /// `cosim::PARTNERS`), as the scene gives them; any other key is refused by
-    /// [`CosimSpec::check_partners`].
+    /// [`CosimSpec::partner_tables`].
     #[serde(flatten)]
     pub partners: BTreeMap<String, toml::Value>,
 }

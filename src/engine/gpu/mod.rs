@@ -42,16 +42,34 @@ pub trait GpuReal: Real + bytemuck::Pod {
     const PRELUDE: &'static str;
     /// Whether the adapter must support `Features::SHADER_F64`.
     const NEEDS_F64: bool;
+    /// `engine::build` in this precision (a concrete function, so that the engines are
+    /// compiled in this crate only).
+    fn build_engine(
+        model: &crate::engine::Model,
+        backend: crate::engine::Backend,
+    ) -> Result<Box<dyn crate::engine::Simulator<Self>>, EngineError>;
 }
 
 impl GpuReal for f64 {
     const PRELUDE: &'static str = include_str!("prelude_f64.wgsl");
     const NEEDS_F64: bool = true;
+    fn build_engine(
+        model: &crate::engine::Model,
+        backend: crate::engine::Backend,
+    ) -> Result<Box<dyn crate::engine::Simulator<f64>>, EngineError> {
+        crate::engine::build_in::<f64>(model, backend)
+    }
 }
 
 impl GpuReal for f32 {
     const PRELUDE: &'static str = include_str!("prelude_f32.wgsl");
     const NEEDS_F64: bool = false;
+    fn build_engine(
+        model: &crate::engine::Model,
+        backend: crate::engine::Backend,
+    ) -> Result<Box<dyn crate::engine::Simulator<f32>>, EngineError> {
+        crate::engine::build_in::<f32>(model, backend)
+    }
 }
 
 /// An open GPU device.
