@@ -38,6 +38,14 @@ pub mod registry;
 pub static PARTNERS: &[&dyn registry::PartnerModel] =
     &[&dem::GodaModel, &openfoam::OpenFoamModel, &fmu::FmuModel];
 
+/// Whether `t` is a whole number (at least one) of `step`s, to 1e-9 of `t`: a window that
+/// divides a record interval, a checkpoint period or an FMU's fixed internal step that
+/// divides the window.
+pub fn is_multiple(t: f64, step: f64) -> bool {
+    let n = (t / step).round();
+    n >= 1.0 && (n * step - t).abs() <= 1e-9 * t
+}
+
 /// The registered partner model of `key` (under `[cosim]`).
 pub fn partner_model(key: &str) -> Option<&'static dyn registry::PartnerModel> {
     PARTNERS.iter().copied().find(|m| m.key() == key)

@@ -632,8 +632,7 @@ fn run_typed<T: GpuReal>(
             }
         }
         if let Some(every) = opts.checkpoint_every {
-            let n = (every / c.window).round();
-            if n < 1.0 || (n * c.window - every).abs() > 1e-9 * every {
+            if !crate::cosim::is_multiple(every, c.window) {
                 return refuse(&format!(
                     "--checkpoint-every ({every} s) must be a multiple of the coupling window ({} s): the fluid writes its fields for a restart at window ends",
                     c.window

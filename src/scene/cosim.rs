@@ -173,10 +173,7 @@ impl CosimSpec {
                 format!("must be a positive time in s (got {})", self.window),
             );
         }
-        let divides = |t: f64| {
-            let n = (t / self.window).round();
-            n >= 1.0 && (n * self.window - t).abs() <= 1e-9 * t
-        };
+        let divides = |t: f64| crate::cosim::is_multiple(t, self.window);
         if !divides(output_interval) {
             return e(
                 "window",

@@ -95,8 +95,7 @@ impl PartnerModel for FmuModel {
             };
             let p = FmuPartner::new(&fs)?;
             if let Some(hi) = p.capabilities().fixed_internal_step_size {
-                let n = (ctx.window / hi).round();
-                if n < 1.0 || (n * hi - ctx.window).abs() > 1e-9 * ctx.window {
+                if !crate::cosim::is_multiple(ctx.window, hi) {
                     return Err(format!(
                         "FMU \"{}\" steps internally by {hi} s (fixedInternalStepSize): the window ({} s) must be a multiple of it",
                         f.name, ctx.window

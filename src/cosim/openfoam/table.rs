@@ -130,8 +130,7 @@ impl OpenFoamTable {
             return e("ranks", "must be at least 1".into());
         }
         if let Some(w) = self.write_interval {
-            let n = (w / window).round();
-            if !(n >= 1.0 && (n * window - w).abs() <= 1e-9 * w) {
+            if !crate::cosim::is_multiple(w, window) {
                 return e(
                     "write_interval",
                     format!("must be a multiple of the window ({window} s), got {w}"),
