@@ -634,10 +634,6 @@ impl<T: GpuReal> GpuEngine<T> {
             .expect("device poll");
     }
 
-    fn read_bytes(&self, buf: &wgpu::Buffer, size: u64) -> Vec<u8> {
-        self.read_bytes_at(buf, 0, size)
-    }
-
     /// `size` bytes of `buf` from byte `offset` (a multiple of 4).
     fn read_bytes_at(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Vec<u8> {
         let size = size.max(4).div_ceil(4) * 4;
@@ -662,8 +658,7 @@ impl<T: GpuReal> GpuEngine<T> {
     }
 
     fn read<U: bytemuck::Pod>(&self, name: &str, count: usize) -> Vec<U> {
-        let bytes = self.read_bytes(self.buf(name), (count * std::mem::size_of::<U>()) as u64);
-        bytemuck::pod_collect_to_vec::<u8, U>(&bytes)[..count].to_vec()
+        self.read_range(name, 0, count)
     }
 
     /// `count` elements of buffer `name` from element `first`.
