@@ -257,6 +257,7 @@ fn a_height_dependent_pressure_integrates_over_the_exposed_face() {
         profile: profile.clone(),
         schedule: Schedule::steady(),
         area,
+        flow: None,
     };
     let front: Vec<usize> = (0..16).collect();
     let analytic: f64 = front
@@ -464,6 +465,7 @@ fn the_energy_balance_remainder_stays_non_negative_over_a_long_loaded_run() {
             period: Some(1e-2),
         },
         area: shadow_areas(&x, &r, &vec![true; x.len()], [1.0, 0.0, 0.0], r[0] / 10.0),
+        flow: None,
     };
     for (be, steps) in backends().into_iter().zip([100_000u64, 10_000]) {
         let mut sim = engine::build::<f64>(&m, be).unwrap();

@@ -321,3 +321,52 @@ fn scene_errors_name_the_wave_key() {
         assert!(e.key.starts_with(key), "{extra}: {e}");
     }
 }
+
+/// The caisson wall of the default breakwater (a 9 m slice, the wall's face from the mound at
+/// -10 m to the crest at +5 m) with its blocks in front as placed: at the pulse's peak
+/// (t = 0.5 s) the wall takes Goda's F_H times the slice's width within 5 % (the armour is
+/// porous to the wall's load), and with `covered = true` the covered-wall formula's F_H
+/// (lambda1 = 0.8, lambda2 = 0 at H/h = 0.67) within 5 %. Measured 2026-12-23: -0.61 % and
+/// -0.80 % (the lattice's scalloped outline against the nominal face, less the particles
+/// reaching 0.35 m above the crest). With the armour as a solid screen
+/// (`armour_shields_wall = true`, the behaviour before 2026-12-23) it took 49 % less.
+#[test]
+fn the_caisson_wall_takes_godas_force_through_the_armour() {
+    use breakwater::scene::breakwater::WALL;
+    let default = breakwater::scene::DEFAULT_SCENE;
+    let mut measured = Vec::new();
+    for (what, extra) in [
+        ("uncovered", ""),
+        ("covered", "covered = true\n"),
+        ("screened", "armour_shields_wall = true\n"),
+    ] {
+        let text = default.replace("[wave]\n", &format!("[wave]\n{extra}"));
+        let (s, b) = scene(&text);
+        let w = wave_of(&s, &b);
+        let (x, r) = positions(&b);
+        let load = w.surface_load(&x, &r);
+        let wall = b.bodies.iter().find(|body| body.name == WALL).unwrap();
+        let on_wall: f64 = (wall.first_particle..wall.first_particle + wall.particles)
+            .map(|i| load.force(0.5, x[i][2], load.area[i])[0])
+            .sum();
+        let width = 9.0;
+        let hand = w.pressure.fh * width;
+        let ratio = on_wall / hand;
+        eprintln!(
+            "{what}: the wall takes {:.3} MN, Goda's F_H x {width} m = {:.3} MN ({:+.2} %)",
+            on_wall / 1e6,
+            hand / 1e6,
+            100.0 * (ratio - 1.0)
+        );
+        measured.push((what, ratio, w.pressure.fh));
+    }
+    let (_, uncovered, fh) = measured[0];
+    let (_, covered, fh_covered) = measured[1];
+    let (_, screened, _) = measured[2];
+    assert!((uncovered - 1.0).abs() < 0.05, "{uncovered}");
+    assert!((covered - 1.0).abs() < 0.05, "{covered}");
+    // The covered formula is a smaller force: lambda1 = 0.8 and no impulsive part.
+    assert!(fh_covered < 0.85 * fh, "{fh_covered} vs {fh}");
+    // The screen hid the wall's lower part.
+    assert!(screened < 0.8 * uncovered, "{screened} vs {uncovered}");
+}

@@ -219,6 +219,7 @@ impl<'o, T: Real> DemPartner<'o, T> {
                 },
                 schedule,
                 area: areas,
+                flow: None,
             }]);
         }
         let mut loads = vec![SurfaceLoad {
@@ -230,6 +231,7 @@ impl<'o, T: Real> DemPartner<'o, T> {
             },
             schedule: Schedule::steady(),
             area: areas.clone(),
+            flow: None,
         }];
         if p.slope.iter().any(|s| *s != 0.0) {
             // The change across the window: slope times the time since its start.
@@ -248,6 +250,7 @@ impl<'o, T: Real> DemPartner<'o, T> {
                     period: None,
                 },
                 area: areas,
+                flow: None,
             });
         }
         Ok(loads)

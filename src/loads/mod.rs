@@ -15,11 +15,13 @@
 //! load again from the state and replaces it between windows.
 
 pub mod model;
+pub mod morison;
+pub mod water;
 pub mod wave;
 
 /// The load models, each registered by one line (see [`model`] and the README's "Adding a load
 /// model"): the scene reads the table each names.
-pub static MODELS: &[&dyn model::LoadModel] = &[&wave::GodaWave];
+pub static MODELS: &[&dyn model::LoadModel] = &[&wave::GodaWave, &water::Water, &morison::Morison];
 
 /// A piecewise-linear function of one coordinate, constant beyond its first and last points.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -128,8 +130,117 @@ pub struct SurfaceLoad {
     pub profile: Table,
     /// Time factor.
     pub schedule: Schedule,
-    /// Tributary area per particle \[m^2\] (0: not reached by the load).
+    /// Tributary area per particle \[m^2\] (0: not reached by the load). For a flow load, the
+    /// drag area.
     pub area: Vec<f64>,
+    /// A flow load (the Morison force of a wave's kinematics, [`FlowTerms`]) instead of a
+    /// pressure: then `profile` is unused, `direction` is the wave's horizontal direction and
+    /// `schedule` a factor on the water's velocity and acceleration (a ramp-in).
+    #[serde(default)]
+    pub flow: Option<FlowTerms>,
+}
+
+/// The terms of a flow load: a linear wave before a wall and the Morison force it exerts on
+/// each particle below the water's surface (`physics::waves`).
+///
+/// For particle i at x_i with velocity v_i at time t: s = x_i . d (d the wave's horizontal
+/// direction) and z = z_i - `level`; if z is above the elevation eta(s, t) the particle is dry
+/// and takes nothing. Else the water's velocity u_w = gamma_i f(t) (u d + w e_z) and
+/// acceleration a_w = gamma_i f(t) (du/dt d + dw/dt e_z) at (s, z, t) (gamma_i the particle's
+/// `attenuation`, f(t) the schedule) give the Morison force
+/// 0.5 rho C_D A_i |u_w - v_i| (u_w - v_i) + rho C_M V_i a_w. The hydrostatic part (buoyancy)
+/// is `[water]`'s, not this load's. The GPU kernel `apply_loads` evaluates the same operations
+/// (sin, cos and exp in software in f64).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FlowTerms {
+    /// The wave (its `wall_x` along `direction`).
+    pub wave: crate::physics::waves::LinearWave,
+    /// The still water level's z \[m\].
+    pub level: f64,
+    /// Water density \[kg/m^3\].
+    pub rho: f64,
+    /// Drag coefficient C_D.
+    pub c_d: f64,
+    /// Inertia coefficient C_M.
+    pub c_m: f64,
+    /// Per particle: its volume for the inertia term \[m^3\].
+    pub volume: Vec<f64>,
+    /// Per particle: the factor on the water's velocity and acceleration where it stands
+    /// (the attenuation through the armour; 1 in the free stream).
+    pub attenuation: Vec<f64>,
+}
+
+impl FlowTerms {
+    /// The force \[N\] on particle `i` at `x` moving at `v` at time `t`, the water's kinematics
+    /// times `factor` (the schedule's value), for the wave's horizontal `direction`.
+    // The arguments are the load's and the particle's: the CPU's load pass calls it per
+    // particle without building a struct.
+    #[allow(clippy::too_many_arguments)]
+    pub fn force(
+        &self,
+        direction: [f64; 3],
+        factor: f64,
+        area: f64,
+        i: usize,
+        x: [f64; 3],
+        v: [f64; 3],
+        t: f64,
+    ) -> [f64; 3] {
+        let s = x[0] * direction[0] + x[1] * direction[1];
+        let z = x[2] - self.level;
+        if z > self.wave.elevation(s, t) {
+            return [0.0; 3];
+        }
+        let k = self.wave.kinematics(s, z, t);
+        let g = self.attenuation[i] * factor;
+        let u_w = [g * k.u * direction[0], g * k.u * direction[1], g * k.w];
+        let a_w = [
+            g * k.du_dt * direction[0],
+            g * k.du_dt * direction[1],
+            g * k.dw_dt,
+        ];
+        crate::physics::waves::morison_force(
+            self.rho,
+            self.c_d,
+            self.c_m,
+            area,
+            self.volume[i],
+            [u_w[0] - v[0], u_w[1] - v[1], u_w[2] - v[2]],
+            a_w,
+        )
+    }
+
+    /// Checks the terms against `n` particles; `what` names the load in the message.
+    pub fn check(&self, n: usize, what: &str) -> Result<(), String> {
+        if self.volume.len() != n || self.attenuation.len() != n {
+            return Err(format!(
+                "{what}: {} volumes and {} attenuations for {n} particles",
+                self.volume.len(),
+                self.attenuation.len()
+            ));
+        }
+        if self
+            .volume
+            .iter()
+            .chain(&self.attenuation)
+            .any(|v| !v.is_finite() || *v < 0.0)
+        {
+            return Err(format!(
+                "{what}: volumes and attenuations must be finite and not negative"
+            ));
+        }
+        for (name, v) in [("rho", self.rho), ("c_d", self.c_d), ("c_m", self.c_m)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "{what}: {name} must be finite and not negative (got {v})"
+                ));
+            }
+        }
+        if !self.level.is_finite() {
+            return Err(format!("{what}: the level must be finite"));
+        }
+        Ok(())
+    }
 }
 
 impl SurfaceLoad {
@@ -158,6 +269,7 @@ impl SurfaceLoad {
                     }
                 })
                 .collect(),
+            flow: None,
         }
     }
 
@@ -179,7 +291,16 @@ impl SurfaceLoad {
                 "{what}: direction must be a unit vector (length {len})"
             ));
         }
-        self.profile.check(&format!("{what}: profile"))?;
+        if let Some(f) = &self.flow {
+            f.check(n, what)?;
+            if d[2] != 0.0 {
+                return Err(format!(
+                    "{what}: a flow load's direction must be horizontal"
+                ));
+            }
+        } else {
+            self.profile.check(&format!("{what}: profile"))?;
+        }
         self.schedule.table.check(&format!("{what}: schedule"))?;
         if let Some(p) = self.schedule.period {
             if !(p.is_finite() && p > 0.0) {
@@ -191,7 +312,8 @@ impl SurfaceLoad {
         Ok(())
     }
 
-    /// The force \[N\] on a particle of tributary area `area` at height `z` at time `t`.
+    /// The force \[N\] on a particle of tributary area `area` at height `z` at time `t` (a
+    /// pressure load; a flow load's is [`FlowTerms::force`]).
     pub fn force(&self, t: f64, z: f64, area: f64) -> [f64; 3] {
         let p = self.schedule.eval(t) * self.profile.eval(z) * area;
         self.direction.map(|d| d * p)

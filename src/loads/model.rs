@@ -16,11 +16,14 @@ use super::SurfaceLoad;
 /// what is wrong and what is allowed.
 pub type TableError = (String, String);
 
-/// What a load model is built against: the scene's particles and bodies.
+/// What a load model is built against: the scene's particles and bodies, and gravity.
 #[derive(Clone, Debug, Default)]
 pub struct LoadContext {
     /// Per particle: its radius \[m\].
     pub radius: Vec<f64>,
+    /// Per particle: its share of its body's volume \[m^3\] (the body's geometric volume
+    /// shared as its mass is: mass over the body's density).
+    pub volume: Vec<f64>,
     /// Per particle: whether it is held fixed (a fixed particle takes no load).
     pub fixed: Vec<bool>,
     /// Per particle: its body (an index into `body_names`).
@@ -29,6 +32,11 @@ pub struct LoadContext {
     pub body_names: Vec<String>,
     /// The name of a breakwater's caisson wall, if the scene has one.
     pub caisson_wall: Option<String>,
+    /// The factor on the caisson wall's areas that makes its face the slice's (the slice's
+    /// width over the wall plate's; 1 without a breakwater).
+    pub caisson_face_scale: f64,
+    /// The gravity vector \[m/s^2\] (zero when the scene has no gravity).
+    pub gravity: [f64; 3],
 }
 
 /// A load model built for a scene: the engine's loads it applies at given positions.

@@ -4,17 +4,20 @@
 //!
 //! Exposure rule: the plane perpendicular to the wave direction is divided into square cells
 //! ([`super::shadow_areas`]); each cell's area goes to the particle of a loaded body whose
-//! surface the cell's ray meets first coming from the sea. Every particle of the scene
-//! shields, loaded or not. The driver recomputes the areas from the current positions at every
+//! surface the cell's ray meets first coming from the sea. Every particle of the armour
+//! shields the armour, loaded or not. The driver recomputes the areas from the current positions at every
 //! output record, so the load follows blocks as they rock, slide and break; between records a
 //! particle keeps its area and its pressure p(z) is read at its current height every step.
 //!
-//! The caisson behind the armour: the wave reaches the caisson's wall where the blocks leave it
-//! visible from the sea (the voids of the layer seen along the wave direction) with the full
-//! profile there; the rest of the wall takes what the blocks pass on through their contacts.
-//! There is no separate transmission coefficient: the armour transmits by contact. For the
-//! pressure a caisson takes behind blocks by the design standard, use the block-covered
-//! factors (`covered = true`: lambda1 = lambda3 = 0.8 at H/h > 0.6, lambda2 = 0).
+//! The caisson behind the armour: the armour is porous to the wall's load. Goda's profile is
+//! the pressure on the wall with the blocks in front of it (the water reaches the wall through
+//! the voids of the layer), so the wall's particles take the profile over the wall's own
+//! silhouette, and the blocks in front do not screen it; what the blocks change in that
+//! pressure is what Goda's covered-wall factors say (`covered = true`: lambda1 = lambda3 = 0.8
+//! at H/h > 0.6, lambda2 = 0; Takahashi, *Design of vertical breakwaters*). The blocks take
+//! the profile over what they see of the wave among themselves, times `armour_factor`, and
+//! push on the wall through their contacts besides. `armour_shields_wall = true` restores the
+//! solid screen of the blocks (the behaviour before 2026-12-23).
 
 use super::model::{
     table_from_text, ActiveLoad, CheckError, LoadContext, LoadModel, LoadTable, TableError,
@@ -80,6 +83,14 @@ pub struct WaveSpec {
     /// paper does not say (VALIDATION.md records what 1 does).
     #[serde(default = "one")]
     pub armour_factor: f64,
+    /// Whether the blocks screen the caisson wall from the pressure, as solid bodies would
+    /// (each cell of the silhouette goes to the first particle met, block or wall). Default
+    /// false: the armour is porous, the pressure reaches the wall through its voids and the
+    /// wall takes Goda's profile on its whole face (with `covered`'s factors where the blocks
+    /// cover it). True was the behaviour before 2026-12-23: the 80t default's wall then took
+    /// 8.86 MN of Goda's 13.68 MN (VALIDATION.md).
+    #[serde(default)]
+    pub armour_shields_wall: bool,
 }
 
 fn plus_x() -> [f64; 3] {
@@ -106,6 +117,7 @@ impl Default for WaveSpec {
             bodies: None,
             cell: None,
             armour_factor: 1.0,
+            armour_shields_wall: false,
         }
     }
 }
@@ -238,6 +250,10 @@ pub struct WaveLoad {
     pub loaded: Vec<bool>,
     /// Per particle: the factor on its area (the armour factor, or 1).
     pub factor: Vec<f64>,
+    /// Per particle: whether it is armour (every loaded body but a breakwater's caisson wall).
+    pub armour: Vec<bool>,
+    /// Whether the armour screens the wall from the pressure (`[wave] armour_shields_wall`).
+    pub armour_shields_wall: bool,
     /// Exposure grid cell \[m\].
     pub cell: f64,
 }
@@ -277,22 +293,48 @@ impl WaveLoad {
                 .iter()
                 .map(|&a| if a { spec.armour_factor } else { 1.0 })
                 .collect(),
+            armour: armour.to_vec(),
+            armour_shields_wall: spec.armour_shields_wall,
             cell: spec.cell.unwrap_or(0.25 * r_min),
         })
     }
 
     /// The engine's load for particles at `x` (the tributary areas of these positions).
+    ///
+    /// Unless `armour_shields_wall`, the armour is porous to the wall's load: the pressure
+    /// reaches the caisson wall through the voids between the blocks (Goda's profile is the
+    /// wall's load with or without the blocks in front; their effect on it is what the
+    /// covered-wall factors of `covered` say), so the wall's areas are its own silhouette and
+    /// the blocks' areas are what the blocks see of the wave among themselves.
     pub fn surface_load(&self, x: &[[f64; 3]], radius: &[f64]) -> SurfaceLoad {
+        let areas = if self.armour_shields_wall {
+            shadow_areas(x, radius, &self.loaded, self.direction, self.cell)
+        } else {
+            let mut a = vec![0.0; x.len()];
+            for group in [true, false] {
+                let members: Vec<usize> =
+                    (0..x.len()).filter(|&i| self.armour[i] == group).collect();
+                let pick = |v: &[[f64; 3]]| members.iter().map(|&i| v[i]).collect::<Vec<_>>();
+                let sub = shadow_areas(
+                    &pick(x),
+                    &members.iter().map(|&i| radius[i]).collect::<Vec<_>>(),
+                    &members.iter().map(|&i| self.loaded[i]).collect::<Vec<_>>(),
+                    self.direction,
+                    self.cell,
+                );
+                for (k, &i) in members.iter().enumerate() {
+                    a[i] = sub[k];
+                }
+            }
+            a
+        };
         SurfaceLoad {
             name: "wave".into(),
             direction: self.direction,
             profile: self.profile.clone(),
             schedule: self.schedule.clone(),
-            area: shadow_areas(x, radius, &self.loaded, self.direction, self.cell)
-                .iter()
-                .zip(&self.factor)
-                .map(|(a, f)| a * f)
-                .collect(),
+            area: areas.iter().zip(&self.factor).map(|(a, f)| a * f).collect(),
+            flow: None,
         }
     }
 }
@@ -385,7 +427,7 @@ pub fn wave_load(tables: &[LoadTable], ctx: &LoadContext) -> Result<Option<WaveL
 impl WaveLoad {
     /// The load for a scene's particles: every particle of the bodies `spec.bodies` names (all
     /// bodies by default) that is not fixed takes pressure, the armour (every body but the
-    /// caisson wall) times the armour factor.
+    /// caisson wall) times the armour factor, the caisson wall over the slice's width.
     pub fn for_scene(spec: &WaveSpec, ctx: &LoadContext) -> Result<Self, TableError> {
         let name = |i: usize| ctx.body_names[ctx.body[i]].as_str();
         let n = ctx.radius.len();
@@ -401,7 +443,15 @@ impl WaveLoad {
         let armour: Vec<bool> = (0..n)
             .map(|i| ctx.caisson_wall.as_deref() != Some(name(i)))
             .collect();
-        WaveLoad::new(spec, &ctx.radius, loaded, &armour).map_err(|m| (String::new(), m))
+        let mut w =
+            WaveLoad::new(spec, &ctx.radius, loaded, &armour).map_err(|m| (String::new(), m))?;
+        // The wall's face is the slice's (see `LoadContext::caisson_face_scale`).
+        for (f, a) in w.factor.iter_mut().zip(&armour) {
+            if !a {
+                *f = ctx.caisson_face_scale;
+            }
+        }
+        Ok(w)
     }
 }
 

@@ -9,3 +9,4 @@ pub mod contact;
 pub mod goda;
 pub mod lattice;
 pub mod rate;
+pub mod waves;

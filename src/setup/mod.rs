@@ -66,14 +66,33 @@ pub struct Built {
     /// The scene's load models, built (the run asks them for the engine's loads at the
     /// current positions at its start and at every record).
     pub loads: Vec<Box<dyn crate::loads::model::ActiveLoad>>,
+    /// A breakwater's slice width over its caisson wall plate's width (the plate stops a gap
+    /// short of each side wall so that it never touches them; the caisson's face there is
+    /// the slice's, and the wall takes the pressure over the slice's width). 1 without a
+    /// breakwater.
+    pub caisson_face_scale: f64,
 }
 
 impl Built {
     /// What a load model is built against: the particles' radii, fixity and bodies.
     pub fn load_context(&self) -> crate::loads::model::LoadContext {
         let p = &self.model.particles;
+        // Volume per mass of each body: its geometric volume over its mass (see `BodyReport`);
+        // a body without a geometric volume counts its spheres'.
+        let per_mass: Vec<Option<f64>> = self
+            .bodies
+            .iter()
+            .map(|b| (b.volume > 0.0 && b.mass > 0.0).then(|| b.volume / b.mass))
+            .collect();
         crate::loads::model::LoadContext {
             radius: p.iter().map(|p| p.radius).collect(),
+            volume: p
+                .iter()
+                .map(|p| match per_mass[p.body as usize] {
+                    Some(v) => p.mass * v,
+                    None => 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3),
+                })
+                .collect(),
             fixed: p.iter().map(|p| p.fixed).collect(),
             body: p.iter().map(|p| p.body as usize).collect(),
             body_names: self.bodies.iter().map(|b| b.name.clone()).collect(),
@@ -82,6 +101,12 @@ impl Built {
                 .iter()
                 .any(|b| b.name == crate::scene::breakwater::WALL)
                 .then(|| crate::scene::breakwater::WALL.to_string()),
+            caisson_face_scale: self.caisson_face_scale,
+            gravity: if self.model.effects.gravity {
+                self.model.gravity
+            } else {
+                [0.0; 3]
+            },
         }
     }
 }
@@ -419,10 +444,15 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             ));
         }
     }
+    let caisson_face_scale = s
+        .breakwater
+        .as_ref()
+        .map_or(1.0, |bw| bw.width / (bw.width - 2.0 * bw.gap));
     let mut built = Built {
         model,
         bodies: reports,
         loads: Vec::new(),
+        caisson_face_scale,
     };
     let ctx = built.load_context();
     for t in &s.loads {

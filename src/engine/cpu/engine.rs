@@ -384,8 +384,16 @@ impl<T: Real> Query<T> for Engine<T> {
         let factors = loads::factors(&self.loads, self.time);
         (0..self.p.len())
             .map(|i| {
-                loads::applied(&self.loads, &factors, i, self.p.x[i][2], self.p.f_ext[i])
-                    .map(|c| c.f64())
+                loads::applied(
+                    &self.loads,
+                    &factors,
+                    i,
+                    self.p.x[i],
+                    self.p.v[i],
+                    self.time,
+                    self.p.f_ext[i],
+                )
+                .map(|c| c.f64())
             })
             .collect()
     }

@@ -961,6 +961,39 @@ fn schedule_time(t: real, period: real) -> real {
     return t;
 }
 
+// loads::FlowTerms::force: the linear wave before its wall (physics::waves::LinearWave's
+// elevation and kinematics) and the Morison force (physics::waves::morison_force) at one
+// particle; `gam` is the attenuation times the schedule's factor. Constants at ldat[q..q + 11]:
+// a, k, omega, h, R, x_w, level, rho, C_D, C_M, 1 / sinh(kh).
+fn flow_force(q: u32, dir: vec3<real>, gam: real, area: real, vol: real, x: vec3<real>, v: vec3<real>, t: real) -> vec3<real> {
+    let amp = ldat[q];
+    let k = ldat[q + 1u];
+    let om = ldat[q + 2u];
+    let h = ldat[q + 3u];
+    let r = ldat[q + 4u];
+    let xi = (x.x * dir.x + x.y * dir.y) - ldat[q + 5u];
+    let z = x.z - ldat[q + 6u];
+    let sci = sin_cos_r(om * t - k * xi);
+    let scr = sin_cos_r(om * t + k * xi);
+    if (z > amp * (sci.x + r * scr.x)) {
+        return vec3<real>(real(0.0), real(0.0), real(0.0));
+    }
+    let zz = clamp(z, -h, real(0.0));
+    let e = exp_r(k * (zz + h));
+    let c = real(0.5) * (e + real(1.0) / e) * ldat[q + 10u];
+    let s = real(0.5) * (e - real(1.0) / e) * ldat[q + 10u];
+    let u = amp * om * c * (sci.x - r * scr.x);
+    let w = amp * om * s * (sci.y + r * scr.y);
+    let du = amp * om * om * c * (sci.y - r * scr.y);
+    let dw = -amp * om * om * s * (sci.x + r * scr.x);
+    let u_w = vec3<real>(gam * u * dir.x, gam * u * dir.y, gam * w);
+    let a_w = vec3<real>(gam * du * dir.x, gam * du * dir.y, gam * dw);
+    let rel = u_w - v;
+    let speed = sqrt(rel.x * rel.x + rel.y * rel.y + rel.z * rel.z);
+    let rho = ldat[q + 7u];
+    return rel * (real(0.5) * rho * ldat[q + 8u] * area * speed) + a_w * (rho * ldat[q + 9u] * vol);
+}
+
 @compute @workgroup_size(WG)
 fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -975,6 +1008,20 @@ fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
         let o = u32(ldat[1u + l]);
         let np = u32(ldat[o + 3u]);
         let ns = u32(ldat[o + 4u]);
+        if (np == 0u) {
+            // A flow load (loads::FlowTerms): the schedule, 11 constants, then per particle.
+            let sched = o + 6u;
+            let q = sched + 2u * ns;
+            let base = q + 11u;
+            let a = ldat[base + i];
+            let vol = ldat[base + n + i];
+            if (a > real(0.0) || vol > real(0.0)) {
+                let factor = table_eval(sched, ns, schedule_time(t, ldat[o + 5u]));
+                let dir = vec3<real>(ldat[o], ldat[o + 1u], ldat[o + 2u]);
+                f = f + flow_force(q, dir, factor * ldat[base + 2u * n + i], a, vol, pos3(i), vel3(i), t);
+            }
+            continue;
+        }
         let prof = o + 6u;
         let sched = prof + 2u * np;
         let a = ldat[sched + 2u * ns + i];

@@ -241,6 +241,33 @@ fn load_data<T: GpuReal>(loads: &[SurfaceLoad], n: usize) -> Result<Vec<T>, Engi
     for (k, l) in loads.iter().enumerate() {
         d[1 + k] = d.len() as f64;
         d.extend_from_slice(&l.direction);
+        if let Some(f) = &l.flow {
+            // A flow load: no profile (0 points marks it), the schedule, the wave's and the
+            // Morison law's constants, then area, volume and attenuation per particle.
+            d.push(0.0);
+            d.push(l.schedule.table.x.len() as f64);
+            d.push(l.schedule.period.unwrap_or(0.0));
+            d.extend_from_slice(&l.schedule.table.x);
+            d.extend_from_slice(&l.schedule.table.y);
+            let w = &f.wave;
+            d.extend_from_slice(&[
+                0.5 * w.height,
+                w.k,
+                w.omega,
+                w.depth,
+                w.reflection,
+                w.wall_x,
+                f.level,
+                f.rho,
+                f.c_d,
+                f.c_m,
+                1.0 / (w.k * w.depth).sinh(),
+            ]);
+            d.extend_from_slice(&l.area[..n]);
+            d.extend_from_slice(&f.volume[..n]);
+            d.extend_from_slice(&f.attenuation[..n]);
+            continue;
+        }
         d.push(l.profile.x.len() as f64);
         d.push(l.schedule.table.x.len() as f64);
         d.push(l.schedule.period.unwrap_or(0.0));

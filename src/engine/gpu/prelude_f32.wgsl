@@ -15,6 +15,14 @@ fn lnr(x: f32) -> f32 {
     return log(x);
 }
 
+fn exp_r(x: f32) -> f32 {
+    return exp(x);
+}
+
+fn sin_cos_r(x: f32) -> vec2<f32> {
+    return vec2<f32>(sin(x), cos(x));
+}
+
 fn time_rest() -> f32 {
     return (sim[SIM_T_END] - sim[SIM_TIME]) - sim[SIM_TIME_LO];
 }

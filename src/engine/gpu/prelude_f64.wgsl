@@ -49,6 +49,46 @@ fn lnr(x: f64) -> f64 {
     return ln_f64(x);
 }
 
+fn exp_r(x: f64) -> f64 {
+    return exp_f64(x);
+}
+
+// (sin x, cos x) in double precision (GLSL.std.450's sin and cos are 16/32-bit only): x
+// reduced by pi/2 in two parts (fdlibm's pio2_1, pio2_1t; exact for |x| < 2^20 pi/2), then the
+// Taylor polynomials to x^17 and x^16 on |r| <= pi/4 (|error| < 1e-17 there).
+fn sin_cos_r(x: f64) -> vec2<f64> {
+    let n = round(x * 0.63661977236758134lf);
+    let r = (x - n * 1.57079632673412561417lf) - n * 6.07710050650619224932e-11lf;
+    let r2 = r * r;
+    var s = 1.0lf / 355687428096000.0lf;
+    s = s * r2 - 1.0lf / 1307674368000.0lf;
+    s = s * r2 + 1.0lf / 6227020800.0lf;
+    s = s * r2 - 1.0lf / 39916800.0lf;
+    s = s * r2 + 1.0lf / 362880.0lf;
+    s = s * r2 - 1.0lf / 5040.0lf;
+    s = s * r2 + 1.0lf / 120.0lf;
+    s = s * r2 - 1.0lf / 6.0lf;
+    s = (s * r2 + 1.0lf) * r;
+    var c = 1.0lf / 20922789888000.0lf;
+    c = c * r2 - 1.0lf / 87178291200.0lf;
+    c = c * r2 + 1.0lf / 479001600.0lf;
+    c = c * r2 - 1.0lf / 3628800.0lf;
+    c = c * r2 + 1.0lf / 40320.0lf;
+    c = c * r2 - 1.0lf / 720.0lf;
+    c = c * r2 + 1.0lf / 24.0lf;
+    c = c * r2 - 0.5lf;
+    c = c * r2 + 1.0lf;
+    let quadrant = ((i32(n) % 4) + 4) % 4;
+    if (quadrant == 0) {
+        return vec2<f64>(s, c);
+    } else if (quadrant == 1) {
+        return vec2<f64>(c, -s);
+    } else if (quadrant == 2) {
+        return vec2<f64>(-s, -c);
+    }
+    return vec2<f64>(-c, s);
+}
+
 fn time_rest() -> f64 {
     return sim[SIM_T_END] - sim[SIM_TIME];
 }

@@ -1,0 +1,265 @@
+//! The water: buoyancy on a submerged block against its weight in water by hand, on both
+//! backends; a block lighter than water floats (and bobs about its hand equilibrium); the
+//! default breakwater's blocks below the still water level carry it.
+
+mod common;
+
+use breakwater::engine::{self, Backend, Simulator};
+use breakwater::loads::model::ActiveLoad;
+use breakwater::loads::water::submerged_fraction;
+
+fn scene(text: &str) -> (breakwater::scene::Scene, breakwater::setup::Built) {
+    let s = breakwater::scene::parse(text, "<test>").expect("scene parses");
+    let b = breakwater::setup::build(&s, "<test>").expect("scene builds");
+    (s, b)
+}
+
+/// The scene's loads at the engine's current positions, as the run refreshes them.
+fn refresh(sim: &mut dyn Simulator<f64>, b: &breakwater::setup::Built) {
+    let active: Vec<&dyn ActiveLoad> = b.loads.iter().map(|l| &**l).collect();
+    breakwater::driver::refresh_loads(sim, &active).unwrap();
+}
+
+fn backends() -> Vec<Backend> {
+    let mut b = vec![Backend::Cpu];
+    if common::gpu_available(true) {
+        b.push(Backend::Gpu);
+    }
+    b
+}
+
+/// A concrete plate 1 m x 1 m x 0.4 m (volume 0.4 m^3 exactly), particles of 0.2 m, its
+/// centre at `z`, in sea water (1025 kg/m^3, level 0).
+fn plate(z: f64, density: f64, extra: &str) -> String {
+    format!(
+        r#"
+[time]
+end = 1.0
+[effects]
+gravity = true
+contacts = true
+bonds = "elastic"
+[materials.concrete]
+density = {density}
+[[bodies]]
+name = "plate"
+shape = "plate"
+size = [1.0, 1.0, 0.4]
+diameter = 0.2
+position = [0.0, 0.0, {z}]
+{extra}
+[water]
+density = 1025.0
+"#
+    )
+}
+
+/// Buoyancy on a plate 3 m under water: rho_w g V = 1025 x 9.81 x 0.4 = 4022.1 N straight
+/// up, whatever the plate's own density; in the air above the level, nothing. Read from the
+/// engine (the CPU's load pass, the GPU's `apply_loads` kernel).
+#[test]
+fn a_submerged_block_is_lifted_by_the_weight_of_the_water_it_displaces() {
+    let hand = 1025.0 * 9.81 * 0.4;
+    for backend in backends() {
+        for (z, want) in [(-3.0, hand), (3.0, 0.0)] {
+            let (_, b) = scene(&plate(z, 2400.0, ""));
+            let mass: f64 = b.model.particles.iter().map(|p| p.mass).sum();
+            // The plate's mass is its density times its volume: its weight in water by hand.
+            assert!((mass / (2400.0 * 0.4) - 1.0).abs() < 1e-12, "{mass}");
+            let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+            refresh(&mut *sim, &b);
+            let f = sim.applied_forces();
+            let up: f64 = f.iter().map(|f| f[2]).sum();
+            let side: f64 = f.iter().map(|f| f[0].abs() + f[1].abs()).sum();
+            let submerged_weight = mass * 9.81 - up;
+            eprintln!(
+                "{backend:?}, z = {z}: buoyancy {up:.9} N (hand {want:.9}), weight in water {submerged_weight:.6} N (hand {:.6})",
+                (2400.0 - 1025.0) * 9.81 * 0.4
+            );
+            if want == 0.0 {
+                assert_eq!(up, 0.0, "{backend:?}: dry above the level");
+            } else {
+                // Measured 2026-12-23: equal to the nine decimals printed, on both backends.
+                assert!(
+                    (up / want - 1.0).abs() < 1e-9,
+                    "{backend:?}: {up} vs {want}"
+                );
+                let w_hand = (2400.0 - 1025.0) * 9.81 * 0.4;
+                assert!(
+                    (submerged_weight / w_hand - 1.0).abs() < 1e-9,
+                    "{backend:?}: {submerged_weight} vs {w_hand}"
+                );
+            }
+            assert_eq!(side, 0.0, "{backend:?}: buoyancy is vertical");
+        }
+    }
+}
+
+/// A rigid plate (a clump: the CPU backend; the GPU's buoyancy is the kernel's force of the test
+/// above, and its bonded plate bobs the same to 1e-6 m but takes 500 s on lavapipe) of half
+/// the water's density, released from rest with its centre 0.1 m below
+/// the level: it rises, and with nothing to damp it bobs about the equilibrium the hand gives
+/// (its centre at the level: the particle layers are symmetric about the centre plane and
+/// phi(zeta) + phi(-zeta) = 1, so half its volume is wet there) between -0.1 and +0.1 m (the
+/// restoring force is odd in the offset and conservative); a plate of concrete under water sinks at (1 - rho_w / rho) g.
+#[test]
+fn a_block_lighter_than_water_floats_and_bobs_about_its_equilibrium() {
+    {
+        let backend = Backend::Cpu;
+        let (_, b) = scene(&plate(-0.1, 512.5, "rigid = true"));
+        let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+        refresh(&mut *sim, &b);
+        let centre = |sim: &dyn Simulator<f64>| {
+            let x = &sim.state().x;
+            x.iter().map(|p| p[2]).sum::<f64>() / x.len() as f64
+        };
+        let (mut lo, mut hi, mut t_hi) = (f64::MAX, f64::MIN, 0.0);
+        // The heave period by hand: 2 pi sqrt(m / (rho_w g A_w)) = 2 pi sqrt(205 / 10055) =
+        // 0.897 s for the box; the spheres' smooth waterline makes it a little longer.
+        while sim.time() < 1.2 {
+            engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(50), None).unwrap();
+            let z = centre(&*sim);
+            lo = lo.min(z);
+            if z > hi {
+                hi = z;
+                t_hi = sim.time();
+            }
+        }
+        eprintln!(
+            "{backend:?}: the floating plate's centre between {lo:.6} and {hi:.6} m (hand -0.1 and +0.1), highest at t = {t_hi:.3} s"
+        );
+        // Stated tolerance: 2 mm (the step's sampling every 50 steps and the table's chord
+        // of the partial immersion, 7e-4 of rho_w g V).
+        assert!((hi - 0.1).abs() < 2e-3, "{backend:?}: {hi}");
+        assert!((lo + 0.1).abs() < 2e-3, "{backend:?}: {lo}");
+        assert!(
+            t_hi > 0.3 && t_hi < 0.7,
+            "{backend:?}: half a period {t_hi}"
+        );
+
+        let (_, b) = scene(&plate(-1.0, 2400.0, "rigid = true"));
+        let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+        refresh(&mut *sim, &b);
+        engine::advance_uninterrupted(&mut *sim, engine::Until::Time(0.3), None).unwrap();
+        // Sinking at (1 - 1025 / 2400) g: 0.5 a t^2 = 0.253 m in 0.3 s.
+        let drop = -1.0 - centre(&*sim);
+        let hand = 0.5 * (1.0 - 1025.0 / 2400.0) * 9.81 * 0.09;
+        assert!(
+            (drop / hand - 1.0).abs() < 1e-3,
+            "{backend:?}: {drop} vs {hand}"
+        );
+    }
+}
+
+/// The default breakwater (its blocks as placed, before the drop): every tetrapod particle
+/// below the still water level is lifted by rho_w g V_i phi, V_i its share of the block's
+/// volume; a block wholly under water by rho_w g V (rho_w = 1030, Goda's), the caisson wall by
+/// nothing. At t = 0 Goda's pulse is zero, so the engine's applied force is the buoyancy.
+#[test]
+fn the_default_breakwaters_blocks_below_the_water_level_carry_it() {
+    let (s, b) = scene(breakwater::scene::DEFAULT_SCENE);
+    assert!(
+        s.loads.iter().any(|t| t.model.table() == "water"),
+        "the default scene has its water"
+    );
+    let mut sim = engine::build::<f64>(&b.model, Backend::Cpu).expect("engine");
+    refresh(&mut *sim, &b);
+    let f = sim.applied_forces();
+    let p = &b.model.particles;
+    let mut wet_blocks = 0;
+    for body in &b.bodies {
+        let range = body.first_particle..body.first_particle + body.particles;
+        let up: f64 = range.clone().map(|i| f[i][2]).sum();
+        if body.name == breakwater::scene::breakwater::WALL {
+            assert_eq!(up, 0.0, "the wall is backed by the caisson's fill");
+            continue;
+        }
+        let hand: f64 = range
+            .clone()
+            .map(|i| {
+                let v = body.volume * p[i].mass / body.mass;
+                1030.0 * 9.81 * v * submerged_fraction(-p[i].x[2] / p[i].radius)
+            })
+            .sum();
+        let top = range
+            .clone()
+            .map(|i| p[i].x[2] + p[i].radius)
+            .fold(f64::MIN, f64::max);
+        // The table's chord: within 7.4e-4 of rho_w g V_i per particle cut by the level.
+        assert!(
+            (up - hand).abs() <= 7.4e-4 * 1030.0 * 9.81 * body.volume,
+            "{}: {up} vs {hand}",
+            body.name
+        );
+        if top < 0.0 {
+            wet_blocks += 1;
+            let whole = 1030.0 * 9.81 * body.volume;
+            assert!(
+                (up / whole - 1.0).abs() < 1e-9,
+                "{}: {up} vs {whole}",
+                body.name
+            );
+            // An 80t block (density 2300-2400) loses 43-45 % of its weight in sea water.
+            let share = up / (body.mass * 9.81);
+            assert!(share > 0.42 && share < 0.46, "{}: {share}", body.name);
+        }
+    }
+    eprintln!(
+        "{wet_blocks} of {} blocks wholly under water",
+        b.bodies.len() - 1
+    );
+    assert!(wet_blocks > 0);
+}
+
+/// The Morison load of a standing wave (H = 4 m, T = 8 s, h = 10 m, the wall at x = 300 m, so
+/// that the phases k (x - x_w) reach 30 rad and the GPU's sin and cos reduce them) on a free
+/// plate 3 m under water, read from the engine
+/// after 300 steps (the CPU's load pass, the GPU's `apply_loads` kernel with its software sin,
+/// cos and exp) against `FlowTerms::force` evaluated on the host at the engine's positions,
+/// velocities and time; only the particles below the surface are loaded, the ones with no
+/// drag area still take the inertia term.
+#[test]
+fn the_engine_applies_the_morison_load_of_the_wave() {
+    let text = plate(-3.0, 2400.0, "")
+        .replace("position = [0.0, 0.0, -3.0]", "position = [-8.8, 0.0, -3.0]")
+        .replace("[water]\ndensity = 1025.0\n", "")
+        + "[morison]\nheight = 4.0\nperiod = 8.0\ndepth = 10.0\nramp = 0.001\ndensity = 1025.0\nwall_x = 300.0\n";
+    let (_, b) = scene(&text);
+    for backend in backends() {
+        let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+        refresh(&mut *sim, &b);
+        engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(300), None).unwrap();
+        let active: Vec<&dyn ActiveLoad> = b.loads.iter().map(|l| &**l).collect();
+        let x0: Vec<[f64; 3]> = b.model.particles.iter().map(|p| p.x).collect();
+        let r: Vec<f64> = b.model.particles.iter().map(|p| p.radius).collect();
+        let load = active[0].loads(&x0, &r).remove(0);
+        let flow = load.flow.as_ref().expect("a flow load");
+        let t = sim.time();
+        let st = sim.state();
+        let (x, v) = (st.x.to_vec(), st.v.to_vec());
+        let applied = sim.applied_forces();
+        let factor = load.schedule.eval(t);
+        let (mut worst, mut scale, mut total) = (0.0f64, 0.0f64, [0.0; 3]);
+        let mut inertia_only = 0;
+        for i in 0..x.len() {
+            let f = flow.force(load.direction, factor, load.area[i], i, x[i], v[i], t);
+            for c in 0..3 {
+                worst = worst.max((applied[i][c] - f[c]).abs());
+                scale = scale.max(f[c].abs());
+                total[c] += f[c];
+            }
+            if load.area[i] == 0.0 && f[0] != 0.0 {
+                inertia_only += 1;
+            }
+        }
+        eprintln!(
+            "{backend:?}: t = {t:.4e} s, total force {total:?} N, largest difference {:.2e} of the largest force {scale:.3e} N, {inertia_only} particles with inertia only",
+            worst / scale
+        );
+        assert!(scale > 1.0, "{backend:?}: the wave acts");
+        assert!(inertia_only > 0, "{backend:?}");
+        // Measured 2026-12-23: 0 on the CPU (the same function); on lavapipe 3.7e-16 (9.8e-16
+        // with the wall at 0); a GPU with fused multiply-adds may differ in the last bits.
+        assert!(worst <= 1e-14 * scale, "{backend:?}: {worst} of {scale}");
+    }
+}
