@@ -323,9 +323,9 @@ fn scene_errors_name_the_wave_key() {
 }
 
 /// The caisson wall of the default breakwater (a 9 m slice, the wall's face from the mound at
-/// -10 m to the crest at +5 m) with its blocks in front as placed: at the pulse's peak
-/// (t = 0.5 s) the wall takes Goda's F_H times the slice's width within 5 % (the armour is
-/// porous to the wall's load), and with `covered = true` the covered-wall formula's F_H
+/// -10 m to the crest at +5 m) with its blocks in front as placed: at the pulse's peak (t = 3
+/// s, the standing wave's crest at the wall) the wall takes Goda's F_H times the slice's width
+/// within 5 % (the armour is porous to the wall's load), and with `covered = true` the covered-wall formula's F_H
 /// (lambda1 = 0.8, lambda2 = 0 at H/h = 0.67) within 5 %. Measured 2026-12-23: -0.61 % and
 /// -0.80 % (the lattice's scalloped outline against the nominal face, less the particles
 /// reaching 0.35 m above the crest). With the armour as a solid screen
@@ -347,7 +347,7 @@ fn the_caisson_wall_takes_godas_force_through_the_armour() {
         let load = w.surface_load(&x, &r);
         let wall = b.bodies.iter().find(|body| body.name == WALL).unwrap();
         let on_wall: f64 = (wall.first_particle..wall.first_particle + wall.particles)
-            .map(|i| load.force(0.5, x[i][2], load.area[i])[0])
+            .map(|i| load.force(3.0, x[i][2], load.area[i])[0])
             .sum();
         let width = 9.0;
         let hand = w.pressure.fh * width;
