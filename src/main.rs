@@ -22,6 +22,10 @@ enum Command {
     /// Runs a scene file (or the built-in default scene with `--default`, or a checkpoint with
     /// `--restart`).
     Run(cli::run::RunArgs),
+    /// The damage curve of a breakwater scene: its realisations at several wave heights, the
+    /// shares of blocks rocking, displaced, cracked and broken and the wall's damage against
+    /// the stability number H / (Delta D_n); writes DIR/damage_curve.csv and .png.
+    DamageCurve(cli::damage::DamageArgs),
     /// Settles a breakwater scene's blocks as rigid clumps and writes the packed state (the
     /// blocks' poses) that `run` starts from with `breakwater.packed`.
     Pack(cli::pack::PackArgs),
@@ -104,6 +108,7 @@ fn real_main() -> Result<i32> {
         Command::Run(args) => cli::run::execute(args),
         Command::Check { scene } => cli::check(&scene).map(|_| 0),
         Command::Pack(args) => cli::pack::execute(args),
+        Command::DamageCurve(args) => cli::damage::execute(args),
         Command::Goda(args) => cli::goda::execute(args).map(|_| 0),
         Command::Fmu {
             which: Fmu::Inspect(args),

@@ -263,3 +263,24 @@ fn the_engine_applies_the_morison_load_of_the_wave() {
         assert!(worst <= 1e-14 * scale, "{backend:?}: {worst} of {scale}");
     }
 }
+
+/// The damage curve refuses, before running anything, a height above Miche's breaking limit
+/// for the scene's period and depth (11.57 m for T = 12 s in 15 m), naming the height.
+#[test]
+fn the_damage_curve_refuses_a_breaking_wave_before_it_runs() {
+    let out = std::env::temp_dir().join(format!("bw_damage_{}", std::process::id()));
+    let args = breakwater::cli::damage::DamageArgs {
+        scene: None,
+        heights: vec![8.0, 12.0],
+        realisations: 1,
+        seed: None,
+        threads: Some(1),
+        out: out.clone(),
+        overwrite: false,
+        rocking_deg: 0.5,
+        displaced_dn: 0.1,
+    };
+    let e = format!("{:#}", breakwater::cli::damage::execute(args).unwrap_err());
+    assert!(e.contains("H = 12 m") && e.contains("Miche"), "{e}");
+    assert!(!out.exists(), "nothing written before the scenes build");
+}

@@ -9,6 +9,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod damage;
 pub mod fmu;
 pub mod goda;
 pub mod pack;

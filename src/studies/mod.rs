@@ -8,12 +8,15 @@
 //! - [`pack`]: a breakwater's blocks settled as rigid clumps into a packed state (`pack`);
 //! - [`breakwater`]: realisations of a `[breakwater]` scene under the wave load, with the
 //!   paper's section 5 records (`run --realisations`);
+//! - [`damage`]: the damage curve, those realisations over the wave height against the
+//!   stability number (`damage-curve`);
 //! - [`fidelity`]: rigid until loaded against deformable throughout, the differences and their
 //!   tolerances.
 //!
 //! The concrete's calibration (uniaxial, splitting, bending, spin) is in `validation`.
 
 pub mod breakwater;
+pub mod damage;
 pub mod fidelity;
 pub mod pack;
 pub mod plate;

@@ -1,0 +1,175 @@
+//! `breakwater damage-curve`: a `[breakwater]` scene's realisations at several wave heights
+//! (`studies::damage`), a folder per height and seed, and the curve as CSV, a plot and a table.
+
+use crate::driver::{Precision, RunOptions};
+use crate::engine::Backend;
+use crate::studies::breakwater::{realisation, Realisation};
+use crate::studies::damage::{
+    csv, height_row, plot, scene_at_height, stability_number, Outcome, Thresholds,
+};
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
+
+/// What `damage-curve` is asked to do.
+#[derive(clap::Args)]
+pub struct DamageArgs {
+    /// Scene file with a [breakwater] table (default: the built-in default scene).
+    pub scene: Option<PathBuf>,
+    /// Wave heights H [m], comma-separated (each sets [morison] height and [wave.goda] hd).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![4.0, 6.0, 8.0, 10.0, 11.5])]
+    pub heights: Vec<f64>,
+    /// Realisations per height (seeds from the scene's, or --seed).
+    #[arg(long, default_value_t = 1)]
+    pub realisations: usize,
+    /// The first realisation's seed (default the scene's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "damage")]
+    pub out: PathBuf,
+    /// Replace an earlier study's outputs in --out.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Half the range of the rotation about the axis that counts as rocking [deg].
+    #[arg(long, default_value_t = 0.5)]
+    pub rocking_deg: f64,
+    /// The displacement that counts as displaced, in nominal diameters D_n.
+    #[arg(long, default_value_t = 0.1)]
+    pub displaced_dn: f64,
+}
+
+/// Runs the curve; returns the exit code.
+pub fn execute(a: DamageArgs) -> Result<i32> {
+    let (text, file) = match &a.scene {
+        Some(p) => (
+            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            crate::scene::DEFAULT_SCENE.to_string(),
+            "<built-in default>".to_string(),
+        ),
+    };
+    let scene = crate::scene::parse(&text, &file)?;
+    if scene.breakwater.is_none() {
+        bail!("{file}: the damage curve needs a [breakwater] scene");
+    }
+    if a.heights.is_empty() || a.heights.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+        bail!(
+            "--heights must be positive numbers of metres (got {:?})",
+            a.heights
+        );
+    }
+    if a.realisations == 0 || a.realisations > 100 {
+        bail!("--realisations must be 1 to 100, got {}", a.realisations);
+    }
+    let th = Thresholds {
+        rocking_deg: a.rocking_deg,
+        displaced_dn: a.displaced_dn,
+    };
+    if !(th.rocking_deg > 0.0 && th.displaced_dn > 0.0) {
+        bail!("--rocking-deg and --displaced-dn must be positive");
+    }
+    // Every height's scene builds (Miche's limit, Goda's checks) before minutes of running.
+    let mut scenes = Vec::new();
+    for &h in &a.heights {
+        let s = scene_at_height(&scene, h).map_err(|m| anyhow::anyhow!("{file}: {m}"))?;
+        let built =
+            crate::setup::build(&s, &file).with_context(|| format!("the scene at H = {h} m"))?;
+        scenes.push((h, s, built));
+    }
+    // The blocks' nominal diameter and density, the water's density.
+    let block = scenes[0]
+        .2
+        .bodies
+        .iter()
+        .find(|b| b.name.starts_with("block_"))
+        .context("the scene has no blocks")?;
+    let (dn, rho_c) = (block.volume.cbrt(), block.mass / block.volume);
+    let rho_w = scene
+        .loads
+        .iter()
+        .find(|t| t.model.table() == "water" || t.model.table() == "morison")
+        .and_then(|t| t.value.get("density").and_then(|d| d.as_float()))
+        .unwrap_or(1030.0);
+    let mode = if a.overwrite {
+        crate::output::folder::Mode::Overwrite
+    } else {
+        crate::output::folder::Mode::New
+    };
+    let _claim = crate::output::folder::Claim::take(&a.out, mode)?;
+    let threads = super::worker_threads(a.threads)?;
+    let stop = super::stop_on_signals()?;
+    let first = a.seed.unwrap_or(scene.seed);
+    println!("{}", scene.title);
+    println!(
+        "damage curve: H = {:?} m, {} realisation(s) each from seed {first}; D_n = {dn:.3} m, Delta = {:.3}; rocking from {} deg (half range), displaced from {} D_n",
+        a.heights,
+        a.realisations,
+        rho_c / rho_w - 1.0,
+        th.rocking_deg,
+        th.displaced_dn
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("thread pool")?;
+    let mut rows = Vec::new();
+    for (h, s, _) in &scenes {
+        let mut runs: Vec<Realisation> = Vec::new();
+        for k in 0..a.realisations {
+            let seed = first + k as u64;
+            let dir = a.out.join(format!("H{h}_seed{seed}"));
+            let opts = RunOptions {
+                precision: Precision::F64,
+                threads,
+                out: None,
+                progress: false,
+                backend: Backend::Cpu,
+                checkpoint_every: None,
+                stop: Some(stop.clone()),
+                scene_text: text.clone(),
+                scene_file: file.clone(),
+                overwrite: false,
+            };
+            let r = pool
+                .install(|| realisation(s, &file, seed, &dir, &opts))
+                .with_context(|| format!("H = {h} m, seed {seed}"))?;
+            println!(
+                "H = {h} m, seed {seed}: largest displacement {:.3} m, rocking {:.2} deg, {} of {} blocks cracked, wall {} failed bonds ({:.0} s)",
+                r.blocks.iter().map(|b| b.max_displacement).fold(0.0, f64::max),
+                r.blocks.iter().map(|b| b.rocking_deg).fold(0.0, f64::max),
+                r.blocks.iter().filter(|b| b.failed > 0).count(),
+                r.blocks.len(),
+                r.wall_failed,
+                r.seconds.0 + r.seconds.1
+            );
+            runs.push(r);
+        }
+        let outcomes: Vec<Outcome> = runs.iter().map(Outcome::from).collect();
+        rows.push(height_row(
+            *h,
+            stability_number(*h, rho_c, rho_w, dn),
+            &outcomes,
+            dn,
+            th,
+        ));
+    }
+    let table = csv(&rows);
+    let path = a.out.join("damage_curve.csv");
+    crate::output::csv::write_atomic(&path, table.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    let png = a.out.join("damage_curve.png");
+    plot(
+        &png,
+        &rows,
+        &format!("{}: damage against H / (Delta D_n)", scene.title),
+    )
+    .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+    println!("\n{table}");
+    println!("outputs: {} and {}", path.display(), png.display());
+    Ok(0)
+}

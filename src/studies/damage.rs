@@ -1,0 +1,258 @@
+//! The damage curve: a breakwater scene's response over the wave height, times realisations.
+//!
+//! For each height H the scene's waves are set to it (the Morison load's `height` and Goda's
+//! `hd`, the period and depth as the scene has them) and its realisations are packed and run
+//! (`studies::breakwater::realisation`). Per height, over all blocks of all realisations, the
+//! share of blocks that
+//! - **rock**: their rotation about the breakwater's axis swings over at least
+//!   `2 rocking_deg` (half its range at least `rocking_deg`, default 0.5 degrees);
+//! - are **displaced**: their centre moved at least `displaced_dn` D_n (default 0.1 D_n);
+//! - are **cracked**: at least one failed bond;
+//! - are **broken**: split into two or more pieces of at least 10 % of their particles;
+//!
+//! and the caisson wall's failed bonds (mean) and the share of realisations where it cracked.
+//! On the axis, the stability number N_s = H / (Delta D_n) with Delta = rho_c / rho_w - 1 and
+//! D_n = V^(1/3) the block's nominal diameter (Hudson; van der Meer).
+
+use super::breakwater::{BlockRecord, Realisation};
+use crate::scene::Scene;
+
+/// The thresholds of the damage classes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thresholds {
+    /// Half the range of the rotation about the axis that counts as rocking \[deg\].
+    pub rocking_deg: f64,
+    /// The displacement that counts as displaced, in D_n.
+    pub displaced_dn: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds {
+            rocking_deg: 0.5,
+            displaced_dn: 0.1,
+        }
+    }
+}
+
+/// One height's row of the curve.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HeightRow {
+    /// Wave height H \[m\].
+    pub height: f64,
+    /// Stability number H / (Delta D_n).
+    pub stability_number: f64,
+    /// Realisations run.
+    pub realisations: usize,
+    /// Blocks over all realisations.
+    pub blocks: usize,
+    /// Share of blocks rocking.
+    pub rocking: f64,
+    /// Share of blocks displaced.
+    pub displaced: f64,
+    /// Share of blocks cracked.
+    pub cracked: f64,
+    /// Share of blocks broken.
+    pub broken: f64,
+    /// The wall's failed bonds, mean over the realisations.
+    pub wall_failed_bonds: f64,
+    /// Share of realisations in which the wall cracked.
+    pub wall_cracked: f64,
+    /// The largest block displacement, mean over the realisations \[m\].
+    pub max_displacement: f64,
+    /// The largest rocking amplitude, mean over the realisations \[deg\].
+    pub max_rocking_deg: f64,
+}
+
+/// The stability number H / (Delta D_n) of a block of density `rho_c` and nominal diameter
+/// `dn` in water of density `rho_w`.
+pub fn stability_number(height: f64, rho_c: f64, rho_w: f64, dn: f64) -> f64 {
+    height / ((rho_c / rho_w - 1.0) * dn)
+}
+
+/// The scene with its waves of height `height`: `[morison] height` and `[wave.goda] hd` (the
+/// tables it has; an error if it has neither).
+pub fn scene_at_height(s: &Scene, height: f64) -> Result<Scene, String> {
+    let mut s = s.clone();
+    let mut set = 0;
+    for t in &mut s.loads {
+        let table = t.model.table();
+        let v = match (table, &mut t.value) {
+            ("morison", toml::Value::Table(m)) => Some(m),
+            ("wave", toml::Value::Table(w)) => match w.get_mut("goda") {
+                Some(toml::Value::Table(g)) => Some(g),
+                _ => None,
+            },
+            _ => None,
+        };
+        if let Some(m) = v {
+            let key = if table == "morison" { "height" } else { "hd" };
+            m.insert(key.into(), toml::Value::Float(height));
+            set += 1;
+        }
+    }
+    if set == 0 {
+        return Err("the scene has no [morison] or [wave.goda] table to set the height of".into());
+    }
+    Ok(s)
+}
+
+/// What the curve reads of one realisation.
+#[derive(Clone, Copy, Debug)]
+pub struct Outcome<'a> {
+    /// Its blocks' records.
+    pub blocks: &'a [BlockRecord],
+    /// Blocks that split.
+    pub split: usize,
+    /// The wall's failed bonds.
+    pub wall_failed: u32,
+}
+
+impl<'a> From<&'a Realisation> for Outcome<'a> {
+    fn from(r: &'a Realisation) -> Self {
+        Outcome {
+            blocks: &r.blocks,
+            split: r.split_blocks.len(),
+            wall_failed: r.wall_failed,
+        }
+    }
+}
+
+/// The row of one height over its realisations; `dn` the blocks' nominal diameter \[m\].
+pub fn height_row(
+    height: f64,
+    stability_number: f64,
+    runs: &[Outcome],
+    dn: f64,
+    th: Thresholds,
+) -> HeightRow {
+    let blocks: Vec<&BlockRecord> = runs.iter().flat_map(|r| r.blocks.iter()).collect();
+    let split: usize = runs.iter().map(|r| r.split).sum();
+    let n = blocks.len().max(1) as f64;
+    let share =
+        |f: &dyn Fn(&BlockRecord) -> bool| blocks.iter().filter(|b| f(b)).count() as f64 / n;
+    let m = runs.len().max(1) as f64;
+    let mean_max = |f: &dyn Fn(&BlockRecord) -> f64| {
+        runs.iter()
+            .map(|r| r.blocks.iter().map(f).fold(0.0, f64::max))
+            .sum::<f64>()
+            / m
+    };
+    HeightRow {
+        height,
+        stability_number,
+        realisations: runs.len(),
+        blocks: blocks.len(),
+        rocking: share(&|b| b.rocking_deg >= th.rocking_deg),
+        displaced: share(&|b| b.max_displacement >= th.displaced_dn * dn),
+        cracked: share(&|b| b.failed > 0),
+        broken: split as f64 / n,
+        wall_failed_bonds: runs.iter().map(|r| r.wall_failed as f64).sum::<f64>() / m,
+        wall_cracked: runs.iter().filter(|r| r.wall_failed > 0).count() as f64 / m,
+        max_displacement: mean_max(&|b| b.max_displacement),
+        max_rocking_deg: mean_max(&|b| b.rocking_deg),
+    }
+}
+
+/// The columns of `damage_curve.csv`.
+pub const CSV_HEADER: &str = "height_m,stability_number,realisations,blocks,rocking_share,displaced_share,cracked_share,broken_share,wall_failed_bonds_mean,wall_cracked_share,max_displacement_m_mean,max_rocking_deg_mean";
+
+/// The curve as CSV.
+pub fn csv(rows: &[HeightRow]) -> String {
+    let mut s = format!("{CSV_HEADER}\n");
+    for r in rows {
+        s.push_str(&format!(
+            "{:.3},{:.4},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.4},{:.5},{:.4}\n",
+            r.height,
+            r.stability_number,
+            r.realisations,
+            r.blocks,
+            r.rocking,
+            r.displaced,
+            r.cracked,
+            r.broken,
+            r.wall_failed_bonds,
+            r.wall_cracked,
+            r.max_displacement,
+            r.max_rocking_deg
+        ));
+    }
+    s
+}
+
+/// The curve's plot: the shares against the stability number.
+pub fn plot(path: &std::path::Path, rows: &[HeightRow], title: &str) -> Result<(), String> {
+    let line = |f: &dyn Fn(&HeightRow) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.stability_number, f(r))).collect()
+    };
+    crate::output::plot::series_png(
+        path,
+        &[
+            ("rocking".into(), line(&|r| r.rocking)),
+            ("displaced".into(), line(&|r| r.displaced)),
+            ("cracked".into(), line(&|r| r.cracked)),
+            ("broken".into(), line(&|r| r.broken)),
+            (
+                "wall cracked (share of runs)".into(),
+                line(&|r| r.wall_cracked),
+            ),
+        ],
+        title,
+        "stability number H / (Delta D_n)",
+        "share of blocks",
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::studies::breakwater::BlockRecord;
+
+    fn block(rock: f64, moved: f64, failed: u32) -> BlockRecord {
+        BlockRecord {
+            rocking_deg: rock,
+            max_displacement: moved,
+            failed,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_classes_count_blocks_over_their_thresholds() {
+        // Two realisations of three blocks, D_n = 3 m (displaced from 0.3 m).
+        let a = [block(0.6, 0.05, 0), block(0.4, 0.31, 2), block(0.0, 0.0, 0)];
+        let b = [block(0.5, 0.29, 0), block(2.0, 1.0, 40), block(0.1, 0.0, 0)];
+        let runs = [
+            Outcome {
+                blocks: &a,
+                split: 0,
+                wall_failed: 0,
+            },
+            Outcome {
+                blocks: &b,
+                split: 1,
+                wall_failed: 7,
+            },
+        ];
+        let r = height_row(8.0, 2.0, &runs, 3.0, Thresholds::default());
+        assert_eq!((r.realisations, r.blocks), (2, 6));
+        assert_eq!(r.rocking, 3.0 / 6.0);
+        assert_eq!(r.displaced, 2.0 / 6.0);
+        assert_eq!(r.cracked, 2.0 / 6.0);
+        assert_eq!(r.broken, 1.0 / 6.0);
+        assert_eq!((r.wall_failed_bonds, r.wall_cracked), (3.5, 0.5));
+        assert_eq!(r.max_displacement, (0.31 + 1.0) / 2.0);
+        assert_eq!(r.max_rocking_deg, (0.6 + 2.0) / 2.0);
+        assert_eq!(csv(&[r]).lines().count(), 2);
+    }
+
+    #[test]
+    fn the_stability_number_of_an_80t_block() {
+        // 80 t at 2300 kg/m^3: V = 34.78 m^3, D_n = 3.2643 m; Delta = 2300 / 1030 - 1 = 1.2330;
+        // H = 10 m: N_s = 10 / (1.2330 x 3.2643) = 2.4845.
+        let dn = (80_000.0f64 / 2300.0).cbrt();
+        let ns = stability_number(10.0, 2300.0, 1030.0, dn);
+        assert!((dn - 3.26428).abs() < 1e-5, "{dn}");
+        assert!((ns - 2.48454).abs() < 1e-5, "{ns}");
+    }
+}
