@@ -7,8 +7,9 @@
 //!     cargo run --release --example adaptive_fidelity -- [--scene FILE] [--end T]
 //!         [--deform-at F] [--block-particles N] [--repeat N] [--threads N]
 //!
-//! Defaults: the built-in default scene (`breakwater run --default`), end 1.5 s (the loading
-//! pulse and half a second after it), deform_at 0.5, its own block resolution, 1 repeat, all
+//! Defaults: the built-in default scene (`breakwater run --default`), end 1.5 s (the wave's
+//! first 1.5 s: the Morison load ramped in and rising; before 2026-12-23, the 1 s Goda pulse
+//! and half a second after it), deform_at 0.5, its own block resolution, 1 repeat, all
 //! threads. Exit code 1 if a difference exceeds its tolerance.
 use breakwater::driver::{Precision, RunOptions};
 use breakwater::engine::Backend;

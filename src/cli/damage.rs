@@ -166,7 +166,8 @@ pub fn execute(a: DamageArgs) -> Result<i32> {
     plot(
         &png,
         &rows,
-        &format!("{}: damage against H / (Delta D_n)", scene.title),
+        // Short: the scene's long title would not fit the plot's width.
+        "damage against the stability number H / (Delta D_n)",
     )
     .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
     println!("\n{table}");
