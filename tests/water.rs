@@ -95,24 +95,28 @@ fn a_submerged_block_is_lifted_by_the_weight_of_the_water_it_displaces() {
     }
 }
 
-/// A rigid plate (a clump: the CPU backend; the GPU's buoyancy is the kernel's force of the test
-/// above, and its bonded plate bobs the same to 1e-6 m but takes 500 s on lavapipe) of half
-/// the water's density, released from rest with its centre 0.1 m below
-/// the level: it rises, and with nothing to damp it bobs about the equilibrium the hand gives
-/// (its centre at the level: the particle layers are symmetric about the centre plane and
-/// phi(zeta) + phi(-zeta) = 1, so half its volume is wet there) between -0.1 and +0.1 m (the
-/// restoring force is odd in the offset and conservative); a plate of concrete under water sinks at (1 - rho_w / rho) g.
+/// A bonded plate of half the water's density, released from rest with its centre 0.1 m
+/// below the level (CPU: on lavapipe the same run takes 500 s; the GPU's buoyancy is the
+/// kernel's force of the test above): it rises, and with nothing to damp it bobs about the
+/// equilibrium the hand gives (its centre at the level: the particle layers are symmetric about
+/// the centre plane and phi(zeta) + phi(-zeta) = 1, so half its volume is wet there) between
+/// -0.1 and +0.1 m (the restoring force is odd in the offset and conservative), and the energy
+/// balance closes; a rigid plate of concrete under water sinks at (1 - rho_w / rho) g. (A rigid
+/// plate is not used for the bob: the CPU's energy terms count a rigid clump's kinetic energy
+/// and external work twice, a defect of the clump's energy accounting recorded in the closing
+/// note of 2026-12-23.)
 #[test]
 fn a_block_lighter_than_water_floats_and_bobs_about_its_equilibrium() {
     {
         let backend = Backend::Cpu;
-        let (_, b) = scene(&plate(-0.1, 512.5, "rigid = true"));
+        let (_, b) = scene(&plate(-0.1, 512.5, ""));
         let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
         refresh(&mut *sim, &b);
         let centre = |sim: &dyn Simulator<f64>| {
             let x = &sim.state().x;
             x.iter().map(|p| p[2]).sum::<f64>() / x.len() as f64
         };
+        let e0 = sim.energy().unwrap();
         let (mut lo, mut hi, mut t_hi) = (f64::MAX, f64::MIN, 0.0);
         // The heave period by hand: 2 pi sqrt(m / (rho_w g A_w)) = 2 pi sqrt(205 / 10055) =
         // 0.897 s for the box; the spheres' smooth waterline makes it a little longer.
@@ -126,16 +130,28 @@ fn a_block_lighter_than_water_floats_and_bobs_about_its_equilibrium() {
             }
         }
         eprintln!(
-            "{backend:?}: the floating plate's centre between {lo:.6} and {hi:.6} m (hand -0.1 and +0.1), highest at t = {t_hi:.3} s"
+            "{backend:?}: the floating plate's centre between {lo:.9} and {hi:.9} m (hand -0.1 and +0.1), highest at t = {t_hi:.3} s"
         );
-        // Stated tolerance: 2 mm (the step's sampling every 50 steps and the table's chord
-        // of the partial immersion, 7e-4 of rho_w g V).
-        assert!((hi - 0.1).abs() < 2e-3, "{backend:?}: {hi}");
-        assert!((lo + 0.1).abs() < 2e-3, "{backend:?}: {lo}");
+        // Measured 2026-12-23: within 2e-9 m of +-0.1 (sampled every 50 steps); bound 2e-8 m.
+        assert!((hi - 0.1).abs() < 2e-8, "{backend:?}: {hi}");
+        assert!((lo + 0.1).abs() < 2e-8, "{backend:?}: {lo}");
         assert!(
             t_hi > 0.3 && t_hi < 0.7,
             "{backend:?}: half a period {t_hi}"
         );
+        // The energy balance over the 1.2 s (about 1.3 heaves): the remainder E_start + W_ext
+        // - E_end (positive: dissipated) within a small share of m g times the 0.2 m of travel,
+        // of either sign (the leapfrog's energy error; the bob has nothing to dissipate).
+        let e1 = sim.energy().unwrap();
+        let work = e1.external_work - e0.external_work;
+        let remainder = e0.total() + work - e1.total();
+        let scale = 205.0 * 9.81 * 0.2;
+        eprintln!(
+            "{backend:?}: the buoyancy's work {work:.3} J, remainder {remainder:.3e} J ({:.2e} of m g 0.2 m)",
+            remainder / scale
+        );
+        // Measured 2026-12-23: 5.4e-3 J, 1.3e-5 of the scale; bound 1e-4.
+        assert!(remainder.abs() < 1e-4 * scale, "{backend:?}: {remainder} J");
 
         let (_, b) = scene(&plate(-1.0, 2400.0, "rigid = true"));
         let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");

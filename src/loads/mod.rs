@@ -188,10 +188,10 @@ impl FlowTerms {
     ) -> [f64; 3] {
         let s = x[0] * direction[0] + x[1] * direction[1];
         let z = x[2] - self.level;
-        if z > self.wave.elevation(s, t) {
+        let (eta, k) = self.wave.at(s, z, t);
+        if z > eta {
             return [0.0; 3];
         }
-        let k = self.wave.kinematics(s, z, t);
         let g = self.attenuation[i] * factor;
         let u_w = [g * k.u * direction[0], g * k.u * direction[1], g * k.w];
         let a_w = [
@@ -334,6 +334,20 @@ pub fn shadow_areas(
     direction: [f64; 3],
     cell: f64,
 ) -> Vec<f64> {
+    shadow_areas_in_groups(x, radius, loaded, &vec![0; x.len()], direction, cell)
+}
+
+/// [`shadow_areas`] with the particles in `group`s that do not shield each other: each group
+/// has its own silhouette (a porous layer in front of a wall: the layer's particles share one
+/// group, the wall's another, and the wall's pressure reaches it through the layer).
+pub fn shadow_areas_in_groups(
+    x: &[[f64; 3]],
+    radius: &[f64],
+    loaded: &[bool],
+    group: &[usize],
+    direction: [f64; 3],
+    cell: f64,
+) -> Vec<f64> {
     let d = direction;
     // An orthonormal frame (e1, e2) of the plane perpendicular to d.
     let a = if d[0].abs() < 0.9 {
@@ -344,7 +358,7 @@ pub fn shadow_areas(
     let e1 = normalise(crate::real::cross(d, a));
     let e2 = crate::real::cross(d, e1);
     let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-    let mut first: std::collections::HashMap<(i64, i64), (f64, usize)> = Default::default();
+    let mut first: std::collections::HashMap<(usize, i64, i64), (f64, usize)> = Default::default();
     for (i, (&xi, &r)) in x.iter().zip(radius).enumerate() {
         let (u, v, s) = (dot(xi, e1), dot(xi, e2), dot(xi, d));
         let (u0, u1) = (
@@ -363,7 +377,9 @@ pub fn shadow_areas(
                     continue;
                 }
                 let depth = s - (r * r - rho2).sqrt();
-                let e = first.entry((cu, cv)).or_insert((f64::INFINITY, usize::MAX));
+                let e = first
+                    .entry((group[i], cu, cv))
+                    .or_insert((f64::INFINITY, usize::MAX));
                 // Ties go to the lower index, so the result never depends on hash order.
                 if depth < e.0 || (depth == e.0 && i < e.1) {
                     *e = (depth, i);

@@ -39,6 +39,60 @@ pub struct LoadContext {
     pub gravity: [f64; 3],
 }
 
+impl LoadContext {
+    /// Per particle: whether a load on the bodies `named` (None: every body, or every body but
+    /// the caisson wall when `wall_by_default` is false) acts on it; fixed particles never.
+    pub fn acted_on(&self, named: Option<&[String]>, wall_by_default: bool) -> Vec<bool> {
+        (0..self.radius.len())
+            .map(|i| {
+                let name = self.body_names[self.body[i]].as_str();
+                !self.fixed[i]
+                    && match named {
+                        Some(b) => b.iter().any(|b| b == name),
+                        None => wall_by_default || self.caisson_wall.as_deref() != Some(name),
+                    }
+            })
+            .collect()
+    }
+}
+
+/// Every name of a table's `bodies` key (`named`) is one of the scene's `bodies` (when the
+/// scene's names are known); else the error names the key and lists the bodies there are.
+pub fn check_body_names(
+    named: Option<&[String]>,
+    bodies: Option<&[String]>,
+) -> Result<(), CheckError> {
+    for name in named.into_iter().flatten() {
+        if let Some(names) = bodies.filter(|b| !b.contains(name)) {
+            return Err(CheckError::Check((
+                "bodies".into(),
+                format!(
+                    "no body is named \"{name}\"; the bodies are {}",
+                    names
+                        .iter()
+                        .map(|n| format!("\"{n}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A (checked) table read as its model's schema `S`.
+pub fn spec_of<S: serde::de::DeserializeOwned>(table: &toml::Value) -> Result<S, TableError> {
+    S::deserialize(table.clone()).map_err(|e| (String::new(), e.to_string()))
+}
+
+/// The table with every default written out: read as `S` and written back (what
+/// [`LoadModel::complete`] gives for a serde schema).
+pub fn complete_as<S: serde::de::DeserializeOwned + serde::Serialize>(
+    table: toml::Value,
+) -> Result<toml::Value, TableError> {
+    toml::Value::try_from(spec_of::<S>(&table)?).map_err(|e| (String::new(), e.to_string()))
+}
+
 /// A load model built for a scene: the engine's loads it applies at given positions.
 pub trait ActiveLoad: Send + Sync {
     /// The scene table it was built from (`"wave"`).

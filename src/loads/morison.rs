@@ -26,7 +26,10 @@
 //!   at it; the wave starts from still water through a linear ramp of its kinematics over
 //!   `ramp` seconds (default one period).
 
-use super::model::{table_from_text, ActiveLoad, CheckError, LoadContext, LoadModel, TableError};
+use super::model::{
+    check_body_names, complete_as, spec_of, table_from_text, ActiveLoad, CheckError, LoadContext,
+    LoadModel, TableError,
+};
 use super::{shadow_areas, FlowTerms, Schedule, SurfaceLoad, Table};
 use crate::physics::waves::LinearWave;
 
@@ -205,17 +208,8 @@ impl MorisonLoad {
         // Wave kinematics need gravity; a scene without it still gets the earth's for the
         // dispersion relation (the wave is the sea's, not the model's).
         let wave = spec.wave(if g_mag > 0.0 { g_mag } else { 9.81 })?;
-        let name = |i: usize| ctx.body_names[ctx.body[i]].as_str();
         let n = ctx.radius.len();
-        let loaded: Vec<bool> = (0..n)
-            .map(|i| {
-                !ctx.fixed[i]
-                    && match &spec.bodies {
-                        Some(b) => b.iter().any(|b| b == name(i)),
-                        None => ctx.caisson_wall.as_deref() != Some(name(i)),
-                    }
-            })
-            .collect();
+        let loaded = ctx.acted_on(spec.bodies.as_deref(), false);
         let r_min = (0..n)
             .filter(|&i| loaded[i])
             .map(|i| ctx.radius[i])
@@ -283,27 +277,11 @@ impl LoadModel for Morison {
         };
         // Miche's limit under the earth's gravity (the scene's own is checked at build).
         m.check(9.81).map_err(CheckError::Check)?;
-        for name in m.bodies.iter().flatten() {
-            if let Some(names) = bodies.filter(|b| !b.contains(name)) {
-                return Err(CheckError::Check((
-                    "bodies".into(),
-                    format!(
-                        "no body is named \"{name}\"; the bodies are {}",
-                        names
-                            .iter()
-                            .map(|n| format!("\"{n}\""))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                )));
-            }
-        }
-        Ok(())
+        check_body_names(m.bodies.as_deref(), bodies)
     }
 
     fn complete(&self, table: toml::Value) -> Result<toml::Value, TableError> {
-        let spec = spec_of(&table).map_err(|m| (String::new(), m))?;
-        toml::Value::try_from(spec).map_err(|e| (String::new(), e.to_string()))
+        complete_as::<MorisonSpec>(table)
     }
 
     fn build(
@@ -311,7 +289,7 @@ impl LoadModel for Morison {
         table: &toml::Value,
         ctx: &LoadContext,
     ) -> Result<Box<dyn ActiveLoad>, TableError> {
-        let spec = spec_of(table).map_err(|m| (String::new(), m))?;
+        let spec: MorisonSpec = spec_of(table)?;
         Ok(Box::new(MorisonLoad::for_scene(&spec, ctx)?))
     }
 }
@@ -324,11 +302,6 @@ impl ActiveLoad for MorisonLoad {
     fn loads(&self, x: &[[f64; 3]], radius: &[f64]) -> Vec<SurfaceLoad> {
         vec![self.flow_load(x, radius)]
     }
-}
-
-fn spec_of(table: &toml::Value) -> Result<MorisonSpec, String> {
-    use serde::Deserialize;
-    MorisonSpec::deserialize(table.clone()).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

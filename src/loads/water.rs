@@ -18,7 +18,10 @@
 //! each particle's "area" its volume), so both backends evaluate it inside every step as they
 //! do any load.
 
-use super::model::{table_from_text, ActiveLoad, CheckError, LoadContext, LoadModel, TableError};
+use super::model::{
+    check_body_names, complete_as, spec_of, table_from_text, ActiveLoad, CheckError, LoadContext,
+    LoadModel, TableError,
+};
 use super::{Schedule, SurfaceLoad, Table};
 
 /// The scene table of the water.
@@ -102,17 +105,8 @@ impl Buoyancy {
         if g_mag == 0.0 {
             return Ok(None);
         }
-        let name = |i: usize| ctx.body_names[ctx.body[i]].as_str();
         let n = ctx.radius.len();
-        let lifted: Vec<bool> = (0..n)
-            .map(|i| {
-                !ctx.fixed[i]
-                    && match &spec.bodies {
-                        Some(b) => b.iter().any(|b| b == name(i)),
-                        None => ctx.caisson_wall.as_deref() != Some(name(i)),
-                    }
-            })
-            .collect();
+        let lifted = ctx.acted_on(spec.bodies.as_deref(), false);
         let count = lifted.iter().filter(|l| **l).count();
         if count == 0 {
             return Err((
@@ -166,27 +160,11 @@ impl LoadModel for Water {
             return Ok(());
         };
         w.check().map_err(CheckError::Check)?;
-        for name in w.bodies.iter().flatten() {
-            if let Some(names) = bodies.filter(|b| !b.contains(name)) {
-                return Err(CheckError::Check((
-                    "bodies".into(),
-                    format!(
-                        "no body is named \"{name}\"; the bodies are {}",
-                        names
-                            .iter()
-                            .map(|n| format!("\"{n}\""))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                )));
-            }
-        }
-        Ok(())
+        check_body_names(w.bodies.as_deref(), bodies)
     }
 
     fn complete(&self, table: toml::Value) -> Result<toml::Value, TableError> {
-        let spec = spec_of(&table).map_err(|m| (String::new(), m))?;
-        toml::Value::try_from(spec).map_err(|e| (String::new(), e.to_string()))
+        complete_as::<WaterSpec>(table)
     }
 
     fn build(
@@ -194,7 +172,7 @@ impl LoadModel for Water {
         table: &toml::Value,
         ctx: &LoadContext,
     ) -> Result<Box<dyn ActiveLoad>, TableError> {
-        let spec = spec_of(table).map_err(|m| (String::new(), m))?;
+        let spec: WaterSpec = spec_of(table)?;
         Ok(Box::new(Buoyancy::for_scene(&spec, ctx)?))
     }
 }
@@ -207,11 +185,6 @@ impl ActiveLoad for Option<Buoyancy> {
     fn loads(&self, _x: &[[f64; 3]], _radius: &[f64]) -> Vec<SurfaceLoad> {
         self.iter().map(|b| b.load.clone()).collect()
     }
-}
-
-fn spec_of(table: &toml::Value) -> Result<WaterSpec, String> {
-    use serde::Deserialize;
-    WaterSpec::deserialize(table.clone()).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -20,9 +20,10 @@
 //! solid screen of the blocks (the behaviour before 2026-12-23).
 
 use super::model::{
-    table_from_text, ActiveLoad, CheckError, LoadContext, LoadModel, LoadTable, TableError,
+    check_body_names, complete_as, spec_of, table_from_text, ActiveLoad, CheckError, LoadContext,
+    LoadModel, LoadTable, TableError,
 };
-use super::{shadow_areas, Schedule, SurfaceLoad, Table};
+use super::{shadow_areas_in_groups, Schedule, SurfaceLoad, Table};
 use crate::physics::goda::{covered_lambdas, goda, GodaInput, GodaPressure};
 
 /// The time shape of one load pulse.
@@ -307,27 +308,14 @@ impl WaveLoad {
     /// covered-wall factors of `covered` say), so the wall's areas are its own silhouette and
     /// the blocks' areas are what the blocks see of the wave among themselves.
     pub fn surface_load(&self, x: &[[f64; 3]], radius: &[f64]) -> SurfaceLoad {
-        let areas = if self.armour_shields_wall {
-            shadow_areas(x, radius, &self.loaded, self.direction, self.cell)
-        } else {
-            let mut a = vec![0.0; x.len()];
-            for group in [true, false] {
-                let members: Vec<usize> =
-                    (0..x.len()).filter(|&i| self.armour[i] == group).collect();
-                let pick = |v: &[[f64; 3]]| members.iter().map(|&i| v[i]).collect::<Vec<_>>();
-                let sub = shadow_areas(
-                    &pick(x),
-                    &members.iter().map(|&i| radius[i]).collect::<Vec<_>>(),
-                    &members.iter().map(|&i| self.loaded[i]).collect::<Vec<_>>(),
-                    self.direction,
-                    self.cell,
-                );
-                for (k, &i) in members.iter().enumerate() {
-                    a[i] = sub[k];
-                }
-            }
-            a
-        };
+        // One group for all, or the armour's and the wall's silhouettes apart.
+        let group: Vec<usize> = self
+            .armour
+            .iter()
+            .map(|&a| usize::from(!self.armour_shields_wall && !a))
+            .collect();
+        let areas =
+            shadow_areas_in_groups(x, radius, &self.loaded, &group, self.direction, self.cell);
         SurfaceLoad {
             name: "wave".into(),
             direction: self.direction,
@@ -357,27 +345,11 @@ impl LoadModel for GodaWave {
             return Ok(());
         };
         w.check().map_err(CheckError::Check)?;
-        for name in w.bodies.iter().flatten() {
-            if let Some(names) = bodies.filter(|b| !b.contains(name)) {
-                return Err(CheckError::Check((
-                    "bodies".into(),
-                    format!(
-                        "no body is named \"{name}\"; the bodies are {}",
-                        names
-                            .iter()
-                            .map(|n| format!("\"{n}\""))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                )));
-            }
-        }
-        Ok(())
+        check_body_names(w.bodies.as_deref(), bodies)
     }
 
     fn complete(&self, table: toml::Value) -> Result<toml::Value, TableError> {
-        let spec = spec_of(&table).map_err(|m| (String::new(), m))?;
-        toml::Value::try_from(spec).map_err(|e| (String::new(), e.to_string()))
+        complete_as::<WaveSpec>(table)
     }
 
     fn build(
@@ -385,7 +357,7 @@ impl LoadModel for GodaWave {
         table: &toml::Value,
         ctx: &LoadContext,
     ) -> Result<Box<dyn ActiveLoad>, TableError> {
-        let spec = spec_of(table).map_err(|m| (String::new(), m))?;
+        let spec: WaveSpec = spec_of(table)?;
         Ok(Box::new(WaveLoad::for_scene(&spec, ctx)?))
     }
 }
@@ -400,18 +372,13 @@ impl ActiveLoad for WaveLoad {
     }
 }
 
-fn spec_of(table: &toml::Value) -> Result<WaveSpec, String> {
-    use serde::Deserialize;
-    WaveSpec::deserialize(table.clone()).map_err(|e| e.to_string())
-}
-
 /// The scene's `[wave]` table among its load tables, if it has one: for what reads the Goda
 /// wave beyond its load (a breakwater's default heights, the co-simulation's DEM partner).
 pub fn spec(tables: &[LoadTable]) -> Result<Option<WaveSpec>, String> {
     tables
         .iter()
         .find(|t| t.model.table() == TABLE)
-        .map(|t| spec_of(&t.value))
+        .map(|t| spec_of(&t.value).map_err(|(_, m)| m))
         .transpose()
 }
 
@@ -431,15 +398,7 @@ impl WaveLoad {
     pub fn for_scene(spec: &WaveSpec, ctx: &LoadContext) -> Result<Self, TableError> {
         let name = |i: usize| ctx.body_names[ctx.body[i]].as_str();
         let n = ctx.radius.len();
-        let loaded: Vec<bool> = (0..n)
-            .map(|i| {
-                !ctx.fixed[i]
-                    && spec
-                        .bodies
-                        .as_ref()
-                        .is_none_or(|b| b.iter().any(|b| b == name(i)))
-            })
-            .collect();
+        let loaded = ctx.acted_on(spec.bodies.as_deref(), true);
         let armour: Vec<bool> = (0..n)
             .map(|i| ctx.caisson_wall.as_deref() != Some(name(i)))
             .collect();

@@ -21,39 +21,11 @@
 //! constructor refuses to exceed for the incident wave.
 
 /// The wavenumber k \[1/m\] of period `t` \[s\] in depth `h` \[m\] under gravity `g`: the root
-/// of the linear dispersion relation omega^2 = g k tanh(k h) (Newton's method from Hunt's
-/// explicit approximation; to the last bits).
+/// of the linear dispersion relation omega^2 = g k tanh(k h), by the solver of Goda's
+/// wavelength (`physics::goda::dispersion_kh`).
 pub fn wavenumber(t: f64, h: f64, g: f64) -> f64 {
     let omega = 2.0 * std::f64::consts::PI / t;
-    let y = omega * omega * h / g;
-    // Hunt (1979): (kh)^2 = y^2 + y / (1 + sum d_n y^n), within 1e-3 everywhere.
-    let d = [
-        0.6666666667,
-        0.3555555556,
-        0.1608465608,
-        0.0632098765,
-        0.0217540484,
-        0.0065407983,
-    ];
-    let mut s = 1.0;
-    let mut yn = 1.0;
-    for dn in d {
-        yn *= y;
-        s += dn * yn;
-    }
-    let mut kh = (y * y + y / s).sqrt();
-    for _ in 0..50 {
-        // f(kh) = kh tanh kh - y.
-        let th = kh.tanh();
-        let f = kh * th - y;
-        let df = th + kh * (1.0 - th * th);
-        let step = f / df;
-        kh -= step;
-        if step.abs() <= 1e-15 * kh {
-            break;
-        }
-    }
-    kh / h
+    super::goda::dispersion_kh(omega * omega * h / g) / h
 }
 
 /// A linear wave and its reflection at a vertical wall.
@@ -157,15 +129,18 @@ impl LinearWave {
 
     /// The elevation eta over the still water level at `x` and time `t` \[m\].
     pub fn elevation(&self, x: f64, t: f64) -> f64 {
-        let a = 0.5 * self.height;
-        let xi = x - self.wall_x;
-        let (ti, tr) = (self.omega * t - self.k * xi, self.omega * t + self.k * xi);
-        a * (ti.sin() + self.reflection * tr.sin())
+        self.at(x, 0.0, t).0
     }
 
     /// The velocity and local acceleration at `x`, height `z` over the still water level and
     /// time `t` (z above 0 is read at 0; below the bed, at the bed).
     pub fn kinematics(&self, x: f64, z: f64, t: f64) -> Kinematics {
+        self.at(x, z, t).1
+    }
+
+    /// The elevation and the kinematics at once (the phases' sines and cosines computed once:
+    /// what a load evaluates per particle and step).
+    pub fn at(&self, x: f64, z: f64, t: f64) -> (f64, Kinematics) {
         let a = 0.5 * self.height;
         let (k, h, om, r) = (self.k, self.depth, self.omega, self.reflection);
         let zz = z.clamp(-h, 0.0);
@@ -174,13 +149,16 @@ impl LinearWave {
         let s = (k * (zz + h)).sinh() / sh;
         let xi = x - self.wall_x;
         let (ti, tr) = (om * t - k * xi, om * t + k * xi);
-        let (si, ci, sr, cr) = (ti.sin(), ti.cos(), tr.sin(), tr.cos());
-        Kinematics {
-            u: a * om * c * (si - r * sr),
-            w: a * om * s * (ci + r * cr),
-            du_dt: a * om * om * c * (ci - r * cr),
-            dw_dt: -a * om * om * s * (si + r * sr),
-        }
+        let ((si, ci), (sr, cr)) = (ti.sin_cos(), tr.sin_cos());
+        (
+            a * (si + r * sr),
+            Kinematics {
+                u: a * om * c * (si - r * sr),
+                w: a * om * s * (ci + r * cr),
+                du_dt: a * om * om * c * (ci - r * cr),
+                dw_dt: -a * om * om * s * (si + r * sr),
+            },
+        )
     }
 }
 

@@ -241,9 +241,14 @@ pub struct GodaPressure {
 /// relation L = L0 tanh(2 pi h / L), solved by Newton's method in k h to 1e-14.
 pub fn wavelength(t: f64, h: f64) -> f64 {
     let two_pi = 2.0 * std::f64::consts::PI;
-    let omega2_h_g = (two_pi / t).powi(2) * h / G; // (omega^2 h / g) = kh tanh(kh)
-                                                   // Start from Eckart's approximation, then Newton on f(x) = x tanh x - y.
-    let y = omega2_h_g;
+    // (omega^2 h / g) = kh tanh(kh)
+    two_pi * h / dispersion_kh((two_pi / t).powi(2) * h / G)
+}
+
+/// The root kh of the linear dispersion relation kh tanh(kh) = y, y = omega^2 h / g:
+/// Eckart's approximation, then Newton on f(x) = x tanh x - y to 1e-14 (what [`wavelength`]
+/// solves; shared with the wave kinematics of other gravities).
+pub fn dispersion_kh(y: f64) -> f64 {
     let mut x = y / (y.tanh()).sqrt().max(1e-300);
     for _ in 0..50 {
         let th = x.tanh();
@@ -255,7 +260,7 @@ pub fn wavelength(t: f64, h: f64) -> f64 {
             break;
         }
     }
-    two_pi * h / x
+    x
 }
 
 /// Goda's breaker index (Goda 1970): the breaking height \[m\] at depth `h_b` on a bed of
