@@ -27,6 +27,17 @@ point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
 "#;
 
+/// The scene as `backend` runs it: the GPU (lavapipe in CI, about 2 ms a step for this block)
+/// to 3 ms, the CPU to 6 ms. These tests check what the outputs hold, not the physics over a
+/// horizon (`tests/drop.rs` and `tests/gpu_parity.rs` do that): 3 ms still has frames before
+/// and after the first failed bonds (312 at 2 ms) and room for a checkpoint at 2.5 ms.
+fn scene_text(backend: Backend) -> String {
+    match backend {
+        Backend::Cpu => SCENE.to_string(),
+        Backend::Gpu => SCENE.replace("end = 0.006", "end = 0.003"),
+    }
+}
+
 /// Debian's HDF5 is not built thread-safe: the tests that open NetCDF files in this process
 /// take turns.
 static HDF5: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -55,14 +66,14 @@ fn opts(out: &Path, every: Option<f64>, backend: Backend) -> RunOptions {
         backend,
         checkpoint_every: every,
         stop: None,
-        scene_text: SCENE.to_string(),
+        scene_text: scene_text(backend),
         scene_file: "test.toml".to_string(),
         overwrite: false,
     }
 }
 
 fn run_scene(out: &Path, every: Option<f64>, backend: Backend) {
-    let (s, b) = common::scene(SCENE);
+    let (s, b) = common::scene(&scene_text(backend));
     run(&s, &b, &opts(out, every, backend)).unwrap();
 }
 
@@ -95,7 +106,7 @@ fn netcdf_frames_equal_the_engine_state_on(backend: Backend) {
     let out = shared_run(backend);
     // The same output loop by hand: advance to each output time, frame every 4th. The energy
     // read between windows does not step, so an engine that never reads it matches bit for bit.
-    let (s, b) = common::scene(SCENE);
+    let (s, b) = common::scene(&scene_text(backend));
     let mut e = engine::build::<f64>(&b.model, backend).unwrap();
     let mut frames: Vec<Vec<f64>> = Vec::new();
     let mut cracks = Vec::new();
@@ -222,7 +233,7 @@ assert float(np.ma.filled(d["bond_elastic_energy"][:], 0).max()) > 0
 print("ok", x.shape, len(d["series_time"][:]), float(ke[-1]))
 "#,
         out.join("run.nc").display(),
-        common::scene(SCENE).1.model.particles.len(),
+        common::scene(&scene_text(backend)).1.model.particles.len(),
         backend.name()
     );
     python(&script);
@@ -308,7 +319,7 @@ fn restart_from_a_gpu_checkpoint_continues_bit_for_bit() {
 
 fn restart_from_a_checkpoint_continues_bit_for_bit_on(backend: Backend) {
     let _turn = hdf5_turn();
-    // A: uninterrupted to t1 = 0.006 s, checkpoint at t0 = 0.0025 s.
+    // A: uninterrupted to its end (6 ms, 3 ms on the GPU), a checkpoint every 2.5 ms.
     let a = tmp(&format!("restart-a-{}", backend.name()));
     run_scene(&a, Some(0.0025), backend);
     let ck = a.join("checkpoint.json");
@@ -344,7 +355,7 @@ fn restart_from_a_checkpoint_continues_bit_for_bit_on(backend: Backend) {
         v.put_values(&[f64::NAN], vec![netcdf::Extent::from(records)])
             .unwrap();
     }
-    let (s, b) = common::scene(SCENE);
+    let (s, b) = common::scene(&scene_text(backend));
     breakwater::driver::restart(
         &s,
         &b,
@@ -386,7 +397,17 @@ fn sigint_on(backend: Backend) {
     let _turn = hdf5_turn();
     let dir = tmp(&format!("sigint-{}", backend.name()));
     let scene = dir.join("long.toml");
-    std::fs::write(&scene, SCENE.replace("end = 0.006", "end = 5.0")).unwrap();
+    std::fs::write(
+        &scene,
+        scene_text(backend).replace(
+            match backend {
+                Backend::Cpu => "end = 0.006",
+                Backend::Gpu => "end = 0.003",
+            },
+            "end = 5.0",
+        ),
+    )
+    .unwrap();
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
         .args([
             "run",
@@ -426,13 +447,18 @@ fn sigint_on(backend: Backend) {
     assert!(t.len() >= 4);
     // HDF5 locks the file: close it before a writer reopens it.
     drop(f);
-    // And the run goes on from the checkpoint, for 2 ms more (the CSV reaches the disk in
-    // batches at least every second, so the checkpoint's time varies).
+    // And the run goes on from the checkpoint, for 2 ms more on the CPU, 0.5 ms on the GPU
+    // (the CSV reaches the disk in batches at least every second, so the checkpoint's time
+    // varies).
     let ck: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("out").join("checkpoint.json")).unwrap(),
     )
     .unwrap();
-    let end = format!("{}", ck["time"].as_f64().unwrap() + 0.002);
+    let more = match backend {
+        Backend::Cpu => 0.002,
+        Backend::Gpu => 0.0005,
+    };
+    let end = format!("{}", ck["time"].as_f64().unwrap() + more);
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
         .args([
             "run",
