@@ -159,6 +159,31 @@ fn the_wave_load_in_the_run_is_the_profile_times_the_pulse() {
         (per(last) / per(early) - 1.0).abs() < 0.05,
         "{early:?} {last:?}"
     );
+    // The wall's overturning moment about the caisson's heel, the wave's part (the wall's
+    // moment less the blocks' share), per unit of the pulse: Goda's M_P (by hand in
+    // crates/goda) times the 6 m slice, within 5 %, at every row.
+    let goda = breakwater::physics::goda::goda(&breakwater::physics::goda::GodaInput {
+        hd: Some(3.0),
+        t: 8.0,
+        h: 5.0,
+        h_prime: 3.0,
+        d: 2.5,
+        hc: 1.5,
+        ..breakwater::physics::goda::GodaInput::paper()
+    })
+    .unwrap();
+    let hand = goda.mp * 6.0;
+    let worst = rows
+        .iter()
+        .map(|r| ((r[7] - r[8]) / (std::f64::consts::PI * r[0]).sin() / hand - 1.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "the wall's wave moment about the heel per unit pulse: {:.4e} N m at t = {:.3} s, Goda's M_P x 6 m = {hand:.4e} N m; worst row {:.2} %",
+        (last[7] - last[8]) / (std::f64::consts::PI * last[0]).sin(),
+        last[0],
+        100.0 * worst
+    );
+    assert!(worst < 0.05, "{worst}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

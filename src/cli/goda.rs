@@ -52,7 +52,7 @@ pub struct GodaArgs {
     /// Caisson width B [m] (for the uplift force).
     #[arg(long, default_value_t = crate::physics::goda::DEFAULT_CAISSON_WIDTH)]
     pub b: f64,
-    /// Print JSON (keys l, eta_star, alpha1, alpha2, alpha3, alpha_i, p1..p4, pu, fh, fu).
+    /// Print JSON (keys l, eta_star, alpha1, alpha2, alpha3, alpha_i, p1..p4, pu, fh, fu, mp, mu).
     #[arg(long)]
     pub json: bool,
 }
@@ -167,6 +167,16 @@ pub fn table(inp: &GodaInput, p: &GodaPressure) -> String {
         &format!("F_U uplift force (B = {} m)", inp.b),
         format!("{:.1}", p.fu / 1e3),
         "kN/m",
+    );
+    line(
+        "M_P overturning moment of F_H (about the base)",
+        format!("{:.1}", p.mp / 1e3),
+        "kN m/m",
+    );
+    line(
+        "M_U overturning moment of F_U (about the heel)",
+        format!("{:.1}", p.mu / 1e3),
+        "kN m/m",
     );
     s
 }

@@ -38,7 +38,7 @@ pub struct StudyArgs {
 }
 
 /// The columns of `summary.csv`, one row per realisation and one over all (means).
-pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,deformable_blocks,steps,energy_dissipated_J,packing_s,run_wall_s";
+pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,peak_wall_moment_Nm,deformable_blocks,steps,energy_dissipated_J,packing_s,run_wall_s";
 
 fn summary_row(r: &Realisation) -> Vec<f64> {
     let sum = |f: &dyn Fn(&crate::studies::breakwater::BlockRecord) -> f64| -> f64 {
@@ -68,6 +68,7 @@ fn summary_row(r: &Realisation) -> Vec<f64> {
         r.peak_wave_force,
         r.peak_wall_force,
         r.peak_caisson_reaction,
+        r.peak_wall_moment,
         r.blocks
             .iter()
             .filter(|b| b.deformable_from.is_some())
@@ -207,6 +208,11 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
             r.wall_failed,
             r.impacts.len(),
             dir.display()
+        );
+        println!(
+            "    the caisson wall's load: peak {:.3} MN along x, peak overturning moment about the heel {:.2} MN m",
+            r.peak_wall_force / 1e6,
+            r.peak_wall_moment / 1e6
         );
         for b in r.blocks.iter().filter(|b| b.failed > 0) {
             println!(

@@ -91,31 +91,45 @@ pub(crate) fn pair_force_now<T: Real>(
 }
 
 /// Sums per-particle-pair contact forces into forces between bodies: `pairs` yields (i, j,
-/// force on i); pairs within one body (fragments of a broken block) are left out.
+/// force on i, contact point); pairs within one body (fragments of a broken block) are left
+/// out. The moments are taken about the origin, so a reader takes them about any point P as
+/// M - P x F (the caisson's overturning moment about its heel).
 pub(crate) fn sum_body_contacts(
     body: &[u32],
-    pairs: impl Iterator<Item = (usize, usize, [f64; 3])>,
+    pairs: impl Iterator<Item = (usize, usize, [f64; 3], [f64; 3])>,
 ) -> Vec<BodyContact> {
-    let mut map: std::collections::BTreeMap<(u32, u32), [f64; 3]> = Default::default();
-    for (i, j, f) in pairs {
+    let mut map: std::collections::BTreeMap<(u32, u32), ([f64; 3], [f64; 3])> = Default::default();
+    for (i, j, f, at) in pairs {
         let (a, b) = (body[i], body[j]);
         if a == b {
             continue;
         }
         // Stored as the force on the lower-numbered body.
         let (key, sign) = if a < b { ((a, b), 1.0) } else { ((b, a), -1.0) };
-        let e = map.entry(key).or_insert([0.0; 3]);
+        let f = f.map(|c| sign * c);
+        let m = cross(at, f);
+        let e = map.entry(key).or_insert(([0.0; 3], [0.0; 3]));
         for k in 0..3 {
-            e[k] += sign * f[k];
+            e.0[k] += f[k];
+            e.1[k] += m[k];
         }
     }
     map.into_iter()
-        .map(|((a, b), f)| BodyContact {
+        .map(|((a, b), (f, m))| BodyContact {
             a,
             b,
             force_on_a: f,
+            moment_on_a: m,
         })
         .collect()
+}
+
+/// The contact point of two touching spheres on the line of their centres, at radius r_i from
+/// centre i (where the overlap is shared in proportion to the radii) \[m\].
+pub(crate) fn contact_point<T: Real>(x: [V3<T>; 2], r: [T; 2]) -> [f64; 3] {
+    let share = (r[0] / (r[0] + r[1])).f64();
+    let (xi, xj) = (x[0].map(|c| c.f64()), x[1].map(|c| c.f64()));
+    [0, 1, 2].map(|k| xi[k] + share * (xj[k] - xi[k]))
 }
 
 /// A particle's contact with a wall at distance `gap` (the wall plays particle j, on the far
@@ -264,4 +278,34 @@ pub(crate) fn wall_forces_at<T: Real>(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two pairs between bodies 0 and 1 and one inside body 1: the sum of the forces on body 0,
+    /// and their moment about the origin, by hand.
+    #[test]
+    fn body_contacts_sum_forces_and_their_moments() {
+        let body = [0u32, 1, 1, 0];
+        let pairs = vec![
+            // (i, j, force on i, contact point)
+            (0, 1, [1.0, 0.0, 0.0], [0.0, 0.0, 2.0]),
+            // Seen from body 1: the force on body 0 is its opposite.
+            (2, 3, [0.0, 0.0, 3.0], [1.0, 0.0, 0.0]),
+            (1, 2, [5.0, 5.0, 5.0], [9.0, 9.0, 9.0]),
+        ];
+        let c = sum_body_contacts(&body, pairs.into_iter());
+        assert_eq!(c.len(), 1);
+        assert_eq!((c[0].a, c[0].b), (0, 1));
+        assert_eq!(c[0].force_on_a, [1.0, 0.0, -3.0]);
+        // (0,0,2) x (1,0,0) = (0,2,0); (1,0,0) x (0,0,-3) = (0,3,0).
+        assert_eq!(c[0].moment_on_a, [0.0, 5.0, 0.0]);
+        // The contact point of spheres of radii 1 and 3, 4 apart, lies 1 from the first.
+        assert_eq!(
+            contact_point([[0.0f64, 0.0, 0.0], [4.0, 0.0, 0.0]], [1.0, 3.0]),
+            [1.0, 0.0, 0.0]
+        );
+    }
 }

@@ -51,6 +51,10 @@ pub struct BodyContact {
     pub b: u32,
     /// The force on `a` from `b` \[N\] (the force on `b` is its opposite).
     pub force_on_a: [f64; 3],
+    /// The moment of that force about the origin, the sum of x_c x f over the particle pairs
+    /// in contact (x_c each pair's contact point) \[N m\]; about a point P it is
+    /// `moment_on_a - P x force_on_a`.
+    pub moment_on_a: [f64; 3],
 }
 
 /// What steps an engine: its time and the step methods. Only the engine (`engine::advance`,

@@ -59,6 +59,11 @@ pub struct BreakwaterSpec {
     pub wall_diameter: f64,
     /// Width of the wall's edge supports \[m\]. Default 0.6.
     pub support_width: f64,
+    /// The caisson's width B, from its seaward face to its landward heel \[m\]: the lever
+    /// arm of the wall's vertical forces in the overturning moment about the heel (the
+    /// caisson behind the wall is a rigid plane, not modelled further). Default: the wave's
+    /// B, else 20 (Goda's default).
+    pub caisson_width: Option<f64>,
     /// Largest random offset of a block's x and y, in leg lengths. Default 0.5 (the paper).
     pub perturbation: f64,
     /// A packed state (`breakwater pack` writes it), relative to the scene file: the blocks
@@ -87,6 +92,7 @@ impl Default for BreakwaterSpec {
             wall_thickness: 0.8,
             wall_diameter: 0.4,
             support_width: 0.6,
+            caisson_width: None,
             perturbation: 0.5,
             packed: None,
             rigid_blocks: false,
@@ -154,6 +160,9 @@ impl BreakwaterSpec {
         pos("wall_thickness", self.wall_thickness)?;
         pos("wall_diameter", self.wall_diameter)?;
         pos("support_width", self.support_width)?;
+        if let Some(b) = self.caisson_width {
+            pos("caisson_width", b)?;
+        }
         if let Some(m) = self.mound_depth {
             pos("mound_depth", m)?;
         }

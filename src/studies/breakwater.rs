@@ -95,6 +95,13 @@ pub struct SeriesRow {
     pub wall_force: f64,
     /// Of that, from the blocks \[N\].
     pub wall_block_force: f64,
+    /// The caisson wall's overturning moment about the caisson's landward heel (the base's
+    /// level, `caisson_width` behind the wall's seaward face), from the same forces: positive
+    /// turns the caisson landward \[N m\]. Goda's M_P times the slice's width, where only the
+    /// wave acts; his uplift's M_U (the DEM has no caisson base) is not in it.
+    pub wall_moment: f64,
+    /// Of that, from the blocks \[N m\].
+    pub wall_block_moment: f64,
     /// The caisson's reaction: the force its rigid body takes from the wall, along x \[N\].
     pub caisson_reaction: f64,
     /// Failed bonds in the blocks / in the wall.
@@ -128,6 +135,8 @@ pub struct Realisation {
     pub peak_wall_force: f64,
     /// Peak reaction of the caisson's body \[N\].
     pub peak_caisson_reaction: f64,
+    /// The largest |overturning moment| of the wall's load about the caisson's heel \[N m\].
+    pub peak_wall_moment: f64,
     /// Blocks that split: two or more pieces of intact bonds, each of at least 10 % of the
     /// block's particles.
     pub split_blocks: Vec<String>,
@@ -161,6 +170,8 @@ struct Observer {
     series: Vec<SeriesRow>,
     wall_particles: std::ops::Range<usize>,
     caisson_plane: Option<usize>,
+    /// The caisson's landward heel, on the y axis: (x, 0, z) \[m\].
+    heel: [f64; 3],
     last_z: Vec<f64>,
     dots: Vec<crate::output::plot::FaceDot>,
     split: Vec<String>,
@@ -284,23 +295,37 @@ impl Observer {
             let f = sim.applied_forces();
             let wave: f64 = f.iter().map(|v| v[0]).sum();
             let wave_wall: f64 = f[self.wall_particles.clone()].iter().map(|v| v[0]).sum();
-            let from_blocks: f64 = contacts
-                .iter()
-                .filter_map(|c| {
-                    if c.a as usize == self.wall {
-                        Some(c.force_on_a[0])
-                    } else if c.b as usize == self.wall {
-                        Some(-c.force_on_a[0])
-                    } else {
-                        None
-                    }
-                })
+            // The y component of (r - heel) x F: (z - z_h) F_x - (x - x_h) F_z.
+            let h = self.heel;
+            let moment_y = |r: [f64; 3], f: [f64; 3]| (r[2] - h[2]) * f[0] - (r[0] - h[0]) * f[2];
+            let st = sim.state();
+            let wave_moment: f64 = self
+                .wall_particles
+                .clone()
+                .map(|i| moment_y(st.x[i], f[i]))
                 .sum();
+            // The blocks' contacts on the wall, as the force and moment on the wall; the moment
+            // about the origin taken to the heel: M_h = M_0 - h x F.
+            let (mut from_blocks, mut block_moment) = (0.0, 0.0);
+            for c in &contacts {
+                let sign = if c.a as usize == self.wall {
+                    1.0
+                } else if c.b as usize == self.wall {
+                    -1.0
+                } else {
+                    continue;
+                };
+                let (fc, m0) = (c.force_on_a, c.moment_on_a);
+                from_blocks += sign * fc[0];
+                block_moment += sign * (m0[1] - (h[2] * fc[0] - h[0] * fc[2]));
+            }
             self.series.push(SeriesRow {
                 time: t,
                 wave_force: wave,
                 wall_force: wave_wall + from_blocks,
                 wall_block_force: from_blocks,
+                wall_moment: wave_moment + block_moment,
+                wall_block_moment: block_moment,
                 caisson_reaction: self.caisson_plane.map_or(0.0, |k| sim.wall_forces()[k][0]),
                 failed_blocks: blocks
                     .iter()
@@ -386,6 +411,27 @@ pub fn unexpanded(s: &Scene) -> Scene {
     });
     s.packed_file = None;
     s
+}
+
+/// The caisson's landward heel (x, 0, z): `caisson_width` (default: the Goda wave's B, else
+/// Goda's default) behind the wall's seaward face (at x = 0), on the mound's top.
+fn heel_of(s: &Scene) -> [f64; 3] {
+    let wave_b = crate::loads::wave::spec(&s.loads)
+        .ok()
+        .flatten()
+        .map(|w| w.goda.b);
+    let b = s
+        .breakwater
+        .as_ref()
+        .and_then(|bw| bw.caisson_width)
+        .or(wave_b)
+        .unwrap_or(crate::physics::goda::DEFAULT_CAISSON_WIDTH);
+    let z = s
+        .planes
+        .iter()
+        .find(|p| p.name.as_deref() == Some(crate::scene::breakwater::MOUND))
+        .map_or(0.0, |p| p.point[2]);
+    [b, 0.0, z]
 }
 
 /// Packs and runs one realisation of `raw` with `seed` into `dir`: the packed state
@@ -481,6 +527,7 @@ pub fn realisation(
             .planes
             .iter()
             .position(|p| p.name.as_deref() == Some(crate::scene::breakwater::CAISSON_BODY)),
+        heel: heel_of(&s),
         dots: vec![],
         split: vec![],
         clump_of_body: built
@@ -543,6 +590,11 @@ pub fn realisation(
             .series
             .iter()
             .map(|r| r.caisson_reaction.abs())
+            .fold(0.0, f64::max),
+        peak_wall_moment: obs
+            .series
+            .iter()
+            .map(|r| r.wall_moment.abs())
             .fold(0.0, f64::max),
         blocks,
         impacts: obs.impacts,
@@ -631,17 +683,19 @@ fn write_realisation(dir: &Path, r: &Realisation) -> Result<(), (String, std::io
         "forces.csv",
         csv_of(
             &r.series,
-            "time_s,wave_force_x_N,wall_force_x_N,wall_force_from_blocks_x_N,caisson_reaction_x_N,failed_bonds_blocks,failed_bonds_wall",
+            "time_s,wave_force_x_N,wall_force_x_N,wall_force_from_blocks_x_N,caisson_reaction_x_N,failed_bonds_blocks,failed_bonds_wall,wall_moment_heel_y_Nm,wall_moment_from_blocks_y_Nm",
             |s| {
                 format!(
-                    "{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{},{}",
+                    "{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{:.6e},{:.6e}",
                     s.time,
                     s.wave_force,
                     s.wall_force,
                     s.wall_block_force,
                     s.caisson_reaction,
                     s.failed_blocks,
-                    s.failed_wall
+                    s.failed_wall,
+                    s.wall_moment,
+                    s.wall_block_moment
                 )
             },
         ),

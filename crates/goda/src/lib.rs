@@ -229,6 +229,13 @@ pub struct GodaPressure {
     pub fh: f64,
     /// Total uplift force per metre \[N/m\].
     pub fu: f64,
+    /// The overturning moment of the horizontal pressure about the caisson's base (the heel's
+    /// level) per metre, M_P = (2 p1 + p3) h'^2 / 6 + (p1 + p4) h' h_c* / 2 + (p1 + 2 p4)
+    /// h_c*^2 / 6 \[N m/m\] (Goda 2000, eq. 4.8).
+    pub mp: f64,
+    /// The uplift's overturning moment about the landward heel per metre, M_U = 2 F_U B / 3
+    /// \[N m/m\] (the triangular uplift's centroid at B / 3 from the seaward edge).
+    pub mu: f64,
     /// The depth h \[m\] (for the profile).
     pub h: f64,
     /// h' \[m\].
@@ -372,6 +379,11 @@ pub fn goda(inp: &GodaInput) -> Result<GodaPressure, String> {
     let hc_star = eta_star.min(inp.hc);
     let fh = 0.5 * (p1 + p3) * inp.h_prime + 0.5 * (p1 + p4) * hc_star;
     let fu = 0.5 * pu * inp.b;
+    let hp = inp.h_prime;
+    let mp = (2.0 * p1 + p3) * hp * hp / 6.0
+        + 0.5 * (p1 + p4) * hp * hc_star
+        + (p1 + 2.0 * p4) * hc_star * hc_star / 6.0;
+    let mu = 2.0 / 3.0 * fu * inp.b;
     let out = GodaPressure {
         l0,
         l,
@@ -390,6 +402,8 @@ pub fn goda(inp: &GodaInput) -> Result<GodaPressure, String> {
         pu,
         fh,
         fu,
+        mp,
+        mu,
         h: inp.h,
         h_prime: inp.h_prime,
         hc: inp.hc,
@@ -428,6 +442,8 @@ impl GodaPressure {
             ("pu", self.pu),
             ("F_H", self.fh),
             ("F_U", self.fu),
+            ("M_P", self.mp),
+            ("M_U", self.mu),
         ];
         match values.iter().find(|(_, v)| !v.is_finite()) {
             None if self.l > 0.0 && self.l0 > 0.0 => Ok(()),
@@ -538,10 +554,16 @@ mod tests {
             (p.pu, 76263.30103588566),
             (p.fh, 1520315.6920979877),
             (p.fu, 762633.0103588565),
+            // M_P: the profile's moment about the base integrated numerically (200,000
+            // midpoints over h' + h_c, python3): 11170044.019743, 3.5e-12 from the formula's
+            // 11170044.019704415; M_U = 2/3 F_U B.
+            (p.mp, 11170044.019704415),
+            (p.mu, 10168440.138118086),
         ];
         for (k, (got, exp)) in want.iter().enumerate() {
             assert!(close(*got, *exp, 1e-10), "item {k}: {got} vs {exp}");
         }
+        assert!(close(p.mp, 11170044.019743111, 1e-11));
         assert_eq!(p.alpha_i, None);
     }
 

@@ -3,8 +3,8 @@
 //! order (no atomics, so the sum order never depends on scheduling).
 
 use super::super::interact::{
-    bond_elastic_energy, bond_energy_at, pair_force_now, pair_kinematics, sum_body_contacts,
-    wall_contact, wall_energy, wall_forces_at,
+    bond_elastic_energy, bond_energy_at, contact_point, pair_force_now, pair_kinematics,
+    sum_body_contacts, wall_contact, wall_energy, wall_forces_at,
 };
 use super::super::model::BondMode;
 use super::super::state::BondState;
@@ -293,7 +293,10 @@ pub fn body_contacts<T: Real>(e: &Engine<T>) -> Vec<super::super::simulator::Bod
             [p.inv_mass[i], p.inv_mass[j]],
             e.grid.xi[c],
         )
-        .map(|f| (i, j, f.map(|c| c.f64())))
+        .map(|f| {
+            let at = contact_point([p.x[i], p.x[j]], [p.radius[i], p.radius[j]]);
+            (i, j, f.map(|c| c.f64()), at)
+        })
     });
     sum_body_contacts(&p.body, pairs)
 }

@@ -2,7 +2,7 @@
 //! the GPU with the pure laws the CPU backend uses (`engine::interact`). (The energy terms and
 //! the wall forces are the kernels' own: `energy_terms`, `wall_force_terms`, `reduce_columns`.)
 
-use super::super::interact::{pair_force_now, sum_body_contacts};
+use super::super::interact::{contact_point, pair_force_now, sum_body_contacts};
 use super::super::prepared::Prepared;
 use crate::real::{Real, V3};
 
@@ -47,7 +47,8 @@ pub(super) fn body_contacts<T: Real>(
                 [p.inv_mass[i], p.inv_mass[j]],
                 s.sxi[slot],
             ) {
-                pairs.push((i, j, f.map(|c| c.f64())));
+                let at = contact_point([x[i], x[j]], [p.radius[i], p.radius[j]]);
+                pairs.push((i, j, f.map(|c| c.f64()), at));
             }
         }
     }
