@@ -44,6 +44,48 @@ angular_velocity = [1.0, 2.0, 3.0]
     assert!(de < 1e-4, "kinetic energy drift {de}");
 }
 
+/// A rigid block in free fall from rest for 0.1 s: its kinetic energy is the potential energy
+/// it lost, (1/2) M g^2 t^2, counted once (before 2026-12-24 the CPU counted a clump's members
+/// as free particles too: 196.3 J for the 98.6 J lost here), and the energy balance closes.
+#[test]
+fn a_falling_rigid_block_gains_the_energy_it_loses_once() {
+    let text = r#"
+[[bodies]]
+shape = "plate"
+size = [1.0, 0.5, 0.3]
+particles = 60
+rigid = true
+position = [0.0, 0.0, 10.0]
+"#;
+    let (_, b) = scene(text);
+    let mass: f64 = b.model.particles.iter().map(|p| p.mass).sum();
+    let mut e = Engine::<f64>::new(&b.model).unwrap();
+    let start = e.step_with_energy().unwrap();
+    while e.time() < 0.1 {
+        e.step().unwrap();
+    }
+    let en = e.step_with_energy().unwrap();
+    let (t, dt) = (en.time, e.last_dt().0);
+    assert!(en.external_work == 0.0 && start.bond_elastic == 0.0);
+    let g = 9.81;
+    // The leapfrog's kinetic energy at t_n, (1/2) M v_- . v_+, with v_+- = g (t_n +- dt/2).
+    let hand = 0.5 * mass * g * g * (t * t - 0.25 * dt * dt);
+    let lost = start.gravity - en.gravity;
+    eprintln!(
+        "rigid block falling {t:.4} s: kinetic {:.6} J, by hand {hand:.6} J, potential lost {lost:.6} J",
+        en.kinetic
+    );
+    assert!(
+        (en.kinetic / hand - 1.0).abs() < 1e-9,
+        "{} vs {hand}",
+        en.kinetic
+    );
+    // The potential energy lost is (1/2) M g^2 t_n^2 (the leapfrog's positions are exact in
+    // uniform gravity); it exceeds the synchronised kinetic energy by M g^2 dt^2 / 8.
+    let fall = 0.5 * mass * g * g * t * t;
+    assert!((lost / fall - 1.0).abs() < 1e-9, "{lost} vs {fall}");
+}
+
 fn drop(rigid: bool) -> (f64, f64, f64, u64) {
     let t = format!(
         r#"

@@ -214,7 +214,10 @@ fn checkpoints_before_and_after_the_release_continue_bit_for_bit() {
 }
 
 /// A small breakwater (three 5t blocks of 40 particles before a wall of 599 particles) under
-/// the first 0.25 s of the Goda pulse on the blocks at full pressure (armour_factor 1): with
+/// the first 0.25 s of a 0.5 s Goda pulse of H = 4 m on the blocks at full pressure
+/// (armour_factor 1; H = 3 m and a 1 s pulse before 2026-12-24: since a rigid clump's kinetic
+/// energy is counted once, the packing settles them into a layer that wave moves by 0.034
+/// deg, under the comparison's 0.05 deg tolerance, where this one turns them 0.8 deg): with
 /// `deform_at = 0.5` the blocks start rigid (the packed layer loads none past half its leg's
 /// crack force) and the wave releases them; failed bonds, every block's motion, the caisson's
 /// reaction and the wall's load agree with the all-deformable run within the tolerances of
@@ -242,8 +245,9 @@ wall_diameter = 0.3
 support_width = 0.3
 [wave]
 armour_factor = 1.0
+loading = 0.5
 [wave.goda]
-hd = 3.0
+hd = 4.0
 t = 8.0
 h = 5.0
 h_prime = 3.0

@@ -77,7 +77,10 @@ fn check_objective(r: &SpinRun, what: &str, step: f64, creep: f64) {
 fn a_spinning_bar_stores_its_centrifugal_energy() {
     let (size, d, omega) = ([2.0, 0.3, 0.3], 0.1, 20.0);
     let m = Material::default();
-    let bar = uniaxial_test(&m, size, d, 0.0, 0.005, 0.012 * size[0] / 0.8).unwrap();
+    // Pulled to a strain of 7.5e-5 (0.015 s at 0.005 m/s each end): past the modulus's window
+    // (strains 1e-5 to 5e-5, before any bond fails), so the same samples and the same modulus
+    // as the run to failure before 2026-12-24, in half its time.
+    let bar = uniaxial_test(&m, size, d, 0.0, 0.005, 0.015).unwrap();
     let body = format!(
         "shape = \"plate\"\nsize = [{}, {}, {}]\ndiameter = {d}\nposition = [0.0, 0.0, 0.0]",
         size[0], size[1], size[2]

@@ -1,6 +1,7 @@
 //! MoveParticles: leapfrog kick-drift. v_{n+1/2} = v_{n-1/2} + a_n (dt_{n-1} + dt_n)/2,
 //! x_{n+1} = x_n + v_{n+1/2} dt_n; the same for angular velocity (spheres need no orientation).
 //! Fixed particles are kinematic: they move with their prescribed velocity, whatever the forces.
+//! Members of rigid clumps are left to the clump's step (`rigid.rs`).
 
 use super::super::state::{Clumps, Particles, NO_CLUMP};
 use super::SUM_CHUNK;
@@ -41,7 +42,7 @@ pub fn move_particles<T: Real>(
     want_energy: bool,
     external: bool,
 ) -> Moved<T> {
-    let (force, torque, inv_mass, inv_inertia, mass, radius, f_app) = (
+    let (force, torque, inv_mass, inv_inertia, mass, radius, f_app, clump) = (
         &p.force,
         &p.torque,
         &p.inv_mass,
@@ -49,6 +50,7 @@ pub fn move_particles<T: Real>(
         &p.mass,
         &p.radius,
         &p.f_app,
+        &p.clump,
     );
     let parts: Vec<Partial> =
         p.x.par_chunks_mut(SUM_CHUNK)
@@ -65,6 +67,11 @@ pub fn move_particles<T: Real>(
                 };
                 for k in 0..xs.len() {
                     let i = c * SUM_CHUNK + k;
+                    if clump[i] != NO_CLUMP {
+                        // A rigid clump's member: the clump's step (`rigid::move_clumps`)
+                        // places it and counts its motion, kinetic energy and work once.
+                        continue;
+                    }
                     let im = inv_mass[i];
                     if im == T::zero() {
                         // Fixed (kinematic) particle: moves with its prescribed velocity.
