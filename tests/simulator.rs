@@ -403,8 +403,10 @@ fn contact_forces_between_bodies_are_hertz_and_opposite() {
         zeta: 0.0,
         r_ref: 0.0,
     };
-    let mut a = common::particle([0.0; 3], [0.0; 3], r, 10.0);
-    let mut b = common::particle([2.0 * r - 1e-5, 0.0, 0.0], [0.0; 3], r, 10.0);
+    // At z = 1 m, so the pair's moment about the origin is z f_x about y.
+    let z = 1.0;
+    let mut a = common::particle([0.0, 0.0, z], [0.0; 3], r, 10.0);
+    let mut b = common::particle([2.0 * r - 1e-5, 0.0, z], [0.0; 3], r, 10.0);
     a.body = 0;
     b.body = 1;
     let m = common::model(
@@ -434,6 +436,12 @@ fn contact_forces_between_bodies_are_hertz_and_opposite() {
             k_n * delta
         );
         assert!(f[1] == 0.0 && f[2] == 0.0);
+        // The moment about the origin, (x_c, 0, z) x (f_x, 0, 0) = (0, z f_x, 0).
+        let mo = c[0].moment_on_a;
+        assert!(
+            mo[0] == 0.0 && (mo[1] - z * f[0]).abs() <= 1e-15 * f[0].abs() && mo[2] == 0.0,
+            "{be:?}: {mo:?}"
+        );
         let frame = breakwater::engine::BlockFrame::new(&m, 2);
         let blocks = sim.blocks(&frame);
         assert_eq!(blocks[0].contact_force[0], f[0]);
