@@ -1140,3 +1140,65 @@ fn a_step_observer_sees_every_dem_step_of_a_cosimulation() {
         coupled.len()
     );
 }
+
+/// The scene's own loads (here `[water]`'s buoyancy) act in a co-simulation as in the direct
+/// run: the DEM partner replaces only its wave loads each window, and the run's refresh at a
+/// record only the scene's loads. The slab, its lower part under water, falls slower by its
+/// buoyancy while the Goda partner pushes it; the coupled run's steps equal the direct run's
+/// bit for bit (the pulse's schedule handed over, windows on the records), over several records.
+#[test]
+fn the_scenes_own_loads_act_in_a_cosimulation_as_in_the_direct_run() {
+    let cosim =
+        "\n[cosim]\nwindow = 0.01\ngoda = \"wave\"\n[cosim.dem]\nwave = true\nwave_factor = true\n\
+        [[cosim.connect]]\nfrom = \"wave.elevation\"\nto = \"dem.wave_elevation\"\n\
+        [[cosim.connect]]\nfrom = \"wave.peak_pressure\"\nto = \"dem.wave_pressure\"\n\
+        [[cosim.connect]]\nfrom = \"wave.factor\"\nto = \"dem.wave_factor\"\n";
+    let time = "[time]\nend = 0.05\noutput_interval = 0.01\n";
+    let water = "[water]\ndensity = 1030.0\nlevel = 0.5\n";
+    struct Log(Vec<(f64, [f64; 3])>);
+    impl engine::StepObserver<f64> for Log {
+        fn after_step(&mut self, sim: &dyn Simulator<f64>) -> bool {
+            self.0.push((sim.time(), sim.momentum().0));
+            true
+        }
+    }
+    let run = |text: &str| {
+        let s = breakwater::scene::parse(text, "<slab>").unwrap();
+        let b = breakwater::setup::build(&s, "<slab>").unwrap();
+        let opts = breakwater::driver::RunOptions {
+            precision: breakwater::driver::Precision::F64,
+            threads: 2,
+            out: None,
+            progress: false,
+            backend: Backend::Cpu,
+            checkpoint_every: None,
+            stop: None,
+            scene_text: text.into(),
+            scene_file: "<slab>".into(),
+            overwrite: false,
+        };
+        let mut log = Log(Vec::new());
+        breakwater::driver::run_observed(&s, &b, &opts, &mut log).unwrap();
+        log.0
+    };
+    // With gravity: the buoyancy is rho_w g V of the wet part.
+    let slab = SLAB.replace("gravity = false", "gravity = true");
+    let direct = run(&format!("{time}{slab}{water}"));
+    let coupled = run(&format!("{time}{slab}{water}{cosim}"));
+    let dry = run(&format!("{time}{slab}{cosim}"));
+    let (p_wet, p_dry) = (direct.last().unwrap().1[2], dry.last().unwrap().1[2]);
+    assert!(
+        // (1030 kg/m^3 over 2.5 m of the 4 m slab of concrete: a ratio near 0.72.)
+        p_dry < 0.0 && (0.6..0.8).contains(&(p_wet / p_dry)),
+        "the water carries part of the slab's weight: p_z = {p_wet} wet, {p_dry} dry"
+    );
+    let first_difference = direct.iter().zip(&coupled).position(|(a, b)| a != b);
+    assert!(
+        direct.len() == coupled.len() && first_difference.is_none(),
+        "{} and {} steps, first difference at {first_difference:?}: {:?} against {:?}",
+        direct.len(),
+        coupled.len(),
+        first_difference.map(|k| direct[k]),
+        first_difference.map(|k| coupled[k]),
+    );
+}

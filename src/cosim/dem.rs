@@ -77,6 +77,10 @@ pub struct DemPartner<'o, T: Real> {
     outputs_now: Option<Vec<f64>>,
     /// The wave loads of the window being taken.
     loads: Vec<SurfaceLoad>,
+    /// The scene's own loads (its load models' other than the wave it takes: `[water]`,
+    /// `[morison]`), which the run refreshes at its records and the partner keeps on the
+    /// engine next to its wave loads.
+    scene_loads: Vec<SurfaceLoad>,
     /// The run's step observer (a study's), called after every engine step.
     observer: Option<&'o mut (dyn StepObserver<T> + 'o)>,
     /// The observer asked the run to end.
@@ -141,6 +145,7 @@ impl<'o, T: Real> DemPartner<'o, T> {
             wall_work: 0.0,
             outputs_now: None,
             loads: Vec::new(),
+            scene_loads: Vec::new(),
             observer: None,
             ended: false,
             saved: None,
@@ -256,6 +261,23 @@ impl<'o, T: Real> DemPartner<'o, T> {
         Ok(loads)
     }
 
+    /// Puts the engine's loads to the window's wave loads and the scene's own, in that order
+    /// (a direct run's: the wave's model is the first registered).
+    fn install_loads(&mut self) -> Result<(), String> {
+        self.sim.clear_loads();
+        for l in self.loads.iter().chain(&self.scene_loads) {
+            self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// Replaces the scene's own loads (the run's, made at the current positions at each
+    /// record) and keeps the partner's wave loads: a co-simulation's engine carries both.
+    pub fn set_scene_loads(&mut self, loads: Vec<SurfaceLoad>) -> Result<(), String> {
+        self.scene_loads = loads;
+        self.install_loads()
+    }
+
     /// The wall's outputs now: the force along the direction and the wall's displacement,
     /// read back from the engine.
     fn wall_outputs(&self) -> Option<[f64; 2]> {
@@ -368,13 +390,9 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
                 self.sim.time()
             ));
         }
-        let loads = self.wave_loads(t, h)?;
         if self.wave.is_some() && self.pressure.is_some() {
-            self.sim.clear_loads();
-            for l in &loads {
-                self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
-            }
-            self.loads = loads;
+            self.loads = self.wave_loads(t, h)?;
+            self.install_loads()?;
         }
         if let Some((index, point)) = self.wall_point() {
             let (w, _) = self.wall.expect("a wall point comes from a wall");

@@ -154,6 +154,18 @@ impl<'o, T: GpuReal> CosimRun<'o, T> {
         RefMut::map(self.dem.borrow_mut(), |d| d.sim_mut())
     }
 
+    /// Replaces the scene's own loads on the DEM partner's engine (the run's refresh at a
+    /// record), keeping the partner's wave loads.
+    pub fn set_scene_loads(
+        &mut self,
+        loads: Vec<crate::loads::SurfaceLoad>,
+    ) -> Result<(), RunError> {
+        self.dem
+            .borrow_mut()
+            .set_scene_loads(loads)
+            .map_err(|m| RunError::Options(format!("the scene's loads: {m}")))
+    }
+
     /// The work the partners did on the particles so far (the moved wall's) \[J\].
     pub fn coupled_work(&self) -> f64 {
         self.dem.borrow().wall_work()

@@ -592,17 +592,23 @@ pub fn refresh_loads<T: Real>(
     sim: &mut dyn Simulator<T>,
     active: &[&dyn crate::loads::model::ActiveLoad],
 ) -> Result<(), EngineError> {
-    let loads: Vec<crate::loads::SurfaceLoad> = {
-        let st = sim.state();
-        let x: Vec<[f64; 3]> = st.x.iter().map(|p| p.map(|c| c.f64())).collect();
-        let r: Vec<f64> = st.radius.iter().map(|r| r.f64()).collect();
-        active.iter().flat_map(|l| l.loads(&x, &r)).collect()
-    };
+    let loads = loads_now(sim, active);
     sim.clear_loads();
     for load in loads {
         sim.add_load(load)?;
     }
     Ok(())
+}
+
+/// The loads of the load models `active` at the engine's current positions.
+pub fn loads_now<T: Real>(
+    sim: &dyn Simulator<T>,
+    active: &[&dyn crate::loads::model::ActiveLoad],
+) -> Vec<crate::loads::SurfaceLoad> {
+    let st = sim.state();
+    let x: Vec<[f64; 3]> = st.x.iter().map(|p| p.map(|c| c.f64())).collect();
+    let r: Vec<f64> = st.radius.iter().map(|r| r.f64()).collect();
+    active.iter().flat_map(|l| l.loads(&x, &r)).collect()
 }
 
 fn run_typed<T: GpuReal>(
@@ -765,7 +771,12 @@ fn run_typed<T: GpuReal>(
     let mut stepper = match &scene.cosim {
         Some(c) => {
             // The observer goes with the engine into the DEM partner, for the run.
-            let run = cosim::build(scene, built, c, opts, resumed, sim, observer.take())?;
+            let mut run = cosim::build(scene, built, c, opts, resumed, sim, observer.take())?;
+            // The partner keeps the scene's own loads next to its wave loads.
+            if !direct_loads.is_empty() {
+                let loads = loads_now(&*run.sim_mut(), &direct_loads);
+                run.set_scene_loads(loads)?;
+            }
             if let Some(w) = nc.as_mut() {
                 match restored {
                     Some((.., windows)) => w.resume_exchange(&run.signals(), windows),
@@ -937,9 +948,20 @@ fn run_typed<T: GpuReal>(
                 next_checkpoint,
             )?;
         }
-        // The loads' exposure follows the blocks: new areas from the positions at each record.
+        // The loads' exposure follows the blocks: new areas from the positions at each record
+        // (in a co-simulation the DEM partner keeps its wave loads next to them).
         if !direct_loads.is_empty() {
-            refresh_loads(&mut *sim, &direct_loads)?;
+            let loads = loads_now(&*sim, &direct_loads);
+            drop(sim);
+            match &mut stepper {
+                Stepper::Direct(s) => {
+                    s.clear_loads();
+                    for load in loads {
+                        s.add_load(load)?;
+                    }
+                }
+                Stepper::Cosim(run) => run.set_scene_loads(loads)?,
+            }
         }
         bar.set_position(k as u64);
         bar.set_message(format!("{t:.4} s"));
