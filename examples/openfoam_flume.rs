@@ -130,6 +130,7 @@ fn main() {
         timeout: 600.0,
         pressure: breakwater::cosim::openfoam::PressureKind::Total,
         resume: false,
+        armour: None,
     };
     let wall = std::time::Instant::now();
     let mut p = OpenFoamPartner::new(&spec).unwrap_or_else(|e| panic!("{e}"));

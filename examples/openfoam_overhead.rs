@@ -94,6 +94,7 @@ fn coupled(case: &Path, scratch: &Path, n: usize, w: f64, ranks: usize) -> f64 {
         timeout: 120.0,
         pressure: PressureKind::Total,
         resume: false,
+        armour: None,
     };
     let mut p = OpenFoamPartner::new(&spec).unwrap_or_else(|e| panic!("{e}"));
     let t = Instant::now();

@@ -563,3 +563,163 @@ fn openfoam_dies_with_a_killed_master() {
         std::thread::sleep(Duration::from_millis(50));
     }
 }
+
+/// A block of the DEM (8 m x 2 m x 4 m of 1 m particles, in a slice 4 m wide) in the steady
+/// current of `cases/openfoam_channel/` (1 m/s, a closed channel full of water), coupled
+/// with `armour = true` for 20 windows of 0.05 s after 5 s of the fluid alone.
+fn channel_scene(alpha: f64, beta: f64) -> String {
+    format!(
+        r#"title = "a block in the channel's current, its forces from the fluid's field"
+[time]
+end = 1.0
+output_interval = 0.05
+[effects]
+gravity = false
+contacts = false
+bonds = "elastic"
+[[bodies]]
+name = "block"
+shape = "plate"
+size = [8.0, 2.0, 4.0]
+diameter = 1.0
+position = [20.0, 0.0, -4.0]
+[cosim]
+window = 0.05
+[cosim.dem]
+armour = true
+[cosim.openfoam]
+name = "channel"
+case = "{case}"
+patch = "outlet"
+still_water_level = 8.0
+slice_width = 4.0
+pressure = "total"
+spin_up = 5.0
+timeout = 60
+armour = true
+armour_x_origin = 0.0
+van_gent_alpha = {alpha}
+van_gent_beta = {beta}
+[[cosim.connect]]
+from = "channel.armour_force"
+to = "dem.armour_force"
+"#,
+        case = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases/openfoam_channel")
+            .display()
+    )
+}
+
+/// The rows of a recorded exchange signal of `width` values per window.
+fn nc_rows(path: &Path, var: &str, width: usize) -> Vec<Vec<f64>> {
+    nc_values(path, var)
+        .chunks(width)
+        .map(|c| c.to_vec())
+        .collect()
+}
+
+#[test]
+fn the_blocks_take_the_fluids_field_and_it_matches_openfoams_own_forces() {
+    if !have_openfoam() {
+        return;
+    }
+    let run = |name: &str, alpha: f64, beta: f64| {
+        let d = scratch(name);
+        let file = d.join("scene.toml");
+        std::fs::write(&file, channel_scene(alpha, beta)).unwrap();
+        let out = d.join("out");
+        let r = Command::new(env!("CARGO_BIN_EXE_breakwater"))
+            .arg("run")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "{}{}",
+            String::from_utf8_lossy(&r.stdout),
+            String::from_utf8_lossy(&r.stderr)
+        );
+        out
+    };
+    let out = run("armour", 1000.0, 1.1);
+    // The zone: 64 cells of 1 m x 0.5 m (32 m^2 of the 1 m deep flume, 128 m^3 in the 4 m
+    // slice) around the block's 64 m^3: porosity 1 - 64 / 128 = 0.5.
+    let porosity =
+        std::fs::read_to_string(out.join("openfoam/breakwater/armour_porosity")).unwrap();
+    let v: Vec<f64> = porosity
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    assert!(
+        (v[0] - 0.5).abs() < 1e-9 && (v[2] - 32.0).abs() < 1e-9,
+        "{porosity}"
+    );
+    let nc = out.join("run.nc");
+    let resistance = nc_rows(&nc, "exchange_channel_armour_resistance", 2);
+    let fk = nc_rows(&nc, "exchange_channel_armour_froude_krylov", 2);
+    let porous = nc_rows(&nc, "exchange_channel_porous_force", 2);
+    let zone_fk = nc_values(&nc, "exchange_channel_zone_froude_krylov");
+    let received = nc_rows(&nc, "exchange_dem_armour_received", 3);
+    let velocity = nc_rows(&nc, "exchange_channel_armour_velocity", 2);
+    assert_eq!(received.len(), 21, "the start and 20 windows");
+    let (mut worst_r, mut worst_fk): (f64, f64) = (0.0, 0.0);
+    for k in 1..21 {
+        // The DEM held each window the mean of the field's forces at its start and end.
+        let total = |k: usize| resistance[k][0] + fk[k][0];
+        let held = 0.5 * (total(k - 1) + total(k));
+        assert!(
+            (received[k][0] - held).abs() < 1e-9 * held.abs(),
+            "window {k}: the DEM applied {} N, the field gave {held} N",
+            received[k][0]
+        );
+        // The resistance the particles take against OpenFOAM's own porous force, and their
+        // Froude-Krylov force against -(1 - n) times the zone's integral of dp/dx: the gap is
+        // the sampling (interpolated at the particles' centres against the cells' values).
+        let r = resistance[k][0] / porous[k][0] - 1.0;
+        let f = fk[k][0] / zone_fk[k] - 1.0;
+        worst_r = worst_r.max(r.abs());
+        worst_fk = worst_fk.max(f.abs());
+        assert!(
+            r.abs() < 0.05,
+            "window {k}: resistance {:.4e} N against OpenFOAM's {:.4e} N",
+            resistance[k][0],
+            porous[k][0]
+        );
+        assert!(
+            f.abs() < 0.05,
+            "window {k}: Froude-Krylov {:.4e} N against the zone's {:.4e} N",
+            fk[k][0],
+            zone_fk[k]
+        );
+        // Downstream, both.
+        assert!(resistance[k][0] > 0.0 && fk[k][0] > 0.0);
+    }
+    // The block, pushed downstream, gained the momentum of what it was given.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (work, _) = common::work_and_dissipated(&summary);
+    assert!(work > 0.0, "the field's work on the block: {work} J");
+    // The porous layer slows the current where the block stands; with a resistance 1e6 times
+    // weaker the current there is the channel's own 1 m/s.
+    let slow = velocity[20][0];
+    let control = run("control", 1e-3, 1.1e-6);
+    let free = nc_rows(
+        &control.join("run.nc"),
+        "exchange_channel_armour_velocity",
+        2,
+    )[20][0];
+    assert!(
+        (free - 1.0).abs() < 0.05,
+        "the current without the layer's resistance: {free} m/s"
+    );
+    assert!(
+        slow < 0.6 * free,
+        "in the layer {slow} m/s, without it {free} m/s"
+    );
+    eprintln!(
+        "armour in the current: porosity {:.3}, worst gaps to OpenFOAM's own forces {worst_r:.2e} (resistance) and {worst_fk:.2e} (Froude-Krylov); the current at the block {slow:.3} m/s in the layer, {free:.3} m/s without its resistance",
+        v[0]
+    );
+}

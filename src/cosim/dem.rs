@@ -17,6 +17,12 @@
 //!   particles along the wave's direction at the window's end (the loads the engine evaluates,
 //!   at the particles' heights then): what the DEM received from its wave partner.
 //!
+//! - input `armour_force` (N, 3 per armour particle, with [`DemPartner::take_armour_force`]):
+//!   a force per particle (x, y, z), held over the window at the master's course's mean
+//!   across it (its value at mid-window: with Gauss-Seidel and linear extrapolation the mean
+//!   of the giver's values at the window's start and end), a fluid partner's field on the
+//!   blocks (`cosim::openfoam::armour`); output `armour_received` (N, 3): the sum the engine
+//!   applied, read back from its loads at the window's end.
 //! - input `wave_factor` ("1", 1, with [`DemWave::factor`]): a time factor on the profile. A
 //!   giver that knows its course ahead (the built-in Goda partner's pulse) hands the schedule
 //!   itself over ([`Partner::output_schedule`]); the load is then the built-in one operation
@@ -74,9 +80,15 @@ pub struct DemPartner<'o, T: Real> {
     /// Work the moved wall did on the particles \[J\].
     wall_work: f64,
     /// The outputs at the last window's end (None before the first).
-    outputs_now: Option<Vec<f64>>,
+    outputs_now: Option<Vec<Vec<f64>>>,
     /// The wave loads of the window being taken.
     loads: Vec<SurfaceLoad>,
+    /// The armour particles' indices, where the partner takes a force per particle.
+    armour: Option<Vec<usize>>,
+    /// The armour's force input of the window being taken.
+    armour_input: Option<WindowInput>,
+    /// The armour's force loads of the window being taken.
+    armour_loads: Vec<SurfaceLoad>,
     /// The scene's own loads (its load models' other than the wave it takes: `[water]`,
     /// `[morison]`), which the run refreshes at its records and the partner keeps on the
     /// engine next to its wave loads.
@@ -146,6 +158,9 @@ impl<'o, T: Real> DemPartner<'o, T> {
             outputs_now: None,
             loads: Vec::new(),
             scene_loads: Vec::new(),
+            armour: None,
+            armour_input: None,
+            armour_loads: Vec::new(),
             observer: None,
             ended: false,
             saved: None,
@@ -265,7 +280,12 @@ impl<'o, T: Real> DemPartner<'o, T> {
     /// (a direct run's: the wave's model is the first registered).
     fn install_loads(&mut self) -> Result<(), String> {
         self.sim.clear_loads();
-        for l in self.loads.iter().chain(&self.scene_loads) {
+        for l in self
+            .loads
+            .iter()
+            .chain(&self.armour_loads)
+            .chain(&self.scene_loads)
+        {
             self.sim.add_load(l.clone()).map_err(|e| e.to_string())?;
         }
         Ok(())
@@ -308,13 +328,38 @@ impl<'o, T: Real> DemPartner<'o, T> {
             .sum()
     }
 
-    /// The outputs now, in the order of [`Partner::outputs`].
-    fn outputs_at(&self, t: f64) -> Vec<f64> {
-        let mut v: Vec<f64> = self.wall_outputs().map_or(Vec::new(), |o| o.to_vec());
+    /// The outputs now, in the order of [`Partner::outputs`] (one vector each).
+    fn outputs_at(&self, t: f64) -> Vec<Vec<f64>> {
+        let mut v: Vec<Vec<f64>> = self
+            .wall_outputs()
+            .map_or(Vec::new(), |o| o.iter().map(|x| vec![*x]).collect());
         if self.wave.is_some() {
-            v.push(self.wave_force(t));
+            v.push(vec![self.wave_force(t)]);
+        }
+        if self.armour.is_some() {
+            v.push(self.armour_received(t).to_vec());
         }
         v
+    }
+
+    /// The armour's force loads' sum at time `t` \[N\] (what the engine applies).
+    fn armour_received(&self, t: f64) -> [f64; 3] {
+        let st = self.sim.state();
+        let mut f = [0.0; 3];
+        for l in &self.armour_loads {
+            for (x, a) in st.x.iter().zip(&l.area) {
+                let p = l.force(t, x[2].f64(), *a);
+                for k in 0..3 {
+                    f[k] += p[k];
+                }
+            }
+        }
+        f
+    }
+
+    /// Takes a force per particle of `particles` (model indices) as the input `armour_force`.
+    pub fn take_armour_force(&mut self, particles: Vec<usize>) {
+        self.armour = Some(particles);
     }
 
     fn wall_point(&self) -> Option<(usize, [f64; 3])> {
@@ -344,6 +389,9 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
         if self.wall.is_some() {
             v.push(SignalSpec::new("wall_displacement", "m", 1));
         }
+        if let Some(a) = &self.armour {
+            v.push(SignalSpec::new("armour_force", "N", 3 * a.len()));
+        }
         v
     }
 
@@ -356,6 +404,9 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
         if self.wave.is_some() {
             v.push(SignalSpec::new("wave_force", "N", 1));
         }
+        if self.armour.is_some() {
+            v.push(SignalSpec::new("armour_received", "N", 3));
+        }
         v
     }
 
@@ -367,6 +418,17 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
             "wave_factor" => {
                 self.factor = Some(input.clone());
                 self.factor_schedule = None;
+            }
+            "armour_force" => {
+                if input
+                    .value
+                    .iter()
+                    .chain(&input.slope)
+                    .any(|v| !v.is_finite())
+                {
+                    return Err("armour_force is not finite".into());
+                }
+                self.armour_input = Some(input.clone());
             }
             "wall_displacement" => {
                 let d = input.value[0];
@@ -392,6 +454,17 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
         }
         if self.wave.is_some() && self.pressure.is_some() {
             self.loads = self.wave_loads(t, h)?;
+        }
+        if let (Some(particles), Some(input)) = (&self.armour, &self.armour_input) {
+            // Held at its mean over the window (the master's course across it at mid-window).
+            let f = input.at(0.5 * h);
+            let mut forces = vec![[0.0; 3]; self.sim.state().x.len()];
+            for (k, &i) in particles.iter().enumerate() {
+                forces[i] = [f[3 * k], f[3 * k + 1], f[3 * k + 2]];
+            }
+            self.armour_loads = SurfaceLoad::held_forces("armour (the fluid's field)", &forces);
+        }
+        if (self.wave.is_some() && self.pressure.is_some()) || self.armour.is_some() {
             self.install_loads()?;
         }
         if let Some((index, point)) = self.wall_point() {
@@ -426,8 +499,8 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
 
     fn output(&self, index: usize) -> Vec<f64> {
         match &self.outputs_now {
-            Some(o) => vec![o[index]],
-            None => vec![self.outputs_at(self.sim.time())[index]],
+            Some(o) => o[index].clone(),
+            None => self.outputs_at(self.sim.time())[index].clone(),
         }
     }
 

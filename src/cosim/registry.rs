@@ -42,6 +42,9 @@ pub struct BuildContext<'a> {
     pub connections: &'a [Connection],
     /// The scene's built-in wave load, if it has one.
     pub wave: Option<&'a WaveLoad>,
+    /// The DEM partner's armour particles, where it takes a force per particle
+    /// (`[cosim.dem] armour`): their z against the DEM's still water level.
+    pub armour: Option<&'a [crate::cosim::openfoam::armour::ArmourParticle]>,
 }
 
 /// A partner model: its key under `[cosim]`, its checks and its build.

@@ -9,6 +9,7 @@
 
 use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave};
+use crate::cosim::openfoam::armour::ArmourParticle;
 use crate::cosim::registry::BuildContext;
 use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared};
 use crate::engine::gpu::GpuReal;
@@ -86,7 +87,51 @@ pub fn build<'o, T: GpuReal>(
         }
         None => None,
     };
+    // The armour particles a fluid partner's field acts on: every loose body's but the
+    // caisson wall's, at their positions now, z against the still water level.
+    let armour = if spec.dem.armour {
+        let lc = built.load_context();
+        let level = wave
+            .as_ref()
+            .map(|(_, swl)| *swl)
+            .or_else(|| {
+                crate::loads::water::spec(&scene.loads)
+                    .ok()
+                    .flatten()
+                    .map(|w| w.level)
+            })
+            .unwrap_or(0.0);
+        let mut body_volume = vec![0.0; lc.body_names.len()];
+        for (i, v) in lc.volume.iter().enumerate() {
+            body_volume[lc.body[i]] += v;
+        }
+        let on = lc.acted_on(None, false);
+        let st = sim.state();
+        let particles: Vec<(usize, ArmourParticle)> = (0..on.len())
+            .filter(|&i| on[i])
+            .map(|i| {
+                let x = st.x[i].map(|c| c.f64());
+                (
+                    i,
+                    ArmourParticle {
+                        x: [x[0], x[1], x[2] - level],
+                        radius: lc.radius[i],
+                        volume: lc.volume[i],
+                        nominal_diameter: body_volume[lc.body[i]].cbrt(),
+                    },
+                )
+            })
+            .collect();
+        Some(particles)
+    } else {
+        None
+    };
     let mut dem = DemPartner::new(DEM, sim, dem_wave, dem_wall).map_err(setup)?;
+    if let Some(a) = &armour {
+        dem.take_armour_force(a.iter().map(|(i, _)| *i).collect());
+    }
+    let armour: Option<Vec<ArmourParticle>> =
+        armour.map(|a| a.into_iter().map(|(_, p)| p).collect());
     if let Some(o) = observer {
         dem.observe(o);
     }
@@ -110,6 +155,7 @@ pub fn build<'o, T: GpuReal>(
         resumed,
         connections: &connections,
         wave: wave.as_ref().map(|(w, _)| w),
+        armour: armour.as_deref(),
     };
     // The registered partner models' partners in their order (the fluid before the FMUs:
     // under Gauss-Seidel the DEM steps on their new outputs), the DEM last.

@@ -273,6 +273,38 @@ impl SurfaceLoad {
         }
     }
 
+    /// A force per particle held as it is (`forces[i]` \[N\] on particle i): one load per
+    /// axis direction that some particle's force has a part along (up to six), each with a
+    /// unit "pressure" and the force's part along it as the particle's "area", so both
+    /// backends apply it as any load. (A co-simulation partner's force field, held over a
+    /// window.)
+    pub fn held_forces(name: &str, forces: &[[f64; 3]]) -> Vec<Self> {
+        let mut loads = Vec::new();
+        for k in 0..3 {
+            for sign in [1.0, -1.0] {
+                let area: Vec<f64> = forces.iter().map(|f| (sign * f[k]).max(0.0)).collect();
+                if area.iter().all(|a| *a == 0.0) {
+                    continue;
+                }
+                let mut direction = [0.0; 3];
+                direction[k] = sign;
+                loads.push(SurfaceLoad {
+                    name: format!(
+                        "{name} {}{}",
+                        if sign > 0.0 { "+" } else { "-" },
+                        ["x", "y", "z"][k]
+                    ),
+                    direction,
+                    profile: Table::constant(1.0),
+                    schedule: Schedule::steady(),
+                    area,
+                    flow: None,
+                });
+            }
+        }
+        loads
+    }
+
     /// Checks the load against a model of `n` particles; `what` names it in the message.
     pub fn check(&self, n: usize, what: &str) -> Result<(), String> {
         if self.area.len() != n {
@@ -452,6 +484,24 @@ mod tests {
         let a = shadow_areas(&x, &r, &[false, true, true], [1.0, 0.0, 0.0], 0.01);
         assert_eq!(a[0], 0.0);
         assert_eq!(a[1], 0.0);
+    }
+
+    #[test]
+    fn held_forces_apply_each_particles_own_force() {
+        let f = [[3.0, 0.0, -4.0], [-1.0, 0.0, 0.0], [0.0; 3]];
+        let loads = SurfaceLoad::held_forces("f", &f);
+        assert_eq!(loads.len(), 3, "+x, -x, -z");
+        for (i, want) in f.iter().enumerate() {
+            let mut got = [0.0; 3];
+            for l in &loads {
+                assert!(l.check(3, "f").is_ok());
+                let p = l.force(5.0, 17.0, l.area[i]);
+                for k in 0..3 {
+                    got[k] += p[k];
+                }
+            }
+            assert_eq!(got, *want);
+        }
     }
 
     #[test]

@@ -47,6 +47,15 @@ pub struct WaterSpec {
     pub bodies: Option<Vec<String>>,
 }
 
+/// The scene's `[water]` table, if it has one.
+pub fn spec(tables: &[super::model::LoadTable]) -> Result<Option<WaterSpec>, String> {
+    tables
+        .iter()
+        .find(|t| t.model.table() == TABLE)
+        .map(|t| super::model::spec_of(&t.value).map_err(|(_, m)| m))
+        .transpose()
+}
+
 fn sea_water() -> f64 {
     1025.0
 }

@@ -13,6 +13,8 @@
 //! wave_factor = false           # wave_factor, a time factor on the profile
 //! wall = "caisson_body"         # a plane a partner moves: wall_displacement in,
 //! wall_direction = [1, 0, 0]    # wall_force and wall_position out (default: -normal)
+//! armour = false                # armour_force in (a force per armour particle, held over
+//!                               # the window), armour_received out
 //!
 //! [[cosim.fmu]]
 //! name = "caisson"
@@ -111,6 +113,9 @@ pub struct DemSpec {
     pub wall: Option<String>,
     /// The wall's displacement direction (default: against its normal, into the wall).
     pub wall_direction: Option<[f64; 3]>,
+    /// Take a force per armour particle (`armour_force`: every loose body's particles but the
+    /// caisson wall's), held over each window, from a fluid partner's field.
+    pub armour: bool,
 }
 
 /// One `[[cosim.connect]]`.

@@ -32,6 +32,7 @@
 //! master dies (`--pdeathsig`), and is stopped with its process group when the partner is
 //! dropped (end of run, error, Ctrl-C).
 
+pub mod armour;
 mod case;
 mod process;
 pub mod protocol;
@@ -93,6 +94,9 @@ pub struct OpenFoamSpec {
     /// Take up the working copy of an earlier run at `start_time` (a restart from a
     /// checkpoint) instead of making it.
     pub resume: bool,
+    /// The DEM's armour as a porous zone of the flume, and the fluid's field on it
+    /// ([`armour`]).
+    pub armour: Option<armour::ArmourSpec>,
 }
 
 /// The pressure the OpenFOAM partner gives the DEM.
@@ -141,6 +145,57 @@ pub struct OpenFoamPartner {
     waited: f64,
     /// Wall time of the master's own side of the exchanges (reading, parsing, releasing) \[s\].
     exchange_seconds: f64,
+    /// The armour zone's coupling, if the scene has one.
+    armour: Option<ArmourCoupling>,
+}
+
+/// The armour zone's state in the partner: its medium, the fluid's phases, and the forces of
+/// the last window.
+struct ArmourCoupling {
+    porous: armour::Porous,
+    phases: armour::Phases,
+    gravity: f64,
+    /// Per particle (x, y, z) \[N\], in the armour's order.
+    forces: Vec<f64>,
+    /// The sums of the resistance and the Froude-Krylov force over the particles (x, z) \[N\].
+    resistance: [f64; 2],
+    froude_krylov: [f64; 2],
+    /// OpenFOAM's own: the porous force (x, z) and -(1 - n) times the zone's integral of
+    /// dp/dx, scaled to the slice \[N\].
+    porous_force: [f64; 2],
+    zone_froude_krylov: f64,
+    /// The fluid's velocity at the particles' centres, their volumes' mean (x, z) \[m/s\].
+    velocity: [f64; 2],
+    tails: [FileTail; 5],
+}
+
+/// The unread end of a growing output file (the function objects append a row per window).
+#[derive(Default)]
+struct FileTail {
+    offset: u64,
+    text: String,
+}
+
+impl FileTail {
+    /// The values of the row for time `t` among the rows written since the last call.
+    fn row(&mut self, path: &Path, t: f64) -> Result<Vec<f64>, String> {
+        use std::io::{Read, Seek, SeekFrom};
+        let mut f = std::fs::File::open(path)
+            .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
+        f.seek(SeekFrom::Start(self.offset))
+            .map_err(|err| err.to_string())?;
+        let mut new = String::new();
+        f.read_to_string(&mut new).map_err(|err| err.to_string())?;
+        self.offset += new.len() as u64;
+        self.text.push_str(&new);
+        let tol = 1e-9 * t.abs().max(1.0);
+        let row = armour::probe_row(&self.text, t, tol)
+            .ok_or_else(|| format!("{} has no row for t = {t} s", path.display()));
+        if let Some(cut) = self.text.rfind('\n') {
+            self.text.drain(..=cut);
+        }
+        row
+    }
 }
 
 impl OpenFoamPartner {
@@ -219,6 +274,9 @@ impl OpenFoamPartner {
                 run_tool(&work, "setFields", &[], "log.setFields").map_err(e)?;
             }
         }
+        if let Some(a) = &s.armour {
+            prepare_armour(s, a, &first).map_err(e)?;
+        }
         let write_control = |start: &str, end: f64, interval: f64| {
             write_control_dict(&work, &text, start, end, interval).map_err(e)
         };
@@ -276,6 +334,9 @@ impl OpenFoamPartner {
         for old in [
             "postProcessing/breakwaterPressure",
             "postProcessing/breakwaterInitial",
+            "postProcessing/breakwaterArmour",
+            "postProcessing/breakwaterPorous",
+            "postProcessing/breakwaterZoneGradP",
         ] {
             let _ = std::fs::remove_dir_all(work.join(old));
         }
@@ -299,11 +360,19 @@ impl OpenFoamPartner {
         let t0 = time_name(t_fluid);
         write_control_dict(&work, text, &t0, s.end_time + s.spin_up, s.write_interval)
             .map_err(e)?;
-        std::fs::write(
-            work.join("system/breakwaterCoupling"),
-            coupling_dict(&s.patch, s.window),
-        )
-        .map_err(|err| e(err.to_string()))?;
+        let mut dict = coupling_dict(&s.patch, s.window);
+        let armour = match &s.armour {
+            Some(a) => {
+                // The armour's function objects before the handshake, which reads their rows.
+                let points = armour::probe_points(a, s.still_water_level, 0.5 * s.flume_depth);
+                let at = dict.find("breakwaterSync").unwrap_or(dict.len());
+                dict.insert_str(at, &armour::function_objects(&points, &s.patch, s.window));
+                Some(armour_coupling(s, a).map_err(e)?)
+            }
+            None => None,
+        };
+        std::fs::write(work.join("system/breakwaterCoupling"), dict)
+            .map_err(|err| e(err.to_string()))?;
         std::fs::write(
             work.join("system/breakwaterInitial"),
             initial_dict(&s.patch),
@@ -485,6 +554,7 @@ impl OpenFoamPartner {
             force_tail: String::new(),
             waited: 0.0,
             exchange_seconds: 0.0,
+            armour,
         })
     }
 
@@ -655,6 +725,240 @@ impl OpenFoamPartner {
     }
 }
 
+/// The file the armour's porosity is kept in, in the exchange folder (a restart reads it).
+const POROSITY_FILE: &str = "armour_porosity";
+
+/// Makes the armour's zone in the working copy (`topoSet`), measures its volume, and writes
+/// its Darcy-Forchheimer source with the porosity of the DEM's particles in it (see
+/// [`armour`]). `first` is the time folder the fluid starts from.
+fn prepare_armour(s: &OpenFoamSpec, a: &armour::ArmourSpec, first: &str) -> Result<(), String> {
+    let work = &s.work;
+    if a.particles.is_empty() {
+        return Err("the armour zone has no particles (which bodies does the DEM take the armour force on?)".into());
+    }
+    for f in [
+        "constant/fvOptions",
+        "system/fvOptions",
+        "system/topoSetDict",
+    ] {
+        if work.join(f).exists() {
+            return Err(format!(
+                "{} has {f}: with an armour zone the partner writes it (remove it from the case)",
+                s.case.display()
+            ));
+        }
+    }
+    let write = |f: &str, text: &str| {
+        std::fs::write(work.join(f), text).map_err(|err| format!("cannot write {f}: {err}"))
+    };
+    write(
+        "system/topoSetDict",
+        &armour::topo_set_dict(a, s.still_water_level, s.flume_depth),
+    )?;
+    run_tool(work, "topoSet", &[], "log.topoSet")?;
+    write("system/breakwaterZone", armour::zone_volume_dict())?;
+    run_tool(
+        work,
+        "interFoam",
+        &[
+            "-postProcess",
+            "-dict",
+            "system/breakwaterZone",
+            "-time",
+            first,
+        ],
+        "log.zone",
+    )?;
+    let dir = work.join("postProcessing/breakwaterZone");
+    let file = std::fs::read_dir(&dir)
+        .ok()
+        .and_then(|mut d| d.next())
+        .and_then(|d| d.ok())
+        .map(|d| d.path().join("volFieldValue.dat"))
+        .ok_or_else(|| {
+            format!(
+                "the zone's volume sample wrote nothing in {} (log.zone)",
+                dir.display()
+            )
+        })?;
+    let text = std::fs::read_to_string(&file)
+        .map_err(|err| format!("cannot read {}: {err}", file.display()))?;
+    let v_zone = armour::zone_volume(&text)
+        .ok_or_else(|| format!("{}: no \"# Volume\" line", file.display()))?;
+    let solid: f64 = a.particles.iter().map(|p| p.volume).sum();
+    let bulk = v_zone * s.slice_width / s.flume_depth;
+    let n = 1.0 - solid / bulk;
+    if !(0.05..=0.95).contains(&n) {
+        return Err(format!(
+            "the armour zone's porosity would be {n:.3} (the particles' {solid:.4e} m^3 in a zone of {v_zone:.4e} m^3 x {} m / {} m): the zone does not fit the particles (are the flume's x_origin and still water level those of the DEM?)",
+            s.slice_width, s.flume_depth
+        ));
+    }
+    let d_n = a
+        .particles
+        .iter()
+        .map(|p| p.volume * p.nominal_diameter)
+        .sum::<f64>()
+        / solid;
+    let porous = armour::van_gent(n, d_n, a.alpha, a.beta);
+    write("constant/fvOptions", &armour::fv_options(&porous))?;
+    let ex = work.join(protocol::FOLDER);
+    std::fs::create_dir_all(&ex).map_err(|err| err.to_string())?;
+    std::fs::write(
+        ex.join(POROSITY_FILE),
+        format!("{n:e} {d_n:e} {v_zone:e}\n"),
+    )
+    .map_err(|err| err.to_string())
+}
+
+/// The armour's coupling state at the start: its medium (from the porosity the working copy
+/// was made with), the case's phases and gravity.
+fn armour_coupling(s: &OpenFoamSpec, a: &armour::ArmourSpec) -> Result<ArmourCoupling, String> {
+    let path = s.work.join(protocol::FOLDER).join(POROSITY_FILE);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|w| w.parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{}: not \"n D_n V_zone\"", path.display()))?;
+    if v.len() != 3 {
+        return Err(format!("{}: not \"n D_n V_zone\"", path.display()));
+    }
+    let phases = case_phases(&s.work)?;
+    Ok(ArmourCoupling {
+        porous: armour::van_gent(v[0], v[1], a.alpha, a.beta),
+        phases,
+        gravity: case_gravity(&s.work)?,
+        forces: vec![0.0; 3 * a.particles.len()],
+        resistance: [0.0; 2],
+        froude_krylov: [0.0; 2],
+        porous_force: [0.0; 2],
+        zone_froude_krylov: 0.0,
+        velocity: [0.0; 2],
+        tails: Default::default(),
+    })
+}
+
+impl OpenFoamPartner {
+    /// The output folder of the function object `name` for this run's start.
+    fn output_folder(&self, name: &str) -> Result<PathBuf, String> {
+        let dir = self.spec.work.join("postProcessing").join(name);
+        let start = self.spec.start_time + self.spec.spin_up;
+        std::fs::read_dir(&dir)
+            .ok()
+            .and_then(|d| {
+                d.filter_map(|x| x.ok()).find(|x| {
+                    x.file_name()
+                        .to_string_lossy()
+                        .parse::<f64>()
+                        .is_ok_and(|t| (t - start).abs() <= 1e-9 * start.abs().max(1.0))
+                })
+            })
+            .map(|d| d.path())
+            .ok_or_else(|| format!("no output for the start in {}", dir.display()))
+    }
+
+    /// Reads the armour's samples at the fluid's time `t` and makes the particles' forces and
+    /// OpenFOAM's own totals.
+    fn armour_exchange(&mut self, t: f64) -> Result<(), String> {
+        let Some(a) = &self.spec.armour else {
+            return Ok(());
+        };
+        let probes = self.output_folder("breakwaterArmour")?;
+        let porous = self.output_folder("breakwaterPorous")?.join("force.dat");
+        let zone = self
+            .output_folder("breakwaterZoneGradP")?
+            .join("volFieldValue.dat");
+        let c = self
+            .armour
+            .as_mut()
+            .expect("an armour spec has its coupling");
+        let [tp, tu, ta, tf, tz] = &mut c.tails;
+        let p = tp.row(&probes.join("p"), t)?;
+        let u = tu.row(&probes.join("U"), t)?;
+        let alpha = ta.row(&probes.join("alpha.water"), t)?;
+        let m = 5 * a.particles.len();
+        if p.len() != m || u.len() != 3 * m || alpha.len() != m {
+            return Err(format!(
+                "the armour's probes gave {} pressures, {} velocity components and {} phase fractions for {m} points",
+                p.len(),
+                u.len(),
+                alpha.len()
+            ));
+        }
+        let u: Vec<[f64; 3]> = u.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let samples = armour::samples(&p, &u, &alpha, a.gradient_step);
+        c.resistance = [0.0; 2];
+        c.froude_krylov = [0.0; 2];
+        c.velocity = [0.0; 2];
+        let solid: f64 = a.particles.iter().map(|q| q.volume).sum();
+        for (i, (q, s)) in a.particles.iter().zip(&samples).enumerate() {
+            let (drag, fk) =
+                armour::particle_force(s, q.volume, &c.porous, &c.phases, q.x[2], c.gravity);
+            for k in 0..3 {
+                c.forces[3 * i + k] = drag[k] + fk[k];
+            }
+            c.resistance[0] += drag[0];
+            c.resistance[1] += drag[2];
+            c.froude_krylov[0] += fk[0];
+            c.froude_krylov[1] += fk[2];
+            c.velocity[0] += q.volume * s.u[0] / solid;
+            c.velocity[1] += q.volume * s.u[2] / solid;
+        }
+        let scale = self.spec.slice_width / self.spec.flume_depth;
+        // forces: (total) (pressure) (viscous) (porous).
+        let f = tf.row(&porous, t)?;
+        if f.len() < 12 {
+            return Err(format!(
+                "{}: a row of {} values, not 12",
+                porous.display(),
+                f.len()
+            ));
+        }
+        c.porous_force = [f[9] * scale, f[11] * scale];
+        let g = tz.row(&zone, t)?;
+        if g.len() < 3 {
+            return Err(format!("{}: no vector in the row", zone.display()));
+        }
+        c.zone_froude_krylov = -(1.0 - c.porous.porosity) * g[0] * scale;
+        Ok(())
+    }
+}
+
+/// The case's two phases from `constant/transportProperties` (`water` and `air`, their `rho`
+/// and `nu`).
+fn case_phases(work: &Path) -> Result<armour::Phases, String> {
+    let path = work.join("constant/transportProperties");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
+    let value = |phase: &str, key: &str| -> Result<f64, String> {
+        let start = text
+            .find(&format!("\n{phase}"))
+            .ok_or_else(|| format!("{}: no phase {phase}", path.display()))?;
+        let block = &text[start..];
+        let block = &block[..block.find('}').unwrap_or(block.len())];
+        block
+            .lines()
+            .find_map(|l| {
+                let mut w = l.split_whitespace();
+                (w.next() == Some(key))
+                    .then(|| {
+                        w.last()
+                            .and_then(|v| v.trim_end_matches(';').parse::<f64>().ok())
+                    })
+                    .flatten()
+            })
+            .ok_or_else(|| format!("{}: no {key} for {phase}", path.display()))
+    };
+    Ok(armour::Phases {
+        rho_water: value("water", "rho")?,
+        rho_air: value("air", "rho")?,
+        nu_water: value("water", "nu")?,
+        nu_air: value("air", "nu")?,
+    })
+}
+
 impl Drop for OpenFoamPartner {
     fn drop(&mut self) {
         // After the last window OpenFOAM ends by itself once released; else it is stopped.
@@ -697,11 +1001,20 @@ impl Partner for OpenFoamPartner {
 
     fn outputs(&self) -> Vec<SignalSpec> {
         let n = self.elevation.len();
-        vec![
+        let mut v = vec![
             SignalSpec::new("wave_elevation", "m", n),
             SignalSpec::new("wave_pressure", "Pa", n),
             SignalSpec::new("patch_force", "N", 1),
-        ]
+        ];
+        if let Some(c) = &self.armour {
+            v.push(SignalSpec::new("armour_force", "N", c.forces.len()));
+            v.push(SignalSpec::new("armour_resistance", "N", 2));
+            v.push(SignalSpec::new("armour_froude_krylov", "N", 2));
+            v.push(SignalSpec::new("porous_force", "N", 2));
+            v.push(SignalSpec::new("zone_froude_krylov", "N", 1));
+            v.push(SignalSpec::new("armour_velocity", "m/s", 2));
+        }
+        v
     }
 
     fn set_input(&mut self, _index: usize, _input: &WindowInput) -> Result<(), String> {
@@ -734,6 +1047,8 @@ impl Partner for OpenFoamPartner {
         self.elevation = z;
         self.pressure = p.iter().zip(&self.still.0).map(|(p, q)| p - q).collect();
         let f = self.force_at(expected + self.spec.spin_up)?;
+        self.armour_exchange(expected + self.spec.spin_up)
+            .map_err(|m| format!("window {k}, the armour: {m}"))?;
         self.patch_force = (f[0] - self.still.1 * self.spec.flume_depth) * self.spec.slice_width
             / self.spec.flume_depth;
         self.window = k;
@@ -751,10 +1066,17 @@ impl Partner for OpenFoamPartner {
     }
 
     fn output(&self, index: usize) -> Vec<f64> {
-        match index {
-            0 => self.elevation.clone(),
-            1 => self.pressure.clone(),
-            _ => vec![self.patch_force],
+        match (index, &self.armour) {
+            (0, _) => self.elevation.clone(),
+            (1, _) => self.pressure.clone(),
+            (2, _) => vec![self.patch_force],
+            (3, Some(c)) => c.forces.clone(),
+            (4, Some(c)) => c.resistance.to_vec(),
+            (5, Some(c)) => c.froude_krylov.to_vec(),
+            (6, Some(c)) => c.porous_force.to_vec(),
+            (7, Some(c)) => vec![c.zone_froude_krylov],
+            (8, Some(c)) => c.velocity.to_vec(),
+            _ => unreachable!("outputs() lists only these"),
         }
     }
 }

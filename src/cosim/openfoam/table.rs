@@ -15,7 +15,15 @@
 //! spin_up = 48.0                # the fluid alone first [s]: its clock = the run's + this
 //! pressure = "wave"             # p less the still water's rho g (swl - z); or "total"
 //! water_density = 1030.0        # for "wave" [kg/m^3]: the case's water rho
+//! armour = true                 # the DEM's armour as a porous zone, its field on the blocks
+//! armour_x_origin = 270.0       # the case's x of the DEM's x = 0 [m]
+//! van_gent_alpha = 1000.0       # the zone's Darcy-Forchheimer coefficients (van Gent 1995)
+//! van_gent_beta = 1.1
+//! gradient_step = 0.5           # the pressure gradient's half step at a particle [m]
 //! ```
+//!
+//! With `armour`, the DEM takes the force per armour particle (`[cosim.dem] armour = true`,
+//! connected from this partner's `armour_force`); see [`super::armour`].
 
 use super::{OpenFoamPartner, OpenFoamSpec, PressureKind};
 use crate::cosim::registry::{absolute, typed, BuildContext, CheckContext, PartnerModel};
@@ -65,6 +73,32 @@ pub struct OpenFoamTable {
     /// structure); its clock is the run's plus this (default 0).
     #[serde(default)]
     pub spin_up: f64,
+    /// The DEM's armour as a porous zone of the flume, and the fluid's field on its particles
+    /// (default false).
+    #[serde(default)]
+    pub armour: bool,
+    /// The case's x of the DEM's x = 0 \[m\] (needed with `armour`).
+    #[serde(default)]
+    pub armour_x_origin: Option<f64>,
+    /// Van Gent's alpha for the zone (default 1000).
+    #[serde(default = "van_gent_alpha")]
+    pub van_gent_alpha: f64,
+    /// Van Gent's beta for the zone (default 1.1).
+    #[serde(default = "van_gent_beta")]
+    pub van_gent_beta: f64,
+    /// The half step of the pressure gradient's samples at a particle \[m\] (default 0.5).
+    #[serde(default = "half_metre")]
+    pub gradient_step: f64,
+}
+
+fn van_gent_alpha() -> f64 {
+    1000.0
+}
+fn van_gent_beta() -> f64 {
+    1.1
+}
+fn half_metre() -> f64 {
+    0.5
 }
 
 fn wave_pressure() -> String {
@@ -129,6 +163,30 @@ impl OpenFoamTable {
         if self.ranks == 0 {
             return e("ranks", "must be at least 1".into());
         }
+        for (k, v) in [
+            ("van_gent_alpha", self.van_gent_alpha),
+            ("van_gent_beta", self.van_gent_beta),
+            ("gradient_step", self.gradient_step),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return e(k, format!("must be a positive number (got {v})"));
+            }
+        }
+        match self.armour_x_origin {
+            Some(x) if !x.is_finite() => {
+                return e(
+                    "armour_x_origin",
+                    format!("must be a finite x in the case [m] (got {x})"),
+                )
+            }
+            None if self.armour => {
+                return e(
+                    "armour_x_origin",
+                    "is needed with armour = true: the case's x of the DEM's x = 0 [m]".into(),
+                )
+            }
+            _ => {}
+        }
         if let Some(w) = self.write_interval {
             if !crate::cosim::is_multiple(w, window) {
                 return e(
@@ -187,6 +245,19 @@ impl PartnerModel for OpenFoamModel {
                 .or(o.write_interval)
                 .unwrap_or(ctx.end_time),
             resume: ctx.resumed,
+            armour: match (o.armour, ctx.armour) {
+                (false, _) => None,
+                (true, Some(particles)) => Some(super::armour::ArmourSpec {
+                    x_origin: o.armour_x_origin.unwrap_or(0.0),
+                    alpha: o.van_gent_alpha,
+                    beta: o.van_gent_beta,
+                    gradient_step: o.gradient_step,
+                    particles: particles.to_vec(),
+                }),
+                (true, None) => {
+                    return Err("armour = true needs the DEM to take the armour's force ([cosim.dem] armour = true)".into())
+                }
+            },
             ranks: o.ranks,
             timeout: o.timeout,
             pressure: match o.pressure.as_str() {
