@@ -623,16 +623,19 @@ fn the_blocks_take_the_fluids_field_and_it_matches_openfoams_own_forces() {
     if !have_openfoam() {
         return;
     }
-    let run = |name: &str, alpha: f64, beta: f64| {
+    let run_on = |name: &str, alpha: f64, beta: f64, backend: &str, end: f64| {
         let d = scratch(name);
         let file = d.join("scene.toml");
-        std::fs::write(&file, channel_scene(alpha, beta)).unwrap();
+        let text = channel_scene(alpha, beta).replace("end = 1.0", &format!("end = {end}"));
+        std::fs::write(&file, text).unwrap();
         let out = d.join("out");
         let r = Command::new(env!("CARGO_BIN_EXE_breakwater"))
             .arg("run")
             .arg(&file)
             .arg("--out")
             .arg(&out)
+            .arg("--backend")
+            .arg(backend)
             .output()
             .unwrap();
         assert!(
@@ -643,6 +646,7 @@ fn the_blocks_take_the_fluids_field_and_it_matches_openfoams_own_forces() {
         );
         out
     };
+    let run = |name: &str, alpha: f64, beta: f64| run_on(name, alpha, beta, "cpu", 1.0);
     let out = run("armour", 1000.0, 1.1);
     // The zone: 64 cells of 1 m x 0.5 m (32 m^2 of the 1 m deep flume, 128 m^3 in the 4 m
     // slice) around the block's 64 m^3: porosity 1 - 64 / 128 = 0.5.
@@ -718,6 +722,31 @@ fn the_blocks_take_the_fluids_field_and_it_matches_openfoams_own_forces() {
         slow < 0.6 * free,
         "in the layer {slow} m/s, without it {free} m/s"
     );
+    // The GPU applies the held forces as the CPU does: the field's work on the block over the
+    // first two windows (the same steps, the same forces) agrees to 1e-9.
+    let work_at = |out: &Path, t: f64| -> f64 {
+        let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        let row: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .map(|v| v.parse().unwrap())
+                    .collect::<Vec<f64>>()
+            })
+            .find(|r| (r[0] - t).abs() < 1e-9)
+            .unwrap();
+        row[6]
+    };
+    if common::gpu_available(true) {
+        let gpu = run_on("armour-gpu", 1000.0, 1.1, "gpu", 0.1);
+        let (c, g) = (work_at(&out, 0.1), work_at(&gpu, 0.1));
+        assert!(
+            c > 0.0 && (g - c).abs() < 1e-9 * c,
+            "the field's work to 0.1 s: CPU {c} J, GPU {g} J"
+        );
+        eprintln!("the field's work to 0.1 s: CPU {c:.9e} J, GPU {g:.9e} J");
+    }
     eprintln!(
         "armour in the current: porosity {:.3}, worst gaps to OpenFOAM's own forces {worst_r:.2e} (resistance) and {worst_fk:.2e} (Froude-Krylov); the current at the block {slow:.3} m/s in the layer, {free:.3} m/s without its resistance",
         v[0]

@@ -37,7 +37,7 @@
 use super::{Partner, SignalSpec, WindowInput};
 use crate::engine::{advance_uninterrupted, Advanced, SimSnapshot, Simulator, StepObserver, Until};
 use crate::loads::wave::WaveLoad;
-use crate::loads::{shadow_areas, Schedule, SurfaceLoad, Table};
+use crate::loads::{Schedule, SurfaceLoad, Table};
 use crate::physics::goda::GodaPressure;
 use crate::real::Real;
 
@@ -209,12 +209,9 @@ impl<'o, T: Real> DemPartner<'o, T> {
             let st = self.sim.state();
             let pos: Vec<[f64; 3]> = st.x.iter().map(|q| q.map(|c| c.f64())).collect();
             let r: Vec<f64> = st.radius.iter().map(|r| r.f64()).collect();
-            let e = &w.exposure;
-            shadow_areas(&pos, &r, &e.loaded, e.direction, e.cell)
-                .iter()
-                .zip(&e.factor)
-                .map(|(a, f)| a * f)
-                .collect()
+            // The built-in load's exposure: the armour porous to the wall's load unless the
+            // scene says it shields it ([`WaveLoad::surface_load`]).
+            w.exposure.surface_load(&pos, &r).area
         };
         if w.factor {
             // The profile (at the window's start) times the factor: its giver's exact
