@@ -139,8 +139,8 @@ pub struct OpenFoamPartner {
     /// [`PressureKind::Wave`] (zero otherwise).
     still: (Vec<f64>, f64),
     exchange_log: std::fs::File,
-    force_offset: u64,
-    force_tail: String,
+    /// The unread end of the patch's forces file.
+    force_tail: FileTail,
     /// Wall time spent waiting on the solver, in all \[s\].
     waited: f64,
     /// Wall time of the master's own side of the exchanges (reading, parsing, releasing) \[s\].
@@ -177,8 +177,15 @@ struct FileTail {
 }
 
 impl FileTail {
-    /// The values of the row for time `t` among the rows written since the last call.
-    fn row(&mut self, path: &Path, t: f64) -> Result<Vec<f64>, String> {
+    /// What `find` reads at time `t` in the rows written to `path` since the last call
+    /// (the error names the file when it finds nothing); only the unfinished last line is
+    /// kept for the next call.
+    fn find<R>(
+        &mut self,
+        path: &Path,
+        t: f64,
+        find: impl FnOnce(&str, f64, f64) -> Option<R>,
+    ) -> Result<R, String> {
         use std::io::{Read, Seek, SeekFrom};
         let mut f = std::fs::File::open(path)
             .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
@@ -189,12 +196,17 @@ impl FileTail {
         self.offset += new.len() as u64;
         self.text.push_str(&new);
         let tol = 1e-9 * t.abs().max(1.0);
-        let row = armour::probe_row(&self.text, t, tol)
+        let found = find(&self.text, t, tol)
             .ok_or_else(|| format!("{} has no row for t = {t} s", path.display()));
         if let Some(cut) = self.text.rfind('\n') {
             self.text.drain(..=cut);
         }
-        row
+        found
+    }
+
+    /// The values of the row for time `t` among the rows written since the last call.
+    fn row(&mut self, path: &Path, t: f64) -> Result<Vec<f64>, String> {
+        self.find(path, t, armour::probe_row)
     }
 }
 
@@ -550,8 +562,7 @@ impl OpenFoamPartner {
             patch_force: 0.0,
             still,
             exchange_log,
-            force_offset: 0,
-            force_tail: String::new(),
+            force_tail: FileTail::default(),
             waited: 0.0,
             exchange_seconds: 0.0,
             armour,
@@ -671,38 +682,9 @@ impl OpenFoamPartner {
     /// OpenFOAM's pressure force on the patch at `t`, read from its forces file \[N, per
     /// flume depth\].
     fn force_at(&mut self, t: f64) -> Result<[f64; 3], String> {
-        use std::io::{Read, Seek, SeekFrom};
         // The forces function object writes into a folder named by the start time.
-        let dir = self.spec.work.join("postProcessing/breakwaterForce");
-        let start = self.spec.start_time + self.spec.spin_up;
-        let path = std::fs::read_dir(&dir)
-            .ok()
-            .and_then(|d| {
-                d.filter_map(|x| x.ok()).find(|x| {
-                    x.file_name()
-                        .to_string_lossy()
-                        .parse::<f64>()
-                        .is_ok_and(|t| (t - start).abs() <= 1e-9 * start.abs().max(1.0))
-                })
-            })
-            .map(|d| d.path().join("force.dat"))
-            .ok_or_else(|| format!("no forces output for the start in {}", dir.display()))?;
-        let mut f = std::fs::File::open(&path)
-            .map_err(|err| format!("cannot read {}: {err}", path.display()))?;
-        f.seek(SeekFrom::Start(self.force_offset))
-            .map_err(|err| err.to_string())?;
-        let mut new = String::new();
-        f.read_to_string(&mut new).map_err(|err| err.to_string())?;
-        self.force_offset += new.len() as u64;
-        // Keep only whole lines, the last few.
-        self.force_tail.push_str(&new);
-        let tol = 1e-9 * t.abs().max(1.0);
-        let force = protocol::pressure_force_at(&self.force_tail, t, tol)
-            .ok_or_else(|| format!("{} has no line for t = {t} s", path.display()));
-        if let Some(cut) = self.force_tail.rfind('\n') {
-            self.force_tail.drain(..=cut);
-        }
-        force
+        let path = self.output_folder("breakwaterForce")?.join("force.dat");
+        self.force_tail.find(&path, t, protocol::pressure_force_at)
     }
 
     /// Stops the solver's process group (TERM, then KILL).
