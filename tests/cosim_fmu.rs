@@ -1063,6 +1063,37 @@ fn an_fmi3_fmu_that_gives_its_units_directly_is_loaded_with_them() {
     assert!((p.output(1)[1] / g.p1 - 1.0).abs() < 1e-12);
 }
 
+/// The built-in Goda wave as the partner "wave" of the DEM, its pulse's schedule handed over
+/// (a coupled run then equals the direct one bit for bit, windows on the records).
+const GODA_PARTNER: &str =
+    "\n[cosim]\nwindow = 0.01\ngoda = \"wave\"\n[cosim.dem]\nwave = true\nwave_factor = true\n\
+    [[cosim.connect]]\nfrom = \"wave.elevation\"\nto = \"dem.wave_elevation\"\n\
+    [[cosim.connect]]\nfrom = \"wave.peak_pressure\"\nto = \"dem.wave_pressure\"\n\
+    [[cosim.connect]]\nfrom = \"wave.factor\"\nto = \"dem.wave_factor\"\n";
+
+/// Runs the scene `text` through the driver on the CPU in f64, with no outputs, `observer`
+/// seeing every step.
+fn run_slab_observed(
+    text: &str,
+    observer: &mut (dyn engine::StepObserver<f64> + Send),
+) -> breakwater::output::summary::Summary {
+    let s = breakwater::scene::parse(text, "<slab>").unwrap();
+    let b = breakwater::setup::build(&s, "<slab>").unwrap();
+    let opts = breakwater::driver::RunOptions {
+        precision: breakwater::driver::Precision::F64,
+        threads: 2,
+        out: None,
+        progress: false,
+        backend: Backend::Cpu,
+        checkpoint_every: None,
+        stop: None,
+        scene_text: text.into(),
+        scene_file: "<slab>".into(),
+        overwrite: false,
+    };
+    breakwater::driver::run_observed(&s, &b, &opts, observer).unwrap()
+}
+
 /// A study's step observer in a co-simulation: the slab under the built-in Goda partner (its
 /// pulse's schedule handed over, so the coupled run equals the direct one bit for bit), run
 /// through the driver with an observer that logs every step. The observer is lent to the DEM
@@ -1070,11 +1101,7 @@ fn an_fmi3_fmu_that_gives_its_units_directly_is_loaded_with_them() {
 /// and when it asks to end, the run ends at that window's end.
 #[test]
 fn a_step_observer_sees_every_dem_step_of_a_cosimulation() {
-    let cosim =
-        "\n[cosim]\nwindow = 0.01\ngoda = \"wave\"\n[cosim.dem]\nwave = true\nwave_factor = true\n\
-        [[cosim.connect]]\nfrom = \"wave.elevation\"\nto = \"dem.wave_elevation\"\n\
-        [[cosim.connect]]\nfrom = \"wave.peak_pressure\"\nto = \"dem.wave_pressure\"\n\
-        [[cosim.connect]]\nfrom = \"wave.factor\"\nto = \"dem.wave_factor\"\n";
+    let cosim = GODA_PARTNER;
     let time = "[time]\nend = 0.03\noutput_interval = 0.01\n";
     // A log of (time, x-momentum) after every step; `stop_at` steps end the run.
     struct Log {
@@ -1092,26 +1119,12 @@ fn a_step_observer_sees_every_dem_step_of_a_cosimulation() {
         }
     }
     let run = |text: &str, stop_at: usize| {
-        let s = breakwater::scene::parse(text, "<slab>").unwrap();
-        let b = breakwater::setup::build(&s, "<slab>").unwrap();
-        let opts = breakwater::driver::RunOptions {
-            precision: breakwater::driver::Precision::F64,
-            threads: 2,
-            out: None,
-            progress: false,
-            backend: Backend::Cpu,
-            checkpoint_every: None,
-            stop: None,
-            scene_text: text.into(),
-            scene_file: "<slab>".into(),
-            overwrite: false,
-        };
         let mut log = Log {
             steps: Vec::new(),
             stop_at,
             finished: false,
         };
-        let summary = breakwater::driver::run_observed(&s, &b, &opts, &mut log).unwrap();
+        let summary = run_slab_observed(text, &mut log);
         assert!(log.finished, "the observer's finish was called");
         (log.steps, summary.simulated_time)
     };
@@ -1148,11 +1161,7 @@ fn a_step_observer_sees_every_dem_step_of_a_cosimulation() {
 /// bit for bit (the pulse's schedule handed over, windows on the records), over several records.
 #[test]
 fn the_scenes_own_loads_act_in_a_cosimulation_as_in_the_direct_run() {
-    let cosim =
-        "\n[cosim]\nwindow = 0.01\ngoda = \"wave\"\n[cosim.dem]\nwave = true\nwave_factor = true\n\
-        [[cosim.connect]]\nfrom = \"wave.elevation\"\nto = \"dem.wave_elevation\"\n\
-        [[cosim.connect]]\nfrom = \"wave.peak_pressure\"\nto = \"dem.wave_pressure\"\n\
-        [[cosim.connect]]\nfrom = \"wave.factor\"\nto = \"dem.wave_factor\"\n";
+    let cosim = GODA_PARTNER;
     let time = "[time]\nend = 0.05\noutput_interval = 0.01\n";
     let water = "[water]\ndensity = 1030.0\nlevel = 0.5\n";
     struct Log(Vec<(f64, [f64; 3])>);
@@ -1163,22 +1172,8 @@ fn the_scenes_own_loads_act_in_a_cosimulation_as_in_the_direct_run() {
         }
     }
     let run = |text: &str| {
-        let s = breakwater::scene::parse(text, "<slab>").unwrap();
-        let b = breakwater::setup::build(&s, "<slab>").unwrap();
-        let opts = breakwater::driver::RunOptions {
-            precision: breakwater::driver::Precision::F64,
-            threads: 2,
-            out: None,
-            progress: false,
-            backend: Backend::Cpu,
-            checkpoint_every: None,
-            stop: None,
-            scene_text: text.into(),
-            scene_file: "<slab>".into(),
-            overwrite: false,
-        };
         let mut log = Log(Vec::new());
-        breakwater::driver::run_observed(&s, &b, &opts, &mut log).unwrap();
+        run_slab_observed(text, &mut log);
         log.0
     };
     // With gravity: the buoyancy is rho_w g V of the wet part.
