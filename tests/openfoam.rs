@@ -703,8 +703,15 @@ fn the_blocks_take_the_fluids_field_and_it_matches_openfoams_own_forces() {
     // The block, pushed downstream, gained the momentum of what it was given.
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let (work, _) = common::work_and_dissipated(&summary);
+    let (work, dissipated) = common::work_and_dissipated(&summary);
     assert!(work > 0.0, "the field's work on the block: {work} J");
+    // The books close: with no damping or contacts nothing is dissipated, and the remainder is
+    // the leapfrog's kinetic energy at the half step, F v dt / 2 (46 kN x 0.3 m/s x 4e-5 s / 2
+    // = 0.3 J): within 1e-4 of the work, of either sign.
+    assert!(
+        dissipated.abs() < 1e-4 * work,
+        "work {work} J, remainder {dissipated} J"
+    );
     // The porous layer slows the current where the block stands; with a resistance 1e6 times
     // weaker the current there is the channel's own 1 m/s.
     let slow = velocity[20][0];

@@ -73,6 +73,20 @@ impl SignalSpec {
     }
 }
 
+/// One armour particle a fluid partner's field acts on (`[cosim.dem] armour`), as the DEM
+/// gives it to the partners that make it (`openfoam::armour`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmourParticle {
+    /// Its centre in the DEM's coordinates, z against the DEM's still water level \[m\].
+    pub x: [f64; 3],
+    /// Its radius \[m\].
+    pub radius: f64,
+    /// Its share of its block's volume \[m^3\].
+    pub volume: f64,
+    /// Its block's nominal diameter D_n = V_block^(1/3) \[m\].
+    pub nominal_diameter: f64,
+}
+
 /// An input for one window: its values at the window's start and their rates of change \[per
 /// s\] across it (zero for a held value).
 #[derive(Clone, Debug, PartialEq)]

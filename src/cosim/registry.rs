@@ -44,7 +44,7 @@ pub struct BuildContext<'a> {
     pub wave: Option<&'a WaveLoad>,
     /// The DEM partner's armour particles, where it takes a force per particle
     /// (`[cosim.dem] armour`): their z against the DEM's still water level.
-    pub armour: Option<&'a [crate::cosim::openfoam::armour::ArmourParticle]>,
+    pub armour: Option<&'a [crate::cosim::ArmourParticle]>,
 }
 
 /// A partner model: its key under `[cosim]`, its checks and its build.

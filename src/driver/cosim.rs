@@ -9,9 +9,10 @@
 
 use super::RunError;
 use crate::cosim::dem::{DemPartner, DemWall, DemWave};
-use crate::cosim::openfoam::armour::ArmourParticle;
 use crate::cosim::registry::BuildContext;
-use crate::cosim::{Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared};
+use crate::cosim::{
+    ArmourParticle, Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared,
+};
 use crate::engine::gpu::GpuReal;
 use crate::engine::{Simulator, StepObserver};
 use crate::output::netcdf::{ExchangeSignal, NcWriter};

@@ -21,18 +21,7 @@
 //! (`forces` with `porosity yes`) and -(1 - n) times the volume integral of grad p over the zone
 //! (`volFieldValue`), both scaled from the flume's depth to the slice.
 
-/// One armour particle as the flume sees it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ArmourParticle {
-    /// Its centre in the DEM's coordinates \[m\].
-    pub x: [f64; 3],
-    /// Its radius \[m\].
-    pub radius: f64,
-    /// Its share of its block's volume \[m^3\].
-    pub volume: f64,
-    /// Its block's nominal diameter D_n = V_block^(1/3) \[m\].
-    pub nominal_diameter: f64,
-}
+pub use crate::cosim::ArmourParticle;
 
 /// What the scene asks of the armour zone.
 #[derive(Clone, Debug, PartialEq)]
