@@ -280,6 +280,93 @@ fn the_engine_applies_the_morison_load_of_the_wave() {
     }
 }
 
+/// A load's `start`: before it the wave acts not at all (the water is still: a moving block
+/// feels only the drag of its own motion, and the surface is the still level), after it the
+/// kinematics and the ramp run on the load's own clock t - start; Goda's wall pulse likewise.
+/// Checked on both backends against the CPU's load pass evaluated by hand
+/// (`engine::cpu::loads::applied`) at 300 steps, with the start after that time and before it.
+#[test]
+fn a_wave_load_with_a_start_is_off_before_it_and_runs_on_its_own_clock_after() {
+    let base = plate(-3.0, 2400.0, "")
+        .replace(
+            "position = [0.0, 0.0, -3.0]",
+            "position = [-8.8, 0.0, -3.0]",
+        )
+        .replace("[water]\ndensity = 1025.0\n", "");
+    let with = |start: f64| {
+        base.clone()
+            + &format!(
+                "[morison]\nheight = 4.0\nperiod = 8.0\ndepth = 10.0\nramp = 0.002\ndensity = 1025.0\nwall_x = 300.0\nstart = {start}\n\
+                 [wave]\npulse = \"trapezoid\"\nloading = 0.004\nunloading = 0.0\nstart = {start}\nbodies = [\"plate\"]\n\
+                 [wave.goda]\nhd = 4.0\nt = 8.0\nh = 10.0\nh_prime = 8.0\nd = 6.0\nhc = 3.0\n"
+            )
+    };
+    // The time 300 steps reach (the same for every start: the step is the bonds' limit).
+    let t300 = {
+        let (_, b) = scene(&with(0.0));
+        let mut sim = engine::build::<f64>(&b.model, Backend::Cpu).expect("engine");
+        refresh(&mut *sim, &b);
+        engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(300), None).unwrap();
+        sim.time()
+    };
+    for (start, on) in [(2.0 * t300, false), (0.4 * t300, true)] {
+        let (_, b) = scene(&with(start));
+        for backend in backends() {
+            let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+            refresh(&mut *sim, &b);
+            engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(300), None).unwrap();
+            let active: Vec<&dyn ActiveLoad> = b.loads.iter().map(|l| &**l).collect();
+            let x0: Vec<[f64; 3]> = b.model.particles.iter().map(|p| p.x).collect();
+            let r: Vec<f64> = b.model.particles.iter().map(|p| p.radius).collect();
+            let loads: Vec<_> = active.iter().flat_map(|l| l.loads(&x0, &r)).collect();
+            let t = sim.time();
+            assert!(
+                (t - t300).abs() <= 1e-12 * t300,
+                "{backend:?}: {t} vs {t300}"
+            );
+            let st = sim.state();
+            let applied = sim.applied_forces();
+            let factors = breakwater::engine::cpu::loads::factors(&loads, t);
+            let (mut worst, mut scale, mut wave) = (0.0f64, 0.0f64, 0.0f64);
+            for i in 0..st.x.len() {
+                let f = breakwater::engine::cpu::loads::applied(
+                    &loads, &factors, i, st.x[i], st.v[i], t, [0.0; 3],
+                );
+                // Buoyancy is not in this scene, so what acts is the wave's and the drag.
+                for c in 0..3 {
+                    worst = worst.max((applied[i][c] - f[c]).abs());
+                    scale = scale.max(f[c].abs());
+                }
+                wave += f[0];
+            }
+            // The still water's drag on the sinking plate's own motion (along z) alone before
+            // the start; the wave's flow and Goda's pressure (along x) after it.
+            eprintln!(
+                "{backend:?}: start {start:.3e} s, t = {t:.3e} s, factors {factors:?}, force along x {wave:.4e} N, largest force {scale:.3e} N, difference {:.1e} of it",
+                worst / scale
+            );
+            if on {
+                assert!(factors.iter().all(|f| *f > 0.0), "{factors:?}");
+                assert!(
+                    wave.abs() > 1e3,
+                    "{backend:?}: the wave acts along x: {wave}"
+                );
+            } else {
+                assert!(factors.iter().all(|f| *f == 0.0), "{factors:?}");
+                assert!(
+                    wave.abs() < 1e-9,
+                    "{backend:?}: no wave before the start: {wave}"
+                );
+                assert!(
+                    scale > 0.0,
+                    "{backend:?}: the still water's drag on the moving plate"
+                );
+            }
+            assert!(worst <= 1e-14 * scale, "{backend:?}: {worst} of {scale}");
+        }
+    }
+}
+
 /// The damage curve refuses, before running anything, a height above Miche's breaking limit
 /// for the scene's period and depth (11.57 m for T = 12 s in 15 m), naming the height.
 #[test]

@@ -103,6 +103,7 @@ pub fn bench_load(model: &crate::engine::Model) -> SurfaceLoad {
                 y: vec![0.0, 1.0, 0.0, 0.0],
             },
             period: Some(5.0),
+            start: 0.0,
         },
         area: shadow_areas(&x, &r, &vec![true; x.len()], [0.0, 1.0, 0.0], cell),
         flow: None,

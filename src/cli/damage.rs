@@ -139,12 +139,16 @@ pub fn execute(a: DamageArgs) -> Result<i32> {
                 .install(|| realisation(s, &file, seed, &dir, &opts))
                 .with_context(|| format!("H = {h} m, seed {seed}"))?;
             println!(
-                "H = {h} m, seed {seed}: largest displacement {:.3} m, rocking {:.2} deg, {} of {} blocks cracked, wall {} failed bonds ({:.0} s)",
+                "H = {h} m, seed {seed}: largest displacement {:.3} m, rocking {:.2} deg, {} of {} blocks cracked by the wave ({} dropping onto a block), wall {} failed bonds ({} while a block struck it, {} settling), {} impacts ({:.0} s)",
                 r.blocks.iter().map(|b| b.max_displacement).fold(0.0, f64::max),
                 r.blocks.iter().map(|b| b.rocking_deg).fold(0.0, f64::max),
-                r.blocks.iter().filter(|b| b.failed > 0).count(),
+                r.blocks.iter().filter(|b| b.failed > b.failures_by_cause[4]).count(),
                 r.blocks.len(),
+                r.blocks.iter().filter(|b| b.failures_by_cause[0] > 0).count(),
                 r.wall_failed,
+                r.wall_failed_impact,
+                r.wall_failed_settling,
+                r.impacts.len(),
                 r.seconds.0 + r.seconds.1
             );
             runs.push(r);

@@ -38,7 +38,7 @@ pub struct StudyArgs {
 }
 
 /// The columns of `summary.csv`, one row per realisation and one over all (means).
-pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,peak_wall_moment_Nm,deformable_blocks,steps,energy_dissipated_J,packing_s,run_wall_s";
+pub const SUMMARY_HEADER: &str = "seed,blocks,damaged_blocks,failed_bonds_blocks,broken_bonds_blocks,wall_failed_bonds,wall_broken_bonds,failed_dropping,failed_rocking,failed_hit,failed_wave,split_blocks,max_displacement_m,max_rocking_deg,impacts_block_block,impacts_block_caisson,peak_impact_force_N,peak_wave_force_N,peak_wall_force_N,peak_caisson_reaction_N,peak_wall_moment_Nm,deformable_blocks,steps,energy_dissipated_J,packing_s,run_wall_s,failed_settling,wall_failed_impact,wall_failed_settling,max_settling_displacement_m,wave_start_s";
 
 fn summary_row(r: &Realisation) -> Vec<f64> {
     let sum = |f: &dyn Fn(&crate::studies::breakwater::BlockRecord) -> f64| -> f64 {
@@ -77,6 +77,11 @@ fn summary_row(r: &Realisation) -> Vec<f64> {
         r.energy_dissipated,
         r.seconds.0,
         r.seconds.1,
+        sum(&|b| b.failures_by_cause[4] as f64),
+        r.wall_failed_impact as f64,
+        r.wall_failed_settling as f64,
+        max(&|b| b.settling_displacement),
+        r.wave_start,
     ]
 }
 
@@ -209,6 +214,22 @@ pub fn execute(a: StudyArgs) -> Result<i32> {
             r.impacts.len(),
             dir.display()
         );
+        if r.wave_start > 0.0 {
+            println!(
+                "    settling before the wave (to {:.2} s): blocks moved up to {:.4} m and turned up to {:.3} deg, {} failed bonds in the blocks, {} in the wall; the wave's response below is measured from there",
+                r.wave_start,
+                r.blocks.iter().map(|b| b.settling_displacement).fold(0.0, f64::max),
+                r.blocks.iter().map(|b| b.settling_rotation_deg).fold(0.0, f64::max),
+                r.blocks.iter().map(|b| b.failures_by_cause[4]).sum::<u32>(),
+                r.wall_failed_settling
+            );
+        }
+        if r.wall_failed_impact > 0 {
+            println!(
+                "    the caisson wall: {} of its {} failed bonds failed while a block was striking it",
+                r.wall_failed_impact, r.wall_failed
+            );
+        }
         println!(
             "    the caisson wall's load: peak {:.3} MN along x, peak overturning moment about the heel {:.2} MN m",
             r.peak_wall_force / 1e6,

@@ -224,6 +224,7 @@ impl<'o, T: Real> DemPartner<'o, T> {
                         y: vec![f.value[0], f.at(h)[0]],
                     },
                     period: None,
+                    start: 0.0,
                 },
                 (None, None) => Schedule::steady(),
             };
@@ -265,6 +266,7 @@ impl<'o, T: Real> DemPartner<'o, T> {
                         y: vec![0.0, h],
                     },
                     period: None,
+                    start: 0.0,
                 },
                 area: areas,
                 flow: None,

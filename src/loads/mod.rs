@@ -92,6 +92,11 @@ pub struct Schedule {
     pub table: Table,
     /// Repeat period \[s\] (None: not repeated).
     pub period: Option<f64>,
+    /// When the load begins \[s\]: before it the factor is 0, from it the table (and a flow
+    /// load's wave) is read on the load's own clock, t - `start`. Default 0. (A breakwater's
+    /// blocks settle, deformable, under gravity and buoyancy before the wave's loads start.)
+    #[serde(default)]
+    pub start: f64,
 }
 
 impl Schedule {
@@ -100,13 +105,23 @@ impl Schedule {
         Schedule {
             table: Table::constant(1.0),
             period: None,
+            start: 0.0,
         }
     }
 
-    /// The factor at time `t`.
+    /// The load's own time at time `t`: t - `start` (what a flow load's wave is read at).
+    pub fn local_time(&self, t: f64) -> f64 {
+        t - self.start
+    }
+
+    /// The factor at time `t`: 0 before `start`, then the table on the load's own clock.
     pub fn eval(&self, t: f64) -> f64 {
+        let tl = self.local_time(t);
+        if tl < 0.0 {
+            return 0.0;
+        }
         self.table
-            .eval(schedule_time(t, self.period.unwrap_or(0.0)))
+            .eval(schedule_time(tl, self.period.unwrap_or(0.0)))
     }
 }
 
@@ -144,7 +159,7 @@ pub struct SurfaceLoad {
 /// each particle below the water's surface (`physics::waves`).
 ///
 /// For particle i at x_i with velocity v_i at time t: s = x_i . d (d the wave's horizontal
-/// direction) and z = z_i - `level`; if z is above the elevation eta(s, t) the particle is dry
+/// direction) and z = z_i - `level`; if z is above the elevation f(t) eta(s, t) the particle is dry
 /// and takes nothing. Else the water's velocity u_w = gamma_i f(t) (u d + w e_z) and
 /// acceleration a_w = gamma_i f(t) (du/dt d + dw/dt e_z) at (s, z, t) (gamma_i the particle's
 /// `attenuation`, f(t) the schedule) give the Morison force
@@ -189,7 +204,8 @@ impl FlowTerms {
         let s = x[0] * direction[0] + x[1] * direction[1];
         let z = x[2] - self.level;
         let (eta, k) = self.wave.at(s, z, t);
-        if z > eta {
+        // The surface rises with the kinematics' ramp: still water (eta = 0) before the wave.
+        if z > factor * eta {
             return [0.0; 3];
         }
         let g = self.attenuation[i] * factor;
@@ -463,10 +479,34 @@ mod tests {
                 y: vec![0.0, 1.0, 0.0],
             },
             period: Some(5.0),
+            start: 0.0,
         };
         assert_eq!(s.eval(0.5), 0.5);
         assert!((s.eval(10.5) - 0.5).abs() < 1e-12);
         assert!((s.eval(8.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_schedule_with_a_start_is_off_before_it_and_shifted_after() {
+        let s0 = Schedule {
+            table: Table {
+                x: vec![0.0, 1.0, 5.0],
+                y: vec![0.5, 1.0, 0.0],
+            },
+            period: Some(5.0),
+            start: 0.0,
+        };
+        let s = Schedule {
+            start: 2.0,
+            ..s0.clone()
+        };
+        // Off before the start, even where the table's first value is not 0.
+        assert_eq!(s.eval(1.999), 0.0);
+        assert_eq!(s.eval(-3.0), 0.0);
+        for t in [2.0, 2.5, 3.0, 6.9, 13.25] {
+            assert_eq!(s.eval(t), s0.eval(t - 2.0), "t = {t}");
+        }
+        assert_eq!(s.local_time(2.5), 0.5);
     }
 
     #[test]

@@ -78,6 +78,12 @@ pub struct MorisonSpec {
     /// The time over which the kinematics ramp up from zero \[s\]. Default one period.
     #[serde(default)]
     pub ramp: Option<f64>,
+    /// When the wave begins \[s\]: no force before it, the wave's kinematics and its ramp
+    /// read on the load's own clock t - `start` from then. Default 0. (A breakwater's blocks
+    /// settle before the wave comes; the default's crest then reaches the wall at
+    /// `start` + T/4.)
+    #[serde(default)]
+    pub start: f64,
     /// Names of the bodies the water acts on. Default: every body but a breakwater's caisson
     /// wall (which takes Goda's pressure).
     #[serde(default)]
@@ -138,6 +144,12 @@ impl MorisonSpec {
             return Err((
                 "direction".into(),
                 "must be a horizontal, non-zero vector ([x, y, 0])".into(),
+            ));
+        }
+        if !(self.start.is_finite() && self.start >= 0.0) {
+            return Err((
+                "start".into(),
+                format!("must be zero or a positive time (got {})", self.start),
             ));
         }
         if let Some(r) = self.ramp {
@@ -244,6 +256,7 @@ impl MorisonLoad {
                     y: vec![0.0, 1.0],
                 },
                 period: None,
+                start: spec.start,
             },
             cell: spec.cell.unwrap_or(0.25 * r_min),
         })
@@ -331,6 +344,8 @@ mod tests {
         assert_eq!(bad(&|m| m.direction = [1.0, 0.0, 0.5]), "direction");
         assert_eq!(bad(&|m| m.period = 0.0), "period");
         assert_eq!(bad(&|m| m.ramp = Some(-1.0)), "ramp");
+        assert_eq!(bad(&|m| m.start = -0.5), "start");
+        assert_eq!(bad(&|m| m.start = f64::NAN), "start");
         // Miche: 0.142 L tanh kh = 11.57 m for T = 12 s in 15 m.
         assert_eq!(bad(&|m| m.height = 12.0), "height");
     }

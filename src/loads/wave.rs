@@ -92,6 +92,10 @@ pub struct WaveSpec {
     /// 8.86 MN of Goda's 13.68 MN (VALIDATION.md).
     #[serde(default)]
     pub armour_shields_wall: bool,
+    /// When the pulse begins \[s\]: no pressure before it, the pulse's cycles counted from
+    /// it. Default 0. (A breakwater's blocks settle before the wave comes.)
+    #[serde(default)]
+    pub start: f64,
 }
 
 fn plus_x() -> [f64; 3] {
@@ -118,6 +122,7 @@ impl Default for WaveSpec {
             bodies: None,
             cell: None,
             armour_factor: 1.0,
+            start: 0.0,
             armour_shields_wall: false,
         }
     }
@@ -135,6 +140,12 @@ impl WaveSpec {
             }
         };
         pos("loading", self.loading)?;
+        if !(self.start.is_finite() && self.start >= 0.0) {
+            return Err((
+                "start".into(),
+                format!("must be zero or a positive time, got {}", self.start),
+            ));
+        }
         if !(self.unloading.is_finite() && self.unloading >= 0.0) {
             return Err((
                 "unloading".into(),
@@ -193,7 +204,10 @@ impl WaveSpec {
 
     /// The pulse as a periodic schedule.
     pub fn schedule(&self) -> Schedule {
-        pulse_schedule(self.pulse, self.loading, self.unloading, self.rise)
+        Schedule {
+            start: self.start,
+            ..pulse_schedule(self.pulse, self.loading, self.unloading, self.rise)
+        }
     }
 }
 
@@ -232,6 +246,7 @@ pub fn pulse_schedule(pulse: Pulse, loading: f64, unloading: f64, rise: Option<f
     Schedule {
         table: Table { x, y },
         period: Some(period),
+        start: 0.0,
     }
 }
 

@@ -14,7 +14,15 @@
 //! A damaged block's cause: each sample where its failed bonds grow is put down to the impact
 //! it is in with the largest force now: with the caisson wall, "rocking against the caisson";
 //! with a block below it (lower centre of mass) while it moves down, "dropping onto a block";
-//! with another block otherwise, "hit by a block"; with no impact open, "under the wave load".
+//! with another block otherwise, "hit by a block"; with no impact open, "under the wave load";
+//! before the wave's loads start (`[wave]`'s and `[morison]`'s `start`), "settling before the
+//! wave". The caisson wall's failed bonds are put down likewise: while a block's impact on it
+//! is open ("rocking against the caisson", Fig. 11), before the wave (settling), or else to the
+//! wave's load.
+//!
+//! The settling apart from the wave's response: a block's displacement, rotation and rocking
+//! are measured from its pose when the wave's loads start; its motion from the packed start
+//! until then is its settling, reported apart (`settling_displacement_m`, ...).
 
 use super::pack::{pack, PackOptions, PackResult};
 use crate::driver::{run_observed, RunError, RunOptions, StepObserver};
@@ -33,11 +41,12 @@ pub const IMPACT_SPEED: f64 = 0.05;
 pub const SERIES_INTERVAL: f64 = 0.01;
 
 /// Causes of a block's failures (see the module doc).
-pub const CAUSES: [&str; 4] = [
+pub const CAUSES: [&str; 5] = [
     "dropping onto a block",
     "rocking against the caisson",
     "hit by a block",
     "under the wave load",
+    "settling before the wave",
 ];
 
 /// One impact.
@@ -66,17 +75,23 @@ pub struct BlockRecord {
     pub failed: u32,
     /// Broken bonds at the end.
     pub broken: u32,
-    /// Largest displacement of the centre of mass from the packed start \[m\].
+    /// Largest displacement of the centre of mass from its place when the wave's loads start
+    /// (the packed start where they start at once) \[m\].
     pub max_displacement: f64,
-    /// Largest rotation from the packed orientation \[deg\].
+    /// Largest rotation from its orientation when the wave's loads start \[deg\].
     pub max_rotation_deg: f64,
     /// Rocking amplitude: half the range of the rotation about the breakwater's axis (y)
-    /// \[deg\].
+    /// under the wave \[deg\].
     pub rocking_deg: f64,
+    /// Largest displacement from the packed start before the wave's loads start: the
+    /// settling \[m\].
+    pub settling_displacement: f64,
+    /// Largest rotation from the packed start before the wave's loads start \[deg\].
+    pub settling_rotation_deg: f64,
     /// Impacts it took part in.
     pub impacts: u32,
     /// Failed bonds put down to each cause ([`CAUSES`]).
-    pub failures_by_cause: [u32; 4],
+    pub failures_by_cause: [u32; 5],
     /// The cause with the most failures (empty if none failed).
     pub how: String,
     /// When it turned deformable \[s\]: 0 for a block deformable from the start, the release
@@ -125,6 +140,13 @@ pub struct Realisation {
     pub wall_failed: u32,
     /// Broken bonds in the wall.
     pub wall_broken: u32,
+    /// Of the wall's failed bonds, those that failed while a block's impact on it was open
+    /// (a block rocking or thrown against it, Fig. 11).
+    pub wall_failed_impact: u32,
+    /// Of the wall's failed bonds, those that failed before the wave's loads started.
+    pub wall_failed_settling: u32,
+    /// When the wave's loads start \[s\] (the earliest `start` of `[wave]` and `[morison]`).
+    pub wave_start: f64,
     /// Impacts.
     pub impacts: Vec<Impact>,
     /// Time series.
@@ -177,6 +199,15 @@ struct Observer {
     split: Vec<String>,
     /// Per body: its clump (rigid or rigid until loaded), if any.
     clump_of_body: Vec<Option<usize>>,
+    /// When the wave's loads start \[s\].
+    wave_start: f64,
+    /// The bodies when the wave's loads started (the reference of the wave's response).
+    settled: Option<Vec<crate::engine::BlockState>>,
+    /// The wall's failed bonds at the last sample, and those put down to impacts and to the
+    /// settling.
+    wall_last_failed: u32,
+    wall_failed_impact: u32,
+    wall_failed_settling: u32,
 }
 
 impl Observer {
@@ -225,6 +256,27 @@ impl Observer {
             }
         }
         let releases = sim.clump_releases();
+        let waved = t + 1e-12 >= self.wave_start;
+        if waved && self.settled.is_none() {
+            self.settled = Some(blocks.clone());
+        }
+        let reference = self.settled.clone().unwrap_or_else(|| start.clone());
+        // The wall's new failures: before the wave, during a block's impact on it, or else.
+        let wall_now = blocks[self.wall].failed;
+        let wall_grew = wall_now.saturating_sub(self.wall_last_failed);
+        if wall_grew > 0 {
+            let w = self.wall as u32;
+            if !waved {
+                self.wall_failed_settling += wall_grew;
+            } else if self
+                .open
+                .iter()
+                .any(|(&(a, b), e)| e.impact.is_some() && (a == w || b == w))
+            {
+                self.wall_failed_impact += wall_grew;
+            }
+        }
+        self.wall_last_failed = wall_now;
         // Per block: motion, rocking, damage and its cause.
         for (k, b) in blocks.iter().enumerate() {
             self.records[k].deformable_from = match self.clump_of_body[k] {
@@ -236,14 +288,14 @@ impl Observer {
             if !self.is_block[k] {
                 continue;
             }
-            let s0 = &start[k];
+            // From the pose when the wave started (the packed start before it).
+            let s0 = &reference[k];
             let d = (0..3)
                 .map(|c| (b.centroid[c] - s0.centroid[c]).powi(2))
                 .sum::<f64>()
                 .sqrt();
             let r = &mut self.records[k];
-            r.max_displacement = r.max_displacement.max(d);
-            // Rotation from the packed start: q q0^-1 (both from the block's built frame).
+            // Rotation from the reference: q q0^-1 (both from the block's built frame).
             let q0 = s0.orientation;
             let q0i = [q0[0], -q0[1], -q0[2], -q0[3]];
             let q = crate::real::quat_mul(b.orientation, q0i);
@@ -251,12 +303,18 @@ impl Observer {
             let angle = (rv[0] * rv[0] + rv[1] * rv[1] + rv[2] * rv[2])
                 .sqrt()
                 .to_degrees();
-            r.max_rotation_deg = r.max_rotation_deg.max(angle);
-            let ry = rv[1].to_degrees();
-            let (lo, hi) = &mut self.rot_y[k];
-            *lo = lo.min(ry);
-            *hi = hi.max(ry);
-            r.rocking_deg = 0.5 * (*hi - *lo);
+            if waved {
+                r.max_displacement = r.max_displacement.max(d);
+                r.max_rotation_deg = r.max_rotation_deg.max(angle);
+                let ry = rv[1].to_degrees();
+                let (lo, hi) = &mut self.rot_y[k];
+                *lo = lo.min(ry);
+                *hi = hi.max(ry);
+                r.rocking_deg = 0.5 * (*hi - *lo);
+            } else {
+                r.settling_displacement = r.settling_displacement.max(d);
+                r.settling_rotation_deg = r.settling_rotation_deg.max(angle);
+            }
             let grew = b.failed.saturating_sub(self.last_failed[k]);
             if grew > 0 {
                 // The open impact with the largest force now.
@@ -272,6 +330,7 @@ impl Observer {
                     }
                 }
                 let cause = match best {
+                    _ if !waved => 4,
                     Some((_, o)) if o == self.wall => 1,
                     Some((_, o)) => {
                         let moving_down = b.centroid[2] < self.last_z[k];
@@ -413,6 +472,25 @@ pub fn unexpanded(s: &Scene) -> Scene {
     s
 }
 
+/// When the scene's wave loads start \[s\]: the earliest `start` of its `[wave]` and
+/// `[morison]` tables (0 without either: everything from the start is the response).
+pub fn wave_start(s: &Scene) -> f64 {
+    let starts: Vec<f64> = s
+        .loads
+        .iter()
+        .filter(|t| {
+            [crate::loads::wave::TABLE, crate::loads::morison::TABLE].contains(&t.model.table())
+        })
+        .map(|t| {
+            t.value
+                .get("start")
+                .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                .unwrap_or(0.0)
+        })
+        .collect();
+    starts.into_iter().reduce(f64::min).unwrap_or(0.0)
+}
+
 /// The caisson's landward heel (x, 0, z): `caisson_width` (default: the Goda wave's B, else
 /// Goda's default) behind the wall's seaward face (at x = 0), on the mound's top.
 fn heel_of(s: &Scene) -> [f64; 3] {
@@ -541,6 +619,11 @@ pub fn realisation(
                     .position(|c| c.first as usize == b.first_particle && b.particles > 0)
             })
             .collect(),
+        wave_start: wave_start(&s),
+        settled: None,
+        wall_last_failed: 0,
+        wall_failed_impact: 0,
+        wall_failed_settling: 0,
     };
     let t1 = std::time::Instant::now();
     let summary = run_observed(&s, &built, &opts, &mut obs)?;
@@ -559,7 +642,7 @@ pub fn realisation(
                 .iter()
                 .enumerate()
                 .max_by_key(|(_, n)| **n)
-                .expect("four");
+                .expect("five");
             r.how = if *n > 0 {
                 CAUSES[k].into()
             } else {
@@ -576,6 +659,9 @@ pub fn realisation(
         packed_at_rest: packed.at_rest,
         wall_failed: wall_rec.failed,
         wall_broken: wall_rec.broken,
+        wall_failed_impact: obs.wall_failed_impact,
+        wall_failed_settling: obs.wall_failed_settling,
+        wave_start: obs.wave_start,
         peak_wave_force: obs
             .series
             .iter()
@@ -645,10 +731,10 @@ fn write_realisation(dir: &Path, r: &Realisation) -> Result<(), (String, std::io
         "blocks.csv",
         csv_of(
             &r.blocks,
-            "block,failed_bonds,broken_bonds,max_displacement_m,max_rotation_deg,rocking_deg,impacts,failed_dropping,failed_rocking,failed_hit,failed_wave,how,deformable_from_s",
+            "block,failed_bonds,broken_bonds,max_displacement_m,max_rotation_deg,rocking_deg,impacts,failed_dropping,failed_rocking,failed_hit,failed_wave,how,deformable_from_s,failed_settling,settling_displacement_m,settling_rotation_deg",
             |b| {
                 format!(
-                    "{},{},{},{:.4},{:.3},{:.3},{},{},{},{},{},{},{}",
+                    "{},{},{},{:.4},{:.3},{:.3},{},{},{},{},{},{},{},{},{:.4},{:.3}",
                     b.name,
                     b.failed,
                     b.broken,
@@ -661,7 +747,10 @@ fn write_realisation(dir: &Path, r: &Realisation) -> Result<(), (String, std::io
                     b.failures_by_cause[2],
                     b.failures_by_cause[3],
                     b.how,
-                    b.deformable_from.map_or(String::new(), |t| format!("{t:.5}"))
+                    b.deformable_from.map_or(String::new(), |t| format!("{t:.5}")),
+                    b.failures_by_cause[4],
+                    b.settling_displacement,
+                    b.settling_rotation_deg
                 )
             },
         ),

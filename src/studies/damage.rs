@@ -7,10 +7,15 @@
 //! - **rock**: their rotation about the breakwater's axis swings over at least
 //!   `2 rocking_deg` (half its range at least `rocking_deg`, default 0.5 degrees);
 //! - are **displaced**: their centre moved at least `displaced_dn` D_n (default 0.1 D_n);
-//! - are **cracked**: at least one failed bond;
+//! - are **cracked**: at least one bond failed under the wave (not in the settling before it);
 //! - are **broken**: split into two or more pieces of at least 10 % of their particles;
 //!
-//! and the caisson wall's failed bonds (mean) and the share of realisations where it cracked.
+//! and the caisson wall's failed bonds under the wave (mean) and the share of realisations where
+//! it cracked. The paper's section 5 phenomena, counted as `studies::breakwater` puts failures
+//! down to their causes: the share of blocks that **drop onto another and crack** (Fig. 10) and
+//! the share of realisations in which **the wall cracks while a block strikes it** (a block
+//! rocking or thrown against it, Fig. 11), and the impacts per realisation (block on block,
+//! block on the wall).
 //! On the axis, the stability number N_s = H / (Delta D_n) with Delta = rho_c / rho_w - 1 and
 //! D_n = V^(1/3) the block's nominal diameter (Hudson; van der Meer).
 
@@ -58,6 +63,14 @@ pub struct HeightRow {
     pub wall_failed_bonds: f64,
     /// Share of realisations in which the wall cracked.
     pub wall_cracked: f64,
+    /// Share of blocks with bonds failed while dropping onto a block (Fig. 10).
+    pub dropping: f64,
+    /// Share of realisations in which the wall's bonds failed while a block struck it (Fig. 11).
+    pub wall_cracked_by_block: f64,
+    /// Impacts of a block on a block per realisation, mean.
+    pub block_impacts: f64,
+    /// Impacts of a block on the caisson wall per realisation, mean.
+    pub wall_impacts: f64,
     /// The largest block displacement, mean over the realisations \[m\].
     pub max_displacement: f64,
     /// The largest rocking amplitude, mean over the realisations \[deg\].
@@ -104,8 +117,12 @@ pub struct Outcome<'a> {
     pub blocks: &'a [BlockRecord],
     /// Blocks that split.
     pub split: usize,
-    /// The wall's failed bonds.
+    /// The wall's failed bonds under the wave (not those of the settling before it).
     pub wall_failed: u32,
+    /// Of them, those that failed while a block struck the wall.
+    pub wall_failed_impact: u32,
+    /// Impacts block on block, and block on the wall.
+    pub impacts: (usize, usize),
 }
 
 impl<'a> From<&'a Realisation> for Outcome<'a> {
@@ -113,7 +130,12 @@ impl<'a> From<&'a Realisation> for Outcome<'a> {
         Outcome {
             blocks: &r.blocks,
             split: r.split_blocks.len(),
-            wall_failed: r.wall_failed,
+            wall_failed: r.wall_failed - r.wall_failed_settling,
+            wall_failed_impact: r.wall_failed_impact,
+            impacts: (
+                r.impacts.iter().filter(|i| !i.against_caisson).count(),
+                r.impacts.iter().filter(|i| i.against_caisson).count(),
+            ),
         }
     }
 }
@@ -145,24 +167,29 @@ pub fn height_row(
         blocks: blocks.len(),
         rocking: share(&|b| b.rocking_deg >= th.rocking_deg),
         displaced: share(&|b| b.max_displacement >= th.displaced_dn * dn),
-        cracked: share(&|b| b.failed > 0),
+        // Cracked by the wave: failures of the settling before it are not the wave's.
+        cracked: share(&|b| b.failed > b.failures_by_cause[4]),
         broken: split as f64 / n,
         wall_failed_bonds: runs.iter().map(|r| r.wall_failed as f64).sum::<f64>() / m,
         wall_cracked: runs.iter().filter(|r| r.wall_failed > 0).count() as f64 / m,
+        dropping: share(&|b| b.failures_by_cause[0] > 0),
+        wall_cracked_by_block: runs.iter().filter(|r| r.wall_failed_impact > 0).count() as f64 / m,
+        block_impacts: runs.iter().map(|r| r.impacts.0 as f64).sum::<f64>() / m,
+        wall_impacts: runs.iter().map(|r| r.impacts.1 as f64).sum::<f64>() / m,
         max_displacement: mean_max(&|b| b.max_displacement),
         max_rocking_deg: mean_max(&|b| b.rocking_deg),
     }
 }
 
 /// The columns of `damage_curve.csv`.
-pub const CSV_HEADER: &str = "height_m,stability_number,realisations,blocks,rocking_share,displaced_share,cracked_share,broken_share,wall_failed_bonds_mean,wall_cracked_share,max_displacement_m_mean,max_rocking_deg_mean";
+pub const CSV_HEADER: &str = "height_m,stability_number,realisations,blocks,rocking_share,displaced_share,cracked_share,broken_share,wall_failed_bonds_mean,wall_cracked_share,max_displacement_m_mean,max_rocking_deg_mean,dropping_share,wall_cracked_by_block_share,block_impacts_mean,wall_impacts_mean";
 
 /// The curve as CSV.
 pub fn csv(rows: &[HeightRow]) -> String {
     let mut s = format!("{CSV_HEADER}\n");
     for r in rows {
         s.push_str(&format!(
-            "{:.3},{:.4},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.4},{:.5},{:.4}\n",
+            "{:.3},{:.4},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.4},{:.5},{:.4},{:.4},{:.4},{:.2},{:.2}\n",
             r.height,
             r.stability_number,
             r.realisations,
@@ -174,7 +201,11 @@ pub fn csv(rows: &[HeightRow]) -> String {
             r.wall_failed_bonds,
             r.wall_cracked,
             r.max_displacement,
-            r.max_rocking_deg
+            r.max_rocking_deg,
+            r.dropping,
+            r.wall_cracked_by_block,
+            r.block_impacts,
+            r.wall_impacts
         ));
     }
     s
@@ -195,6 +226,14 @@ pub fn plot(path: &std::path::Path, rows: &[HeightRow], title: &str) -> Result<(
             (
                 "wall cracked (share of runs)".into(),
                 line(&|r| r.wall_cracked),
+            ),
+            (
+                "dropped onto a block and cracked".into(),
+                line(&|r| r.dropping),
+            ),
+            (
+                "wall cracked by a block (share of runs)".into(),
+                line(&|r| r.wall_cracked_by_block),
             ),
         ],
         title,
@@ -217,6 +256,13 @@ mod tests {
         }
     }
 
+    fn dropped(failed: u32, settling: u32) -> BlockRecord {
+        let mut b = block(0.0, 0.0, failed + settling);
+        b.failures_by_cause[0] = failed;
+        b.failures_by_cause[4] = settling;
+        b
+    }
+
     #[test]
     fn the_classes_count_blocks_over_their_thresholds() {
         // Two realisations of three blocks, D_n = 3 m (displaced from 0.3 m).
@@ -227,11 +273,15 @@ mod tests {
                 blocks: &a,
                 split: 0,
                 wall_failed: 0,
+                wall_failed_impact: 0,
+                impacts: (1, 0),
             },
             Outcome {
                 blocks: &b,
                 split: 1,
                 wall_failed: 7,
+                wall_failed_impact: 3,
+                impacts: (4, 1),
             },
         ];
         let r = height_row(8.0, 2.0, &runs, 3.0, Thresholds::default());
@@ -243,7 +293,27 @@ mod tests {
         assert_eq!((r.wall_failed_bonds, r.wall_cracked), (3.5, 0.5));
         assert_eq!(r.max_displacement, (0.31 + 1.0) / 2.0);
         assert_eq!(r.max_rocking_deg, (0.6 + 2.0) / 2.0);
+        assert_eq!((r.dropping, r.wall_cracked_by_block), (0.0, 0.5));
+        assert_eq!((r.block_impacts, r.wall_impacts), (2.5, 0.5));
         assert_eq!(csv(&[r]).lines().count(), 2);
+    }
+
+    #[test]
+    fn a_crack_of_the_settling_is_not_the_waves_and_a_drop_is_counted() {
+        // One block cracked only while settling, one dropped onto another and cracked, one
+        // intact: one of three cracked by the wave, one of three dropping.
+        let a = [dropped(0, 2), dropped(5, 1), block(0.0, 0.0, 0)];
+        let runs = [Outcome {
+            blocks: &a,
+            split: 0,
+            wall_failed: 0,
+            wall_failed_impact: 0,
+            impacts: (0, 0),
+        }];
+        let r = height_row(8.0, 2.0, &runs, 3.0, Thresholds::default());
+        assert_eq!(r.cracked, 1.0 / 3.0);
+        assert_eq!(r.dropping, 1.0 / 3.0);
+        assert_eq!(r.wall_cracked, 0.0);
     }
 
     #[test]

@@ -44,7 +44,7 @@ pub fn applied<T: Real>(
                         i,
                         x.map(|c| c.f64()),
                         v.map(|c| c.f64()),
-                        t,
+                        l.schedule.local_time(t),
                     );
                     s = add(s, f.map(T::c));
                 }

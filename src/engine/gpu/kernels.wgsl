@@ -963,9 +963,10 @@ fn schedule_time(t: real, period: real) -> real {
 
 // loads::FlowTerms::force: the linear wave before its wall (physics::waves::LinearWave's
 // elevation and kinematics) and the Morison force (physics::waves::morison_force) at one
-// particle; `gam` is the attenuation times the schedule's factor. Constants at ldat[q..q + 11]:
+// particle; `fac` is the schedule's factor (the surface rises with it), `gam` the attenuation
+// times it, `t` the load's own time. Constants at ldat[q..q + 11]:
 // a, k, omega, h, R, x_w, level, rho, C_D, C_M, 1 / sinh(kh).
-fn flow_force(q: u32, dir: vec3<real>, gam: real, area: real, vol: real, x: vec3<real>, v: vec3<real>, t: real) -> vec3<real> {
+fn flow_force(q: u32, dir: vec3<real>, fac: real, gam: real, area: real, vol: real, x: vec3<real>, v: vec3<real>, t: real) -> vec3<real> {
     let amp = ldat[q];
     let k = ldat[q + 1u];
     let om = ldat[q + 2u];
@@ -975,7 +976,7 @@ fn flow_force(q: u32, dir: vec3<real>, gam: real, area: real, vol: real, x: vec3
     let z = x.z - ldat[q + 6u];
     let sci = sin_cos_r(om * t - k * xi);
     let scr = sin_cos_r(om * t + k * xi);
-    if (z > amp * (sci.x + r * scr.x)) {
+    if (z > fac * amp * (sci.x + r * scr.x)) {
         return vec3<real>(real(0.0), real(0.0), real(0.0));
     }
     let zz = clamp(z, -h, real(0.0));
@@ -1008,25 +1009,30 @@ fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
         let o = u32(ldat[1u + l]);
         let np = u32(ldat[o + 3u]);
         let ns = u32(ldat[o + 4u]);
+        // The load's own clock (loads::Schedule::local_time): off before its start.
+        let tl = t - ldat[o + 6u];
         if (np == 0u) {
             // A flow load (loads::FlowTerms): the schedule, 11 constants, then per particle.
-            let sched = o + 6u;
+            let sched = o + 7u;
             let q = sched + 2u * ns;
             let base = q + 11u;
             let a = ldat[base + i];
             let vol = ldat[base + n + i];
             if (a > real(0.0) || vol > real(0.0)) {
-                let factor = table_eval(sched, ns, schedule_time(t, ldat[o + 5u]));
+                var factor = real(0.0);
+                if (tl >= real(0.0)) {
+                    factor = table_eval(sched, ns, schedule_time(tl, ldat[o + 5u]));
+                }
                 let dir = vec3<real>(ldat[o], ldat[o + 1u], ldat[o + 2u]);
-                f = f + flow_force(q, dir, factor * ldat[base + 2u * n + i], a, vol, pos3(i), vel3(i), t);
+                f = f + flow_force(q, dir, factor, factor * ldat[base + 2u * n + i], a, vol, pos3(i), vel3(i), tl);
             }
             continue;
         }
-        let prof = o + 6u;
+        let prof = o + 7u;
         let sched = prof + 2u * np;
         let a = ldat[sched + 2u * ns + i];
-        if (a > real(0.0)) {
-            let factor = table_eval(sched, ns, schedule_time(t, ldat[o + 5u]));
+        if (a > real(0.0) && tl >= real(0.0)) {
+            let factor = table_eval(sched, ns, schedule_time(tl, ldat[o + 5u]));
             let mag = factor * table_eval(prof, np, z) * a;
             f = f + vec3<real>(ldat[o], ldat[o + 1u], ldat[o + 2u]) * mag;
         }

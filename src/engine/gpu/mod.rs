@@ -247,6 +247,7 @@ fn load_data<T: GpuReal>(loads: &[SurfaceLoad], n: usize) -> Result<Vec<T>, Engi
             d.push(0.0);
             d.push(l.schedule.table.x.len() as f64);
             d.push(l.schedule.period.unwrap_or(0.0));
+            d.push(l.schedule.start);
             d.extend_from_slice(&l.schedule.table.x);
             d.extend_from_slice(&l.schedule.table.y);
             let w = &f.wave;
@@ -271,6 +272,7 @@ fn load_data<T: GpuReal>(loads: &[SurfaceLoad], n: usize) -> Result<Vec<T>, Engi
         d.push(l.profile.x.len() as f64);
         d.push(l.schedule.table.x.len() as f64);
         d.push(l.schedule.period.unwrap_or(0.0));
+        d.push(l.schedule.start);
         for t in [&l.profile, &l.schedule.table] {
             d.extend_from_slice(&t.x);
             d.extend_from_slice(&t.y);
