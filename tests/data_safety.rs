@@ -1190,3 +1190,32 @@ fn an_edited_checkpoint_is_refused_by_its_content_hash() {
     assert!(o.status.success(), "{}", err(&o));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `pack` stopped by SIGINT (found when the default grew to fifteen blocks and a packing
+/// outlasted the hostile-input test's timeout: it was killed by the signal): it finishes its
+/// window, writes nothing, says so and exits 130.
+#[test]
+fn sigint_stops_a_packing_without_writing_a_state() {
+    let d = tmp("pack-sigint");
+    let scene = d.join("default.toml");
+    std::fs::write(&scene, breakwater::scene::DEFAULT_SCENE).unwrap();
+    let out = d.join("packed.json");
+    let child = spawn(&[
+        "pack",
+        scene.to_str().unwrap(),
+        "--max-time",
+        "1e300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", err(&o));
+    assert!(
+        err(&o).contains("interrupted") && err(&o).contains("nothing written"),
+        "{}",
+        err(&o)
+    );
+    assert!(!out.exists(), "a state was written");
+}

@@ -312,6 +312,7 @@ fn a_periodic_schedule_switches_the_load_on_and_off_inside_the_window() {
             y: vec![1.0, 1.0, 0.0, 0.0],
         },
         period: Some(4e-3),
+        start: 0.0,
     };
     for be in backends() {
         let mut sim = engine::build::<f64>(&m, be).unwrap();
@@ -471,6 +472,7 @@ fn the_energy_balance_remainder_stays_non_negative_over_a_long_loaded_run() {
                 y: vec![0.0, 1.0, 0.0, 0.0],
             },
             period: Some(1e-2),
+            start: 0.0,
         },
         area: shadow_areas(&x, &r, &vec![true; x.len()], [1.0, 0.0, 0.0], r[0] / 10.0),
         flow: None,

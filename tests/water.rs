@@ -328,13 +328,13 @@ fn a_wave_load_with_a_start_is_off_before_it_and_runs_on_its_own_clock_after() {
             let applied = sim.applied_forces();
             let factors = breakwater::engine::cpu::loads::factors(&loads, t);
             let (mut worst, mut scale, mut wave) = (0.0f64, 0.0f64, 0.0f64);
-            for i in 0..st.x.len() {
+            for (i, got) in applied.iter().enumerate() {
                 let f = breakwater::engine::cpu::loads::applied(
                     &loads, &factors, i, st.x[i], st.v[i], t, [0.0; 3],
                 );
                 // Buoyancy is not in this scene, so what acts is the wave's and the drag.
                 for c in 0..3 {
-                    worst = worst.max((applied[i][c] - f[c]).abs());
+                    worst = worst.max((got[c] - f[c]).abs());
                     scale = scale.max(f[c].abs());
                 }
                 wave += f[0];

@@ -1,7 +1,7 @@
 //! `breakwater pack`: settles a breakwater's blocks and writes the packed state.
 
 use super::worker_threads;
-use crate::studies::pack::{pack, PackOptions};
+use crate::studies::pack::{pack_or_stop, PackOptions, INTERRUPTED};
 use anyhow::{anyhow, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -68,18 +68,26 @@ pub fn execute(args: PackArgs) -> Result<i32> {
         .build()
         .expect("thread pool");
     let start = std::time::Instant::now();
-    let r = pool
-        .install(|| {
-            pack(
-                &s,
-                &file,
-                PackOptions {
-                    max_time,
-                    ..PackOptions::default()
-                },
-            )
-        })
-        .map_err(|e| anyhow!("{file}: {e}"))?;
+    // SIGINT / SIGTERM: stop after the current window, write nothing, exit 130.
+    let stop = super::stop_on_signals()?;
+    let r = match pool.install(|| {
+        pack_or_stop(
+            &s,
+            &file,
+            PackOptions {
+                max_time,
+                ..PackOptions::default()
+            },
+            Some(&stop),
+        )
+    }) {
+        Ok(r) => r,
+        Err(e) if e.starts_with(INTERRUPTED) => {
+            eprintln!("{file}: {e}; nothing written");
+            return Ok(130);
+        }
+        Err(e) => return Err(anyhow!("{file}: {e}")),
+    };
     let json = serde_json::to_vec_pretty(&r.state).expect("serialises");
     crate::output::csv::write_atomic(&out, &json)
         .with_context(|| format!("writing {}", out.display()))?;

@@ -79,6 +79,20 @@ pub fn packing_scene(s: &Scene) -> Result<Scene, String> {
 /// Packs a breakwater scene's blocks on the CPU in f64 (deterministic: the same scene and seed
 /// give the same packed state bit for bit).
 pub fn pack(s: &Scene, file: &str, opts: PackOptions) -> Result<PackResult, String> {
+    pack_or_stop(s, file, opts, None)
+}
+
+/// The message of a packing stopped by `stop` (SIGINT, SIGTERM).
+pub const INTERRUPTED: &str = "interrupted";
+
+/// [`pack`], checking `stop` after every window of `opts.window` simulated seconds: once it is
+/// set, the packing ends with the error [`INTERRUPTED`] and no state.
+pub fn pack_or_stop(
+    s: &Scene,
+    file: &str,
+    opts: PackOptions,
+    stop: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<PackResult, String> {
     let scene = packing_scene(s)?;
     let built = crate::setup::build(&scene, file).map_err(|e| e.to_string())?;
     let mut sim = engine::build::<f64>(&built.model, Backend::Cpu).map_err(|e| e.to_string())?;
@@ -120,6 +134,12 @@ pub fn pack(s: &Scene, file: &str, opts: PackOptions) -> Result<PackResult, Stri
             *t = (*t + opts.window).min(until);
             engine::advance_uninterrupted(&mut **sim, engine::Until::Time(*t), None)
                 .map_err(|e: EngineError| e.to_string())?;
+            if stop.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+                return Err(format!(
+                    "{INTERRUPTED} at {:.2} s simulated of the packing",
+                    *t
+                ));
+            }
             *specific = sim.energy().map_err(|e| e.to_string())?.kinetic / block_mass;
             // The blocks start at rest in the air: the first half second is never "at rest".
             if *t - start >= 0.5 && *specific < opts.rest_energy {
