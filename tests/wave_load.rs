@@ -347,7 +347,7 @@ fn the_caisson_wall_takes_godas_force_through_the_armour() {
         let load = w.surface_load(&x, &r);
         let wall = b.bodies.iter().find(|body| body.name == WALL).unwrap();
         let on_wall: f64 = (wall.first_particle..wall.first_particle + wall.particles)
-            .map(|i| load.force(3.0, x[i][2], load.area[i])[0])
+            .map(|i| load.force(load.schedule.start + 3.0, x[i][2], load.area[i])[0])
             .sum();
         let width = 9.0;
         let hand = w.pressure.fh * width;
