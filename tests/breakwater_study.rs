@@ -261,3 +261,90 @@ fn pack_writes_a_state_that_a_scene_loads() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--max-time must be a positive"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The settling apart from the wave's response: with the wave's loads starting at 0.03 s, the
+/// blocks' motion before it is reported as the settling and is the motion of the same
+/// realisation without any wave (the control) over the same time; the response columns start
+/// from the pose at 0.03 s, and the summary names the start.
+#[test]
+fn the_settling_before_the_wave_is_reported_apart_and_is_the_controls_motion() {
+    let dir = std::env::temp_dir().join(format!("bw-settle-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |name: &str, text: String| {
+        let file = dir.join(format!("{name}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = dir.join(name);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_breakwater"))
+            .args([
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(["--seed", "11", "--threads", "2"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let blocks = std::fs::read_to_string(out.join("realisation_seed11/blocks.csv")).unwrap();
+        let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+        (
+            blocks,
+            summary,
+            String::from_utf8_lossy(&o.stdout).to_string(),
+        )
+    };
+    let column = |csv: &str, name: &str| -> Vec<f64> {
+        let mut lines = csv.lines();
+        let k = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
+        lines
+            .filter(|l| !l.starts_with("mean"))
+            .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+            .collect()
+    };
+    // A short pulse (20 ms) that would move the blocks at once if it acted before its start.
+    let started = scene(0.06).replace(
+        "[wave]\n",
+        "[wave]\nstart = 0.03\nloading = 0.02\nunloading = 0.0\n",
+    );
+    let (blocks, summary, stdout) = run("started", started);
+    // The control: no wave, to the wave's start.
+    let control = scene(0.03)
+        .replace("[wave]\n", "")
+        .replace("[wave.goda]", "[unused]");
+    let control = control.split("[unused]").next().unwrap().to_string();
+    let (_, control_summary, _) = run("control", control);
+    assert_eq!(column(&summary, "wave_start_s"), vec![0.03], "{summary}");
+    assert!(
+        stdout.contains("settling before the wave (to 0.03 s)"),
+        "{stdout}"
+    );
+    // To 1e-6 m (summary.csv's digits): the largest settling against the control's largest
+    // motion to the same time. Measured 2026-12-24: 9.7e-5 and 9.6e-5 m (the control's steps
+    // land on its end at 0.03 s, the started run's go on: its last settling sample is 0.5 ms
+    // earlier).
+    let settling = column(&summary, "max_settling_displacement_m")[0];
+    let still = column(&control_summary, "max_displacement_m")[0];
+    let moved = column(&summary, "max_displacement_m")[0];
+    eprintln!("settling {settling:.6} m, the control's {still:.6} m, under the wave {moved:.6} m");
+    assert!(settling > 0.0, "the blocks settle");
+    assert!(
+        (settling - still).abs() <= 2e-6,
+        "settling {settling} vs the control's {still}: the wave acted before its start?"
+    );
+    // The pulse acts from its start: the response is the wave's, not the settling's.
+    assert!(
+        moved > 10.0 * settling,
+        "under the wave {moved} vs settling {settling}"
+    );
+    // Per block, the settling columns are there and at most the largest.
+    for d in column(&blocks, "settling_displacement_m") {
+        assert!(d <= settling + 1e-4, "{d}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -20,6 +20,22 @@ fn refresh(sim: &mut dyn Simulator<f64>, b: &breakwater::setup::Built) {
     breakwater::driver::refresh_loads(sim, &active).unwrap();
 }
 
+/// The scene's engine on `backend` after `steps` steps, and its loads as built from the
+/// model's start (the exposure the engine applies: `refresh` at the start).
+fn stepped(
+    b: &breakwater::setup::Built,
+    backend: Backend,
+    steps: u64,
+) -> (Box<dyn Simulator<f64>>, Vec<breakwater::loads::SurfaceLoad>) {
+    let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
+    refresh(&mut *sim, b);
+    engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(steps), None).unwrap();
+    let x0: Vec<[f64; 3]> = b.model.particles.iter().map(|p| p.x).collect();
+    let r: Vec<f64> = b.model.particles.iter().map(|p| p.radius).collect();
+    let loads = b.loads.iter().flat_map(|l| l.loads(&x0, &r)).collect();
+    (sim, loads)
+}
+
 fn backends() -> Vec<Backend> {
     let mut b = vec![Backend::Cpu];
     if common::gpu_available(true) {
@@ -242,13 +258,8 @@ fn the_engine_applies_the_morison_load_of_the_wave() {
         + "[morison]\nheight = 4.0\nperiod = 8.0\ndepth = 10.0\nramp = 0.001\ndensity = 1025.0\nwall_x = 300.0\n";
     let (_, b) = scene(&text);
     for backend in backends() {
-        let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
-        refresh(&mut *sim, &b);
-        engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(300), None).unwrap();
-        let active: Vec<&dyn ActiveLoad> = b.loads.iter().map(|l| &**l).collect();
-        let x0: Vec<[f64; 3]> = b.model.particles.iter().map(|p| p.x).collect();
-        let r: Vec<f64> = b.model.particles.iter().map(|p| p.radius).collect();
-        let load = active[0].loads(&x0, &r).remove(0);
+        let (sim, mut loads) = stepped(&b, backend, 300);
+        let load = loads.remove(0);
         let flow = load.flow.as_ref().expect("a flow load");
         let t = sim.time();
         let st = sim.state();
@@ -302,23 +313,11 @@ fn a_wave_load_with_a_start_is_off_before_it_and_runs_on_its_own_clock_after() {
             )
     };
     // The time 300 steps reach (the same for every start: the step is the bonds' limit).
-    let t300 = {
-        let (_, b) = scene(&with(0.0));
-        let mut sim = engine::build::<f64>(&b.model, Backend::Cpu).expect("engine");
-        refresh(&mut *sim, &b);
-        engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(300), None).unwrap();
-        sim.time()
-    };
+    let t300 = stepped(&scene(&with(0.0)).1, Backend::Cpu, 300).0.time();
     for (start, on) in [(2.0 * t300, false), (0.4 * t300, true)] {
         let (_, b) = scene(&with(start));
         for backend in backends() {
-            let mut sim = engine::build::<f64>(&b.model, backend).expect("engine");
-            refresh(&mut *sim, &b);
-            engine::advance_uninterrupted(&mut *sim, engine::Until::Steps(300), None).unwrap();
-            let active: Vec<&dyn ActiveLoad> = b.loads.iter().map(|l| &**l).collect();
-            let x0: Vec<[f64; 3]> = b.model.particles.iter().map(|p| p.x).collect();
-            let r: Vec<f64> = b.model.particles.iter().map(|p| p.radius).collect();
-            let loads: Vec<_> = active.iter().flat_map(|l| l.loads(&x0, &r)).collect();
+            let (sim, loads) = stepped(&b, backend, 300);
             let t = sim.time();
             assert!(
                 (t - t300).abs() <= 1e-12 * t300,

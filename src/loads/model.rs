@@ -93,6 +93,20 @@ pub fn complete_as<S: serde::de::DeserializeOwned + serde::Serialize>(
     toml::Value::try_from(spec_of::<S>(&table)?).map_err(|e| (String::new(), e.to_string()))
 }
 
+/// The scene's table `name` among its load tables, read as `S`, if it has one (for what
+/// reads a load's table beyond its load: a breakwater's default heights, the co-simulation's
+/// DEM partner, the study's wave start).
+pub fn table_spec<S: serde::de::DeserializeOwned>(
+    tables: &[LoadTable],
+    name: &str,
+) -> Result<Option<S>, String> {
+    tables
+        .iter()
+        .find(|t| t.model.table() == name)
+        .map(|t| spec_of(&t.value).map_err(|(_, m)| m))
+        .transpose()
+}
+
 /// A load model built for a scene: the engine's loads it applies at given positions.
 pub trait ActiveLoad: Send + Sync {
     /// The scene table it was built from (`"wave"`).

@@ -197,6 +197,11 @@ impl MorisonSpec {
     }
 }
 
+/// The scene's `[morison]` table among its load tables, if it has one.
+pub fn spec(tables: &[super::model::LoadTable]) -> Result<Option<MorisonSpec>, String> {
+    super::model::table_spec(tables, TABLE)
+}
+
 /// The Morison load built for a scene.
 #[derive(Clone, Debug)]
 pub struct MorisonLoad {

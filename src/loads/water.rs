@@ -49,11 +49,7 @@ pub struct WaterSpec {
 
 /// The scene's `[water]` table, if it has one.
 pub fn spec(tables: &[super::model::LoadTable]) -> Result<Option<WaterSpec>, String> {
-    tables
-        .iter()
-        .find(|t| t.model.table() == TABLE)
-        .map(|t| super::model::spec_of(&t.value).map_err(|(_, m)| m))
-        .transpose()
+    super::model::table_spec(tables, TABLE)
 }
 
 fn sea_water() -> f64 {

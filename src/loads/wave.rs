@@ -390,11 +390,7 @@ impl ActiveLoad for WaveLoad {
 /// The scene's `[wave]` table among its load tables, if it has one: for what reads the Goda
 /// wave beyond its load (a breakwater's default heights, the co-simulation's DEM partner).
 pub fn spec(tables: &[LoadTable]) -> Result<Option<WaveSpec>, String> {
-    tables
-        .iter()
-        .find(|t| t.model.table() == TABLE)
-        .map(|t| spec_of(&t.value).map_err(|(_, m)| m))
-        .transpose()
+    super::model::table_spec(tables, TABLE)
 }
 
 /// The scene's wave load made for its particles, if it has a `[wave]` table (what the run

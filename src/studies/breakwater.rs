@@ -260,7 +260,7 @@ impl Observer {
         if waved && self.settled.is_none() {
             self.settled = Some(blocks.clone());
         }
-        let reference = self.settled.clone().unwrap_or_else(|| start.clone());
+        let reference: &[crate::engine::BlockState] = self.settled.as_deref().unwrap_or(&start);
         // The wall's new failures: before the wave, during a block's impact on it, or else.
         let wall_now = blocks[self.wall].failed;
         let wall_grew = wall_now.saturating_sub(self.wall_last_failed);
@@ -475,20 +475,19 @@ pub fn unexpanded(s: &Scene) -> Scene {
 /// When the scene's wave loads start \[s\]: the earliest `start` of its `[wave]` and
 /// `[morison]` tables (0 without either: everything from the start is the response).
 pub fn wave_start(s: &Scene) -> f64 {
-    let starts: Vec<f64> = s
-        .loads
-        .iter()
-        .filter(|t| {
-            [crate::loads::wave::TABLE, crate::loads::morison::TABLE].contains(&t.model.table())
-        })
-        .map(|t| {
-            t.value
-                .get("start")
-                .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
-                .unwrap_or(0.0)
-        })
-        .collect();
-    starts.into_iter().reduce(f64::min).unwrap_or(0.0)
+    // The tables were checked when the scene was read.
+    let goda = crate::loads::wave::spec(&s.loads)
+        .ok()
+        .flatten()
+        .map(|w| w.start);
+    let flow = crate::loads::morison::spec(&s.loads)
+        .ok()
+        .flatten()
+        .map(|m| m.start);
+    match (goda, flow) {
+        (Some(a), Some(b)) => a.min(b),
+        (a, b) => a.or(b).unwrap_or(0.0),
+    }
 }
 
 /// The caisson's landward heel (x, 0, z): `caisson_width` (default: the Goda wave's B, else
