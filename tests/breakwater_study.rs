@@ -282,7 +282,8 @@ fn the_settling_before_the_wave_is_reported_apart_and_is_the_controls_motion() {
                 "--out",
                 out.to_str().unwrap(),
             ])
-            .args(["--seed", "11", "--threads", "2"])
+            // One thread each: the two runs go at once (the results do not depend on it).
+            .args(["--seed", "11", "--threads", "1"])
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -312,13 +313,16 @@ fn the_settling_before_the_wave_is_reported_apart_and_is_the_controls_motion() {
         "[wave]\n",
         "[wave]\nstart = 0.03\nloading = 0.02\nunloading = 0.0\n",
     );
-    let (blocks, summary, stdout) = run("started", started);
     // The control: no wave, to the wave's start.
     let control = scene(0.03)
         .replace("[wave]\n", "")
         .replace("[wave.goda]", "[unused]");
     let control = control.split("[unused]").next().unwrap().to_string();
-    let (_, control_summary, _) = run("control", control);
+    let ((blocks, summary, stdout), (_, control_summary, _)) = std::thread::scope(|sc| {
+        let a = sc.spawn(|| run("started", started));
+        let b = sc.spawn(|| run("control", control));
+        (a.join().unwrap(), b.join().unwrap())
+    });
     assert_eq!(column(&summary, "wave_start_s"), vec![0.03], "{summary}");
     assert!(
         stdout.contains("settling before the wave (to 0.03 s)"),
