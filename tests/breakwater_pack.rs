@@ -120,3 +120,33 @@ fn packing_is_deterministic_and_comes_to_rest() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The default's packed state of seed 5 starts a run (found 2026-12-24: seed 5 packs a block 1.4 % of its radius into a side wall, wedged there by the compaction, and
+/// the realisation's scene was refused as a body penetrating the plane; a plane now allows
+/// the settled overlap of a particle and its mirror image, as between two blocks).
+#[test]
+fn the_defaults_packed_state_of_seed_5_starts_its_run() {
+    let s = breakwater::scene::parse(breakwater::scene::DEFAULT_SCENE, "<default>").unwrap();
+    let seed = 5;
+    let mut raw: breakwater::scene::Scene =
+        toml::from_str(breakwater::scene::DEFAULT_SCENE).unwrap();
+    raw.seed = seed;
+    raw.loads = s.loads.clone();
+    breakwater::scene::expand_breakwater(&mut raw, "<default>").unwrap();
+    let r = pack(&raw, "<default>", PackOptions::default()).unwrap();
+    assert!(r.at_rest, "seed {seed}");
+    let dir = std::env::temp_dir().join(format!("bw-pack5-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("packed.json"),
+        serde_json::to_vec(&r.state).unwrap(),
+    )
+    .unwrap();
+    let text = breakwater::scene::DEFAULT_SCENE
+        .replace("seed = 1", &format!("seed = {seed}"))
+        .replace("[breakwater]\n", "[breakwater]\npacked = \"packed.json\"\n");
+    std::fs::write(dir.join("scene.toml"), text).unwrap();
+    let scene = breakwater::scene::load(&dir.join("scene.toml")).expect("the scene loads");
+    breakwater::setup::build(&scene, "scene.toml").expect("its packed state starts a run");
+    std::fs::remove_dir_all(&dir).ok();
+}
