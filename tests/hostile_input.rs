@@ -187,8 +187,14 @@ fn every_numeric_argument_of_every_command_is_refused_or_run_without_a_panic() {
         "5",
     ];
     let packed = d.join("packed.json").display().to_string();
-    let breakwater_scene = d.join("default.toml");
-    std::fs::write(&breakwater_scene, breakwater::scene::DEFAULT_SCENE).unwrap();
+    // A breakwater scene: the six-block heap (the default's fifteen blocks pack in twice the
+    // time, and any breakwater does for the arguments' checks).
+    let breakwater_scene = d.join("default_heap.toml");
+    std::fs::write(
+        &breakwater_scene,
+        include_str!("../cases/default_heap.toml"),
+    )
+    .unwrap();
     let bw_scene = breakwater_scene.display().to_string();
     // (base command, its numeric flags); a base with "OUT" gets a fresh folder per case.
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
