@@ -26,8 +26,9 @@ enum Command {
     /// shares of blocks rocking, displaced, cracked and broken and the wall's damage against
     /// the stability number H / (Delta D_n); writes DIR/damage_curve.csv and .png.
     DamageCurve(cli::damage::DamageArgs),
-    /// Settles a breakwater scene's blocks as rigid clumps and writes the packed state (the
-    /// blocks' poses) that `run` starts from with `breakwater.packed`.
+    /// Settles a breakwater scene's blocks as rigid clumps (in the scene's water, if it has
+    /// `[water]`) and writes the packed state (the blocks' poses) that `run` starts from with
+    /// `breakwater.packed`.
     Pack(cli::pack::PackArgs),
     /// Checks a scene file and reports its bodies without running it.
     Check {

@@ -121,11 +121,16 @@ fn packing_is_deterministic_and_comes_to_rest() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The default's packed state of seed 5 starts a run (found 2026-12-24: seed 5 packs a block 1.4 % of its radius into a side wall, wedged there by the compaction, and
-/// the realisation's scene was refused as a body penetrating the plane; a plane now allows
-/// the settled overlap of a particle and its mirror image, as between two blocks).
+/// The default's packed state of seed 5 starts a run, at rest in its water. Found
+/// 2026-12-24: (1) seed 5 packed a block 1.4 % of its radius into a side wall, wedged there by
+/// the compaction, and the realisation's scene was refused as a body penetrating the plane (a
+/// plane now allows the settled overlap of a particle and its mirror image, as between two
+/// blocks); (2) the packing had no water: the blocks came to rest under their dry weight, and
+/// the run's buoyancy unloaded their contacts at once. Packed in the water they stand in, the
+/// blocks (kept rigid here, the rigid-body time step) start at rest under the run's loads
+/// (buoyancy; the wave starts after 1 s).
 #[test]
-fn the_defaults_packed_state_of_seed_5_starts_its_run() {
+fn the_defaults_packed_state_of_seed_5_starts_its_run_at_rest_in_its_water() {
     let s = breakwater::scene::parse(breakwater::scene::DEFAULT_SCENE, "<default>").unwrap();
     let seed = 5;
     let mut raw: breakwater::scene::Scene =
@@ -134,7 +139,11 @@ fn the_defaults_packed_state_of_seed_5_starts_its_run() {
     raw.loads = s.loads.clone();
     breakwater::scene::expand_breakwater(&mut raw, "<default>").unwrap();
     let r = pack(&raw, "<default>", PackOptions::default()).unwrap();
-    assert!(r.at_rest, "seed {seed}");
+    assert!(
+        r.at_rest,
+        "seed {seed}: not at rest after {:.2} s, {:.3e} J/kg",
+        r.state.time, r.specific_kinetic
+    );
     let dir = std::env::temp_dir().join(format!("bw-pack5-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
@@ -145,8 +154,64 @@ fn the_defaults_packed_state_of_seed_5_starts_its_run() {
     let text = breakwater::scene::DEFAULT_SCENE
         .replace("seed = 1", &format!("seed = {seed}"))
         .replace("[breakwater]\n", "[breakwater]\npacked = \"packed.json\"\n");
-    std::fs::write(dir.join("scene.toml"), text).unwrap();
+    std::fs::write(dir.join("scene.toml"), &text).unwrap();
     let scene = breakwater::scene::load(&dir.join("scene.toml")).expect("the scene loads");
     breakwater::setup::build(&scene, "scene.toml").expect("its packed state starts a run");
+
+    // At rest in the water: the same packed state, the blocks rigid (the rigid-body time step;
+    // their bonds would add only their elastic settling), under the run's loads.
+    std::fs::write(
+        dir.join("rigid.toml"),
+        text.replace("[breakwater]\n", "[breakwater]\nrigid_blocks = true\n"),
+    )
+    .unwrap();
+    let scene = breakwater::scene::load(&dir.join("rigid.toml")).expect("the scene loads");
+    let built = breakwater::setup::build(&scene, "rigid.toml").unwrap();
+    let mut sim = engine::build::<f64>(&built.model, Backend::Cpu).unwrap();
+    let loads: Vec<&dyn breakwater::loads::model::ActiveLoad> =
+        built.loads.iter().map(|l| &**l).collect();
+    breakwater::driver::refresh_loads(&mut *sim, &loads).unwrap();
+    let x0: Vec<[f64; 3]> = sim.state().x.to_vec();
+    let mass: f64 = built
+        .bodies
+        .iter()
+        .filter(|b| b.name.starts_with("block_"))
+        .map(|b| b.mass)
+        .sum();
+    // The kinetic energy 5 ms in: packed dry, the buoyancy unloads the contacts at once and the
+    // blocks jump (5.4e-3 J/kg); packed wet, 1.7e-4 J/kg (2026-12-24).
+    sim.advance_to(0.005).unwrap();
+    let ke = sim.energy().unwrap().kinetic / mass;
+    sim.advance_to(0.5).unwrap();
+    let moved = built
+        .bodies
+        .iter()
+        .filter(|b| b.name.starts_with("block_"))
+        .map(|b| {
+            let n = b.particles as f64;
+            let centre = |x: &[[f64; 3]]| {
+                let mut c = [0.0; 3];
+                for p in &x[b.first_particle..b.first_particle + b.particles] {
+                    for k in 0..3 {
+                        c[k] += p[k] / n;
+                    }
+                }
+                c
+            };
+            let (a, c) = (centre(&sim.state().x), centre(&x0));
+            (0..3).map(|k| (a[k] - c[k]).powi(2)).sum::<f64>().sqrt()
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "seed {seed}: kinetic energy {ke:.2e} J/kg at 5 ms, largest block displacement \
+         {moved:.3e} m in 0.5 s from the packed state"
+    );
+    // Stated bounds: 1e-3 J/kg at 5 ms (packed dry 5.4e-3) and 5 mm in 0.5 s (packed dry
+    // 10.5 mm, packed wet 3.9 mm: the packing's rest allows an rms speed of 1.4 cm/s).
+    assert!(ke < 1e-3, "seed {seed}: {ke:.2e} J/kg at 5 ms");
+    assert!(
+        moved < 5e-3,
+        "seed {seed}: a block moved {moved:.3e} m in 0.5 s"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -17,7 +17,7 @@ pub struct PackArgs {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Largest simulated packing time [s].
-    #[arg(long, default_value_t = 8.0)]
+    #[arg(long, default_value_t = 20.0)]
     pub max_time: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]

@@ -3,7 +3,8 @@
 //! caisson wall and the side walls, until they are at rest. Two phases: first a horizontal
 //! push toward the caisson of `compaction` g on every block (above the friction limit, so the
 //! blocks slide and pile against the wall, as a crane places them against it), until at rest;
-//! then gravity alone, until at rest again. The settled poses are the packed
+//! then gravity alone, until at rest again; both in the scene's water where it has `[water]`
+//! (its buoyancy, so that the packed state is at rest under the run's loads). The settled poses are the packed
 //! state that `run` starts from (with the blocks deformable, their bonds unstressed in the
 //! settled configuration, which is exact for a rigid body).
 
@@ -14,7 +15,10 @@ use crate::scene::Scene;
 /// How a packing ends.
 #[derive(Clone, Copy, Debug)]
 pub struct PackOptions {
-    /// Largest simulated time \[s\].
+    /// Largest simulated time \[s\] (the compaction phase takes at most half of it). 20 s:
+    /// blocks in water settle under their submerged weight (0.55 of the dry one for concrete
+    /// of 2300 kg/m^3 in sea water), more slowly; seeds 3 and 5 of the default came to rest
+    /// only after 7.7 and 12.2 s.
     pub max_time: f64,
     /// At rest when the blocks' kinetic energy per unit mass is below this \[J/kg\] (1e-4:
     /// an rms speed of 1.4 cm/s).
@@ -31,7 +35,7 @@ pub struct PackOptions {
 impl Default for PackOptions {
     fn default() -> Self {
         PackOptions {
-            max_time: 8.0,
+            max_time: 20.0,
             rest_energy: 1e-4,
             window: 0.05,
             hold: 0.5,
@@ -54,14 +58,18 @@ pub struct PackResult {
 }
 
 /// The packing scene of a breakwater scene: blocks rigid, the wall fixed, no wave, no bonds,
-/// no packed state.
+/// no packed state; the scene's water (`[water]`, its buoyancy) kept, since the blocks are
+/// placed in the water they then stand in: packed dry, they wedge under their dry weight and,
+/// when the run starts, the buoyancy unloads their contacts by 44 % below the water level and
+/// turns the blocks cut by the surface, and wedged blocks slide before the wave comes.
 pub fn packing_scene(s: &Scene) -> Result<Scene, String> {
     if s.breakwater.is_none() {
         return Err("the scene has no [breakwater] table: there are no blocks to pack".into());
     }
     let mut p = s.clone();
     p.packed_file = None;
-    p.loads.clear();
+    p.loads
+        .retain(|l| l.model.table() == crate::loads::water::TABLE);
     p.effects.gravity = true;
     p.effects.contacts = true;
     p.effects.bonds = BondMode::None;
@@ -96,6 +104,10 @@ pub fn pack_or_stop(
     let scene = packing_scene(s)?;
     let built = crate::setup::build(&scene, file).map_err(|e| e.to_string())?;
     let mut sim = engine::build::<f64>(&built.model, Backend::Cpu).map_err(|e| e.to_string())?;
+    // The water's buoyancy (the only load the packing scene keeps).
+    let water: Vec<&dyn crate::loads::model::ActiveLoad> =
+        built.loads.iter().map(|l| &**l).collect();
+    crate::driver::refresh_loads(&mut *sim, &water).map_err(|e| e.to_string())?;
     let blocks: Vec<(String, std::ops::Range<usize>)> = built
         .bodies
         .iter()
