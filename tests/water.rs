@@ -252,10 +252,29 @@ fn the_default_breakwaters_blocks_below_the_water_level_carry_it() {
 /// drag area still take the inertia term.
 #[test]
 fn the_engine_applies_the_morison_load_of_the_wave() {
+    morison_applied("wall_x = 300.0\n");
+}
+
+/// The same with the stream function's kinematics (`theory = "stream_function"`), the wave
+/// alone and reflected by a wall 8.8 m away (the surface's clamp and the reflected phase).
+#[test]
+fn the_engine_applies_the_stream_function_morison_load_of_the_wave() {
+    morison_applied("wall_x = 300.0\ntheory = \"stream_function\"\n");
+    morison_applied("wall_x = 0.0\ntheory = \"stream_function\"\ncurrent = \"eulerian\"\n");
+}
+
+/// The engine's Morison force on a plate 3 m under water against `FlowTerms::force` at the
+/// engine's positions and velocities after 300 steps, on each backend; `extra` are more
+/// `[morison]` keys.
+fn morison_applied(extra: &str) {
     let text = plate(-3.0, 2400.0, "")
-        .replace("position = [0.0, 0.0, -3.0]", "position = [-8.8, 0.0, -3.0]")
+        .replace(
+            "position = [0.0, 0.0, -3.0]",
+            "position = [-8.8, 0.0, -3.0]",
+        )
         .replace("[water]\ndensity = 1025.0\n", "")
-        + "[morison]\nheight = 4.0\nperiod = 8.0\ndepth = 10.0\nramp = 0.001\ndensity = 1025.0\nwall_x = 300.0\n";
+        + "[morison]\nheight = 4.0\nperiod = 8.0\ndepth = 10.0\nramp = 0.001\ndensity = 1025.0\n"
+        + extra;
     let (_, b) = scene(&text);
     for backend in backends() {
         let (sim, mut loads) = stepped(&b, backend, 300);
@@ -280,13 +299,14 @@ fn the_engine_applies_the_morison_load_of_the_wave() {
             }
         }
         eprintln!(
-            "{backend:?}: t = {t:.4e} s, total force {total:?} N, largest difference {:.2e} of the largest force {scale:.3e} N, {inertia_only} particles with inertia only",
+            "{extra:?} {backend:?}: t = {t:.4e} s, total force {total:?} N, largest difference {:.2e} of the largest force {scale:.3e} N, {inertia_only} particles with inertia only",
             worst / scale
         );
         assert!(scale > 1.0, "{backend:?}: the wave acts");
         assert!(inertia_only > 0, "{backend:?}");
         // Measured 2026-12-23: 0 on the CPU (the same function); on lavapipe 3.7e-16 (9.8e-16
-        // with the wall at 0); a GPU with fused multiply-adds may differ in the last bits.
+        // with the wall at 0); the stream function's (2026-12-24) 3.0e-15 alone and 3.8e-16 reflected; a GPU with fused
+        // multiply-adds may differ in the last bits.
         assert!(worst <= 1e-14 * scale, "{backend:?}: {worst} of {scale}");
     }
 }

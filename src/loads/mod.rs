@@ -168,8 +168,13 @@ pub struct SurfaceLoad {
 /// (sin, cos and exp in software in f64).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FlowTerms {
-    /// The wave (its `wall_x` along `direction`).
+    /// The wave (its `wall_x` along `direction`): its linear kinematics unless `stream` is
+    /// set.
     pub wave: crate::physics::waves::LinearWave,
+    /// The same wave by stream function theory (`[morison] theory = "stream_function"`):
+    /// where set, its elevation and kinematics are used instead of the linear wave's.
+    #[serde(default)]
+    pub stream: Option<crate::physics::stream_function::StreamFunctionWave>,
     /// The still water level's z \[m\].
     pub level: f64,
     /// Water density \[kg/m^3\].
@@ -203,7 +208,10 @@ impl FlowTerms {
     ) -> [f64; 3] {
         let s = x[0] * direction[0] + x[1] * direction[1];
         let z = x[2] - self.level;
-        let (eta, k) = self.wave.at(s, z, t);
+        let (eta, k) = match &self.stream {
+            Some(w) => w.at(s, z, t),
+            None => self.wave.at(s, z, t),
+        };
         // The surface rises with the kinematics' ramp: still water (eta = 0) before the wave.
         if z > factor * eta {
             return [0.0; 3];

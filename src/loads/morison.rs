@@ -1,9 +1,11 @@
 //! The `[morison]` table: the wave's flow on the blocks, from wave kinematics (a load model
 //! next to Goda's wall pressure; Goda stays for the caisson's face).
 //!
-//! A linear wave of height H and period T in depth h runs along `direction` to the caisson's
-//! wall at `wall_x` and is reflected with coefficient R (1: a standing wave;
-//! `physics::waves::LinearWave`, with Miche's breaking limit refused). Each particle of the
+//! A wave of height H and period T in depth h runs along `direction` to the caisson's wall at
+//! `wall_x` and is reflected with coefficient R (1: a standing wave): by linear theory
+//! (`physics::waves::LinearWave`, with Miche's breaking limit refused; `theory = "linear"`, the
+//! table's default) or by stream function theory (`physics::stream_function`, refused above the
+//! highest wave of its length; `theory = "stream_function"`, the built-in default scene's). Each particle of the
 //! loaded bodies below the water's surface eta takes the Morison force of the water's velocity
 //! and acceleration where it stands ([`super::FlowTerms`]): drag 0.5 rho C_D A_i |u_r| u_r on
 //! the velocity relative to the particle and inertia rho C_M V_i a. The engine evaluates it in
@@ -22,8 +24,8 @@
 //!   the flow inside the armour layer is slower than the free stream (a porous layer's
 //!   Darcy-Forchheimer resistance); 1 (the default) is the free stream, an upper bound.
 //! - The added mass on the block's own acceleration, (C_M - 1) rho V dv/dt, is left out; the
-//!   hydrostatic buoyancy is `[water]`'s; the kinematics above the still water level are those
-//!   at it; the wave starts from still water through a linear ramp of its kinematics over
+//!   hydrostatic buoyancy is `[water]`'s; linear theory's kinematics above the still water
+//!   level are those at it (the stream function's reach its surface); the wave starts from still water through a linear ramp of its kinematics over
 //!   `ramp` seconds (default one period).
 
 use super::model::{
@@ -84,6 +86,20 @@ pub struct MorisonSpec {
     /// `start` + T/4.)
     #[serde(default)]
     pub start: f64,
+    /// The wave theory of the kinematics: "linear" (Airy; the default) or "stream_function"
+    /// (Fenton's Fourier approximation, `physics::stream_function`: the nonlinear wave that
+    /// fits the depth and the height, for waves beyond linear theory's range, Ursell number
+    /// above about 26).
+    #[serde(default)]
+    pub theory: Theory,
+    /// Fourier terms of the stream function solution (4..=40). Default 24 (the surface a
+    /// streamline between its points to 0.4 % of c for the default's wave).
+    #[serde(default = "terms")]
+    pub terms: usize,
+    /// The stream function wave's mean current: "mass_transport" (no mean volume flux: the
+    /// basin is closed by the wall, the default) or "eulerian" (no mean current at a point).
+    #[serde(default = "mass_transport")]
+    pub current: crate::physics::stream_function::Current,
     /// Names of the bodies the water acts on. Default: every body but a breakwater's caisson
     /// wall (which takes Goda's pressure).
     #[serde(default)]
@@ -93,6 +109,23 @@ pub struct MorisonSpec {
     pub cell: Option<f64>,
 }
 
+/// The wave theory of the Morison load's kinematics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Theory {
+    /// Linear (Airy) theory, `physics::waves::LinearWave`.
+    #[default]
+    Linear,
+    /// Stream function theory, `physics::stream_function::StreamFunctionWave`.
+    StreamFunction,
+}
+
+fn terms() -> usize {
+    24
+}
+fn mass_transport() -> crate::physics::stream_function::Current {
+    crate::physics::stream_function::Current::MassTransport
+}
 fn ten() -> f64 {
     10.0
 }
@@ -165,7 +198,37 @@ impl MorisonSpec {
                 ));
             }
         }
-        self.wave(g).map(|_| ())
+        self.wave(g)?;
+        self.stream(g).map(|_| ())
+    }
+
+    /// The stream function wave where `theory` asks for it (its wall along the normalised
+    /// direction). Errors name the key.
+    pub fn stream(
+        &self,
+        g: f64,
+    ) -> Result<Option<crate::physics::stream_function::StreamFunctionWave>, TableError> {
+        if self.theory != Theory::StreamFunction {
+            return Ok(None);
+        }
+        if !(4..=40).contains(&self.terms) {
+            return Err((
+                "terms".into(),
+                format!("must lie within 4..=40 (got {})", self.terms),
+            ));
+        }
+        crate::physics::stream_function::StreamFunctionWave::new(
+            self.height,
+            self.period,
+            self.depth,
+            self.reflection,
+            self.wall_x,
+            g,
+            self.terms,
+            self.current,
+        )
+        .map(Some)
+        .map_err(|m| ("height".into(), m))
     }
 
     /// The wave (its wall along the normalised direction). Errors name the key.
@@ -224,7 +287,9 @@ impl MorisonLoad {
         let g_mag = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
         // Wave kinematics need gravity; a scene without it still gets the earth's for the
         // dispersion relation (the wave is the sea's, not the model's).
-        let wave = spec.wave(if g_mag > 0.0 { g_mag } else { 9.81 })?;
+        let g_wave = if g_mag > 0.0 { g_mag } else { 9.81 };
+        let wave = spec.wave(g_wave)?;
+        let stream = spec.stream(g_wave)?;
         let n = ctx.radius.len();
         let loaded = ctx.acted_on(spec.bodies.as_deref(), false);
         let r_min = (0..n)
@@ -242,6 +307,7 @@ impl MorisonLoad {
         Ok(MorisonLoad {
             terms: FlowTerms {
                 wave,
+                stream,
                 level: spec.level,
                 rho: spec.density,
                 c_d: spec.c_d,
@@ -353,5 +419,24 @@ mod tests {
         assert_eq!(bad(&|m| m.start = f64::NAN), "start");
         // Miche: 0.142 L tanh kh = 11.57 m for T = 12 s in 15 m.
         assert_eq!(bad(&|m| m.height = 12.0), "height");
+        // The stream function's highest wave of the length is lower: 10.62 m.
+        assert_eq!(
+            bad(&|m| {
+                m.theory = Theory::StreamFunction;
+                m.height = 10.8;
+            }),
+            "height"
+        );
+        assert_eq!(
+            bad(&|m| {
+                m.theory = Theory::StreamFunction;
+                m.terms = 2;
+            }),
+            "terms"
+        );
+        let mut m = spec();
+        m.theory = Theory::StreamFunction;
+        assert!(m.check(9.81).is_ok());
+        assert!(m.stream(9.81).unwrap().is_some());
     }
 }

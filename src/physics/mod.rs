@@ -9,4 +9,5 @@ pub mod contact;
 pub mod goda;
 pub mod lattice;
 pub mod rate;
+pub mod stream_function;
 pub mod waves;

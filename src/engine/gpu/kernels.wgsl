@@ -961,11 +961,67 @@ fn schedule_time(t: real, period: real) -> real {
     return t;
 }
 
-// loads::FlowTerms::force: the linear wave before its wall (physics::waves::LinearWave's
-// elevation and kinematics) and the Morison force (physics::waves::morison_force) at one
-// particle; `fac` is the schedule's factor (the surface rises with it), `gam` the attenuation
-// times it, `t` the load's own time. Constants at ldat[q..q + 11]:
-// a, k, omega, h, R, x_w, level, rho, C_D, C_M, 1 / sinh(kh).
+// physics::stream_function::StreamFunctionWave::elevation_at: sum E_j cos(j th), E_j at
+// ldat[q + 13 + nt + j - 1], cos(j th) by the recurrence of the CPU.
+fn stream_eta(q: u32, nt: u32, th: real) -> real {
+    let sc1 = sin_cos_r(th);
+    var sj = real(0.0);
+    var cj = real(1.0);
+    var eta = real(0.0);
+    for (var j = 0u; j < nt; j++) {
+        let sn = sj * sc1.y + cj * sc1.x;
+        cj = cj * sc1.y - sj * sc1.x;
+        sj = sn;
+        eta = eta + ldat[q + 13u + nt + j] * cj;
+    }
+    return eta;
+}
+
+// physics::stream_function::StreamFunctionWave::kinematics_under: (u, w, du/dt, dw/dt) at
+// phase th, height z over the level, under the surface `surf`; v_j at ldat[q + 13 + j - 1],
+// the mean current at ldat[q + 12].
+fn stream_kin(q: u32, nt: u32, th: real, z: real, surf: real) -> vec4<real> {
+    let k = ldat[q + 1u];
+    let om = ldat[q + 2u];
+    let h = ldat[q + 3u];
+    let y = max(min(z, surf) + h, real(0.0));
+    let e1 = exp_r(k * (y - h));
+    let f1 = exp_r(-k * (y + h));
+    let g1 = exp_r(real(-2.0) * k * h);
+    let sc1 = sin_cos_r(th);
+    var ej = real(1.0);
+    var fj = real(1.0);
+    var gj = real(1.0);
+    var sj = real(0.0);
+    var cj = real(1.0);
+    var out = vec4<real>(ldat[q + 12u], real(0.0), real(0.0), real(0.0));
+    for (var jm = 0u; jm < nt; jm++) {
+        let j = real(jm + 1u);
+        let v = ldat[q + 13u + jm];
+        ej = ej * e1;
+        fj = fj * f1;
+        gj = gj * g1;
+        let sn = sj * sc1.y + cj * sc1.x;
+        cj = cj * sc1.y - sj * sc1.x;
+        sj = sn;
+        let den = real(1.0) + gj;
+        let sh = (ej - fj) / den;
+        let ch = (ej + fj) / den;
+        out.x = out.x + v * ch * cj;
+        out.y = out.y - v * sh * sj;
+        out.z = out.z - om * j * v * ch * sj;
+        out.w = out.w - om * j * v * sh * cj;
+    }
+    return out;
+}
+
+// loads::FlowTerms::force: the wave before its wall (physics::waves::LinearWave's elevation
+// and kinematics, or physics::stream_function::StreamFunctionWave::at's where ldat[q + 11],
+// its number of terms, is above 0) and the Morison force (physics::waves::morison_force) at
+// one particle; `fac` is the schedule's factor (the surface rises with it), `gam` the
+// attenuation times it, `t` the load's own time. Constants at ldat[q..q + 13]:
+// a, k, omega, h, R, x_w, level, rho, C_D, C_M, 1 / sinh(kh), N, mean current; then the
+// stream function's N velocity and N elevation coefficients.
 fn flow_force(q: u32, dir: vec3<real>, fac: real, gam: real, area: real, vol: real, x: vec3<real>, v: vec3<real>, t: real) -> vec3<real> {
     let amp = ldat[q];
     let k = ldat[q + 1u];
@@ -974,19 +1030,46 @@ fn flow_force(q: u32, dir: vec3<real>, fac: real, gam: real, area: real, vol: re
     let r = ldat[q + 4u];
     let xi = (x.x * dir.x + x.y * dir.y) - ldat[q + 5u];
     let z = x.z - ldat[q + 6u];
-    let sci = sin_cos_r(om * t - k * xi);
-    let scr = sin_cos_r(om * t + k * xi);
-    if (z > fac * amp * (sci.x + r * scr.x)) {
-        return vec3<real>(real(0.0), real(0.0), real(0.0));
+    let nt = u32(ldat[q + 11u]);
+    var u = real(0.0);
+    var w = real(0.0);
+    var du = real(0.0);
+    var dw = real(0.0);
+    if (nt > 0u) {
+        let hp = real(1.5707963267948966);
+        let ti = om * t - k * xi - hp;
+        let tr = om * t + k * xi - hp;
+        let eta_i = stream_eta(q, nt, ti);
+        var eta = eta_i;
+        var kin = stream_kin(q, nt, ti, z, eta_i);
+        if (r != real(0.0)) {
+            let eta_r = stream_eta(q, nt, tr);
+            eta = eta_i + r * eta_r;
+            let kr = stream_kin(q, nt, tr, z, eta_r);
+            kin = vec4<real>(kin.x - r * kr.x, kin.y + r * kr.y, kin.z - r * kr.z, kin.w + r * kr.w);
+        }
+        if (z > fac * eta) {
+            return vec3<real>(real(0.0), real(0.0), real(0.0));
+        }
+        u = kin.x;
+        w = kin.y;
+        du = kin.z;
+        dw = kin.w;
+    } else {
+        let sci = sin_cos_r(om * t - k * xi);
+        let scr = sin_cos_r(om * t + k * xi);
+        if (z > fac * amp * (sci.x + r * scr.x)) {
+            return vec3<real>(real(0.0), real(0.0), real(0.0));
+        }
+        let zz = clamp(z, -h, real(0.0));
+        let e = exp_r(k * (zz + h));
+        let c = real(0.5) * (e + real(1.0) / e) * ldat[q + 10u];
+        let s = real(0.5) * (e - real(1.0) / e) * ldat[q + 10u];
+        u = amp * om * c * (sci.x - r * scr.x);
+        w = amp * om * s * (sci.y + r * scr.y);
+        du = amp * om * om * c * (sci.y - r * scr.y);
+        dw = -amp * om * om * s * (sci.x + r * scr.x);
     }
-    let zz = clamp(z, -h, real(0.0));
-    let e = exp_r(k * (zz + h));
-    let c = real(0.5) * (e + real(1.0) / e) * ldat[q + 10u];
-    let s = real(0.5) * (e - real(1.0) / e) * ldat[q + 10u];
-    let u = amp * om * c * (sci.x - r * scr.x);
-    let w = amp * om * s * (sci.y + r * scr.y);
-    let du = amp * om * om * c * (sci.y - r * scr.y);
-    let dw = -amp * om * om * s * (sci.x + r * scr.x);
     let u_w = vec3<real>(gam * u * dir.x, gam * u * dir.y, gam * w);
     let a_w = vec3<real>(gam * du * dir.x, gam * du * dir.y, gam * dw);
     let rel = u_w - v;
@@ -1012,10 +1095,11 @@ fn apply_loads(@builtin(global_invocation_id) gid: vec3<u32>) {
         // The load's own clock (loads::Schedule::local_time): off before its start.
         let tl = t - ldat[o + 6u];
         if (np == 0u) {
-            // A flow load (loads::FlowTerms): the schedule, 11 constants, then per particle.
+            // A flow load (loads::FlowTerms): the schedule, 13 constants, the stream function's
+            // 2 N coefficients, then per particle.
             let sched = o + 7u;
             let q = sched + 2u * ns;
-            let base = q + 11u;
+            let base = q + 13u + 2u * u32(ldat[q + 11u]);
             let a = ldat[base + i];
             let vol = ldat[base + n + i];
             if (a > real(0.0) || vol > real(0.0)) {

@@ -57,7 +57,7 @@ pub const BINDINGS: &[Binding] = &[
     b("fext", "real", true, "plain external force set by the driver, 3 per particle"),
     b("fapp", "real", false, "applied external force (fext + loads), 3 per particle"),
     b("wext", "real", false, "work of the applied external force so far, 1 per particle"),
-    b("ldat", "real", true, "loads: count, offsets, then per load direction (3), profile and schedule sizes, period, start, the tables, an area per particle (a flow load: profile size 0, the schedule, 11 wave and Morison constants, area, volume and attenuation per particle)"),
+    b("ldat", "real", true, "loads: count, offsets, then per load direction (3), profile and schedule sizes, period, start, the tables, an area per particle (a flow load: profile size 0, the schedule, 13 wave and Morison constants, the stream function's 2 N coefficients, area, volume and attenuation per particle)"),
     b("pprop", "real", true, "radius, mass, inv_mass, inv_inertia per particle"),
     b("pmat", "u32", true, "material per particle"),
     b("bij", "u32", true, "i, j, class per bond"),

@@ -263,7 +263,17 @@ fn load_data<T: GpuReal>(loads: &[SurfaceLoad], n: usize) -> Result<Vec<T>, Engi
                 f.c_d,
                 f.c_m,
                 1.0 / (w.k * w.depth).sinh(),
+                f.stream.as_ref().map_or(0.0, |s| s.velocity.len() as f64),
+                f.stream.as_ref().map_or(0.0, |s| s.mean_current),
             ]);
+            if let Some(s) = &f.stream {
+                // The stream function's own k and omega replace the linear ones.
+                let at = d.len() - 13;
+                d[at + 1] = s.k;
+                d[at + 2] = s.omega();
+                d.extend_from_slice(&s.velocity);
+                d.extend_from_slice(&s.elevation);
+            }
             d.extend_from_slice(&l.area[..n]);
             d.extend_from_slice(&f.volume[..n]);
             d.extend_from_slice(&f.attenuation[..n]);
