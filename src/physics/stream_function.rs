@@ -246,9 +246,9 @@ impl StreamFunctionWave {
         let limit0 = highest_wave(2.0 * std::f64::consts::PI / k0, 1.0);
         if hh > limit0 * 1.05 {
             return Err(format!(
-                "height {height} m is above the highest wave of its length ({:.3} m, Williams \
-                 1981 as fitted by Fenton 1990) for T = {period} s in h = {depth} m: the wave \
-                 breaks before it arrives",
+                "height {height} m is well above the highest wave of the length linear theory \
+                 gives it ({:.3} m, Williams 1981 as fitted by Fenton 1990) for T = {period} s \
+                 in h = {depth} m: the wave breaks before it arrives",
                 limit0 * depth
             ));
         }
