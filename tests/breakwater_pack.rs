@@ -156,7 +156,46 @@ fn the_defaults_packed_state_of_seed_5_starts_its_run_at_rest_in_its_water() {
         .replace("[breakwater]\n", "[breakwater]\npacked = \"packed.json\"\n");
     std::fs::write(dir.join("scene.toml"), &text).unwrap();
     let scene = breakwater::scene::load(&dir.join("scene.toml")).expect("the scene loads");
-    breakwater::setup::build(&scene, "scene.toml").expect("its packed state starts a run");
+    let built =
+        breakwater::setup::build(&scene, "scene.toml").expect("its packed state starts a run");
+
+    // Packed in water, seed 5 no longer wedges a block into a side wall (its closest particle
+    // 0.17 % of its radius in, 2026-12-24); the allowance is held here by moving the block
+    // closest to the +y side wall to 1.4 % of a radius in (accepted: the mirror image's
+    // allowance, twice 1 %) and to 2.5 % (refused).
+    let wall = scene
+        .planes
+        .iter()
+        .find(|p| p.normal[1] < -0.9)
+        .expect("the +y side wall");
+    let (gap, radius, body) = built
+        .model
+        .particles
+        .iter()
+        .filter(|p| built.bodies[p.body as usize].name.starts_with("block_"))
+        .map(|p| (wall.point[1] - p.x[1], p.radius, p.body as usize))
+        .min_by(|a, b| (a.0 / a.1).total_cmp(&(b.0 / b.1)))
+        .unwrap();
+    let name = &built.bodies[body].name;
+    for (into, accepted) in [(0.014, true), (0.025, false)] {
+        let mut state = r.state.clone();
+        let pose = state.blocks.iter_mut().find(|b| &b.name == name).unwrap();
+        pose.translation[1] += gap - (1.0 - into) * radius;
+        std::fs::write(dir.join("packed.json"), serde_json::to_vec(&state).unwrap()).unwrap();
+        let scene = breakwater::scene::load(&dir.join("scene.toml")).expect("the scene loads");
+        let result = breakwater::setup::build(&scene, "scene.toml");
+        match (accepted, result) {
+            (true, Ok(_)) => {}
+            (false, Err(e)) => assert!(e.to_string().contains("penetrates plane"), "{e}"),
+            (true, Err(e)) => panic!("{name} {into} of a radius in: {e}"),
+            (false, Ok(_)) => panic!("{name} {into} of a radius in was accepted"),
+        }
+    }
+    std::fs::write(
+        dir.join("packed.json"),
+        serde_json::to_vec(&r.state).unwrap(),
+    )
+    .unwrap();
 
     // At rest in the water: the same packed state, the blocks rigid (the rigid-body time step;
     // their bonds would add only their elastic settling), under the run's loads.

@@ -475,9 +475,9 @@ fn body_name(reports: &[BodyReport], k: usize) -> String {
 }
 
 /// The overlap a packed state may start with, as a fraction of the sum of radii (a settled
-/// 80t block's contacts overlap by about 0.1 %; against a plane, of twice the radius: seed 5
-/// of the fifteen-block default packs a block 1.4 % of its radius into a side wall, wedged
-/// there by the compaction).
+/// 80t block's contacts overlap by about 0.1 %; against a plane, of twice the radius: the dry
+/// packing of seed 5 of the fifteen-block default wedged a block 1.4 % of its radius into a
+/// side wall; `tests/breakwater_pack.rs` holds 1.4 % accepted and 2.5 % refused).
 pub const PACKED_OVERLAP: f64 = 0.01;
 
 fn check_overlaps(
