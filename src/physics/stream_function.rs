@@ -218,24 +218,7 @@ impl StreamFunctionWave {
         terms: usize,
         current: Current,
     ) -> Result<Self, String> {
-        if !(0.0..=1.0).contains(&reflection) {
-            return Err(format!(
-                "reflection must lie within 0..=1 (got {reflection})"
-            ));
-        }
-        if !wall_x.is_finite() {
-            return Err("wall_x must be finite".into());
-        }
-        for (what, v) in [
-            ("height", height),
-            ("period", period),
-            ("depth", depth),
-            ("g", g),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{what} must be positive and finite (got {v})"));
-            }
-        }
+        super::waves::check_wave(height, period, depth, reflection, wall_x, g)?;
         if !(4..=40).contains(&terms) {
             return Err(format!("terms must lie within 4..=40 (got {terms})"));
         }

@@ -28,6 +28,38 @@ pub fn wavenumber(t: f64, h: f64, g: f64) -> f64 {
     super::goda::dispersion_kh(omega * omega * h / g) / h
 }
 
+/// Checks a wave's parameters (shared by [`LinearWave`] and the stream function wave): the
+/// height, period, depth and gravity positive and finite, the reflection within 0..=1, the
+/// wall's x finite.
+pub fn check_wave(
+    height: f64,
+    period: f64,
+    depth: f64,
+    reflection: f64,
+    wall_x: f64,
+    g: f64,
+) -> Result<(), String> {
+    for (what, v) in [
+        ("height", height),
+        ("period", period),
+        ("depth", depth),
+        ("g", g),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!("{what} must be positive and finite (got {v})"));
+        }
+    }
+    if !(0.0..=1.0).contains(&reflection) {
+        return Err(format!(
+            "reflection must lie within 0..=1 (got {reflection})"
+        ));
+    }
+    if !wall_x.is_finite() {
+        return Err("wall_x must be finite".into());
+    }
+    Ok(())
+}
+
 /// A linear wave and its reflection at a vertical wall.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearWave {
@@ -73,24 +105,7 @@ impl LinearWave {
         wall_x: f64,
         g: f64,
     ) -> Result<Self, String> {
-        for (what, v) in [
-            ("height", height),
-            ("period", period),
-            ("depth", depth),
-            ("g", g),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{what} must be positive and finite (got {v})"));
-            }
-        }
-        if !(0.0..=1.0).contains(&reflection) {
-            return Err(format!(
-                "reflection must lie within 0..=1 (got {reflection})"
-            ));
-        }
-        if !wall_x.is_finite() {
-            return Err("wall_x must be finite".into());
-        }
+        check_wave(height, period, depth, reflection, wall_x, g)?;
         let k = wavenumber(period, depth, g);
         let wave = LinearWave {
             height,
