@@ -406,3 +406,18 @@ fn the_damage_curve_refuses_a_breaking_wave_before_it_runs() {
     assert!(e.contains("H = 12 m") && e.contains("Miche"), "{e}");
     assert!(!out.exists(), "nothing written before the scenes build");
 }
+
+/// `damage-curve` run as a new user would, with no flags, must not be refused: every one of its
+/// default heights builds with the default scene (before, its 11.5 m was above the stream
+/// function wave's breaking limit of 10.62 m and the command failed at once).
+#[test]
+fn the_damage_curves_default_heights_build_with_the_default_scene() {
+    let scene =
+        breakwater::scene::parse(breakwater::scene::DEFAULT_SCENE, "<built-in default>").unwrap();
+    for h in breakwater::cli::damage::DEFAULT_HEIGHTS {
+        let s = breakwater::studies::damage::scene_at_height(&scene, h).unwrap();
+        if let Err(e) = breakwater::setup::build(&s, "<built-in default>") {
+            panic!("H = {h} m: {e:#}");
+        }
+    }
+}

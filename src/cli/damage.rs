@@ -10,13 +10,20 @@ use crate::studies::damage::{
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 
+/// The heights `damage-curve` runs unless told \[m\]: up to the default scene's breaking
+/// limit. Its wave (T = 12 s in h = 15 m, stream function kinematics) breaks above 10.62 m, the
+/// highest wave of its length, so the curve cannot go higher at this depth and period (the
+/// step narrows to 1 m below that limit).
+pub const DEFAULT_HEIGHTS: [f64; 5] = [4.0, 6.0, 8.0, 9.0, 10.0];
+
 /// What `damage-curve` is asked to do.
 #[derive(clap::Args)]
 pub struct DamageArgs {
     /// Scene file with a [breakwater] table (default: the built-in default scene).
     pub scene: Option<PathBuf>,
-    /// Wave heights H [m], comma-separated (each sets [morison] height and [wave.goda] hd).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![4.0, 6.0, 8.0, 10.0, 11.5])]
+    /// Wave heights H [m], comma-separated (each sets [morison] height and [wave.goda] hd); a
+    /// height above the breaking limit of the scene's period and depth is refused.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_HEIGHTS.to_vec())]
     pub heights: Vec<f64>,
     /// Realisations per height (seeds from the scene's, or --seed).
     #[arg(long, default_value_t = 1)]
