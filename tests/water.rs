@@ -401,6 +401,7 @@ fn the_damage_curve_refuses_a_breaking_wave_before_it_runs() {
         overwrite: false,
         rocking_deg: 0.5,
         displaced_dn: 0.1,
+        no_control: false,
     };
     let e = format!("{:#}", breakwater::cli::damage::execute(args).unwrap_err());
     assert!(e.contains("H = 12 m") && e.contains("Miche"), "{e}");

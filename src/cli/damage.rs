@@ -1,11 +1,15 @@
 //! `breakwater damage-curve`: a `[breakwater]` scene's realisations at several wave heights
-//! (`studies::damage`), a folder per height and seed, and the curve as CSV, a plot and a table.
+//! (`studies::damage`), each first without the wave (the control, H = 0), a folder per height
+//! and seed, and the curve as CSV, a plot and a table.
 
 use crate::driver::{Precision, RunOptions};
 use crate::engine::Backend;
-use crate::studies::breakwater::{realisation, Realisation};
+use crate::studies::breakwater::{
+    realisation, realisation_settling_until, wave_start, Realisation,
+};
 use crate::studies::damage::{
-    csv, height_row, plot, scene_at_height, stability_number, Outcome, Thresholds,
+    control_scene, csv, height_row, plot, scene_at_height, stability_number,
+    stands_without_the_wave, Outcome, Thresholds,
 };
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
@@ -46,6 +50,10 @@ pub struct DamageArgs {
     /// The displacement that counts as displaced, in nominal diameters D_n.
     #[arg(long, default_value_t = 0.1)]
     pub displaced_dn: f64,
+    /// Skip the control runs without the wave (H = 0): every realisation is then counted,
+    /// also one whose slope slumps under its own weight, whose damage is not the wave's.
+    #[arg(long)]
+    pub no_control: bool,
 }
 
 /// Runs the curve; returns the exit code.
@@ -113,9 +121,14 @@ pub fn execute(a: DamageArgs) -> Result<i32> {
     let first = a.seed.unwrap_or(scene.seed);
     println!("{}", scene.title);
     println!(
-        "damage curve: H = {:?} m, {} realisation(s) each from seed {first}; D_n = {dn:.3} m, Delta = {:.3}; rocking from {} deg (half range), displaced from {} D_n",
+        "damage curve: H = {:?} m, {} realisation(s) each from seed {first}{}; D_n = {dn:.3} m, Delta = {:.3}; rocking from {} deg (half range), displaced from {} D_n",
         a.heights,
         a.realisations,
+        if a.no_control {
+            ", no control runs"
+        } else {
+            ", each first without the wave (the control, H = 0)"
+        },
         rho_c / rho_w - 1.0,
         th.rocking_deg,
         th.displaced_dn
@@ -124,40 +137,78 @@ pub fn execute(a: DamageArgs) -> Result<i32> {
         .num_threads(threads)
         .build()
         .context("thread pool")?;
+    let opts = RunOptions {
+        precision: Precision::F64,
+        threads,
+        out: None,
+        progress: false,
+        backend: Backend::Cpu,
+        checkpoint_every: None,
+        stop: Some(stop.clone()),
+        scene_text: text.clone(),
+        scene_file: file.clone(),
+        overwrite: false,
+    };
+    let report = |h: f64, seed: u64, r: &Realisation| {
+        println!(
+            "H = {h} m, seed {seed}: largest displacement {:.3} m, rocking {:.2} deg, {} of {} blocks cracked after the settling ({} dropping onto a block), wall {} failed bonds ({} while a block struck it, {} settling), {} impacts ({:.0} s)",
+            r.blocks.iter().map(|b| b.max_displacement).fold(0.0, f64::max),
+            r.blocks.iter().map(|b| b.rocking_deg).fold(0.0, f64::max),
+            r.blocks.iter().filter(|b| b.failed > b.failures_by_cause[4]).count(),
+            r.blocks.len(),
+            r.blocks.iter().filter(|b| b.failures_by_cause[0] > 0).count(),
+            r.wall_failed,
+            r.wall_failed_impact,
+            r.wall_failed_settling,
+            r.impacts.len(),
+            r.seconds.0 + r.seconds.1
+        );
+    };
+    let seeds: Vec<u64> = (0..a.realisations as u64).map(|k| first + k).collect();
     let mut rows = Vec::new();
+    // The controls first: a realisation whose slope does not stand without the wave is left
+    // out (and its heights not run).
+    let mut standing = seeds.clone();
+    if !a.no_control {
+        let control = control_scene(&scene);
+        let settled_at = wave_start(&scene);
+        let mut runs = Vec::new();
+        standing.clear();
+        for &seed in &seeds {
+            let dir = a.out.join(format!("H0_seed{seed}"));
+            let r = pool
+                .install(|| {
+                    realisation_settling_until(&control, &file, seed, &dir, &opts, settled_at)
+                })
+                .with_context(|| format!("the control (no wave), seed {seed}"))?;
+            report(0.0, seed, &r);
+            match stands_without_the_wave(&Outcome::from(&r), dn, th) {
+                Ok(()) => {
+                    standing.push(seed);
+                    runs.push(r);
+                }
+                Err(why) => println!("seed {seed} is left out of the curve: {why}"),
+            }
+        }
+        let excluded = seeds.len() - standing.len();
+        if standing.is_empty() {
+            bail!(
+                "no realisation's slope stands without the wave (seeds {seeds:?}; the control runs are in {}/H0_seed*): the curve would show the slopes' own collapse, not the wave's damage; try more realisations, or --no-control to count them anyway",
+                a.out.display()
+            );
+        }
+        let outcomes: Vec<Outcome> = runs.iter().map(Outcome::from).collect();
+        rows.push(height_row(0.0, 0.0, &outcomes, excluded, dn, th));
+    }
+    let excluded = seeds.len() - standing.len();
     for (h, s, _) in &scenes {
         let mut runs: Vec<Realisation> = Vec::new();
-        for k in 0..a.realisations {
-            let seed = first + k as u64;
+        for &seed in &standing {
             let dir = a.out.join(format!("H{h}_seed{seed}"));
-            let opts = RunOptions {
-                precision: Precision::F64,
-                threads,
-                out: None,
-                progress: false,
-                backend: Backend::Cpu,
-                checkpoint_every: None,
-                stop: Some(stop.clone()),
-                scene_text: text.clone(),
-                scene_file: file.clone(),
-                overwrite: false,
-            };
             let r = pool
                 .install(|| realisation(s, &file, seed, &dir, &opts))
                 .with_context(|| format!("H = {h} m, seed {seed}"))?;
-            println!(
-                "H = {h} m, seed {seed}: largest displacement {:.3} m, rocking {:.2} deg, {} of {} blocks cracked by the wave ({} dropping onto a block), wall {} failed bonds ({} while a block struck it, {} settling), {} impacts ({:.0} s)",
-                r.blocks.iter().map(|b| b.max_displacement).fold(0.0, f64::max),
-                r.blocks.iter().map(|b| b.rocking_deg).fold(0.0, f64::max),
-                r.blocks.iter().filter(|b| b.failed > b.failures_by_cause[4]).count(),
-                r.blocks.len(),
-                r.blocks.iter().filter(|b| b.failures_by_cause[0] > 0).count(),
-                r.wall_failed,
-                r.wall_failed_impact,
-                r.wall_failed_settling,
-                r.impacts.len(),
-                r.seconds.0 + r.seconds.1
-            );
+            report(*h, seed, &r);
             runs.push(r);
         }
         let outcomes: Vec<Outcome> = runs.iter().map(Outcome::from).collect();
@@ -165,6 +216,7 @@ pub fn execute(a: DamageArgs) -> Result<i32> {
             *h,
             stability_number(*h, rho_c, rho_w, dn),
             &outcomes,
+            excluded,
             dn,
             th,
         ));

@@ -522,6 +522,20 @@ pub fn realisation(
     dir: &Path,
     opts: &RunOptions,
 ) -> Result<Realisation, RunError> {
+    realisation_settling_until(raw, file, seed, dir, opts, wave_start(raw))
+}
+
+/// [`realisation`] with the settling taken to end at `wave_start` \[s\] instead of where the
+/// scene's wave loads start: a control run without the wave (`studies::damage`) measures
+/// from where its wave would have started.
+pub fn realisation_settling_until(
+    raw: &Scene,
+    file: &str,
+    seed: u64,
+    dir: &Path,
+    opts: &RunOptions,
+    wave_start: f64,
+) -> Result<Realisation, RunError> {
     let t0 = std::time::Instant::now();
     let out_err = |p: &Path| {
         let path = p.display().to_string();
@@ -618,7 +632,7 @@ pub fn realisation(
                     .position(|c| c.first as usize == b.first_particle && b.particles > 0)
             })
             .collect(),
-        wave_start: wave_start(&s),
+        wave_start,
         settled: None,
         wall_last_failed: 0,
         wall_failed_impact: 0,

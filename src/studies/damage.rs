@@ -18,6 +18,14 @@
 //! block on the wall).
 //! On the axis, the stability number N_s = H / (Delta D_n) with Delta = rho_c / rho_w - 1 and
 //! D_n = V^(1/3) the block's nominal diameter (Hudson; van der Meer).
+//!
+//! **The control.** Each realisation is first run without its wave ([`control_scene`]: the
+//! same packing, water and settling, no `[wave]` or `[morison]` load), the curve's H = 0 row.
+//! A packed slope can slump under its own weight and buoyancy alone (a block displaced,
+//! cracked or split in the control after the settling second: [`stands_without_the_wave`]);
+//! such a realisation's damage is not the wave's at any height, so it is left out of the curve
+//! (and its heights are not run) and counted as excluded, as a physical model test rebuilds a
+//! slope that fails before its waves.
 
 use super::breakwater::{BlockRecord, Realisation};
 use crate::scene::Scene;
@@ -47,8 +55,11 @@ pub struct HeightRow {
     pub height: f64,
     /// Stability number H / (Delta D_n).
     pub stability_number: f64,
-    /// Realisations run.
+    /// Realisations in the row (those that stand without the wave, where the controls ran).
     pub realisations: usize,
+    /// Realisations left out: their slope did not stand in the control (the same at every
+    /// height).
+    pub excluded: usize,
     /// Blocks over all realisations.
     pub blocks: usize,
     /// Share of blocks rocking.
@@ -110,6 +121,54 @@ pub fn scene_at_height(s: &Scene, height: f64) -> Result<Scene, String> {
     Ok(s)
 }
 
+/// The scene without its wave: its `[wave]` and `[morison]` loads taken out (the water, the
+/// packing, the settling and the run's length kept); the curve's control, H = 0.
+pub fn control_scene(s: &Scene) -> Scene {
+    let mut c = s.clone();
+    c.loads.retain(|t| {
+        let table = t.model.table();
+        table != crate::loads::wave::TABLE && table != crate::loads::morison::TABLE
+    });
+    c.title = format!("control (no wave): {}", s.title);
+    c
+}
+
+/// Whether a realisation's slope stands without the wave: in its control no block is displaced
+/// (at least `th.displaced_dn` D_n), cracked after the settling second, or split. Err says
+/// which blocks did not and how.
+pub fn stands_without_the_wave(control: &Outcome, dn: f64, th: Thresholds) -> Result<(), String> {
+    let mut why: Vec<String> = control
+        .blocks
+        .iter()
+        .filter_map(|b| {
+            let mut w = Vec::new();
+            if b.max_displacement >= th.displaced_dn * dn {
+                w.push(format!("moved {:.3} m", b.max_displacement));
+            }
+            // The settling's failures are every run's; those after it would be put down to
+            // the wave.
+            let cracked = b.failed - b.failures_by_cause[4];
+            if cracked > 0 {
+                w.push(format!("{cracked} bonds failed after the settling"));
+            }
+            (!w.is_empty()).then(|| format!("{} {}", b.name, w.join(", ")))
+        })
+        .collect();
+    let blocks = why.len();
+    if control.split > 0 {
+        why.push(format!("{} block(s) split", control.split));
+    }
+    if why.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "the slope does not stand without the wave: {blocks} of {} blocks moved at least {} D_n or cracked after the settling ({})",
+        control.blocks.len(),
+        th.displaced_dn,
+        why.join("; ")
+    ))
+}
+
 /// What the curve reads of one realisation.
 #[derive(Clone, Copy, Debug)]
 pub struct Outcome<'a> {
@@ -145,6 +204,7 @@ pub fn height_row(
     height: f64,
     stability_number: f64,
     runs: &[Outcome],
+    excluded: usize,
     dn: f64,
     th: Thresholds,
 ) -> HeightRow {
@@ -164,6 +224,7 @@ pub fn height_row(
         height,
         stability_number,
         realisations: runs.len(),
+        excluded,
         blocks: blocks.len(),
         rocking: share(&|b| b.rocking_deg >= th.rocking_deg),
         displaced: share(&|b| b.max_displacement >= th.displaced_dn * dn),
@@ -182,14 +243,14 @@ pub fn height_row(
 }
 
 /// The columns of `damage_curve.csv`.
-pub const CSV_HEADER: &str = "height_m,stability_number,realisations,blocks,rocking_share,displaced_share,cracked_share,broken_share,wall_failed_bonds_mean,wall_cracked_share,max_displacement_m_mean,max_rocking_deg_mean,dropping_share,wall_cracked_by_block_share,block_impacts_mean,wall_impacts_mean";
+pub const CSV_HEADER: &str = "height_m,stability_number,realisations,blocks,rocking_share,displaced_share,cracked_share,broken_share,wall_failed_bonds_mean,wall_cracked_share,max_displacement_m_mean,max_rocking_deg_mean,dropping_share,wall_cracked_by_block_share,block_impacts_mean,wall_impacts_mean,excluded_realisations";
 
 /// The curve as CSV.
 pub fn csv(rows: &[HeightRow]) -> String {
     let mut s = format!("{CSV_HEADER}\n");
     for r in rows {
         s.push_str(&format!(
-            "{:.3},{:.4},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.4},{:.5},{:.4},{:.4},{:.4},{:.2},{:.2}\n",
+            "{:.3},{:.4},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.4},{:.5},{:.4},{:.4},{:.4},{:.2},{:.2},{}\n",
             r.height,
             r.stability_number,
             r.realisations,
@@ -205,7 +266,8 @@ pub fn csv(rows: &[HeightRow]) -> String {
             r.dropping,
             r.wall_cracked_by_block,
             r.block_impacts,
-            r.wall_impacts
+            r.wall_impacts,
+            r.excluded
         ));
     }
     s
@@ -284,7 +346,7 @@ mod tests {
                 impacts: (4, 1),
             },
         ];
-        let r = height_row(8.0, 2.0, &runs, 3.0, Thresholds::default());
+        let r = height_row(8.0, 2.0, &runs, 0, 3.0, Thresholds::default());
         assert_eq!((r.realisations, r.blocks), (2, 6));
         assert_eq!(r.rocking, 3.0 / 6.0);
         assert_eq!(r.displaced, 2.0 / 6.0);
@@ -310,10 +372,49 @@ mod tests {
             wall_failed_impact: 0,
             impacts: (0, 0),
         }];
-        let r = height_row(8.0, 2.0, &runs, 3.0, Thresholds::default());
+        let r = height_row(8.0, 2.0, &runs, 0, 3.0, Thresholds::default());
         assert_eq!(r.cracked, 1.0 / 3.0);
         assert_eq!(r.dropping, 1.0 / 3.0);
         assert_eq!(r.wall_cracked, 0.0);
+    }
+
+    #[test]
+    fn a_slope_that_slumps_in_its_control_does_not_stand_and_the_wave_is_taken_out() {
+        // D_n = 3 m: displaced from 0.3 m. A block settling 2 bonds and moving 5 cm stands; one
+        // moving 0.31 m, or one failing a bond after the settling, does not; nor a split.
+        let run = |blocks: &[BlockRecord], split| {
+            stands_without_the_wave(
+                &Outcome {
+                    blocks,
+                    split,
+                    wall_failed: 0,
+                    wall_failed_impact: 0,
+                    impacts: (0, 0),
+                },
+                3.0,
+                Thresholds::default(),
+            )
+        };
+        let mut still = dropped(0, 2);
+        still.max_displacement = 0.05;
+        assert_eq!(run(&[still.clone(), block(0.2, 0.29, 0)], 0), Ok(()));
+        let mut slid = block(0.0, 0.31, 0);
+        slid.name = "block_t0_c4_r0".into();
+        let e = run(&[still.clone(), slid], 0).unwrap_err();
+        assert!(
+            e.contains("1 of 2") && e.contains("block_t0_c4_r0 moved 0.310 m"),
+            "{e}"
+        );
+        let e = run(&[dropped(1, 2)], 0).unwrap_err();
+        assert!(e.contains("1 bonds failed after the settling"), "{e}");
+        assert!(run(&[still], 1).unwrap_err().contains("1 block(s) split"));
+
+        let scene = crate::scene::parse(crate::scene::DEFAULT_SCENE, "default").unwrap();
+        let tables = |s: &Scene| s.loads.iter().map(|t| t.model.table()).collect::<Vec<_>>();
+        assert!(tables(&scene).contains(&"morison") && tables(&scene).contains(&"wave"));
+        let c = control_scene(&scene);
+        assert_eq!(tables(&c), vec!["water"], "the water stays, the wave goes");
+        assert_eq!((c.seed, c.time.end), (scene.seed, scene.time.end));
     }
 
     #[test]
