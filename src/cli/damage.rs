@@ -5,7 +5,7 @@
 use crate::driver::{Precision, RunOptions};
 use crate::engine::Backend;
 use crate::studies::breakwater::{
-    realisation, realisation_settling_until, wave_start, Realisation,
+    realisation, realisation_settling_until, wave_start, Realisation, CAUSE_DROPPING,
 };
 use crate::studies::damage::{
     control_scene, csv, height_row, plot, scene_at_height, stability_number,
@@ -154,9 +154,9 @@ pub fn execute(a: DamageArgs) -> Result<i32> {
             "H = {h} m, seed {seed}: largest displacement {:.3} m, rocking {:.2} deg, {} of {} blocks cracked after the settling ({} dropping onto a block), wall {} failed bonds ({} while a block struck it, {} settling), {} impacts ({:.0} s)",
             r.blocks.iter().map(|b| b.max_displacement).fold(0.0, f64::max),
             r.blocks.iter().map(|b| b.rocking_deg).fold(0.0, f64::max),
-            r.blocks.iter().filter(|b| b.failed > b.failures_by_cause[4]).count(),
+            r.blocks.iter().filter(|b| b.failed_after_settling() > 0).count(),
             r.blocks.len(),
-            r.blocks.iter().filter(|b| b.failures_by_cause[0] > 0).count(),
+            r.blocks.iter().filter(|b| b.failures_by_cause[CAUSE_DROPPING] > 0).count(),
             r.wall_failed,
             r.wall_failed_impact,
             r.wall_failed_settling,

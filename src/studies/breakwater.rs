@@ -49,6 +49,11 @@ pub const CAUSES: [&str; 5] = [
     "settling before the wave",
 ];
 
+/// The index in [`CAUSES`] of failures while dropping onto a block (Fig. 10).
+pub const CAUSE_DROPPING: usize = 0;
+/// The index in [`CAUSES`] of failures in the settling before the wave.
+pub const CAUSE_SETTLING: usize = 4;
+
 /// One impact.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Impact {
@@ -97,6 +102,15 @@ pub struct BlockRecord {
     /// When it turned deformable \[s\]: 0 for a block deformable from the start, the release
     /// time of one rigid until loaded, None for one that stayed rigid.
     pub deformable_from: Option<f64>,
+}
+
+impl BlockRecord {
+    /// Bonds failed after the settling: those a study puts down to the wave (or, in a control
+    /// without it, to the slope's own collapse).
+    pub fn failed_after_settling(&self) -> u32 {
+        self.failed
+            .saturating_sub(self.failures_by_cause[CAUSE_SETTLING])
+    }
 }
 
 /// One row of the time series.

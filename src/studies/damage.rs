@@ -27,7 +27,7 @@
 //! (and its heights are not run) and counted as excluded, as a physical model test rebuilds a
 //! slope that fails before its waves.
 
-use super::breakwater::{BlockRecord, Realisation};
+use super::breakwater::{BlockRecord, Realisation, CAUSE_DROPPING};
 use crate::scene::Scene;
 
 /// The thresholds of the damage classes.
@@ -37,6 +37,19 @@ pub struct Thresholds {
     pub rocking_deg: f64,
     /// The displacement that counts as displaced, in D_n.
     pub displaced_dn: f64,
+}
+
+impl Thresholds {
+    /// Whether a block is displaced: its centre moved at least `displaced_dn` D_n (`dn` \[m\]).
+    pub fn displaced(&self, b: &BlockRecord, dn: f64) -> bool {
+        b.max_displacement >= self.displaced_dn * dn
+    }
+
+    /// Whether a block rocks: half the range of its rotation about the axis at least
+    /// `rocking_deg`.
+    pub fn rocking(&self, b: &BlockRecord) -> bool {
+        b.rocking_deg >= self.rocking_deg
+    }
 }
 
 impl Default for Thresholds {
@@ -142,12 +155,12 @@ pub fn stands_without_the_wave(control: &Outcome, dn: f64, th: Thresholds) -> Re
         .iter()
         .filter_map(|b| {
             let mut w = Vec::new();
-            if b.max_displacement >= th.displaced_dn * dn {
+            if th.displaced(b, dn) {
                 w.push(format!("moved {:.3} m", b.max_displacement));
             }
             // The settling's failures are every run's; those after it would be put down to
             // the wave.
-            let cracked = b.failed - b.failures_by_cause[4];
+            let cracked = b.failed_after_settling();
             if cracked > 0 {
                 w.push(format!("{cracked} bonds failed after the settling"));
             }
@@ -226,14 +239,14 @@ pub fn height_row(
         realisations: runs.len(),
         excluded,
         blocks: blocks.len(),
-        rocking: share(&|b| b.rocking_deg >= th.rocking_deg),
-        displaced: share(&|b| b.max_displacement >= th.displaced_dn * dn),
+        rocking: share(&|b| th.rocking(b)),
+        displaced: share(&|b| th.displaced(b, dn)),
         // Cracked by the wave: failures of the settling before it are not the wave's.
-        cracked: share(&|b| b.failed > b.failures_by_cause[4]),
+        cracked: share(&|b| b.failed_after_settling() > 0),
         broken: split as f64 / n,
         wall_failed_bonds: runs.iter().map(|r| r.wall_failed as f64).sum::<f64>() / m,
         wall_cracked: runs.iter().filter(|r| r.wall_failed > 0).count() as f64 / m,
-        dropping: share(&|b| b.failures_by_cause[0] > 0),
+        dropping: share(&|b| b.failures_by_cause[CAUSE_DROPPING] > 0),
         wall_cracked_by_block: runs.iter().filter(|r| r.wall_failed_impact > 0).count() as f64 / m,
         block_impacts: runs.iter().map(|r| r.impacts.0 as f64).sum::<f64>() / m,
         wall_impacts: runs.iter().map(|r| r.impacts.1 as f64).sum::<f64>() / m,
@@ -320,8 +333,8 @@ mod tests {
 
     fn dropped(failed: u32, settling: u32) -> BlockRecord {
         let mut b = block(0.0, 0.0, failed + settling);
-        b.failures_by_cause[0] = failed;
-        b.failures_by_cause[4] = settling;
+        b.failures_by_cause[CAUSE_DROPPING] = failed;
+        b.failures_by_cause[crate::studies::breakwater::CAUSE_SETTLING] = settling;
         b
     }
 
