@@ -241,6 +241,12 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             eprintln!("{e}");
             return Ok(130);
         }
+        Err(e) if e.is_instability() => {
+            // Its own exit status: a script can tell a run the detector stopped (outputs
+            // kept, a checkpoint of the last good record) from a scene it refused (2).
+            eprintln!("error: run stopped: {e}");
+            return Ok(3);
+        }
         Err(e) => {
             let hint = failure_hint(&e, &out);
             if hint.is_empty() {

@@ -470,6 +470,23 @@ impl<T: Real + 'static> Partner for DemPartner<'_, T> {
             let (w, _) = self.wall.expect("a wall point comes from a wall");
             let old = self.sim.wall_points()[index];
             let step: f64 = (0..3).map(|k| (point[k] - old[k]) * w.direction[k]).sum();
+            // The wall jumps to its new place at the window's start: a jump of half a
+            // particle radius is the whole range of a contact (engine::guard), which no
+            // resolved exchange asks for; a partner too stiff for the window, or diverging,
+            // does.
+            let r_min = self
+                .sim
+                .state()
+                .radius
+                .iter()
+                .map(|r| r.f64())
+                .fold(f64::INFINITY, f64::min);
+            if step.abs() > crate::engine::guard::STEP_DISPLACEMENT_LIMIT * r_min {
+                return Err(format!(
+                    "numerical instability at t = {t:.6e} s: the wall's displacement input moves it by {step:.3e} m in one window, more than {} of the smallest particle radius {r_min:.3e} m (the whole range of a contact); likely cause: a partner too stiff for the window of {h:.3e} s, or its own state diverging (shorten [cosim] window, or check the partner's parameters and internal step)",
+                    crate::engine::guard::STEP_DISPLACEMENT_LIMIT
+                ));
+            }
             if step != 0.0 {
                 let f = self.sim.wall_forces()[index];
                 let along: f64 = (0..3).map(|k| f[k] * w.direction[k]).sum();

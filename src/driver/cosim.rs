@@ -14,7 +14,7 @@ use crate::cosim::{
     ArmourParticle, Connection, Extrapolation, Iteration, Master, Ordering, Partner, Shared,
 };
 use crate::engine::gpu::GpuReal;
-use crate::engine::{Simulator, StepObserver};
+use crate::engine::{guard, Simulator, StepObserver};
 use crate::output::netcdf::{ExchangeSignal, NcWriter};
 use crate::scene::cosim::{CosimSpec, DEM};
 use crate::scene::Scene;
@@ -298,7 +298,16 @@ impl<'o, T: GpuReal> CosimRun<'o, T> {
                 next
             };
             let r = self.master.run_to(next);
-            r.map_err(|e| RunError::Options(e.to_string()))?;
+            r.map_err(|e| {
+                let m = e.to_string();
+                // A partner's instability (the DEM's detector, or an input it cannot resolve)
+                // stops the run as one: outputs kept, its own exit status.
+                if guard::is_instability_message(&m) {
+                    RunError::PartnerUnstable(m)
+                } else {
+                    RunError::Options(m)
+                }
+            })?;
             if let Some(w) = nc.as_mut() {
                 w.exchange(self.master.time(), self.exchanged_now())?;
             }

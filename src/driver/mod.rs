@@ -4,7 +4,7 @@
 
 use crate::engine::gpu::GpuReal;
 use crate::engine::{
-    self, Advanced, Backend, BlockFrame, Energy, EngineError, SimSnapshot, Simulator, Until,
+    self, guard, Advanced, Backend, BlockFrame, Energy, EngineError, SimSnapshot, Simulator, Until,
 };
 use crate::output::csv::{CsvSeries, Row};
 use crate::output::folder::{Claim, Mode};
@@ -265,6 +265,28 @@ fn resume_hint(checkpoint: &Option<String>) -> String {
 /// Errors of a run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// The run went numerically unstable (`engine::guard`) and was stopped.
+    #[error("{message}; {kept}")]
+    Unstable {
+        /// What went wrong, where, when and the likely cause.
+        message: String,
+        /// What the run kept: its outputs and the checkpoint of its last good record.
+        kept: String,
+    },
+    /// A co-simulation partner stopped as unstable (its message).
+    #[error("{0}")]
+    PartnerUnstable(String),
+    /// A record's energy balance shows energy created beyond the bound (`engine::guard`);
+    /// the run turns it into [`RunError::Unstable`].
+    #[error("the run created {created:.3e} J of energy by t = {time:.6e} s, beyond a tenth of the {scale:.3e} J in play")]
+    EnergyCreated {
+        /// Time of the record \[s\].
+        time: f64,
+        /// Energy created \[J\].
+        created: f64,
+        /// Energy in play \[J\] (`guard::energy_scale`).
+        scale: f64,
+    },
     /// The engine stopped.
     #[error(transparent)]
     Engine(#[from] EngineError),
@@ -409,9 +431,20 @@ fn write_record(
     e_last: &mut Energy,
     nc: &mut Option<NcWriter>,
     csv: &mut Option<CsvSeries>,
+    check_energy: Option<f64>,
 ) -> Result<(), RunError> {
     let e0 = *e_start.get_or_insert(en);
     *e_last = en;
+    // An unstable run creates energy (engine::guard): the record is not written.
+    if let Some((created, scale)) =
+        check_energy.and_then(|eps| guard::energy_created(&e0, &en, eps))
+    {
+        return Err(RunError::EnergyCreated {
+            time: en.time,
+            created,
+            scale,
+        });
+    }
     if let (Some(w), Some(mut series)) = (nc.as_mut(), r.series) {
         let dissipated = e0.total() + en.external_work - en.total();
         series.energy = [
@@ -793,24 +826,16 @@ fn run_typed<T: GpuReal>(
     let never = std::sync::atomic::AtomicBool::new(false);
     let stop = opts.stop.as_deref().unwrap_or(&never);
     let mut e_last = Energy::default();
-    let checkpoint = |sim: &dyn Simulator<T>,
-                      next_output: usize,
-                      nc: &mut Option<NcWriter>,
-                      csv: &mut Option<CsvSeries>,
-                      vtk: &VtkSeries,
-                      e_start: Option<Energy>,
-                      next_checkpoint: f64|
-     -> Result<(), RunError> {
-        let Some(path) = &ck_path else { return Ok(()) };
-        // The outputs on the disk first: the checkpoint never names more than they hold.
-        if let Some(c) = csv.as_mut() {
-            flush_csv(c)?;
-        }
-        if let Some(w) = nc.as_mut() {
-            w.keep_checkpoint_copy()?;
-        }
-        let csv = &*csv;
-        let c = Checkpoint {
+    // A state the run can continue from, with the outputs' progress at it.
+    let resumable = |sim: &dyn Simulator<T>,
+                     next_output: usize,
+                     nc: &Option<NcWriter>,
+                     csv: &Option<CsvSeries>,
+                     vtk: &VtkSeries,
+                     e_start: Option<Energy>,
+                     next_checkpoint: f64|
+     -> Checkpoint<T> {
+        Checkpoint {
             version: CHECKPOINT_VERSION,
             backend: sim.backend(),
             precision: T::NAME.into(),
@@ -835,12 +860,39 @@ fn run_typed<T: GpuReal>(
                 threads: opts.threads,
             },
             snapshot: sim.snapshot(),
-        };
-        let json = checkpoint_json(&c);
+        }
+    };
+    let write_checkpoint = |c: &Checkpoint<T>,
+                            nc: &mut Option<NcWriter>,
+                            csv: &mut Option<CsvSeries>|
+     -> Result<(), RunError> {
+        let Some(path) = &ck_path else { return Ok(()) };
+        // The outputs on the disk first: the checkpoint never names more than they hold.
+        if let Some(c) = csv.as_mut() {
+            flush_csv(c)?;
+        }
+        if let Some(w) = nc.as_mut() {
+            w.keep_checkpoint_copy()?;
+        }
+        let json = checkpoint_json(c);
         crate::output::csv::write_atomic(path, &json).map_err(|source| RunError::Output {
             path: path.display().to_string(),
             cause: source,
         })
+    };
+    let checkpoint = |sim: &dyn Simulator<T>,
+                      next_output: usize,
+                      nc: &mut Option<NcWriter>,
+                      csv: &mut Option<CsvSeries>,
+                      vtk: &VtkSeries,
+                      e_start: Option<Energy>,
+                      next_checkpoint: f64|
+     -> Result<(), RunError> {
+        if ck_path.is_none() {
+            return Ok(());
+        }
+        let c = resumable(sim, next_output, nc, csv, vtk, e_start, next_checkpoint);
+        write_checkpoint(&c, nc, csv)
     };
     let mut ended = false;
     let mut pending: Option<PendingRecord> = None;
@@ -848,126 +900,219 @@ fn run_typed<T: GpuReal>(
     let loop_start = std::time::Instant::now();
     let mut record_time = std::time::Duration::ZERO;
     let mut records_written = 0u64;
-    for (k, t) in times.from(k0) {
-        // An interrupt is honoured at every record too, also where a window takes no step.
-        let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
-        let reached = match (&mut stepper, observer.as_deref_mut()) {
-            _ if interrupted => false,
-            (Stepper::Cosim(c), _) => {
-                let go_on = c.advance_to(t, stop, &mut nc)?;
-                ended |= c.ended();
-                go_on
-            }
-            (Stepper::Direct(sim), obs) => {
-                match engine::advance(&mut **sim, Until::Time(t), stop, obs)? {
-                    Advanced::Reached => true,
-                    Advanced::Stopped => false,
-                    Advanced::Ended => {
-                        ended = true;
-                        true
+    // The last record whose energy passed the check, and the one taken since (checked with its
+    // energy): the state a run that goes unstable leaves in its checkpoint.
+    let mut good: Option<Checkpoint<T>> = None;
+    let mut candidate: Option<Checkpoint<T>> = None;
+    let keep_good = ck_path.is_some() && scene.cosim.is_none();
+    let eps = if T::NAME == "f32" {
+        f32::EPSILON as f64
+    } else {
+        f64::EPSILON
+    };
+    let outcome = (|| -> Result<(), RunError> {
+        for (k, t) in times.from(k0) {
+            // An interrupt is honoured at every record too, also where a window takes no step.
+            let interrupted = stop.load(std::sync::atomic::Ordering::Relaxed);
+            let reached = match (&mut stepper, observer.as_deref_mut()) {
+                _ if interrupted => false,
+                (Stepper::Cosim(c), _) => {
+                    let go_on = c.advance_to(t, stop, &mut nc)?;
+                    ended |= c.ended();
+                    go_on
+                }
+                (Stepper::Direct(sim), obs) => {
+                    match engine::advance(&mut **sim, Until::Time(t), stop, obs)? {
+                        Advanced::Reached => true,
+                        Advanced::Stopped => false,
+                        Advanced::Ended => {
+                            ended = true;
+                            true
+                        }
                     }
                 }
-            }
-        };
-        // Work the partners did on the particles (a moved wall's), for the energy books.
-        let coupled = matches!(stepper, Stepper::Cosim(_));
-        let coupled_work = stepper.coupled_work();
-        let mut sim = stepper.sim();
-        // The previous record's energy: from this window's first step, or, if the window took
-        // no step (an interrupt at once), read now at the record's own time.
-        if let Some(record) = pending.take() {
-            let t0 = std::time::Instant::now();
-            let en = match sim.take_deferred_energy() {
-                Some(en) => en,
-                None => sim.energy()?,
             };
-            write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
-            record_time += t0.elapsed();
-            records_written += 1;
-        }
-        if !reached {
-            let cosim = coupled;
-            if cosim {
-                // No checkpoint now (a fluid partner has no fields at this time): the outputs
-                // so far are kept, flushed; the last periodic checkpoint, if any, stands.
-                if let Some(c) = csv.as_mut() {
-                    flush_csv(c)?;
-                }
-                if let Some(w) = nc.as_mut() {
-                    w.sync()?;
-                }
-            } else {
-                checkpoint(&*sim, k, &mut nc, &mut csv, &vtk, e_start, next_checkpoint)?;
+            // Work the partners did on the particles (a moved wall's), for the energy books.
+            let coupled = matches!(stepper, Stepper::Cosim(_));
+            let coupled_work = stepper.coupled_work();
+            let mut sim = stepper.sim();
+            // The previous record's energy: from this window's first step, or, if the window took
+            // no step (an interrupt at once), read now at the record's own time.
+            if let Some(record) = pending.take() {
+                let t0 = std::time::Instant::now();
+                let en = match sim.take_deferred_energy() {
+                    Some(en) => en,
+                    None => sim.energy()?,
+                };
+                write_record(
+                    record,
+                    en,
+                    &mut e_start,
+                    &mut e_last,
+                    &mut nc,
+                    &mut csv,
+                    Some(eps),
+                )?;
+                record_time += t0.elapsed();
+                records_written += 1;
+                good = candidate.take().or(good.take());
             }
-            bar.finish_and_clear();
-            return Err(RunError::Interrupted {
-                time: sim.time(),
-                checkpoint: ck_path
-                    .as_ref()
-                    .filter(|p| !cosim || p.exists())
-                    .map(|p| p.display().to_string()),
-            });
-        }
-        let last = k + 1 == times.len() || ended;
-        if let Some(w) = nc.as_mut() {
-            if k % frame_every == 0 || last {
-                frame_of(&*sim, w, &mut vtk, built)?;
-            }
-        }
-        // The record's state parts are taken now, at t; its energy terms are those of t too:
-        // on the CPU the next window's first step evaluates them at its start (for the cost of
-        // one energy pass, no copy of the state); at the last record, before a checkpoint, and
-        // on the GPU they are read without stepping (`Query::energy`, on a copy).
-        let t0 = std::time::Instant::now();
-        let record = PendingRecord {
-            series: nc.is_some().then(|| series_record(&*sim, &frame)),
-            row: csv.as_ref().map(|_| row_of(&*sim)),
-        };
-        let checkpoint_due = t >= next_checkpoint && !last;
-        // (A co-simulation's energy is read now: the next window may move a wall first.)
-        if sim.can_defer_energy() && !last && !checkpoint_due && !coupled {
-            sim.defer_energy();
-            pending = Some(record);
-        } else {
-            let mut en = sim.energy()?;
-            en.external_work += coupled_work;
-            write_record(record, en, &mut e_start, &mut e_last, &mut nc, &mut csv)?;
-            records_written += 1;
-        }
-        record_time += t0.elapsed();
-        if checkpoint_due {
-            next_checkpoint =
-                next_checkpoint_after(t, opts.checkpoint_every.unwrap_or(f64::INFINITY));
-            checkpoint(
-                &*sim,
-                k + 1,
-                &mut nc,
-                &mut csv,
-                &vtk,
-                e_start,
-                next_checkpoint,
-            )?;
-        }
-        // The loads' exposure follows the blocks: new areas from the positions at each record
-        // (in a co-simulation the DEM partner keeps its wave loads next to them).
-        if !direct_loads.is_empty() {
-            let loads = loads_now(&*sim, &direct_loads);
-            drop(sim);
-            match &mut stepper {
-                Stepper::Direct(s) => {
-                    s.clear_loads();
-                    for load in loads {
-                        s.add_load(load)?;
+            if !reached {
+                let cosim = coupled;
+                if cosim {
+                    // No checkpoint now (a fluid partner has no fields at this time): the outputs
+                    // so far are kept, flushed; the last periodic checkpoint, if any, stands.
+                    if let Some(c) = csv.as_mut() {
+                        flush_csv(c)?;
                     }
+                    if let Some(w) = nc.as_mut() {
+                        w.sync()?;
+                    }
+                } else {
+                    checkpoint(&*sim, k, &mut nc, &mut csv, &vtk, e_start, next_checkpoint)?;
                 }
-                Stepper::Cosim(run) => run.set_scene_loads(loads)?,
+                bar.finish_and_clear();
+                return Err(RunError::Interrupted {
+                    time: sim.time(),
+                    checkpoint: ck_path
+                        .as_ref()
+                        .filter(|p| !cosim || p.exists())
+                        .map(|p| p.display().to_string()),
+                });
+            }
+            let last = k + 1 == times.len() || ended;
+            if keep_good {
+                // Before this record's frame: a restart from it writes the record again.
+                let snap = resumable(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint);
+                candidate = Some(snap);
+            }
+            if let Some(w) = nc.as_mut() {
+                if k % frame_every == 0 || last {
+                    frame_of(&*sim, w, &mut vtk, built)?;
+                }
+            }
+            // The record's state parts are taken now, at t; its energy terms are those of t too:
+            // on the CPU the next window's first step evaluates them at its start (for the cost of
+            // one energy pass, no copy of the state); at the last record, before a checkpoint, and
+            // on the GPU they are read without stepping (`Query::energy`, on a copy).
+            let t0 = std::time::Instant::now();
+            let record = PendingRecord {
+                series: nc.is_some().then(|| series_record(&*sim, &frame)),
+                row: csv.as_ref().map(|_| row_of(&*sim)),
+            };
+            let checkpoint_due = t >= next_checkpoint && !last;
+            // (A co-simulation's energy is read now: the next window may move a wall first.)
+            if sim.can_defer_energy() && !last && !checkpoint_due && !coupled {
+                sim.defer_energy();
+                pending = Some(record);
+            } else {
+                let mut en = sim.energy()?;
+                en.external_work += coupled_work;
+                write_record(
+                    record,
+                    en,
+                    &mut e_start,
+                    &mut e_last,
+                    &mut nc,
+                    &mut csv,
+                    Some(eps),
+                )?;
+                records_written += 1;
+                good = candidate.take().or(good.take());
+            }
+            record_time += t0.elapsed();
+            if checkpoint_due {
+                next_checkpoint =
+                    next_checkpoint_after(t, opts.checkpoint_every.unwrap_or(f64::INFINITY));
+                checkpoint(
+                    &*sim,
+                    k + 1,
+                    &mut nc,
+                    &mut csv,
+                    &vtk,
+                    e_start,
+                    next_checkpoint,
+                )?;
+            }
+            // The loads' exposure follows the blocks: new areas from the positions at each record
+            // (in a co-simulation the DEM partner keeps its wave loads next to them).
+            if !direct_loads.is_empty() {
+                let loads = loads_now(&*sim, &direct_loads);
+                drop(sim);
+                match &mut stepper {
+                    Stepper::Direct(s) => {
+                        s.clear_loads();
+                        for load in loads {
+                            s.add_load(load)?;
+                        }
+                    }
+                    Stepper::Cosim(run) => run.set_scene_loads(loads)?,
+                }
+            }
+            bar.set_position(k as u64);
+            bar.set_message(format!("{t:.4} s"));
+            if ended {
+                break;
             }
         }
-        bar.set_position(k as u64);
-        bar.set_message(format!("{t:.4} s"));
-        if ended {
-            break;
+        Ok(())
+    })();
+    if let Err(e) = outcome {
+        bar.finish_and_clear();
+        if !e.is_instability() {
+            return Err(e);
         }
+        // Never a silent explosion, never lost outputs: the records so far are flushed (the one
+        // whose energy the failing window computed first among them), and the last good
+        // record's state is the checkpoint.
+        let mut sim = stepper.sim();
+        let message = describe_instability(&e, &*sim, built);
+        if let Some(record) = pending.take() {
+            if let Some(en) = sim.take_deferred_energy() {
+                let checked = Some(eps);
+                match write_record(
+                    record,
+                    en,
+                    &mut e_start,
+                    &mut e_last,
+                    &mut nc,
+                    &mut csv,
+                    checked,
+                ) {
+                    Ok(()) => good = candidate.take().or(good),
+                    Err(e) if e.is_instability() => {}
+                    Err(e) => return Err(e),
+                }
+            }
+        }
+        if let Some(c) = csv.as_mut() {
+            flush_csv(c)?;
+        }
+        if let Some(w) = nc.as_mut() {
+            w.sync()?;
+        }
+        let kept = match (&opts.out, &ck_path, good) {
+            (None, ..) => "the run writes no files".to_string(),
+            (Some(dir), Some(path), Some(g)) => {
+                write_checkpoint(&g, &mut nc, &mut csv)?;
+                format!(
+                    "the outputs in {} are kept, flushed; the state of the last good record (t = {:.6e} s) is in {}",
+                    dir.display(),
+                    g.time,
+                    path.display()
+                )
+            }
+            (Some(dir), ..) => format!(
+                "the outputs in {} are kept, flushed; no checkpoint ({})",
+                dir.display(),
+                if scene.cosim.is_some() {
+                    "a co-simulation run writes none"
+                } else {
+                    "it went bad before its first record was checked"
+                }
+            ),
+        };
+        return Err(RunError::Unstable { message, kept });
     }
     bar.finish_and_clear();
     let coupling = match &stepper {
@@ -1022,6 +1167,59 @@ fn run_typed<T: GpuReal>(
     }
     write_summary(opts, &summary)?;
     Ok(summary)
+}
+
+impl RunError {
+    /// Whether the run was stopped as numerically unstable (a non-finite state, a bound of
+    /// `engine::guard` passed, or energy created).
+    pub fn is_instability(&self) -> bool {
+        matches!(
+            self,
+            RunError::Engine(EngineError::NonFinite { .. } | EngineError::Unstable { .. })
+                | RunError::EnergyCreated { .. }
+                | RunError::PartnerUnstable(_)
+                | RunError::Unstable { .. }
+        )
+    }
+}
+
+/// An instability in words with the body of the particle it names (the fastest one, where
+/// energy was created) and, for energy created, the likely cause.
+fn describe_instability<T: Real>(e: &RunError, sim: &dyn Simulator<T>, built: &Built) -> String {
+    let of_body = |p: usize| {
+        built
+            .model
+            .particles
+            .get(p)
+            .and_then(|q| built.bodies.get(q.body as usize))
+            .map_or(String::new(), |b| format!(" (of {})", b.name))
+    };
+    match e {
+        RunError::Engine(en) => match en.unstable_particle() {
+            Some(p) => {
+                let named = format!("particle {p} ");
+                en.to_string()
+                    .replacen(&named, &format!("particle {p}{} ", of_body(p)), 1)
+            }
+            None => en.to_string(),
+        },
+        RunError::EnergyCreated { .. } => {
+            let state = sim.state();
+            let (fastest, speed) = state
+                .v
+                .iter()
+                .map(|v| dot(*v, *v).f64().sqrt())
+                .enumerate()
+                .fold((0, 0.0), |a, (i, s)| if s > a.1 { (i, s) } else { a });
+            let (dt, limit) = sim.last_dt();
+            let cause = guard::likely_cause(&built.model.dt, dt, limit, sim.elastic_limit());
+            format!(
+                "numerical instability: {e}; the fastest particle is {fastest}{} at {speed:.3e} m/s; likely cause: {cause}",
+                of_body(fastest)
+            )
+        }
+        other => other.to_string(),
+    }
 }
 
 /// What advances a run between records: the engine itself, or a co-simulation master with

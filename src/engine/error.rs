@@ -4,7 +4,7 @@
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {
     /// A position or velocity became NaN or infinite.
-    #[error("numerical blow-up at t = {time:.6e} s (step {step}): particle {particle} has a non-finite position or velocity (a time step too large for the scene's stiffest law, or a state or load out of range: check positions, speeds, g and the material constants)")]
+    #[error("numerical blow-up at t = {time:.6e} s (step {step}): particle {particle} has a non-finite position or velocity; likely cause: {cause}")]
     NonFinite {
         /// Simulated time (on the GPU: the end of the batch of steps that went bad).
         time: f64,
@@ -12,6 +12,22 @@ pub enum EngineError {
         step: u64,
         /// First bad particle.
         particle: usize,
+        /// The likely cause, in words (`guard::likely_cause`).
+        cause: String,
+    },
+    /// A step went beyond a physical bound (see `engine::guard`): the run is unstable.
+    #[error("numerical instability at t = {time:.6e} s (step {step}): particle {particle} {what}; likely cause: {cause}")]
+    Unstable {
+        /// Simulated time (on the GPU: the end of the batch of steps that went bad).
+        time: f64,
+        /// Step number.
+        step: u64,
+        /// The particle that went beyond the bound.
+        particle: usize,
+        /// What it did, in words.
+        what: String,
+        /// The likely cause, in words (`guard::likely_cause`).
+        cause: String,
     },
     /// The time step vanished: the run cannot advance (it would sit at one time forever).
     #[error("the time step vanished at t = {time:.6e} s: the {limit} limit gives dt = {dt:.3e} s, too small to advance the time (a speed, stiffness or load out of range: check the bodies' velocities, the materials and the loads)")]
@@ -57,4 +73,16 @@ pub enum EngineError {
     /// More contacts at one particle than the GPU contact table holds.
     #[error("more than {0} contacts at one particle: the GPU contact table is full (equal spheres touch at most 12; check for overlapping bodies)")]
     SlotOverflow(usize),
+}
+
+impl EngineError {
+    /// The particle an instability names (a non-finite state or a bound passed), if any.
+    pub fn unstable_particle(&self) -> Option<usize> {
+        match self {
+            EngineError::NonFinite { particle, .. } | EngineError::Unstable { particle, .. } => {
+                Some(*particle)
+            }
+            _ => None,
+        }
+    }
 }

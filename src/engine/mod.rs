@@ -20,6 +20,7 @@ pub mod cracks;
 pub mod dt;
 mod error;
 pub mod gpu;
+pub mod guard;
 pub(crate) mod interact;
 pub mod model;
 pub mod prepared;
@@ -60,7 +61,9 @@ pub enum DtLimit {
 pub struct RunStats {
     /// Steps taken.
     pub steps: u64,
-    /// Smallest and largest time step taken \[s\].
+    /// Smallest and largest time step taken \[s\] (infinite before the first step: null in
+    /// JSON, which has no infinity, read back as infinite).
+    #[serde(with = "infinite_as_null")]
     pub dt_min: f64,
     /// Largest time step taken \[s\].
     pub dt_max: f64,
@@ -70,6 +73,24 @@ pub struct RunStats {
     pub fixed_dt_violations: u64,
     /// Neighbour list rebuilds.
     pub grid_rebuilds: u64,
+}
+
+/// An f64 that may be infinite, as JSON null (a checkpoint taken before the first step holds
+/// the smallest step as infinite).
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 /// Energy terms at one instant \[J\].

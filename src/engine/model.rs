@@ -133,6 +133,9 @@ pub struct Model {
     pub dt: DtControl,
     /// Neighbour-list skin as a fraction of the largest particle diameter.
     pub skin_factor: f64,
+    /// Refuse a fixed step above the laws' stability limits at start (see
+    /// `scene::TimeControl::check_fixed_dt`).
+    pub check_fixed_dt: bool,
 }
 
 impl Model {

@@ -108,8 +108,9 @@ impl<T: Real> Prepared<T> {
             // The stiffest law, walls included (a rigid wall doubles E*).
             prep.hertz_time = dt::hertz_time_constant(&prep.p, &prep.laws, &prep.wall_laws);
         }
-        if let DtControl::Fixed(dt) = prep.dt_control {
-            prep.check_fixed_dt(dt, model)?;
+        match prep.dt_control {
+            DtControl::Fixed(dt) if model.check_fixed_dt => prep.check_fixed_dt(dt, model)?,
+            _ => {}
         }
         Ok(prep)
     }

@@ -162,6 +162,10 @@ pub trait Query<T: Real> {
     /// Per-stage and total wall-clock time so far.
     fn timers(&self) -> StageTimers;
 
+    /// The elastic limit sqrt(m/K) of the stiffest particle at the last step \[s\] (infinite
+    /// before the first step): what a fixed step is measured against when a run goes unstable.
+    fn elastic_limit(&self) -> f64;
+
     /// Linear momentum \[kg m/s\] and angular momentum about the origin \[kg m^2/s\], the
     /// particles' spin included, of the pair (x_n, v_{n-1/2}) that leapfrog conserves exactly.
     fn momentum(&self) -> ([f64; 3], [f64; 3]) {

@@ -163,13 +163,18 @@ pub fn contact_force<T: Real>(
     let f_t_mag = norm(f_t);
     let cap = law.mu * f_n;
     if f_t_mag > cap {
-        // Sliding: Coulomb force along the trial direction; the spring keeps what it can hold.
+        // Sliding: Coulomb force along the trial direction, held by the spring alone (the
+        // dash-pot acts while the contact sticks). A spring that kept the Coulomb force less
+        // the dash-pot's share, k_s xi = F_t - c_s v_t, points against the dash-pot at a first
+        // touch; as the contact loads, k_s grows as delta^(1/2) and c_s only as delta^(1/4), so
+        // the next trial force turned round and friction pushed the sliding particle on (the
+        // stability suite's blocks sliding onto a floor at 10 m/s gained kinetic energy).
         f_t = if f_t_mag > T::zero() {
             scale(f_t, cap / f_t_mag)
         } else {
             f_t
         };
-        *xi = scale(add(f_t, scale(v_t, -c_s)), T::one() / k_s);
+        *xi = scale(f_t, T::one() / k_s);
     }
     ContactForce {
         f_n,
@@ -178,10 +183,21 @@ pub fn contact_force<T: Real>(
     }
 }
 
-/// Elastic energy stored in a Hertz contact: U = (2/5) k_n delta^2 (normal) + xi^2 k_s / 2.
+/// Elastic energy stored in a Hertz contact: U = (2/5) k_n delta^2 (normal) + xi^2 k_s / 2
+/// (tangential), the tangential part at most (mu k_n delta)^2 / (2 k_s): what the elastic part
+/// of the normal force lets friction strain the spring by (a sliding spring holds mu F_n, whose
+/// dash-pot share c_n v_n is not elastic energy).
 pub fn contact_energy<T: Real>(law: &ContactLaw<T>, delta: T, r_eff: T, xi: V3<T>) -> T {
     let k_n = hertz_kn(law.e, law.nu, delta, contact_radius(r_eff, law.r_ref));
-    T::c(0.4) * k_n * delta * delta + T::c(0.5) * shear_stiffness(k_n, law.nu) * dot(xi, xi)
+    let k_s = shear_stiffness(k_n, law.nu);
+    let tangential = T::c(0.5) * k_s * dot(xi, xi);
+    let coulomb = law.mu * k_n * delta;
+    let bound = if k_s > T::zero() {
+        T::c(0.5) * coulomb * coulomb / k_s
+    } else {
+        T::zero()
+    };
+    T::c(0.4) * k_n * delta * delta + tangential.min(bound)
 }
 
 /// Rotates a tangential spring onto the tangent plane of the current normal `n`, keeping its
@@ -269,6 +285,44 @@ pub fn carry_spring<T: Real>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn friction_opposes_a_slide_at_every_step_while_the_contact_loads() {
+        // A 100 kg particle of radius 0.2 m touching a floor while sliding at 10 m/s, critically
+        // damped (the paper's zeta = 1): the overlap doubles every step from 1 nm, so k_s grows
+        // by sqrt(2) a step and c_s by 2^(1/4). The force on the particle must stay along the
+        // damping's direction (v_t here) with the Coulomb magnitude; the old spring, which kept
+        // the Coulomb force less the dash-pot's share, turned it round at the second step.
+        let law = ContactLaw {
+            e: 90e9,
+            nu: 0.2,
+            mu: 0.6,
+            zeta: 1.0,
+            r_ref: 0.0,
+        };
+        let (r, m, dt) = (0.2_f64, 100.0, 1e-7);
+        let v_t = [10.0, 0.0, 0.0];
+        let mut xi = [0.0; 3];
+        for k in 0..12 {
+            let delta = 1e-9 * 2f64.powi(k);
+            xi = add(xi, scale(v_t, dt));
+            let f = contact_force(&law, delta, r, m, 0.0, v_t, &mut xi);
+            assert!(
+                dot(f.f_t, v_t) > 0.0,
+                "step {k}: friction pushes the slide on"
+            );
+            assert!(
+                (norm(f.f_t) - law.mu * f.f_n).abs() < 1e-9 * f.f_n,
+                "step {k}"
+            );
+            // The books: what friction strains the spring by, no more.
+            let k_n = hertz_kn(law.e, law.nu, delta, r);
+            let k_s = shear_stiffness(k_n, law.nu);
+            let u_t = contact_energy(&law, delta, r, xi) - 0.4 * k_n * delta * delta;
+            let bound = 0.5 * (law.mu * k_n * delta).powi(2) / k_s;
+            assert!(u_t <= bound * (1.0 + 1e-12), "step {k}: {u_t} > {bound}");
+        }
+    }
 
     #[test]
     fn eq1_is_the_hertz_secant_stiffness() {

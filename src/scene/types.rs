@@ -77,6 +77,11 @@ pub struct TimeControl {
     pub end: f64,
     /// A fixed time step \[s\]; absent: adaptive. Must be below the elastic stability limit.
     pub fixed_dt: Option<f64>,
+    /// Check `fixed_dt` against the laws' stability limits before the run (the start-up
+    /// refusal). Default true. False runs a step the check would refuse, and leaves it to the
+    /// run-time detector (`engine::guard`) to stop the run if it diverges: for probing where a
+    /// scene's real limit lies (the check is conservative by up to sqrt(2)).
+    pub check_fixed_dt: bool,
     /// Safety factor on sqrt(m/k) for the adaptive step. Default 0.5 (leapfrog is stable below
     /// about 1.4, see `engine::cpu::timestep`).
     pub elastic_safety: f64,
@@ -100,6 +105,7 @@ impl Default for TimeControl {
         TimeControl {
             end: 0.1,
             fixed_dt: None,
+            check_fixed_dt: true,
             elastic_safety: 0.5,
             tensile_fraction: 0.05,
             contact_fraction: 0.02,

@@ -177,6 +177,12 @@ pub fn validate(s: &Scene, file: &str) -> Result<(), SceneError> {
     positive(file, "time.end", t.end)?;
     if let Some(dt) = t.fixed_dt {
         positive(file, "time.fixed_dt", dt)?;
+    } else if !t.check_fixed_dt {
+        return Err(SceneError::new(
+            file,
+            "time.check_fixed_dt",
+            "false applies to a fixed step only: give time.fixed_dt too, or leave check_fixed_dt out".to_string(),
+        ));
     }
     positive(file, "time.elastic_safety", t.elastic_safety)?;
     if t.elastic_safety > 1.4 {

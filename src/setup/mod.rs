@@ -432,10 +432,11 @@ pub fn build(s: &Scene, file: &str) -> Result<Built, SceneError> {
             },
         },
         skin_factor: s.resolution.skin,
+        check_fixed_dt: s.time.check_fixed_dt,
     };
     // A fixed time step must be stable: the engine checks it against every law that limits
     // it (the same check on both backends: they share the prepared model).
-    if s.time.fixed_dt.is_some() {
+    if s.time.fixed_dt.is_some() && s.time.check_fixed_dt {
         if let Err(EngineError::FixedDtUnstable { dt, limit, law }) = Engine::<f64>::new(&model) {
             return Err(SceneError::new(
                 file,

@@ -23,6 +23,7 @@ pub fn model(
         effects,
         dt,
         skin_factor: 0.25,
+        check_fixed_dt: true,
     }
 }
 

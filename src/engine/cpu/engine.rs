@@ -1,12 +1,13 @@
 //! The CPU engine: the model's arrays in precision `T` and the step of four stages.
 
+use super::super::guard;
 use super::super::model::DtControl;
 use super::super::prepared::Prepared;
 use super::super::simulator::{reached, Backend, Mutate, Query, SimSnapshot, Step};
 use super::super::state::{Bonds, Clumps, Particles, StateView};
 use super::super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers, Wall};
 use super::{forces, grid, integrate, loads, release, rigid, timestep};
-use crate::engine::model::Effects;
+use crate::engine::model::{BondMode, Effects};
 use crate::loads::SurfaceLoad;
 use crate::physics::bond::{status, BondParams};
 use crate::physics::contact::ContactLaw;
@@ -45,6 +46,9 @@ pub struct Engine<T: Real> {
     pub(crate) hertz_time: f64,
     /// Largest particle speed after the last move [m/s].
     pub(crate) v_max: f64,
+    /// The elastic limit sqrt(m/K) of the stiffest particle at the last step \[s\] (for the
+    /// cause of an instability).
+    pub(crate) elastic_limit: f64,
     pub(crate) external_work: f64,
     pub(crate) external_forces_set: bool,
     /// The next step computes the energy at its start (a deferred read), kept in `deferred`.
@@ -93,6 +97,7 @@ impl<T: Real> Engine<T> {
             damping_factors: m.damping_factors,
             hertz_time: m.hertz_time,
             v_max,
+            elastic_limit: f64::INFINITY,
             external_work: 0.0,
             external_forces_set: false,
             energy_requested: false,
@@ -175,6 +180,7 @@ impl<T: Real> Engine<T> {
         let t2 = std::time::Instant::now();
         // DetermineDt
         let (mut dt, mut limit, violates) = timestep::determine_dt(self, &report);
+        self.elastic_limit = report.min_mass_per_stiffness.sqrt();
         // A step that cannot advance the time (a speed of 1e300 m/s makes the contact limit
         // vanish) would repeat forever: stop with its cause.
         if !(dt > 0.0 && self.time + dt > self.time) {
@@ -215,11 +221,33 @@ impl<T: Real> Engine<T> {
             dt_t,
             want_energy,
         );
+        let cause = || guard::likely_cause(&self.dt_control, dt, limit, self.elastic_limit);
         if let Some(bad) = moved.non_finite.or(rigid.non_finite) {
             return Err(EngineError::NonFinite {
                 time: self.time,
                 step: self.stats.steps,
                 particle: bad,
+                cause: cause(),
+            });
+        }
+        let (rate2, fastest) = if rigid.max_rate2.0 > moved.max_rate2.0 {
+            rigid.max_rate2
+        } else {
+            moved.max_rate2
+        };
+        let ratio = rate2.sqrt() * dt;
+        let interacting = self.effects.bonds != BondMode::None || report.contact_possible;
+        if guard::step_too_long(ratio, interacting) {
+            return Err(EngineError::Unstable {
+                time: self.time,
+                step: self.stats.steps,
+                particle: fastest,
+                what: format!(
+                    "moved {:.3e} m in one step of {dt:.3e} s, {ratio:.2} of its radius (the limit is {})",
+                    ratio * self.p.radius[fastest].f64(),
+                    guard::STEP_DISPLACEMENT_LIMIT
+                ),
+                cause: cause(),
             });
         }
         self.grid.max_disp2 = moved.max_disp2.max(T::c(rigid.max_disp2));
@@ -413,6 +441,10 @@ impl<T: Real> Query<T> for Engine<T> {
 
     fn timers(&self) -> StageTimers {
         self.timers
+    }
+
+    fn elastic_limit(&self) -> f64 {
+        self.elastic_limit
     }
 }
 

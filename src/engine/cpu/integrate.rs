@@ -17,6 +17,9 @@ pub struct Moved<T> {
     pub max_speed2: f64,
     /// First particle with a non-finite position or velocity.
     pub non_finite: Option<usize>,
+    /// Largest (|v_{n+1/2}| / r)^2 of a free particle and that particle (the step's
+    /// displacement in radii is its root times dt, for `guard::step_too_long`).
+    pub max_rate2: (f64, usize),
     /// Kinetic energy at t_n as (1/2) m v_{n-1/2} . v_{n+1/2} (when asked for).
     pub kinetic_sync: f64,
     /// Work of the applied external forces (plain forces and loads) over this step, f_app . v_{n+1/2} dt.
@@ -27,6 +30,7 @@ pub struct Moved<T> {
 struct Partial {
     disp2: f64,
     speed2: f64,
+    rate2: (f64, usize),
     bad: usize,
     ke: f64,
     work: f64,
@@ -61,6 +65,7 @@ pub fn move_particles<T: Real>(
                 let mut acc = Partial {
                     disp2: 0.0,
                     speed2: 0.0,
+                    rate2: (0.0, 0),
                     bad: usize::MAX,
                     ke: 0.0,
                     work: 0.0,
@@ -96,7 +101,12 @@ pub fn move_particles<T: Real>(
                     {
                         acc.bad = i;
                     }
-                    acc.speed2 = acc.speed2.max(dot(v_new, v_new).f64());
+                    let s2 = dot(v_new, v_new).f64();
+                    acc.speed2 = acc.speed2.max(s2);
+                    let rate2 = s2 / (radius[i] * radius[i]).f64();
+                    if rate2 > acc.rate2.0 {
+                        acc.rate2 = (rate2, i);
+                    }
                     if want_energy {
                         let inertia = T::c(0.4) * mass[i] * radius[i] * radius[i];
                         acc.ke +=
@@ -120,6 +130,7 @@ pub fn move_particles<T: Real>(
         max_disp2: T::zero(),
         max_speed2: 0.0,
         non_finite: None,
+        max_rate2: (0.0, 0),
         kinetic_sync: 0.0,
         external_work: 0.0,
     };
@@ -127,6 +138,9 @@ pub fn move_particles<T: Real>(
     for q in &parts {
         disp2 = disp2.max(q.disp2);
         m.max_speed2 = m.max_speed2.max(q.speed2);
+        if q.rate2.0 > m.max_rate2.0 {
+            m.max_rate2 = q.rate2;
+        }
         if q.bad != usize::MAX && m.non_finite.is_none() {
             m.non_finite = Some(q.bad);
         }

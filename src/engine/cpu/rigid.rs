@@ -23,6 +23,8 @@ pub struct ClumpsMoved {
     pub max_speed2: f64,
     /// A clump whose state became non-finite (its first particle).
     pub non_finite: Option<usize>,
+    /// Largest (|v| / r)^2 of a member and that member (see `integrate::Moved::max_rate2`).
+    pub max_rate2: (f64, usize),
     /// Kinetic energy at t_n, (1/2) M v_- . v_+ + (1/2) L_- . omega_+.
     pub kinetic_sync: f64,
     /// External work over the step.
@@ -120,7 +122,8 @@ pub fn move_clumps<T: Real>(
     let (cx, cv, cw) = (&c.x, &c.v, &c.w);
     let rot: Vec<M3<T>> = c.q.iter().map(|q| quat_matrix(*q)).collect();
     let r_body = &c.r_body;
-    let parts: Vec<(f64, f64, f64)> =
+    let radius = &p.radius;
+    let parts: Vec<(f64, f64, f64, f64)> =
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())
             .zip(p.w.par_iter_mut())
@@ -129,7 +132,7 @@ pub fn move_clumps<T: Real>(
             .map(|(i, ((x, v), w))| {
                 let k = clump_of[i];
                 if k == super::super::state::NO_CLUMP {
-                    return (0.0, 0.0, 0.0);
+                    return (0.0, 0.0, 0.0, 0.0);
                 }
                 let k = k as usize;
                 let arm = m3_vec(&rot[k], r_body[i]);
@@ -143,12 +146,16 @@ pub fn move_clumps<T: Real>(
                     let d = sub(*x, x_ref[i]);
                     dot(d, d).f64()
                 };
-                (disp2, work, dot(*v, *v).f64())
+                let s2 = dot(*v, *v).f64();
+                (disp2, work, s2, s2 / (radius[i] * radius[i]).f64())
             })
             .collect();
-    for (d2, wk, s2) in parts {
+    for (i, (d2, wk, s2, rate2)) in parts.into_iter().enumerate() {
         out.max_disp2 = out.max_disp2.max(d2);
         out.max_speed2 = out.max_speed2.max(s2);
+        if rate2 > out.max_rate2.0 {
+            out.max_rate2 = (rate2, i);
+        }
         out.external_work += wk;
     }
     out

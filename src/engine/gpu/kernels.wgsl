@@ -115,12 +115,18 @@ fn contact_kn(law: u32, delta: real, r_eff: real) -> real {
 }
 
 // physics::contact::contact_energy: the Hertz spring's 2/5 k_n delta^2 and the tangential
-// spring's k_s xi^2 / 2.
+// spring's k_s xi^2 / 2, at most (mu k_n delta)^2 / (2 k_s).
 fn contact_energy(law: u32, delta: real, r_eff: real, xi: vec3<real>) -> real {
     let nu = laws[5u * law + 1u];
+    let mu = laws[5u * law + 2u];
     let k_n = contact_kn(law, delta, r_eff);
     let k_s = k_n / (real(2.0) * (real(1.0) + nu));
-    return real(0.4) * k_n * delta * delta + real(0.5) * k_s * dot3(xi, xi);
+    let coulomb = mu * k_n * delta;
+    var bound = real(0.0);
+    if (k_s > real(0.0)) {
+        bound = real(0.5) * coulomb * coulomb / k_s;
+    }
+    return real(0.4) * k_n * delta * delta + min(real(0.5) * k_s * dot3(xi, xi), bound);
 }
 
 fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t: vec3<real>, xi_in: vec3<real>) -> Contact {
@@ -140,7 +146,8 @@ fn contact_force(law: u32, delta: real, r_eff: real, m_eff: real, v_n: real, v_t
         if (f_t_mag > real(0.0)) {
             f_t = f_t * (cap / f_t_mag);
         }
-        xi = (f_t + v_t * (-c_s)) * (real(1.0) / k_s);
+        // physics::contact::contact_force: the spring holds the Coulomb force alone.
+        xi = f_t * (real(1.0) / k_s);
     }
     return Contact(f_n, f_t, real(1.5) * k_n, xi);
 }
@@ -846,6 +853,8 @@ fn determine_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
     let elastic = sqrt(red_a[0]);
     let v_max = sqrt(red_b[0]);
     let near = (atomicAnd(&simu[SIMU_FLAGS], ~1u) & 1u) != 0u;
+    sim[SIM_ELASTIC] = elastic;
+    atomicStore(&simu[SIMU_NEAR], select(0u, 1u, near));
     var dt: real;
     var limit: u32;
     if (pr[PR_FIXED_DT] > real(0.0)) {
@@ -924,6 +933,16 @@ fn move_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (bad) {
         atomicOr(&simu[SIMU_FLAGS], 2u);
         atomicMin(&simu[SIMU_FIRST_BAD], i);
+        // The run stops at this step (the host reports it), as the CPU's does.
+        atomicStore(&simu[SIMU_HALT_PENDING], 1u);
+    }
+    // engine::guard::step_too_long: half its radius in one step while it interacts.
+    let interacting = pu[PU_BOND_MODE] != 0u || atomicLoad(&simu[SIMU_NEAR]) != 0u;
+    let reach = real(STEP_LIMIT) * pprop[4u * i];
+    if (interacting && dot3(v_new, v_new) * dt * dt > reach * reach) {
+        atomicOr(&simu[SIMU_FLAGS], 8u);
+        atomicMin(&simu[SIMU_FIRST_FAST], i);
+        atomicStore(&simu[SIMU_HALT_PENDING], 1u);
     }
     if (pu[PU_EXTERNAL] != 0u) {
         // The CPU's f_app . v_{n+1/2} dt, kept per particle (summed on the host).

@@ -140,24 +140,27 @@ slots!(SIM_SLOTS,
     SIM_DT_DRIFT = 5, "last drift (s)";
     SIM_DT_MIN = 6, "smallest dt (s)";
     SIM_DT_MAX_SEEN = 7, "largest dt (s)";
+    SIM_ELASTIC = 8, "elastic limit sqrt(m/K) of the stiffest particle at the last step (s)";
 );
 /// Reals in `sim`.
-pub const SIM_LEN: usize = 8;
+pub const SIM_LEN: usize = 9;
 
 slots!(SIMU_SLOTS,
     SIMU_HALTED = 0, "halted (landed on the end time)";
     SIMU_STEPS = 1, "steps";
     SIMU_FAILED = 2, "failed bonds";
     SIMU_BROKEN = 3, "broken bonds";
-    SIMU_FLAGS = 4, "flags: 1 contact near, 2 non-finite, 4 slot overflow";
+    SIMU_FLAGS = 4, "flags: 1 contact near, 2 non-finite, 4 slot overflow, 8 a step too long (engine::guard)";
     SIMU_LAST_LIMIT = 5, "what limited the last dt";
     SIMU_LIMITED = 6, "steps per limit (six slots: elastic, tensile, contact, maximum, fixed, landing)";
     SIMU_FIXED_VIOLATIONS = 12, "fixed-dt steps above the elastic limit";
     SIMU_FIRST_BAD = 13, "first non-finite particle";
-    SIMU_HALT_PENDING = 14, "halt at the next step (the last step landed)";
+    SIMU_HALT_PENDING = 14, "halt at the next step (the last step landed, or went bad)";
+    SIMU_NEAR = 15, "a contact was near at the last DetermineDt (for the step-length check)";
+    SIMU_FIRST_FAST = 16, "first particle whose step was too long (engine::guard)";
 );
 /// Words in `simu`.
-pub const SIMU_LEN: usize = 16;
+pub const SIMU_LEN: usize = 17;
 
 /// The energy terms per particle: kinetic, gravity, external work, bond elastic, contact
 /// elastic (the columns of the energy reduction).
@@ -188,6 +191,10 @@ pub fn wgsl_declarations() -> String {
     s += &format!("const CLS_FIELDS: u32 = {CLS_FIELDS}u;\n");
     s += &format!("const BST: u32 = {BST}u;\n");
     s += &format!("const E_TERMS: u32 = {E_TERMS}u;\n");
+    s += &format!(
+        "const STEP_LIMIT: f32 = {:?};\n",
+        crate::engine::guard::STEP_DISPLACEMENT_LIMIT as f32
+    );
     s
 }
 

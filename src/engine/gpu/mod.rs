@@ -27,7 +27,7 @@ use super::prepared::Prepared;
 use super::simulator::{Backend, Mutate, Query, SimSnapshot, Step};
 use super::snapshot::GpuSnapshot;
 use super::state::{BondState, StateView};
-use super::{DtLimit, Energy, EngineError, Model, RunStats, StageTimers};
+use super::{guard, DtLimit, Energy, EngineError, Model, RunStats, StageTimers};
 use crate::loads::SurfaceLoad;
 use crate::real::{Real, V3};
 use layout::*;
@@ -183,6 +183,8 @@ pub struct GpuCounters {
     pub last_limit: usize,
     /// Fixed-dt violations.
     pub fixed_dt_violations: u64,
+    /// Elastic limit sqrt(m/K) of the stiffest particle at the last step \[s\].
+    pub elastic: f64,
     halted: bool,
     flags: u32,
     first_bad: u32,
@@ -378,6 +380,7 @@ impl<T: GpuReal> GpuEngine<T> {
         sim[SIM_DT_MIN] = big;
         let mut simu = vec![0u32; SIMU_LEN];
         simu[SIMU_FIRST_BAD] = u32::MAX;
+        simu[SIMU_FIRST_FAST] = u32::MAX;
         let pprop: Vec<T> = (0..p.len())
             .flat_map(|i| [p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i]])
             .collect();
@@ -731,11 +734,56 @@ impl<T: GpuReal> GpuEngine<T> {
         }
         c.fixed_dt_violations = u[SIMU_FIXED_VIOLATIONS] as u64;
         c.first_bad = u[SIMU_FIRST_BAD];
-        if c.flags & 2 != 0 {
-            return Err(EngineError::NonFinite {
-                time: c.time,
-                step: c.steps,
-                particle: c.first_bad as usize,
+        c.elastic = sim[SIM_ELASTIC].f64();
+        let c = *c;
+        if c.flags & (2 | 8) != 0 {
+            // The kernels halted after the step that went bad: report it at its start, as
+            // the CPU does.
+            let (time, step) = (c.time - c.dt, c.steps.saturating_sub(1));
+            let limit = LIMITS[c.last_limit];
+            let cause = guard::likely_cause(&self.host.dt_control, c.dt, limit, c.elastic);
+            if c.flags & 2 != 0 {
+                return Err(EngineError::NonFinite {
+                    time,
+                    step,
+                    particle: c.first_bad as usize,
+                    cause,
+                });
+            }
+            // The particle that moved farthest in its radii, as the CPU names it (the kernels
+            // flag every particle past the limit).
+            let p = &self.host.p;
+            let (i, ratio) = self
+                .read3("vel")
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| p.inv_mass[*i] != T::zero())
+                .map(|(i, v)| {
+                    let speed = v.iter().map(|c| c.f64() * c.f64()).sum::<f64>().sqrt();
+                    (
+                        i,
+                        guard::step_displacement_ratio(speed, c.dt, p.radius[i].f64()),
+                    )
+                })
+                .fold((u[SIMU_FIRST_FAST] as usize, 0.0), |a, b| {
+                    if b.1 > a.1 {
+                        b
+                    } else {
+                        a
+                    }
+                });
+            let r = p.radius[i].f64();
+            return Err(EngineError::Unstable {
+                time,
+                step,
+                particle: i,
+                what: format!(
+                    "moved {:.3e} m in one step of {:.3e} s, {ratio:.2} of its radius (the limit is {})",
+                    ratio * r,
+                    c.dt,
+                    guard::STEP_DISPLACEMENT_LIMIT
+                ),
+                cause,
             });
         }
         if c.flags & 4 != 0 {
@@ -1274,6 +1322,14 @@ impl<T: GpuReal> Query<T> for GpuEngine<T> {
 
     fn timers(&self) -> StageTimers {
         self.timers
+    }
+
+    fn elastic_limit(&self) -> f64 {
+        if self.counters.steps == 0 {
+            f64::INFINITY
+        } else {
+            self.counters.elastic
+        }
     }
 }
 
