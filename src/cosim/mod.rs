@@ -22,7 +22,7 @@
 //! - [`Iteration`] (optional): each window repeated from saved partner states until the
 //!   exchanged values at its end reproduce themselves, with Aitken's dynamic relaxation.
 //!
-//! `tests/cosim_master.rs` checks the orders on two linear oscillators coupled by a spring and
+//! `tests/laws/cosim_master.rs` checks the orders on two linear oscillators coupled by a spring and
 //! split across two partners, against their exact solution.
 
 use std::fmt;

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 /// The default bond tensile factor (see [`Material::bond_tensile_factor`]): with it the default
 /// concrete's lattice, its bonds' stiffness set by the default bond area, reaches a peak stress of
 /// `tensile_strength` when pulled along a cube axis. Measured by `validation::uniaxial` with
-/// `cargo run --release --example lattice_tension -- 0` (the test `tests/lattice_tension.rs`
+/// `cargo run --release --example lattice_tension -- 0` (the test `tests/laws/lattice_tension.rs`
 /// holds it to 3 %); 0.682 with the earlier envelope c = f_t, tan(phi) = 1.
 pub const LATTICE_TENSILE_FACTOR: f64 = 0.558;
 

@@ -4,7 +4,7 @@
 //! cannot tell a diagonal band from a uniform damage field, since nearly every failed bond
 //! carries the shear bit.
 //!
-//! Defined from the mechanics, tested on synthetic crack patterns (`tests/crack_mode.rs`) and
+//! Defined from the mechanics, tested on synthetic crack patterns (`tests/laws/crack_mode.rs`) and
 //! committed before any plate run with the new concrete; not to be changed after.
 //!
 //! A crack is one broken bond: its contact point in plate coordinates (in-plane offset from the

@@ -1,7 +1,7 @@
 //! Rigid blocks (clumps): conservation in free flight, and a drop that comes to rest with a time
 //! step far larger than a bonded block's.
 
-mod common;
+use crate::common;
 use breakwater::engine::Engine;
 use breakwater::engine::{Query, Step};
 use common::{scene, scene_above_floor};

@@ -7,7 +7,7 @@
 //! half an ulp of the position is rounded away (or up) every step: f32 cannot follow motions
 //! slower than about ulp(x) / dt. The bond test shows both regimes.
 
-mod common;
+use crate::common;
 use breakwater::engine::{BondMode, DtControl, Effects, Engine, Model};
 use breakwater::engine::{Query, Step};
 use breakwater::physics::bond::BondParams;

@@ -4,7 +4,7 @@
 //! The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and pass, unless
 //! BREAKWATER_REQUIRE_GPU=1.
 
-mod common;
+use crate::common;
 use breakwater::engine::{self, Backend};
 use breakwater::engine::{Query, Step};
 use common::{scene, scene_above_floor};

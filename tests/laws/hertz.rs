@@ -5,7 +5,7 @@
 //! both sides); a face of area-scaled particles against a wall. The GPU runs on lavapipe in CI; without a Vulkan driver its cases print why and
 //! pass, unless BREAKWATER_REQUIRE_GPU=1.
 
-mod common;
+use crate::common;
 use breakwater::engine::model::WallKind;
 use breakwater::engine::{self, Backend, BondMode, DtControl, Effects, Model, Wall};
 use breakwater::physics::contact::ContactLaw;

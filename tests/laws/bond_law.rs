@@ -1,7 +1,7 @@
 //! One bond pulled, pushed and sheared: eqs 5-13 evaluated by hand in the test against the
 //! physics functions and against the engine (two kinematic particles, displacement control).
 
-mod common;
+use crate::common;
 use breakwater::engine::Engine;
 use breakwater::engine::{Query, Step};
 use breakwater::physics::bond::{bond_force, status, BondParams};

@@ -1,7 +1,7 @@
 //! 1 and 2 threads give bitwise identical trajectories, bond states and time steps, on a case
 //! with contacts, failures and breaking; and the same scene run twice gives the same result.
 
-mod common;
+use crate::common;
 use breakwater::engine::Engine;
 use breakwater::engine::{Query, Step};
 use common::scene_above_floor;
