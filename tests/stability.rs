@@ -408,6 +408,17 @@ fn bw(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The stderr of a run the detector stopped (exit status 3), which says each of `wants`.
+fn stopped_saying(o: &std::process::Output, wants: &[&str]) -> String {
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    eprintln!("{e}");
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    for want in wants {
+        assert!(e.contains(want), "no {want:?} in: {e}");
+    }
+    e
+}
+
 /// "at t = T s (step N)" of a detector's message.
 fn time_and_step(message: &str) -> (String, String) {
     let at = message.find("at t = ").expect("a time") + 7;
@@ -443,20 +454,18 @@ fn the_detector_stops_a_scene_made_unstable_on_purpose_on_both_backends() {
             out.to_str().unwrap(),
             scene.to_str().unwrap(),
         ]);
-        let e = String::from_utf8_lossy(&o.stderr).into_owned();
-        eprintln!("{backend}: {e}");
-        assert_eq!(o.status.code(), Some(3), "{backend}: {e}");
-        for want in [
-            "numerical instability at t = ",
-            "particle ",
-            "(of block)",
-            "of its radius",
-            "likely cause: fixed_dt 4.680e-4 s is ",
-            "x the elastic limit",
-            "are kept, flushed; the state of the last good record",
-        ] {
-            assert!(e.contains(want), "{backend}: no {want:?} in: {e}");
-        }
+        let e = stopped_saying(
+            &o,
+            &[
+                "numerical instability at t = ",
+                "particle ",
+                "(of block)",
+                "of its radius",
+                "likely cause: fixed_dt 4.680e-4 s is ",
+                "x the elastic limit",
+                "are kept, flushed; the state of the last good record",
+            ],
+        );
         // The outputs so far are there and readable, the checkpoint stands at a record.
         let ck: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("checkpoint.json")).unwrap())
@@ -520,17 +529,15 @@ fn a_stiff_partner_at_a_window_too_long_for_it_stops_the_run_with_its_cause() {
         dir.to_str().unwrap(),
         case("cosim_stiff").to_str().unwrap(),
     ]);
-    let e = String::from_utf8_lossy(&o.stderr).into_owned();
-    eprintln!("{e}");
-    assert_eq!(o.status.code(), Some(3), "{e}");
-    for want in [
-        "numerical instability at t = ",
-        "the wall's displacement input moves it by",
-        "a partner too stiff for the window of 2.000e-3 s",
-        "no checkpoint (a co-simulation run writes none)",
-    ] {
-        assert!(e.contains(want), "no {want:?} in: {e}");
-    }
+    stopped_saying(
+        &o,
+        &[
+            "numerical instability at t = ",
+            "the wall's displacement input moves it by",
+            "a partner too stiff for the window of 2.000e-3 s",
+            "no checkpoint (a co-simulation run writes none)",
+        ],
+    );
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     assert!(csv.lines().count() > 2, "the records so far are kept");
     std::fs::remove_dir_all(&dir).ok();

@@ -900,10 +900,8 @@ fn run_typed<T: GpuReal>(
     let loop_start = std::time::Instant::now();
     let mut record_time = std::time::Duration::ZERO;
     let mut records_written = 0u64;
-    // The last record whose energy passed the check, and the one taken since (checked with its
-    // energy): the state a run that goes unstable leaves in its checkpoint.
-    let mut good: Option<Checkpoint<T>> = None;
-    let mut candidate: Option<Checkpoint<T>> = None;
+    // The state a run that goes unstable leaves in its checkpoint.
+    let mut last_good = LastGood::default();
     let keep_good = ck_path.is_some() && scene.cosim.is_none();
     let eps = if T::NAME == "f32" {
         f32::EPSILON as f64
@@ -955,7 +953,7 @@ fn run_typed<T: GpuReal>(
                 )?;
                 record_time += t0.elapsed();
                 records_written += 1;
-                good = candidate.take().or(good.take());
+                last_good.passed();
             }
             if !reached {
                 let cosim = coupled;
@@ -982,9 +980,19 @@ fn run_typed<T: GpuReal>(
             }
             let last = k + 1 == times.len() || ended;
             if keep_good {
-                // Before this record's frame: a restart from it writes the record again.
-                let snap = resumable(&*sim, k, &nc, &csv, &vtk, e_start, next_checkpoint);
-                candidate = Some(snap);
+                // Before this record's frame: a restart from it writes the record again. (Its
+                // copy of the state is part of what the records cost.)
+                let t0 = std::time::Instant::now();
+                last_good.taken(resumable(
+                    &*sim,
+                    k,
+                    &nc,
+                    &csv,
+                    &vtk,
+                    e_start,
+                    next_checkpoint,
+                ));
+                record_time += t0.elapsed();
             }
             if let Some(w) = nc.as_mut() {
                 if k % frame_every == 0 || last {
@@ -1018,7 +1026,7 @@ fn run_typed<T: GpuReal>(
                     Some(eps),
                 )?;
                 records_written += 1;
-                good = candidate.take().or(good.take());
+                last_good.passed();
             }
             record_time += t0.elapsed();
             if checkpoint_due {
@@ -1079,7 +1087,7 @@ fn run_typed<T: GpuReal>(
                     &mut csv,
                     checked,
                 ) {
-                    Ok(()) => good = candidate.take().or(good),
+                    Ok(()) => last_good.passed(),
                     Err(e) if e.is_instability() => {}
                     Err(e) => return Err(e),
                 }
@@ -1091,7 +1099,7 @@ fn run_typed<T: GpuReal>(
         if let Some(w) = nc.as_mut() {
             w.sync()?;
         }
-        let kept = match (&opts.out, &ck_path, good) {
+        let kept = match (&opts.out, &ck_path, last_good.good) {
             (None, ..) => "the run writes no files".to_string(),
             (Some(dir), Some(path), Some(g)) => {
                 write_checkpoint(&g, &mut nc, &mut csv)?;
@@ -1219,6 +1227,37 @@ fn describe_instability<T: Real>(e: &RunError, sim: &dyn Simulator<T>, built: &B
             )
         }
         other => other.to_string(),
+    }
+}
+
+/// The last record whose energy passed the check and the one taken since, which passes when
+/// its energy does (at once, or with the next window's first step where the energy is
+/// deferred).
+struct LastGood<T> {
+    good: Option<Checkpoint<T>>,
+    candidate: Option<Checkpoint<T>>,
+}
+
+impl<T> Default for LastGood<T> {
+    fn default() -> Self {
+        LastGood {
+            good: None,
+            candidate: None,
+        }
+    }
+}
+
+impl<T> LastGood<T> {
+    /// A record's state, taken before its energy is checked.
+    fn taken(&mut self, c: Checkpoint<T>) {
+        self.candidate = Some(c);
+    }
+
+    /// The record taken last passed its energy check.
+    fn passed(&mut self) {
+        if let Some(c) = self.candidate.take() {
+            self.good = Some(c);
+        }
     }
 }
 
